@@ -1,0 +1,72 @@
+#pragma once
+// Shared pieces of the `velum` command line: exit codes, the command registry,
+// input options, atomic output folders, JSON output and progress on stderr.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "velum/core/mesh.hpp"
+#include "velum/mesh/surface.hpp"
+
+namespace velum::app {
+
+/// Exit codes (README): 0 ok, 1 internal error, 2 usage, 3 bad input, 4 no valid design.
+enum ExitCode : int { kOk = 0, kInternal = 1, kUsage = 2, kBadInput = 3, kNoDesign = 4 };
+
+using Runner = std::function<int()>;
+
+/// Each command adds its subcommand and the function that runs it.
+struct Registry {
+  std::vector<std::pair<CLI::App*, Runner>> commands;
+  void add(CLI::App* sub, Runner run) { commands.emplace_back(sub, std::move(run)); }
+};
+
+// One function per command, each in its own cmd_*.cpp.
+void register_example(CLI::App& app, Registry& registry);
+void register_info(CLI::App& app, Registry& registry);
+void register_compare(CLI::App& app, Registry& registry);
+
+/// Input of a command: a mesh file or a built-in example.
+struct InputArgs {
+  std::string file;
+  std::string example;
+  int resolution = 0;
+  bool largest_component = false;
+};
+/// Adds FILE, --example, --resolution and --largest-component to a subcommand.
+void add_input_options(CLI::App* sub, InputArgs& args);
+/// Loads and cleans the input; throws InvalidInputError / IOError.
+Surface load_input(const InputArgs& args);
+/// The base name of the input ("canopy" for --example canopy, "roof" for roof.ply).
+std::string input_stem(const InputArgs& args);
+
+/// An output folder that appears whole or not at all: files are written into
+/// a hidden sibling folder, renamed into place by commit(). An existing folder
+/// is replaced only when `force` is set (and then only at commit).
+class OutputDir {
+public:
+  OutputDir(std::filesystem::path target, bool force);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+  /// Path of a file inside the (temporary) folder.
+  std::string file(const std::string& name) const { return (tmp_ / name).string(); }
+  void commit();
+  const std::filesystem::path& target() const { return target_; }
+
+private:
+  std::filesystem::path target_, tmp_;
+  bool force_ = false, committed_ = false;
+};
+
+/// Writes a JSON document to a file (pretty) or throws IOError.
+void write_json(const std::string& path, const nlohmann::json& j);
+/// Prints a JSON document on stdout.
+void print_json(const nlohmann::json& j);
+/// Progress printer on stderr (silent when quiet).
+ProgressFn stderr_progress(bool quiet);
+
+}  // namespace velum::app

@@ -1,0 +1,44 @@
+// The `velum` command line. Each command lives in its own cmd_*.cpp; this file
+// parses the arguments and turns exceptions into messages and exit codes.
+#include <csignal>
+#include <iostream>
+
+#include "cli.hpp"
+#include "velum/core/errors.hpp"
+
+int main(int argc, char** argv) {
+  using namespace velum::app;
+  CLI::App app{"velum: tensile structures of nearly developable patches from a surface mesh"};
+  app.set_version_flag("--version", std::string("velum ") + VELUM_VERSION);
+  app.require_subcommand(1);
+  Registry registry;
+  register_example(app, registry);
+  register_info(app, registry);
+  register_compare(app, registry);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  for (auto& [sub, run] : registry.commands) {
+    if (!sub->parsed()) continue;
+    try {
+      return run();
+    } catch (const velum::InvalidInputError& e) {
+      std::cerr << "velum " << sub->get_name() << ": error: " << e.what() << "\n";
+      return kBadInput;
+    } catch (const velum::IOError& e) {
+      std::cerr << "velum " << sub->get_name() << ": error: " << e.what() << "\n";
+      return kBadInput;
+    } catch (const std::bad_alloc&) {
+      std::cerr << "velum " << sub->get_name() << ": error: out of memory (try --remesh or a smaller mesh)\n";
+      return kInternal;
+    } catch (const std::exception& e) {
+      std::cerr << "velum " << sub->get_name() << ": internal error: " << e.what() << "\n";
+      return kInternal;
+    }
+  }
+  return kUsage;
+}

@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Configure and build Velum (Release) into build/ with all cores.
+# Usage: scripts/build.sh [BUILD_DIR] [extra cmake args...]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+dir=${1:-"$root/build"}
+shift || true
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+cmake --build "$dir" -j"$jobs"

@@ -1,0 +1,31 @@
+#pragma once
+// Basic per-element geometry of a triangle mesh.
+#include "velum/core/mesh.hpp"
+#include "velum/core/topology.hpp"
+
+#include <Eigen/SparseCore>
+
+namespace velum {
+
+/// Length of the bounding-box diagonal of the vertices (0 for an empty mesh).
+double bbox_diagonal(const Eigen::MatrixX3d& V);
+/// #F by 3 unit face normals (zero rows for degenerate faces).
+Eigen::MatrixX3d face_normals(const TriMesh& m);
+/// #F face areas.
+Eigen::VectorXd face_areas(const TriMesh& m);
+/// #V by 3 area-weighted unit vertex normals.
+Eigen::MatrixX3d vertex_normals(const TriMesh& m);
+/// #V barycentric vertex areas (a third of each incident face).
+Eigen::VectorXd vertex_areas(const TriMesh& m);
+/// #E edge lengths.
+Eigen::VectorXd edge_lengths(const TriMesh& m, const Topology& t);
+double mean_edge_length(const TriMesh& m, const Topology& t);
+/// #E cotangent weights (cot a + cot b)/2 of the angles opposite each edge
+/// (one angle on boundary edges). May be negative on obtuse triangles.
+Eigen::VectorXd cotan_weights(const TriMesh& m, const Topology& t);
+/// Interior angle of face f at its corner k, in radians.
+double corner_angle(const TriMesh& m, int f, int k);
+/// Smallest interior angle over all faces, in degrees.
+double min_angle_deg(const TriMesh& m);
+
+}  // namespace velum

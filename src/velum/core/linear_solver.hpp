@@ -1,0 +1,35 @@
+#pragma once
+// Sparse symmetric positive (semi-)definite solves behind one interface, so
+// the factorization backend (Eigen's simplicial LDLT or CHOLMOD) can change
+// without touching the stages.
+#include <Eigen/SparseCore>
+#include <memory>
+
+namespace velum {
+
+enum class SolverBackend { Eigen, Cholmod };
+
+/// A factorization of a real sparse symmetric positive-definite matrix, kept
+/// so that many right-hand sides can be solved against it.
+class SpdSolver {
+public:
+  explicit SpdSolver(SolverBackend backend = SolverBackend::Eigen);
+  ~SpdSolver();
+  SpdSolver(SpdSolver&&) noexcept;
+  SpdSolver& operator=(SpdSolver&&) noexcept;
+
+  /// Factorizes A (#n by #n, symmetric; only the lower triangle is read).
+  /// Throws SolverError when A is not positive definite.
+  void compute(const Eigen::SparseMatrix<double>& A);
+  /// Solves A X = B for X (#n by k).
+  Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
+  int size() const { return n_; }
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  SolverBackend backend_;
+  int n_ = 0;
+};
+
+}  // namespace velum

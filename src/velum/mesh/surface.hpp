@@ -1,0 +1,54 @@
+#pragma once
+// The validated, cleaned input surface: triangulated, welded, manifold and
+// consistently oriented, with warnings for everything that was repaired.
+#include <string>
+#include <vector>
+
+#include "velum/core/mesh.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/mesh/io.hpp"
+
+namespace velum {
+
+struct CleanOptions {
+  /// Vertices closer than this (relative to the bbox diagonal) are merged.
+  double weld_tolerance = 1e-7;
+  /// Keep only the largest connected component (by face count).
+  bool largest_component = false;
+};
+
+struct CleanReport {
+  int input_vertices = 0;
+  int input_faces = 0;               ///< polygons as read
+  int merged_vertices = 0;           ///< removed by welding
+  int unreferenced_vertices = 0;     ///< dropped
+  int degenerate_faces = 0;          ///< removed (repeated vertex or zero area)
+  int duplicate_faces = 0;           ///< removed
+  int flipped_faces = 0;             ///< re-oriented for consistency
+  int components = 0;                ///< after cleaning (before largest_component)
+  std::vector<std::string> warnings; ///< one sentence per repair
+};
+
+/// A mesh ready for the pipeline.
+struct Surface {
+  TriMesh mesh;
+  Topology topology;
+  CleanReport report;
+  std::string source;  ///< file name or "example:NAME", used in messages
+};
+
+/// Triangulates (fan, or ear clipping for non-convex polygons), welds,
+/// drops unreferenced vertices and degenerate faces, fixes orientation and
+/// checks the result. Throws InvalidInputError / TopologyError naming `source`
+/// and the element for: empty meshes, NaN/inf, indices out of range,
+/// non-manifold edges or vertices (count and the first few), non-orientable
+/// surfaces, and meshes with nothing left after cleaning.
+Surface make_surface(const PolygonMesh& raw, const std::string& source, const CleanOptions& options = {});
+
+/// Wraps an already clean triangle mesh (e.g. a built-in example); runs the same checks.
+Surface make_surface(const TriMesh& mesh, const std::string& source, const CleanOptions& options = {});
+
+/// read_mesh + make_surface.
+Surface load_surface(const std::string& path, const CleanOptions& options = {});
+
+}  // namespace velum
