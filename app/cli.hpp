@@ -24,10 +24,10 @@ struct Registry {
   void add(CLI::App* sub, Runner run) { commands.emplace_back(sub, std::move(run)); }
 };
 
-// One function per command, each in its own cmd_*.cpp.
+// One function per command, each in its own cmd_*.cpp (add yours here and in main.cpp).
 void register_example(CLI::App& app, Registry& registry);
-void register_info(CLI::App& app, Registry& registry);
-void register_compare(CLI::App& app, Registry& registry);
+
+
 
 /// Input of a command: a mesh file or a built-in example.
 struct InputArgs {
