@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Registry registry;
   register_example(app, registry);
+  register_info(app, registry);
 
   try {
     app.parse(argc, argv);

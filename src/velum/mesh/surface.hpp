@@ -15,6 +15,9 @@ struct CleanOptions {
   double weld_tolerance = 1e-7;
   /// Keep only the largest connected component (by face count).
   bool largest_component = false;
+  /// Triangles with an area below this (relative to the squared bbox
+  /// diagonal) are removed as degenerate (zero or near-zero area).
+  double degenerate_area = 1e-12;
 };
 
 struct CleanReport {
@@ -50,5 +53,25 @@ Surface make_surface(const TriMesh& mesh, const std::string& source, const Clean
 
 /// read_mesh + make_surface.
 Surface load_surface(const std::string& path, const CleanOptions& options = {});
+
+/// Summary figures of a cleaned surface (what `velum info` prints).
+struct SurfaceStats {
+  int vertices = 0, faces = 0, edges = 0;
+  int boundary_loops = 0, components = 0;
+  int euler_characteristic = 0;
+  /// Genus of a single connected component (from chi = 2 - 2g - loops); -1 when
+  /// there are several components.
+  int genus = -1;
+  bool closed = false;               ///< no boundary loop
+  Vec3 bbox_min = Vec3::Zero(), bbox_max = Vec3::Zero();
+  double bbox_diagonal = 0;
+  double edge_min = 0, edge_mean = 0, edge_max = 0;
+  double min_angle_deg = 0;          ///< smallest interior angle over all triangles
+  int small_angle_faces = 0;         ///< triangles with an angle below small_angle_deg
+  double small_angle_deg = 5.0;
+};
+
+/// Computes the figures above; `small_angle_deg` is the sliver threshold.
+SurfaceStats surface_stats(const Surface& s, double small_angle_deg = 5.0);
 
 }  // namespace velum

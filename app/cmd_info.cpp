@@ -1,0 +1,92 @@
+// velum info FILE|--example NAME [--json] [--largest-component]
+// Reads and cleans the input and prints its size, topology and quality figures.
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+#include "velum/core/errors.hpp"
+
+namespace velum::app {
+
+namespace {
+
+nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
+  const CleanReport& r = s.report;
+  nlohmann::json j;
+  j["source"] = s.source;
+  j["vertices"] = st.vertices;
+  j["faces"] = st.faces;
+  j["edges"] = st.edges;
+  j["boundary_loops"] = st.boundary_loops;
+  j["components"] = st.components;
+  j["euler_characteristic"] = st.euler_characteristic;
+  j["genus"] = st.genus >= 0 ? nlohmann::json(st.genus) : nlohmann::json(nullptr);
+  j["closed"] = st.closed;
+  j["manifold"] = true;  // make_surface refuses anything else
+  j["bbox"] = {{"min", vec_json(st.bbox_min)}, {"max", vec_json(st.bbox_max)}};
+  j["bbox_diagonal"] = st.bbox_diagonal;
+  j["edge_length"] = {{"min", st.edge_min}, {"mean", st.edge_mean}, {"max", st.edge_max}};
+  j["min_angle_deg"] = st.min_angle_deg;
+  j["faces_under_5deg"] = st.small_angle_faces;
+  j["input"] = {{"vertices", r.input_vertices}, {"faces", r.input_faces}};
+  j["cleaning"] = {{"merged_vertices", r.merged_vertices},   {"unreferenced_vertices", r.unreferenced_vertices},
+                   {"degenerate_faces", r.degenerate_faces}, {"duplicate_faces", r.duplicate_faces},
+                   {"flipped_faces", r.flipped_faces},       {"components_before", r.components}};
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+void print_text(const Surface& s, const SurfaceStats& st) {
+  const CleanReport& r = s.report;
+  std::printf("%s\n", s.source.c_str());
+  std::printf("  input:            %d vertices, %d faces\n", r.input_vertices, r.input_faces);
+  std::printf("  vertices:         %d\n", st.vertices);
+  std::printf("  faces:            %d triangles\n", st.faces);
+  std::printf("  edges:            %d\n", st.edges);
+  std::printf("  boundary loops:   %d%s\n", st.boundary_loops, st.closed ? " (closed)" : "");
+  std::printf("  components:       %d\n", st.components);
+  std::printf("  Euler char.:      %d\n", st.euler_characteristic);
+  if (st.genus >= 0)
+    std::printf("  genus:            %d\n", st.genus);
+  else
+    std::printf("  genus:            - (several components)\n");
+  std::printf("  bbox:             [%g, %g, %g] .. [%g, %g, %g]\n", st.bbox_min.x(), st.bbox_min.y(), st.bbox_min.z(),
+              st.bbox_max.x(), st.bbox_max.y(), st.bbox_max.z());
+  std::printf("  bbox diagonal:    %g\n", st.bbox_diagonal);
+  std::printf("  edge length:      min %g, mean %g, max %g\n", st.edge_min, st.edge_mean, st.edge_max);
+  std::printf("  min angle:        %.3g deg, %d triangles under %g deg\n", st.min_angle_deg, st.small_angle_faces,
+              st.small_angle_deg);
+  std::printf("  manifold:         yes (edge- and vertex-manifold, consistently oriented)\n");
+  if (r.warnings.empty()) {
+    std::printf("  warnings:         none\n");
+  } else {
+    std::printf("  warnings:         %zu\n", r.warnings.size());
+    for (const auto& w : r.warnings) std::printf("    - %s\n", w.c_str());
+  }
+}
+
+}  // namespace
+
+void register_info(CLI::App& app, Registry& registry) {
+  struct Args {
+    InputArgs input;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  auto* sub = app.add_subcommand("info", "Read and check a mesh; print its size, topology and triangle quality");
+  add_input_options(sub, args->input);
+  sub->add_flag("--json", args->json, "Print a JSON object on stdout instead of text");
+  registry.add(sub, [args]() {
+    const Surface s = load_input(args->input);
+    const SurfaceStats st = surface_stats(s);
+    if (args->json)
+      print_json(info_json(s, st));
+    else
+      print_text(s, st);
+    return int(kOk);
+  });
+}
+
+}  // namespace velum::app
