@@ -1,0 +1,514 @@
+// Patterns from flattened pieces: outline, orientation, compensation,
+// allowance (Clipper), seams, marks, labels, nesting. See patterns.hpp.
+#include "velum/fabricate/patterns.hpp"
+
+#include <clipper.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+#include <string>
+#include <tuple>
+
+#include "velum/core/errors.hpp"
+
+namespace velum {
+namespace {
+
+constexpr double kScale = 1000.0;  // Clipper units per mm (1 um)
+
+std::string piece_name(const PatternPiece& p) { return "piece P" + std::to_string(p.id); }
+
+Eigen::Matrix2d rotation(double a) {
+  Eigen::Matrix2d r;
+  r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  return r;
+}
+
+ClipperLib::Path to_path(const std::vector<Vec2>& poly) {
+  ClipperLib::Path path;
+  path.reserve(poly.size());
+  for (const Vec2& p : poly)
+    path.emplace_back(static_cast<ClipperLib::cInt>(std::llround(p.x() * kScale)),
+                      static_cast<ClipperLib::cInt>(std::llround(p.y() * kScale)));
+  return path;
+}
+
+std::vector<Vec2> from_path(const ClipperLib::Path& path) {
+  std::vector<Vec2> poly;
+  poly.reserve(path.size());
+  for (const auto& p : path) poly.emplace_back(static_cast<double>(p.X) / kScale, static_cast<double>(p.Y) / kScale);
+  return poly;
+}
+
+/// The outer polygon of largest area among Clipper's output, counter-clockwise.
+std::vector<Vec2> largest_outer(const ClipperLib::Paths& paths) {
+  const ClipperLib::Path* best = nullptr;
+  double best_area = 0;
+  for (const auto& p : paths) {
+    const double a = ClipperLib::Area(p);
+    if (a > best_area) {
+      best_area = a;
+      best = &p;
+    }
+  }
+  return best ? from_path(*best) : std::vector<Vec2>{};
+}
+
+ClipperLib::JoinType join_type(AllowanceJoin j) {
+  switch (j) {
+    case AllowanceJoin::miter: return ClipperLib::jtMiter;
+    case AllowanceJoin::square: return ClipperLib::jtSquare;
+    default: return ClipperLib::jtRound;
+  }
+}
+
+/// Direction (radians in the piece frame) to lay along the warp.
+double choose_warp_angle(const std::vector<Vec2>& poly, PatternOrientation mode) {
+  double a = 0;
+  if (mode == PatternOrientation::as_given) return 0;
+  if (mode == PatternOrientation::principal_axes) {
+    // Second area moments about the centroid (Green's theorem).
+    const Vec2 c = polygon_centroid(poly);
+    double ixx = 0, iyy = 0, ixy = 0;
+    const std::size_t n = poly.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 p = poly[i] - c, q = poly[(i + 1) % n] - c;
+      const double w = p.x() * q.y() - q.x() * p.y();
+      ixx += w * (p.y() * p.y() + p.y() * q.y() + q.y() * q.y());
+      iyy += w * (p.x() * p.x() + p.x() * q.x() + q.x() * q.x());
+      ixy += w * (p.x() * q.y() + 2 * p.x() * p.y() + 2 * q.x() * q.y() + q.x() * p.y());
+    }
+    // Covariance-like matrix of the area: [iyy ixy/2; ixy/2 ixx] up to a common factor.
+    Eigen::Matrix2d m;
+    m << iyy / 12, ixy / 24, ixy / 24, ixx / 12;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m);
+    const Vec2 major = es.eigenvectors().col(1);
+    a = std::atan2(major.y(), major.x());
+  } else {
+    // Minimal-area bounding rectangle: one side lies on a hull edge.
+    const std::vector<Vec2> hull = convex_hull(poly);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < hull.size(); ++i) {
+      Vec2 e = hull[(i + 1) % hull.size()] - hull[i];
+      if (e.norm() <= 0) continue;
+      e.normalize();
+      const Vec2 f(-e.y(), e.x());
+      double lo_e = 1e300, hi_e = -1e300, lo_f = 1e300, hi_f = -1e300;
+      for (const Vec2& p : hull) {
+        lo_e = std::min(lo_e, p.dot(e));
+        hi_e = std::max(hi_e, p.dot(e));
+        lo_f = std::min(lo_f, p.dot(f));
+        hi_f = std::max(hi_f, p.dot(f));
+      }
+      const double area = (hi_e - lo_e) * (hi_f - lo_f);
+      if (area < best * (1 - 1e-9)) {
+        best = area;
+        const Vec2 longer = (hi_e - lo_e) >= (hi_f - lo_f) ? e : f;
+        a = std::atan2(longer.y(), longer.x());
+      }
+    }
+  }
+  // Canonical in (-pi/2, pi/2]: the nesting may add 180 degrees anyway.
+  while (a > std::numbers::pi / 2) a -= std::numbers::pi;
+  while (a <= -std::numbers::pi / 2) a += std::numbers::pi;
+  return a;
+}
+
+/// A maximal run of boundary edges with one seam id on one piece.
+struct Run {
+  int piece = -1;
+  int seam = -1;
+  int first = 0;  // first edge index
+  int count = 0;  // number of edges
+  bool closed = false;
+  bool forward = true;
+  std::tuple<int, int, int> key;  // seam, low end, high end (closed: seam, start, -1)
+  double length = 0;              // mm, sewing line
+};
+
+/// Point and unit tangent at arc length s along the run (counter-clockwise).
+void point_on_run(const std::vector<Vec2>& sew, const Run& run, double s, Vec2& p, Vec2& t) {
+  const int b = static_cast<int>(sew.size());
+  double acc = 0;
+  for (int k = 0; k < run.count; ++k) {
+    const Vec2& a = sew[(run.first + k) % b];
+    const Vec2& c = sew[(run.first + k + 1) % b];
+    const double l = (c - a).norm();
+    if (acc + l >= s || k == run.count - 1) {
+      const double u = l > 0 ? std::clamp((s - acc) / l, 0.0, 1.0) : 0.0;
+      p = a + u * (c - a);
+      t = l > 0 ? Vec2((c - a) / l) : Vec2(1, 0);
+      return;
+    }
+    acc += l;
+  }
+  p = sew[run.first % b];
+  t = Vec2(1, 0);
+}
+
+double edge_allowance(const PatternPiece& piece, int edge, double allowance, double hem) {
+  return piece.edge_seam[edge] >= 0 ? allowance : hem;
+}
+
+/// Cut line: the sewing line grown by the per-edge allowance.
+std::vector<Vec2> offset_outline(const std::vector<Vec2>& sew, const PatternPiece& piece, double allowance,
+                                 double hem, AllowanceJoin join) {
+  const int b = static_cast<int>(sew.size());
+  const ClipperLib::Path poly = to_path(sew);
+  double amax = 0;
+  bool uniform = true;
+  for (int i = 0; i < b; ++i) {
+    const double a = edge_allowance(piece, i, allowance, hem);
+    amax = std::max(amax, a);
+    uniform &= a == edge_allowance(piece, 0, allowance, hem);
+  }
+  if (amax <= 0) return sew;
+  ClipperLib::Paths out;
+  if (uniform) {
+    ClipperLib::ClipperOffset off;
+    off.ArcTolerance = 0.001 * kScale;
+    off.MiterLimit = 3.0;
+    off.AddPath(poly, join_type(join), ClipperLib::etClosedPolygon);
+    off.Execute(out, amax * kScale);
+    return largest_outer(out);
+  }
+  // Per edge class: union of the polygon with the open-path offsets of every
+  // run of edges sharing one allowance value.
+  ClipperLib::Clipper uni;
+  uni.AddPath(poly, ClipperLib::ptSubject, true);
+  const ClipperLib::EndType ends = join == AllowanceJoin::round ? ClipperLib::etOpenRound : ClipperLib::etOpenSquare;
+  int start = 0;
+  while (start < b && edge_allowance(piece, start, allowance, hem) ==
+                          edge_allowance(piece, (start + b - 1) % b, allowance, hem))
+    ++start;
+  for (int k = 0; k < b;) {
+    const int i0 = (start + k) % b;
+    const double a = edge_allowance(piece, i0, allowance, hem);
+    ClipperLib::Path run{poly[i0]};
+    int m = 0;
+    while (k + m < b && edge_allowance(piece, (start + k + m) % b, allowance, hem) == a) {
+      run.push_back(poly[(start + k + m + 1) % b]);
+      ++m;
+    }
+    k += m;
+    if (a <= 0) continue;
+    ClipperLib::ClipperOffset off;
+    off.ArcTolerance = 0.001 * kScale;
+    off.MiterLimit = 3.0;
+    off.AddPath(run, join_type(join), ends);
+    ClipperLib::Paths strip;
+    off.Execute(strip, a * kScale);
+    uni.AddPaths(strip, ClipperLib::ptClip, true);
+  }
+  uni.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  return largest_outer(out);
+}
+
+void validate(const std::vector<PatternPiece>& pieces, const PatternOptions& o) {
+  auto bad = [](const std::string& m) { throw InvalidInputError("make_patterns: " + m); };
+  if (!(o.scale > 0) || !std::isfinite(o.scale)) bad("scale must be positive, got " + std::to_string(o.scale));
+  if (!(o.allowance_mm >= 0) || !std::isfinite(o.allowance_mm))
+    bad("allowance must be >= 0 mm, got " + std::to_string(o.allowance_mm));
+  if (!std::isfinite(o.hem_mm)) bad("hem allowance must be finite");
+  for (double s : {o.warp_shrink_percent, o.weft_shrink_percent})
+    if (!(s >= 0 && s < 50)) bad("shrink percentages must be in [0, 50), got " + std::to_string(s));
+  if (!(o.mark_spacing_mm > 0)) bad("mark spacing must be positive, got " + std::to_string(o.mark_spacing_mm));
+  if (!(o.notch_length_mm >= 0)) bad("notch length must be >= 0");
+  if (!(o.seam_label_height_mm > 0)) bad("seam label height must be positive");
+  if (!(o.patch_label_height_mm >= 0)) bad("patch label height must be >= 0");
+  std::set<int> ids;
+  for (const PatternPiece& p : pieces) {
+    const std::string name = piece_name(p);
+    if (!ids.insert(p.id).second) bad("two pieces have the id " + std::to_string(p.id));
+    const std::size_t b = p.boundary.size();
+    if (b < 3) bad(name + " has a boundary of " + std::to_string(b) + " vertices");
+    if (p.edge_seam.size() != b)
+      bad(name + ": edge_seam has " + std::to_string(p.edge_seam.size()) + " entries, boundary " + std::to_string(b));
+    if (!p.corner.empty() && p.corner.size() != b)
+      bad(name + ": corner has " + std::to_string(p.corner.size()) + " entries, boundary " + std::to_string(b));
+    const bool has_seam = std::any_of(p.edge_seam.begin(), p.edge_seam.end(), [](int s) { return s >= 0; });
+    if (p.boundary_global.size() != b && (has_seam || !p.boundary_global.empty()))
+      bad(name + ": boundary_global has " + std::to_string(p.boundary_global.size()) + " entries, boundary " +
+          std::to_string(b) + " (needed to match seams)");
+    for (std::size_t i = 0; i < b; ++i) {
+      const int v = p.boundary[i];
+      if (v < 0 || v >= p.uv.rows())
+        bad(name + ": boundary vertex " + std::to_string(i) + " = uv row " + std::to_string(v) + " out of range");
+      if (!p.uv.row(v).allFinite()) bad(name + ": uv row " + std::to_string(v) + " is not finite");
+    }
+  }
+}
+
+}  // namespace
+
+double millimetres_per(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::mm: return 1.0;
+    case LengthUnit::cm: return 10.0;
+    case LengthUnit::m: return 1000.0;
+    case LengthUnit::in: return 25.4;
+  }
+  return 1.0;
+}
+
+std::string_view to_string(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::mm: return "mm";
+    case LengthUnit::cm: return "cm";
+    case LengthUnit::m: return "m";
+    case LengthUnit::in: return "in";
+  }
+  return "mm";
+}
+
+LengthUnit parse_length_unit(std::string_view text) {
+  for (LengthUnit u : {LengthUnit::mm, LengthUnit::cm, LengthUnit::m, LengthUnit::in})
+    if (text == to_string(u)) return u;
+  throw InvalidInputError("parse_length_unit: unknown unit '" + std::string(text) + "' (use mm, cm, m or in)");
+}
+
+PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& o) {
+  validate(pieces, o);
+  PatternsResult result;
+  result.units = o.units;
+  result.scale = o.scale;
+  result.roll_width_mm = o.nesting.roll_width_mm;
+  const double to_mm = o.scale * millimetres_per(o.units);
+  const double hem = o.hem_mm < 0 ? o.allowance_mm : o.hem_mm;
+  const std::size_t np = pieces.size();
+  result.patterns.resize(np);
+
+  // 1. Outline in mm, warp along x, compensated; cut line.
+  for (std::size_t k = 0; k < np; ++k) {
+    const PatternPiece& piece = pieces[k];
+    Pattern& pat = result.patterns[k];
+    pat.id = piece.id;
+    pat.piece = static_cast<int>(k);
+    const int b = static_cast<int>(piece.boundary.size());
+    std::vector<Vec2> raw(b);
+    for (int i = 0; i < b; ++i) raw[i] = to_mm * piece.uv.row(piece.boundary[i]).transpose();
+    const double area = polygon_area(raw);
+    if (!(area > 0))
+      throw InvalidInputError("make_patterns: " + piece_name(piece) + ": boundary is not counter-clockwise (signed area " +
+                              std::to_string(area) + " mm^2)");
+    {  // Simple polygon? A self-overlapping loop changes area under a non-zero union.
+      ClipperLib::Paths simple;
+      ClipperLib::SimplifyPolygon(to_path(raw), simple, ClipperLib::pftNonZero);
+      double a = 0;
+      for (const auto& p : simple) a += ClipperLib::Area(p);
+      a /= kScale * kScale;
+      if (simple.size() != 1 || std::abs(a - area) > 1e-6 * area + 1e-3)
+        throw InvalidInputError("make_patterns: " + piece_name(piece) + ": boundary intersects itself");
+    }
+    pat.warp_angle = std::isfinite(piece.warp_angle) ? piece.warp_angle : choose_warp_angle(raw, o.orientation);
+    const Eigen::Matrix2d shrink =
+        Vec2(1 - o.warp_shrink_percent / 100, 1 - o.weft_shrink_percent / 100).asDiagonal();
+    pat.linear = shrink * rotation(-pat.warp_angle) * to_mm;
+    pat.sew.resize(b);
+    for (int i = 0; i < b; ++i) pat.sew[i] = pat.linear * piece.uv.row(piece.boundary[i]).transpose();
+    // Turn by 90 degrees a pattern whose warp orientation is too wide for the roll.
+    if (o.nest) {
+      auto width_needed = [&](const std::vector<Vec2>& cut) -> Vec2 {
+        Vec2 lo, hi;
+        polygon_bounds(cut, lo, hi);
+        return Vec2(hi - lo) + Vec2::Constant(o.nesting.spacing_mm);
+      };
+      const Vec2 need = width_needed(offset_outline(pat.sew, piece, o.allowance_mm, hem, o.join));
+      if (!o.nesting.free_rotation && need.y() > o.nesting.roll_width_mm && need.x() <= o.nesting.roll_width_mm) {
+        const Eigen::Matrix2d quarter = rotation(std::numbers::pi / 2);
+        pat.linear = quarter * pat.linear;
+        for (Vec2& p : pat.sew) p = quarter * p;
+        pat.warp_angle += std::numbers::pi / 2;
+        result.warnings.push_back("pattern P" + std::to_string(piece.id) +
+                                  " turned by 90 degrees: along the warp it is wider than the roll");
+      }
+    }
+    pat.cut = offset_outline(pat.sew, piece, o.allowance_mm, hem, o.join);
+    pat.sew_area_mm2 = polygon_area(pat.sew);
+    pat.cut_area_mm2 = polygon_area(pat.cut);
+    pat.sew_perimeter_mm = polygon_perimeter(pat.sew);
+  }
+
+  // 2. Seam runs and their pairing.
+  std::vector<Run> runs;
+  for (std::size_t k = 0; k < np; ++k) {
+    const PatternPiece& piece = pieces[k];
+    const std::vector<Vec2>& sew = result.patterns[k].sew;
+    const int b = static_cast<int>(piece.boundary.size());
+    int start = 0;
+    while (start < b && piece.edge_seam[start] == piece.edge_seam[(start + b - 1) % b]) ++start;
+    const bool one_run = start == b;
+    if (one_run) start = 0;
+    for (int e = 0; e < b;) {
+      const int i0 = (start + e) % b;
+      const int s = piece.edge_seam[i0];
+      int m = 0;
+      while (e + m < b && piece.edge_seam[(start + e + m) % b] == s) ++m;
+      e += m;
+      if (s < 0) continue;
+      Run run;
+      run.piece = static_cast<int>(k);
+      run.seam = s;
+      run.first = i0;
+      run.count = m;
+      run.closed = one_run;
+      const auto& g = piece.boundary_global;
+      if (run.closed) {
+        // Start at the lowest global id, towards its lower neighbour.
+        int j = 0;
+        for (int i = 1; i < b; ++i)
+          if (g[i] < g[j]) j = i;
+        run.first = j;
+        run.forward = g[(j + 1) % b] < g[(j + b - 1) % b];
+        run.key = {s, g[j], -1};
+      } else {
+        const int g0 = g[i0], g1 = g[(i0 + m) % b];
+        if (g0 == g1)
+          throw InvalidInputError("make_patterns: " + piece_name(piece) + ": seam " + std::to_string(s) +
+                                  " starts and ends at the same global vertex " + std::to_string(g0));
+        run.forward = g0 < g1;
+        run.key = {s, std::min(g0, g1), std::max(g0, g1)};
+      }
+      for (int i = 0; i < m; ++i) run.length += (sew[(run.first + i + 1) % b] - sew[(run.first + i) % b]).norm();
+      runs.push_back(run);
+    }
+  }
+  std::map<std::tuple<int, int, int>, std::vector<int>> sides;
+  std::map<int, int> runs_of_seam;
+  for (int r = 0; r < static_cast<int>(runs.size()); ++r) sides[runs[r].key].push_back(r);
+  for (const auto& [key, list] : sides) ++runs_of_seam[std::get<0>(key)];
+  std::map<int, int> run_index;  // running count per seam id
+  for (const auto& [key, list] : sides) {
+    const int seam = std::get<0>(key);
+    if (list.size() != 2 || runs[list[0]].piece == runs[list[1]].piece) {
+      std::string where;
+      for (int r : list) where += " P" + std::to_string(pieces[runs[r].piece].id);
+      throw InvalidInputError("make_patterns: seam " + std::to_string(seam) + " (global vertices " +
+                              std::to_string(std::get<1>(key)) + ".." + std::to_string(std::get<2>(key)) + ") has " +
+                              std::to_string(list.size()) + " side(s) on" + where +
+                              "; a seam needs one side on each of two different pieces");
+    }
+    const int run_no = run_index[seam]++;
+    const std::string name = "S" + std::to_string(seam) + (runs_of_seam[seam] > 1 ? "." + std::to_string(run_no) : "");
+    const double matched = 0.5 * (runs[list[0]].length + runs[list[1]].length);
+    const int intervals = std::max(1, static_cast<int>(std::ceil(matched / o.mark_spacing_mm - 1e-9)));
+    ++result.num_seams;
+    for (int side = 0; side < 2; ++side) {
+      const Run& run = runs[list[side]];
+      const Run& other = runs[list[1 - side]];
+      Pattern& pat = result.patterns[run.piece];
+      SeamSide ss;
+      ss.seam = seam;
+      ss.run = run_no;
+      ss.name = name;
+      ss.partner = pieces[other.piece].id;
+      ss.first_edge = run.first;
+      ss.num_edges = run.count;
+      ss.forward = run.forward;
+      ss.length_mm = run.length;
+      ss.matched_length_mm = matched;
+      ss.num_marks = intervals - 1;
+      const double notch = o.allowance_mm > 0 ? std::min(o.notch_length_mm, 0.6 * o.allowance_mm) : -o.notch_length_mm;
+      for (int k = 1; k < intervals; ++k) {
+        const double t = static_cast<double>(k) / intervals;
+        Vec2 p, tan;
+        point_on_run(pat.sew, run, (run.forward ? t : 1 - t) * run.length, p, tan);
+        const Vec2 out(tan.y(), -tan.x());  // outward normal of a counter-clockwise loop
+        pat.marks.push_back({p, p + notch * out, MarkSegment::Kind::notch, seam, k});
+      }
+      // Seam label at mid-length, inside the sewing line, along the seam.
+      Vec2 p, tan;
+      point_on_run(pat.sew, run, 0.5 * run.length, p, tan);
+      const Vec2 in(-tan.y(), tan.x());
+      const double h = o.seam_label_height_mm;
+      PatternLabel label;
+      label.position = p + (0.9 * h + std::max(0.0, -notch)) * in;
+      label.angle = std::atan2(tan.y(), tan.x());
+      label.height_mm = h;
+      label.text = name + " (P" + std::to_string(ss.partner) + ")";
+      label.seam = seam;
+      pat.labels.push_back(label);
+      pat.seams.push_back(ss);
+      result.num_marks += ss.num_marks;
+    }
+  }
+
+  // 3. Corner marks and the patch label.
+  for (std::size_t k = 0; k < np; ++k) {
+    const PatternPiece& piece = pieces[k];
+    Pattern& pat = result.patterns[k];
+    const int b = static_cast<int>(pat.sew.size());
+    for (int i = 0; i < b; ++i) {
+      const int prev = (i + b - 1) % b;
+      const bool is_corner = (!piece.corner.empty() && piece.corner[i]) || piece.edge_seam[prev] != piece.edge_seam[i];
+      if (!is_corner) continue;
+      const Vec2 t0 = (pat.sew[i] - pat.sew[prev]).normalized(), t1 = (pat.sew[(i + 1) % b] - pat.sew[i]).normalized();
+      Vec2 n = Vec2(t0.y(), -t0.x()) + Vec2(t1.y(), -t1.x());
+      if (n.norm() < 1e-9) n = Vec2(t0.y(), -t0.x());
+      n.normalize();
+      const double a = std::max(edge_allowance(piece, prev, o.allowance_mm, hem), edge_allowance(piece, i, o.allowance_mm, hem));
+      const double len = a > 0 ? std::min(o.notch_length_mm, 0.6 * a) : -o.notch_length_mm;
+      pat.marks.push_back({pat.sew[i], pat.sew[i] + len * n, MarkSegment::Kind::corner, -1, i});
+    }
+    double clearance = 0;
+    const Vec2 pole = pole_of_inaccessibility(pat.sew, 0.5, &clearance);
+    PatternLabel label;
+    label.position = pole;
+    label.height_mm = o.patch_label_height_mm > 0 ? o.patch_label_height_mm : std::clamp(0.6 * clearance, 5.0, 100.0);
+    label.text = "P" + std::to_string(piece.id);
+    pat.labels.insert(pat.labels.begin(), label);
+  }
+
+  // 4. Nesting on the roll, then move everything into the roll frame.
+  std::vector<RollPlacement> placements(np);
+  if (o.nest && np > 0) {
+    std::vector<std::vector<Vec2>> cuts;
+    for (const Pattern& p : result.patterns) cuts.push_back(p.cut);
+    NestResult nr = nest_on_roll(cuts, o.nesting);
+    placements = nr.placements;
+    result.roll_length_mm = nr.roll_length_mm;
+    result.utilization = nr.utilization;
+    result.nesting_method = nr.method;
+    result.nesting_fallback = nr.fallback;
+    result.nesting_message = nr.message;
+  } else {
+    // Side by side along x, bottoms on y = 0.
+    double x = 0, area = 0, ymax = 0;
+    for (std::size_t k = 0; k < np; ++k) {
+      Vec2 lo, hi;
+      polygon_bounds(result.patterns[k].cut, lo, hi);
+      placements[k].translation = Vec2(x - lo.x(), -lo.y());
+      x += hi.x() - lo.x() + o.nesting.spacing_mm;
+      ymax = std::max(ymax, hi.y() - lo.y());
+      area += result.patterns[k].cut_area_mm2;
+    }
+    result.nesting_method = "none";
+    result.roll_length_mm = np > 0 ? x - o.nesting.spacing_mm : 0;
+    result.roll_width_mm = std::max(o.nesting.roll_width_mm, ymax);
+    result.utilization = result.roll_length_mm > 0 ? area / (result.roll_width_mm * result.roll_length_mm) : 0;
+  }
+  for (std::size_t k = 0; k < np; ++k) {
+    Pattern& pat = result.patterns[k];
+    const RollPlacement& pl = placements[k];
+    for (Vec2& p : pat.sew) p = pl.apply(p);
+    for (Vec2& p : pat.cut) p = pl.apply(p);
+    for (MarkSegment& m : pat.marks) {
+      m.a = pl.apply(m.a);
+      m.b = pl.apply(m.b);
+    }
+    for (PatternLabel& l : pat.labels) {
+      l.position = pl.apply(l.position);
+      l.angle += pl.rotation;
+    }
+    pat.linear = rotation(pl.rotation) * pat.linear;
+    pat.offset = pl.translation;
+    pat.roll_rotation = pl.rotation;
+  }
+  return result;
+}
+
+}  // namespace velum

@@ -1,0 +1,176 @@
+#pragma once
+// Fabrication patterns (DESIGN.md "Fabrication", paper section 4 end: "we
+// flatten each patch and pack the resulting 2D patterns"): every flattened
+// patch becomes a closed sewing (weld) line in real units, a cut line offset by
+// the seam allowance, prestress compensation along warp and weft, labels,
+// matching marks along the seams and corner marks, nested on a fabric roll.
+//
+// Coordinates of the results are millimetres at real size, in the roll frame:
+// x along the roll length (the warp), y across the roll width, y up, the roll
+// occupies [0, roll_length_mm] x [0, roll_width_mm]. Patterns are never
+// mirrored: the side facing the viewer is the side whose boundary is
+// counter-clockwise in the flattening.
+#include <cmath>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "velum/core/mesh.hpp"
+#include "velum/fabricate/nesting.hpp"
+#include "velum/fabricate/polygon2d.hpp"
+
+namespace velum {
+
+/// Unit of the real size (what `PatternOptions::scale` converts model units into).
+enum class LengthUnit { mm, cm, m, in };
+/// Millimetres in one unit (1, 10, 1000, 25.4).
+double millimetres_per(LengthUnit unit);
+/// "mm", "cm", "m", "in".
+std::string_view to_string(LengthUnit unit);
+/// Parses "mm" | "cm" | "m" | "in"; throws InvalidInputError otherwise.
+LengthUnit parse_length_unit(std::string_view text);
+
+/// One flattened patch as the developability stage hands it over.
+struct PatternPiece {
+  int id = -1;                       ///< patch id (printed as "P<id>"); unique over the pieces
+  Eigen::MatrixX2d uv;               ///< #n by 2 flat vertex positions, model units
+  std::vector<int> boundary;         ///< #b ordered boundary loop of uv rows, counter-clockwise, not closed
+  /// #b global mesh vertex id of each boundary vertex: the two sides of a seam
+  /// agree on them, which orients every seam (from its end with the lower id)
+  /// so that matching marks land at corresponding places. Required when any
+  /// edge is a seam; may be empty for a piece with free edges only.
+  std::vector<int> boundary_global;
+  /// #b seam id of boundary edge i (boundary[i] -> boundary[(i+1) % b]), or -1
+  /// for a free mesh boundary edge (hemmed). A seam id is a curve shared by
+  /// exactly two pieces; its edges form one contiguous run on each of them
+  /// (a seam id with several runs on the same pair is split by end vertices).
+  std::vector<int> edge_seam;
+  /// #b (or empty): 1 where the boundary vertex is a layout corner. Vertices
+  /// where the seam id changes are marked as corners too.
+  std::vector<char> corner;
+  /// Optional direction in uv (radians from +u) to lay along the warp (e.g.
+  /// the main stress direction); NaN lets `PatternOptions::orientation` choose.
+  double warp_angle = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// How the warp direction of a piece is chosen when the piece does not give one.
+enum class PatternOrientation {
+  min_area_rect,   ///< longer side of the minimal-area bounding rectangle of the convex hull
+  principal_axes,  ///< major axis of the area moments of the outline
+  as_given,        ///< +u is the warp
+};
+
+/// Corner treatment of the allowance offset.
+enum class AllowanceJoin { round, miter, square };
+
+struct PatternOptions {
+  LengthUnit units = LengthUnit::m;  ///< unit that `scale` converts model units into (and the DXF unit)
+  double scale = 1.0;                ///< real length = model length x scale, in `units`; > 0
+  double allowance_mm = 10.0;        ///< seam allowance at real size (mm); 0 cuts on the sewing line
+  double hem_mm = -1.0;              ///< allowance of free (hemmed) edges, mm; negative = allowance_mm
+  AllowanceJoin join = AllowanceJoin::round;
+  /// Prestress compensation: the pattern is shrunk by these percentages along
+  /// the warp (roll length, x) and the weft (roll width, y) so that it reaches
+  /// its flattened size when tensioned. In [0, 50).
+  double warp_shrink_percent = 0.0;
+  double weft_shrink_percent = 0.0;
+  PatternOrientation orientation = PatternOrientation::min_area_rect;
+  double mark_spacing_mm = 500.0;    ///< at most this far between matching marks along a seam
+  double notch_length_mm = 5.0;      ///< notch (matching/corner mark) length, capped at 60% of the allowance
+  double seam_label_height_mm = 10.0;
+  double patch_label_height_mm = 0;  ///< 0 = from the pattern size (60% of the label's clearance, 5..100 mm)
+  bool nest = true;                  ///< false: leave patterns at their local origin, side by side along x
+  NestOptions nesting;               ///< roll width, spacing between parts, rotations
+};
+
+/// A short segment drawn on a pattern: a matching notch across a seam or a corner mark.
+struct MarkSegment {
+  enum class Kind { notch, corner };
+  Vec2 a = Vec2::Zero();  ///< on the sewing line
+  Vec2 b = Vec2::Zero();  ///< into the allowance (inwards when the allowance is 0)
+  Kind kind = Kind::notch;
+  int seam = -1;          ///< seam id of a notch, -1 for a corner
+  int index = -1;         ///< notch number along the seam (1, 2, ... in seam direction); corner: boundary index
+};
+
+/// A text label: the patch id, or a seam id with its partner patch.
+struct PatternLabel {
+  Vec2 position = Vec2::Zero();  ///< centre of the text
+  double angle = 0;              ///< baseline direction, radians counter-clockwise from +x
+  double height_mm = 10;
+  std::string text;
+  int seam = -1;                 ///< -1 for the patch label
+};
+
+/// One side of a seam on a pattern.
+struct SeamSide {
+  int seam = -1;             ///< seam id
+  int run = 0;               ///< which run of that seam id (0 unless the seam id has several curves)
+  std::string name;          ///< "S<id>" or "S<id>.<run>"
+  int partner = -1;          ///< id of the piece on the other side
+  int first_edge = 0;        ///< boundary edge index where the run starts (counter-clockwise)
+  int num_edges = 0;
+  bool forward = true;       ///< counter-clockwise order runs in seam direction (from the lower global id)
+  double length_mm = 0;      ///< length of the sewing line along this side (after compensation)
+  double matched_length_mm = 0;  ///< mean length of the two sides: marks are spaced on it
+  int num_marks = 0;         ///< matching notches on this side (the same on the other side)
+};
+
+/// One finished pattern. All geometry in mm, roll frame.
+struct Pattern {
+  int id = -1;                 ///< the piece id
+  int piece = -1;              ///< index in the input vector
+  std::vector<Vec2> sew;       ///< sewing (weld) line: the compensated flattening, closed, counter-clockwise
+  std::vector<Vec2> cut;       ///< cut line: sew grown by the allowance, closed, counter-clockwise
+  std::vector<MarkSegment> marks;
+  std::vector<PatternLabel> labels;  ///< labels[0] is the patch label
+  std::vector<SeamSide> seams;
+  double sew_area_mm2 = 0, cut_area_mm2 = 0, sew_perimeter_mm = 0;
+  /// Affine map from the piece's uv (model units) to the roll: x = linear * uv + offset.
+  Eigen::Matrix2d linear = Eigen::Matrix2d::Identity();
+  Vec2 offset = Vec2::Zero();
+  double warp_angle = 0;       ///< uv direction laid along the warp (radians)
+  double roll_rotation = 0;    ///< rotation the nesting applied on top (0 or pi unless free rotation)
+};
+
+struct PatternsResult {
+  std::vector<Pattern> patterns;  ///< in input order
+  LengthUnit units = LengthUnit::m;
+  double scale = 1.0;
+  double roll_width_mm = 0;
+  double roll_length_mm = 0;      ///< roll used, from x = 0 to the end of the last part
+  double utilization = 0;         ///< total cut area / (roll_width x roll_length)
+  std::string nesting_method;     ///< "libnest2d", "shelf" or "none"
+  bool nesting_fallback = false;  ///< libnest2d failed or was rejected: the shelf packer was used
+  std::string nesting_message;    ///< why, when it fell back
+  std::vector<std::string> warnings;
+  int num_seams = 0;              ///< seam curves (each with two sides)
+  int num_marks = 0;              ///< matching notches over all patterns
+};
+
+/// Builds the patterns of the flattened pieces and nests them on the roll.
+/// Checks: ids unique; array sizes (#b); uv rows in range and finite; the
+/// boundary counter-clockwise and simple; each seam curve on exactly two
+/// different pieces. Throws InvalidInputError naming the piece (and seam) for
+/// a violation, or a pattern that cannot fit across the roll in any allowed
+/// orientation. A pattern whose warp orientation is too wide for the roll is
+/// turned by 90 degrees, with a warning.
+///
+/// Matching marks: each seam is directed from its end with the lower global
+/// vertex id (a closed seam starts at its lowest id, towards the lower of its
+/// two neighbours). Its n = ceil(L / mark_spacing) intervals are measured on
+/// L = the mean of the two sides' 2D lengths after compensation, and the n-1
+/// notches sit at the arc-length fractions k/n of each side, so both sides get
+/// the same number at corresponding places even when the flattening stretched
+/// one side a little more than the other.
+///
+/// Allowance: a uniform allowance is one Clipper offset of the closed outline.
+/// When hems differ from seams, the cut line is the union of the outline with
+/// the offsets of each run of same-allowance edges as open paths (round or
+/// square ends), i.e. the Minkowski sum of every edge with its own disk.
+PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& options = {});
+
+}  // namespace velum
