@@ -1,0 +1,134 @@
+// velum design INPUT|--example NAME [-o DIR] [--delta D] ... : the whole method.
+#include <cstdio>
+#include <iostream>
+
+#include "cli.hpp"
+#include "velum/core/errors.hpp"
+#include "velum/pipeline/design.hpp"
+#include "velum/report/design_files.hpp"
+
+namespace velum::app {
+
+namespace {
+
+struct DesignArgs {
+  InputArgs input;
+  std::string output;
+  std::string ground = "none";
+  std::string working = "auto";
+  std::string units = "model";
+  bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
+  DesignParams params;
+};
+
+void parse_ground(const std::string& s, DesignParams& p) {
+  if (s == "none") {
+    p.ground = GroundMode::None;
+  } else if (s == "auto") {
+    p.ground = GroundMode::Auto;
+  } else if (s.rfind("z=", 0) == 0) {
+    p.ground = GroundMode::Height;
+    try {
+      size_t used = 0;
+      p.ground_height = std::stod(s.substr(2), &used);
+      if (used != s.size() - 2) throw std::invalid_argument("trailing characters");
+    } catch (const std::exception&) {
+      throw InvalidInputError("--ground " + s + ": expected z=NUMBER");
+    }
+  } else {
+    throw InvalidInputError("--ground " + s + ": expected auto, none or z=VALUE");
+  }
+}
+
+}  // namespace
+
+void print_table_row(const DesignSummary& s, std::FILE* out) {
+  std::fprintf(out, "%-4s %-4s %-7s %-7s %-7s %-7s %-7s %-6s %s\n", "#P", "#A", "AvgE", "MaxE", "AvgD", "MaxD",
+               "delta", "seams", "time");
+  std::fprintf(out, "%-4d %-4d %-7.2f %-7.2f %-7.2f %-7.2f %-7.2f %-6.2f %.2fs\n", s.patches, s.anchors,
+               s.avg_error_pct, s.max_error_pct, s.avg_distortion_pct, s.max_distortion_pct, s.delta_pct,
+               s.seam_length, s.time_s);
+}
+
+void register_design(CLI::App& app, Registry& registry) {
+  auto a = std::make_shared<DesignArgs>();
+  auto* sub = app.add_subcommand("design", "Design a tensile structure: patches, anchors and flat patterns");
+  add_input_options(sub, a->input);
+  DesignParams& p = a->params;
+  sub->add_option("-o,--output", a->output, "Output folder (default INPUTNAME.velum)");
+  sub->add_option("--delta", p.delta_max, "Allowed deviation from the input, fraction of the bbox diagonal")
+      ->capture_default_str();
+  sub->add_option("--max-stretch", p.max_avg_stretch, "Allowed mean edge stretch of the patterns (fraction)")
+      ->capture_default_str();
+  sub->add_option("--max-stretch-peak", p.max_max_stretch, "Allowed max edge stretch of the patterns (fraction)")
+      ->capture_default_str();
+  sub->add_option("--w-anchor", p.w_anchor, "Cost of one anchor (paper eq. 3)")->capture_default_str();
+  sub->add_option("--anchor-spacing", p.anchor_spacing, "Spacing of anchor candidates along patch sides (fraction)")
+      ->capture_default_str();
+  sub->add_option("--ground", a->ground, "Ground anchors: none, auto (lowest boundary) or z=VALUE")
+      ->capture_default_str();
+  sub->add_flag("--exact", a->exact, "Select anchors with the exact MILP (CBC; small meshes only)");
+  sub->add_option("--alignment", p.field_alignment, "Cross-field alignment to curvature")->capture_default_str();
+  sub->add_option("--seeds", p.num_seeds, "Candidate path seeds")->capture_default_str();
+  sub->add_option("--seed", p.seed, "Random seed of the candidate seeds")->capture_default_str();
+  sub->add_option("--max-paths", p.max_paths, "Cap on inserted paths")->capture_default_str();
+  sub->add_option("--time-limit", p.time_limit_s, "Time limit of the refinement in seconds")->capture_default_str();
+  sub->add_flag("--no-simplify", a->no_simplify, "Skip the simplification (path removal)");
+  sub->add_flag("--no-finalize", a->no_finalize, "Skip the finalization (shrinking delta)");
+  sub->add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
+  sub->add_option("--working-mesh", a->working, "Remesh the input: auto, force or skip")->capture_default_str();
+  sub->add_option("--units", a->units, "Name of the input's length unit, recorded in design.json")
+      ->capture_default_str();
+  sub->add_flag("--json", a->json, "Print the summary as JSON on stdout");
+  sub->add_flag("--force", a->force, "Replace an existing output folder");
+  sub->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
+
+  registry.add(sub, [a]() {
+    DesignParams params = a->params;
+    parse_ground(a->ground, params);
+    params.anchor_solver = a->exact ? AnchorSolver::Exact : AnchorSolver::Fast;
+    params.simplify = !a->no_simplify;
+    params.finalize = !a->no_finalize;
+    if (a->working == "auto")
+      params.working.mode = WorkingMeshMode::automatic;
+    else if (a->working == "force")
+      params.working.mode = WorkingMeshMode::force;
+    else if (a->working == "skip")
+      params.working.mode = WorkingMeshMode::skip;
+    else
+      throw InvalidInputError("--working-mesh " + a->working + ": expected auto, force or skip");
+    validate(params);
+
+    const Surface surface = load_input(a->input);
+    const std::string out_dir = a->output.empty() ? input_stem(a->input) + ".velum" : a->output;
+    OutputDir dir(out_dir, a->force);  // fails early when the folder exists
+
+    const DesignResult r = design(surface.mesh, params, stderr_progress(a->quiet));
+
+    DesignInput in;
+    in.path = a->input.example.empty() ? a->input.file : "example:" + a->input.example;
+    in.vertices = surface.mesh.num_vertices();
+    in.faces = surface.mesh.num_faces();
+    in.bbox_diagonal = r.bbox_diagonal;
+    in.units = a->units;
+    in.warnings = surface.report.warnings;
+    const nlohmann::json doc = design_json(r, in, params, VELUM_VERSION);
+    write_design_files(dir.file(""), r, doc);
+    dir.commit();
+
+    if (a->json) {
+      print_json(doc["summary"]);
+    } else if (!a->quiet) {
+      print_table_row(r.summary, stdout);
+    }
+    if (!r.valid) {
+      std::cerr << "velum design: no valid design: " << r.reason << " (the best layout is in " << out_dir
+                << ", marked invalid)\n";
+      return int(kNoDesign);
+    }
+    if (!a->quiet) std::cerr << "velum design: wrote " << out_dir << "\n";
+    return int(kOk);
+  });
+}
+
+}  // namespace velum::app

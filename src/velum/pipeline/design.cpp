@@ -1,0 +1,387 @@
+#include "velum/pipeline/design.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/field/cross_field.hpp"
+#include "velum/mesh/distance.hpp"
+#include "velum/mesh/surface.hpp"
+
+namespace velum {
+
+int Evaluation::num_unsolved() const {
+  int n = 0;
+  for (const auto& p : patches) n += p.solved ? 0 : 1;
+  return n;
+}
+
+void validate(const DesignParams& p) {
+  auto bad = [](const std::string& what) { throw InvalidInputError("design: " + what); };
+  if (!(p.delta_max > 0 && p.delta_max < 1)) bad("delta_max must be in (0, 1) (a fraction of the bbox diagonal)");
+  if (!(p.membrane_share > 0 && p.membrane_share <= 1)) bad("membrane_share must be in (0, 1]");
+  if (!(p.max_avg_stretch > 0 && p.max_avg_stretch < 1)) bad("max_avg_stretch must be in (0, 1)");
+  if (!(p.max_max_stretch >= p.max_avg_stretch && p.max_max_stretch < 1))
+    bad("max_max_stretch must be in [max_avg_stretch, 1)");
+  if (!(p.w_anchor >= 0)) bad("w_anchor must be >= 0");
+  if (!(p.anchor_spacing > 0 && p.anchor_spacing < 1)) bad("anchor_spacing must be in (0, 1)");
+  if (p.num_seeds < 1 || p.num_seeds > 100000) bad("num_seeds must be in [1, 100000]");
+  if (p.max_paths < 0) bad("max_paths must be >= 0");
+  if (!(p.time_limit_s > 0)) bad("time_limit_s must be > 0");
+  if (p.finalize_steps < 0 || p.finalize_steps > 30) bad("finalize_steps must be in [0, 30]");
+  if (p.threads < 0) bad("threads must be >= 0");
+  if (!(p.field_alignment >= 0)) bad("field_alignment must be >= 0");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Everything the evaluations of one design share.
+struct Context {
+  const DesignParams& params;
+  const ProgressFn& progress;
+  Clock::time_point start;
+  TriMesh work;        // normalized working mesh
+  Topology topo;
+  std::vector<DesignStep> history;
+
+  void say(std::string_view stage, double fraction, const std::string& message) const {
+    if (progress) progress(stage, fraction, message);
+  }
+  bool out_of_time() const { return seconds_since(start) > params.time_limit_s; }
+};
+
+MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n) {
+  MembraneOptions o;
+  o.delta_max = delta * p.membrane_share;
+  o.w_anchor = p.w_anchor;
+  o.solver = p.anchor_solver;
+  o.anchor_spacing = p.anchor_spacing;
+  o.ground = p.ground;
+  o.ground_height = ground_height_n;
+  // Determinism: stop by the evaluation cap, not by the clock (the clock is a
+  // last resort far beyond what the cap takes).
+  o.time_limit_s = std::max(30.0, p.time_limit_s);
+  return o;
+}
+
+DevelopOptions develop_options(const DesignParams& p) {
+  DevelopOptions o;
+  o.max_avg_stretch = p.max_avg_stretch;
+  o.max_max_stretch = p.max_max_stretch;
+  o.threads = p.threads;
+  return o;
+}
+
+// Membrane (anchors for delta) + developability + per-patch verdict of the
+// layout currently held by ps, against the target positions ps.vertices().
+Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const MembraneSolver* solver_in, double delta,
+                           double ground_height_n) {
+  const auto t0 = Clock::now();
+  const DesignParams& p = ctx.params;
+  const Layout& layout = ps.layout();
+  Evaluation ev;
+  ev.delta = delta;
+  ev.topology_valid = layout.valid;
+  ev.patches.resize(layout.num_patches());
+  for (int i = 0; i < layout.num_patches(); ++i) {
+    const Patch& patch = layout.patches[i];
+    auto& v = ev.patches[i];
+    v.id = patch.id;
+    v.faces = static_cast<int>(patch.faces.size());
+    v.corners = static_cast<int>(patch.corners.size());
+    v.topology_ok = patch.valid();
+  }
+  if (!layout.valid) {
+    ev.time_s = seconds_since(t0);
+    return ev;
+  }
+  const TriMesh target = ps.smoothed_mesh();
+  const MembraneOptions mo = membrane_options(p, delta, ground_height_n);
+  std::optional<MembraneSolver> own;
+  if (!solver_in) own.emplace(target, ctx.topo, layout, mo);
+  const MembraneSolver& solver = solver_in ? *solver_in : *own;
+  ev.membrane = solver.solve(mo);
+  ev.membrane_feasible = ev.membrane.feasible;
+
+  std::vector<int> fixed;
+  fixed.reserve(ev.membrane.anchors.size());
+  for (const auto& a : ev.membrane.anchors) fixed.push_back(a.vertex);
+  const TriMesh membrane{ev.membrane.positions, target.F};
+  ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, develop_options(p));
+
+  // Per-vertex deviation after developability, against the target positions.
+  const double diag = bbox_diagonal(target.V);
+  const Eigen::VectorXd dev = (ev.develop.V - target.V).rowwise().norm() / diag;
+  std::vector<double> patch_err(layout.num_patches(), 0.0);
+  for (int f = 0; f < target.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      double& e = patch_err[layout.face_patch[f]];
+      e = std::max(e, dev[target.F(f, k)]);
+    }
+  // The vertex bound leaves a little room for the distance between vertices.
+  const double vertex_delta = 0.97 * delta;
+  ev.all_solved = true;
+  for (size_t i = 0; i < ev.patches.size(); ++i) {
+    auto& v = ev.patches[i];
+    const PatchMap& map = ev.develop.patches[i];
+    v.bijective = map.bijective;
+    v.avg_d = map.avg_d;
+    v.max_d = map.max_d;
+    v.max_error = patch_err[i];
+    v.solved = v.topology_ok && v.bijective && v.max_error <= vertex_delta && map.within_limit;
+    ev.all_solved = ev.all_solved && v.solved;
+  }
+  ev.time_s = seconds_since(t0);
+  return ev;
+}
+
+std::vector<char> unsolved_mask(const Evaluation& ev) {
+  std::vector<char> mask(ev.patches.size(), 0);
+  for (size_t i = 0; i < ev.patches.size(); ++i) mask[i] = ev.patches[i].solved ? 0 : 1;
+  return mask;
+}
+
+void log_step(Context& ctx, const char* stage, const PathSystem& ps, const Evaluation* ev, bool accepted) {
+  DesignStep s;
+  s.stage = stage;
+  s.paths = ps.num_paths();
+  s.patches = ps.layout().num_patches();
+  if (ev) {
+    s.solved = static_cast<int>(ev->patches.size()) - ev->num_unsolved();
+    s.anchors = ev->membrane.num_anchors();
+    s.delta = ev->delta;
+  }
+  s.accepted = accepted;
+  s.time_s = seconds_since(ctx.start);
+  ctx.history.push_back(s);
+  ctx.say(stage, -1,
+          std::to_string(s.paths) + " paths, " + std::to_string(s.patches) + " patches, " + std::to_string(s.solved) +
+              "/" + std::to_string(s.patches) + " solved, " + std::to_string(s.anchors) + " anchors" +
+              (accepted ? "" : " (rejected)"));
+}
+
+}  // namespace
+
+DesignResult design(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
+  validate(params);
+  if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
+  Context ctx{params, progress, Clock::now(), {}, {}, {}};
+  DesignResult result;
+
+  // --- normalize: bbox centre to the origin, diagonal 1
+  const double diag = bbox_diagonal(input.V);
+  if (!(diag > 0) || !std::isfinite(diag)) throw InvalidInputError("design: the input has a zero or infinite extent");
+  const Eigen::RowVector3d centre = 0.5 * (input.V.colwise().maxCoeff() + input.V.colwise().minCoeff());
+  const TriMesh input_n{(input.V.rowwise() - centre) / diag, input.F};
+  auto to_input = [&](const Eigen::MatrixX3d& Vn) -> Eigen::MatrixX3d {
+    return (Vn * diag).rowwise() + centre;
+  };
+  const double ground_height_n = (params.ground_height - centre.z()) / diag;
+  result.bbox_diagonal = diag;
+
+  // --- working mesh
+  auto t = Clock::now();
+  ctx.say("working", -1, "checking the mesh resolution");
+  WorkingMeshOptions wo = params.working;
+  wo.distance.threads = params.threads;
+  const WorkingMeshResult wm = working_mesh(input_n, wo);
+  const Surface surf = make_surface(wm.mesh, "working mesh");
+  ctx.work = surf.mesh;
+  ctx.topo = surf.topology;
+  result.remeshed = wm.remeshed;
+  result.working_mesh_reason = wm.reason;
+  result.summary.working_mesh_distance_pct = 100.0 * wm.distance_to_input.hausdorff;
+  result.timings.working_mesh = seconds_since(t);
+  ctx.say("working", -1, wm.reason + " (" + std::to_string(ctx.work.num_vertices()) + " vertices)");
+
+  // --- cross field
+  t = Clock::now();
+  ctx.say("field", -1, "curvature-aligned cross field");
+  CrossFieldOptions fo;
+  fo.alignment = params.field_alignment;
+  const CrossField field = compute_cross_field(ctx.work, ctx.topo, fo);
+  result.timings.field = seconds_since(t);
+  ctx.say("field", -1, std::to_string(field.singularities.size()) + " singularities");
+
+  // --- candidate paths
+  t = Clock::now();
+  PathSystemOptions po;
+  po.num_seeds = params.num_seeds;
+  po.seed = params.seed;
+  PathSystem ps(ctx.work, ctx.topo, field, po);
+  result.timings.candidates = seconds_since(t);
+  ctx.say("paths", -1, std::to_string(ps.candidates().size()) + " candidate paths");
+
+  // --- refinement: topology first, then the geometric verdict
+  t = Clock::now();
+  int inserted_total = 0;
+  std::string failure;
+  auto insert_through = [&](const std::vector<char>& mask) {
+    if (ps.num_paths() >= params.max_paths) return false;
+    InsertResult r = ps.insert_next(mask);
+    if (!r.inserted && !mask.empty()) r = ps.insert_next({});
+    if (r.inserted) ++inserted_total;
+    return r.inserted;
+  };
+  while (!ps.layout().valid) {
+    std::vector<char> mask(ps.layout().num_patches(), 0);
+    for (int i = 0; i < ps.layout().num_patches(); ++i) mask[i] = ps.layout().patches[i].valid() ? 0 : 1;
+    const bool ok = insert_through(mask);
+    log_step(ctx, "topology", ps, nullptr, ok);
+    if (!ok || ctx.out_of_time()) break;
+  }
+  std::optional<Evaluation> best;  // the last evaluation of a topologically valid layout
+  if (!ps.layout().valid) {
+    failure = "no path set cuts the surface into disk patches within " + std::to_string(params.max_paths) +
+              " paths (" + std::to_string(ps.num_paths()) + " inserted)";
+  } else {
+    for (;;) {
+      Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
+      log_step(ctx, "refine", ps, &ev, true);
+      const bool solved = ev.all_solved;
+      const std::vector<char> mask = unsolved_mask(ev);
+      best = std::move(ev);
+      if (solved) break;
+      if (ctx.out_of_time()) {
+        failure = "time limit of " + std::to_string(params.time_limit_s) + " s reached during refinement";
+        break;
+      }
+      if (!insert_through(mask)) {
+        failure = ps.num_paths() >= params.max_paths
+                      ? "the path cap (" + std::to_string(params.max_paths) + ") was reached with " +
+                            std::to_string(best->num_unsolved()) + " patches unsolved"
+                      : "no candidate path is left to refine " + std::to_string(best->num_unsolved()) +
+                            " unsolved patches";
+        break;
+      }
+      // Topology may break (e.g. a path ending inside a patch): keep inserting.
+      while (!ps.layout().valid && !ctx.out_of_time()) {
+        std::vector<char> tmask(ps.layout().num_patches(), 0);
+        for (int i = 0; i < ps.layout().num_patches(); ++i) tmask[i] = ps.layout().patches[i].valid() ? 0 : 1;
+        if (!insert_through(tmask)) break;
+        log_step(ctx, "topology", ps, nullptr, true);
+      }
+      if (!ps.layout().valid) {
+        failure = "the layout could not be made topologically valid again";
+        break;
+      }
+    }
+  }
+  result.timings.refine = seconds_since(t);
+  result.summary.paths_inserted = inserted_total;
+
+  const bool solved = failure.empty() && best && best->all_solved;
+
+  // --- simplification: remove paths in reverse insertion order while valid
+  t = Clock::now();
+  if (solved && params.simplify) {
+    for (int i = ps.num_paths() - 1; i >= 0; --i) {
+      if (ctx.out_of_time()) break;
+      const TracedPath saved = ps.paths()[i];
+      ps.remove_path(i);
+      bool keep_removed = false;
+      if (ps.layout().valid) {
+        Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
+        keep_removed = ev.all_solved;
+        log_step(ctx, "simplify", ps, &ev, keep_removed);
+        if (keep_removed) best = std::move(ev);
+      } else {
+        log_step(ctx, "simplify", ps, nullptr, false);
+      }
+      if (!keep_removed) ps.insert_path(saved);
+    }
+    if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
+      best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
+  }
+  result.timings.simplify = seconds_since(t);
+
+  // --- finalization: shrink delta_max by bisection while the design stays valid
+  t = Clock::now();
+  if (solved && params.finalize && params.finalize_steps > 0) {
+    const MembraneSolver solver(ps.smoothed_mesh(), ctx.topo, ps.layout(),
+                                membrane_options(params, params.delta_max, ground_height_n));
+    // The smallest delta any anchor set can reach is that of all candidates.
+    double lo = 0.0, hi = params.delta_max;
+    for (int step = 0; step < params.finalize_steps && !ctx.out_of_time(); ++step) {
+      const double mid = 0.5 * (lo + hi);
+      Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);
+      const bool ok = ev.all_solved;
+      log_step(ctx, "finalize", ps, &ev, ok);
+      if (ok) {
+        hi = mid;
+        best = std::move(ev);
+      } else {
+        lo = mid;
+      }
+    }
+  }
+  result.timings.finalize = seconds_since(t);
+
+  // --- the result, back in input units
+  t = Clock::now();
+  result.target = TriMesh{to_input(ps.vertices()), ctx.work.F};
+  result.layout = ps.layout();
+  result.layout.seam_length *= diag;
+  result.paths = ps.paths();
+  if (best && best->membrane.positions.rows() > 0) {
+    const Evaluation& ev = *best;
+    result.membrane = TriMesh{to_input(ev.develop.V), ctx.work.F};
+    result.patterns = ev.develop.patches;
+    for (auto& pm : result.patterns) pm.uv *= diag;
+    result.anchors = ev.membrane.anchors;
+    for (auto& a : result.anchors) {
+      a.position = (a.position * diag + centre.transpose()).eval();
+      a.force *= diag;
+    }
+    result.patch_verdicts = ev.patches;
+    result.summary.delta_pct = 100.0 * ev.delta;
+    result.summary.equilibrium_residual = ev.membrane.residual;
+    result.summary.max_displacement_pct = ev.develop.max_displacement;
+    result.summary.avg_distortion_pct = ev.develop.avg_d;
+    result.summary.max_distortion_pct = ev.develop.max_d;
+    // Two-sided error of the final membrane against the input surface.
+    DistanceOptions dopt;
+    dopt.threads = params.threads;
+    const HausdorffResult h = two_sided_distance(TriMesh{ev.develop.V, ctx.work.F}, input_n, dopt);
+    result.summary.avg_error_pct = 100.0 * 0.5 * (h.a_to_b.mean + h.b_to_a.mean);
+    result.summary.max_error_pct = 100.0 * h.hausdorff;
+    result.summary.all_patches_valid = ev.all_solved;
+    if (solved && result.summary.max_error_pct > result.summary.delta_pct) {
+      // The vertex bound did not carry over to the surface (e.g. a coarse
+      // working mesh): report the delta the membrane really meets.
+      result.summary.delta_pct = result.summary.max_error_pct;
+    }
+  } else {
+    result.membrane = result.target;
+    result.patch_verdicts = best ? best->patches : std::vector<PatchVerdict>{};
+  }
+  result.timings.measure = seconds_since(t);
+  result.summary.patches = result.layout.num_patches();
+  result.summary.anchors = static_cast<int>(result.anchors.size());
+  result.summary.seam_length = result.layout.seam_length / diag;
+  result.summary.paths_final = ps.num_paths();
+  result.valid = solved && result.summary.all_patches_valid &&
+                 result.summary.max_error_pct <= 100.0 * params.delta_max * (1 + 1e-9);
+  if (!result.valid) {
+    result.reason = !failure.empty() ? failure
+                    : !result.summary.all_patches_valid
+                        ? "some patches are not solved after simplification"
+                        : "the membrane deviates " + std::to_string(result.summary.max_error_pct) +
+                              "% from the input, more than delta_max";
+  }
+  result.history = std::move(ctx.history);
+  result.timings.total = seconds_since(ctx.start);
+  result.summary.time_s = result.timings.total;
+  return result;
+}
+
+}  // namespace velum

@@ -1,0 +1,142 @@
+#pragma once
+// The whole method end to end (paper sections 3, 5 "Layout Updating" and
+// "Simplification", 6; DESIGN.md "Verdict and refinement"):
+//
+//   working mesh -> cross field -> paths until the layout is topologically
+//   valid -> [membrane + anchors -> developability -> per-patch verdict ->
+//   insert a path through the unresolved patches]* -> simplification (remove
+//   paths in reverse order while the design stays valid) -> finalization
+//   (shrink delta_max by bisection while the design stays valid) -> final map.
+//
+// Everything runs on a copy of the input scaled to bbox diagonal 1; the result
+// is given back in the input's units. Errors are measured against the input.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "velum/core/mesh.hpp"
+#include "velum/develop/develop.hpp"
+#include "velum/layout/layout.hpp"
+#include "velum/layout/path_system.hpp"
+#include "velum/membrane/membrane.hpp"
+#include "velum/mesh/remesh.hpp"
+
+namespace velum {
+
+/// Every parameter of a design (CLI options map 1:1 to these fields).
+struct DesignParams {
+  /// Allowed two-sided distance between the membrane and the input, fraction of the bbox diagonal.
+  double delta_max = 0.02;
+  /// Share of delta_max the anchor problem may use; the rest is left for the
+  /// developability step (which moves vertices) and for sampling between vertices.
+  double membrane_share = 0.8;
+  /// Edge-stretch limits of the flat patterns (fractions): mean and max over triangles.
+  double max_avg_stretch = 0.01;
+  double max_max_stretch = 0.03;
+  /// Anchor problem (paper eq. 3-5).
+  double w_anchor = 10.0;
+  double anchor_spacing = 0.05;
+  GroundMode ground = GroundMode::None;
+  double ground_height = 0.0;  ///< input units (GroundMode::Height)
+  AnchorSolver anchor_solver = AnchorSolver::Fast;
+  /// Cross-field alignment weight.
+  double field_alignment = 1.0;
+  /// Candidate paths: farthest-point seeds (two candidates each) and their seed.
+  int num_seeds = 40;
+  std::uint64_t seed = 1;
+  /// Caps of the refinement.
+  int max_paths = 40;
+  double time_limit_s = 120.0;
+  /// Stages that can be switched off.
+  bool simplify = true;
+  bool finalize = true;
+  /// Bisection steps of the finalization.
+  int finalize_steps = 6;
+  /// Threads for flattening and distance queries (0 = all hardware threads).
+  int threads = 0;
+  /// Working mesh (remeshing of fine or sliver-ridden inputs).
+  WorkingMeshOptions working;
+};
+
+/// The verdict of one patch.
+struct PatchVerdict {
+  int id = -1;
+  int faces = 0;
+  int corners = 0;
+  bool topology_ok = false;   ///< disk, not self-glued
+  bool bijective = false;
+  double avg_d = 0, max_d = 0;   ///< percent
+  double max_error = 0;          ///< max vertex deviation after developability, fraction of the diagonal
+  bool solved = false;
+};
+
+/// One evaluation of a layout (membrane + developability + verdict).
+struct Evaluation {
+  bool topology_valid = false;
+  bool membrane_feasible = false;
+  MembraneResult membrane;
+  DevelopResult develop;
+  std::vector<PatchVerdict> patches;
+  bool all_solved = false;
+  double delta = 0;       ///< the delta_max it was evaluated with (fraction)
+  double time_s = 0;
+  int num_unsolved() const;
+};
+
+/// A line of the refinement history, for the report.
+struct DesignStep {
+  std::string stage;      ///< "topology", "refine", "simplify", "finalize"
+  int paths = 0, patches = 0, solved = 0, anchors = 0;
+  double delta = 0;       ///< fraction
+  bool accepted = false;
+  double time_s = 0;      ///< since the start
+};
+
+struct DesignTimings {
+  double working_mesh = 0, field = 0, candidates = 0, refine = 0, simplify = 0, finalize = 0, measure = 0, total = 0;
+};
+
+/// The Table-1 row and friends; errors and distortions in percent.
+struct DesignSummary {
+  int patches = 0;
+  int anchors = 0;
+  double avg_error_pct = 0, max_error_pct = 0;        ///< two-sided, membrane vs input
+  double avg_distortion_pct = 0, max_distortion_pct = 0;
+  double delta_pct = 0;                                ///< the final delta_max
+  double seam_length = 0;                              ///< bbox diagonals
+  bool all_patches_valid = false;
+  double equilibrium_residual = 0;
+  double max_displacement_pct = 0;                     ///< developability step
+  int paths_inserted = 0, paths_final = 0;
+  double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)
+  double time_s = 0;
+};
+
+struct DesignResult {
+  bool valid = false;
+  std::string reason;                 ///< why not valid (empty when valid)
+  // All geometry in input units.
+  TriMesh target;                     ///< working mesh (the layout lives on it)
+  TriMesh membrane;                   ///< final tensile surface, same connectivity as target
+  Layout layout;
+  std::vector<TracedPath> paths;
+  std::vector<PatchMap> patterns;     ///< flat maps, uv in input units
+  std::vector<Anchor> anchors;        ///< positions in input units
+  std::vector<PatchVerdict> patch_verdicts;
+  DesignSummary summary;
+  DesignTimings timings;
+  std::vector<DesignStep> history;
+  bool remeshed = false;
+  std::string working_mesh_reason;
+  double bbox_diagonal = 0;           ///< of the input
+};
+
+/// Designs a tensile structure for the (cleaned) input mesh. Never throws for
+/// a mesh that has no valid design: the best layout found is returned with
+/// valid = false and the reason. Throws InvalidInputError for bad parameters.
+DesignResult design(const TriMesh& input, const DesignParams& params = {}, const ProgressFn& progress = {});
+
+/// Checks the parameters; throws InvalidInputError naming the bad one.
+void validate(const DesignParams& params);
+
+}  // namespace velum

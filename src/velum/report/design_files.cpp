@@ -1,0 +1,238 @@
+#include "velum/report/design_files.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+#include "velum/core/errors.hpp"
+#include "velum/mesh/io.hpp"
+
+namespace velum {
+
+using nlohmann::json;
+
+namespace {
+
+json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+const char* ground_name(GroundMode g) {
+  switch (g) {
+    case GroundMode::None: return "none";
+    case GroundMode::Auto: return "auto";
+    case GroundMode::Height: return "height";
+  }
+  return "none";
+}
+
+const char* anchor_kind_name(AnchorKind k) { return k == AnchorKind::Fixed ? "ground" : "pillar"; }
+
+json params_json(const DesignParams& p) {
+  return {
+      {"delta_max", p.delta_max},
+      {"membrane_share", p.membrane_share},
+      {"max_avg_stretch", p.max_avg_stretch},
+      {"max_max_stretch", p.max_max_stretch},
+      {"w_anchor", p.w_anchor},
+      {"anchor_spacing", p.anchor_spacing},
+      {"ground", ground_name(p.ground)},
+      {"ground_height", p.ground_height},
+      {"anchor_solver", p.anchor_solver == AnchorSolver::Exact ? "exact" : "fast"},
+      {"field_alignment", p.field_alignment},
+      {"num_seeds", p.num_seeds},
+      {"seed", p.seed},
+      {"max_paths", p.max_paths},
+      {"time_limit_s", p.time_limit_s},
+      {"simplify", p.simplify},
+      {"finalize", p.finalize},
+      {"finalize_steps", p.finalize_steps},
+      {"threads", p.threads},
+      {"working_mesh",
+       {{"mode", p.working.mode == WorkingMeshMode::force  ? "force"
+                 : p.working.mode == WorkingMeshMode::skip ? "skip"
+                                                           : "auto"},
+        {"max_vertices", p.working.max_vertices},
+        {"edge_length_rel", p.working.edge_length_rel}}},
+  };
+}
+
+void check(std::ostream& out, const std::string& path) {
+  out.flush();
+  if (!out) throw IOError("write_design_files: cannot write " + path);
+}
+
+}  // namespace
+
+Eigen::Vector3i patch_color(int i) {
+  // Golden-ratio hues, alternating lightness; deterministic.
+  const double h = std::fmod(0.13 + 0.618033988749895 * i, 1.0);
+  const double s = 0.55, v = (i % 2) ? 0.80 : 0.95;
+  const double c = v * s, x = c * (1 - std::fabs(std::fmod(h * 6, 2.0) - 1)), m = v - c;
+  double r = 0, g = 0, b = 0;
+  switch (static_cast<int>(h * 6) % 6) {
+    case 0: r = c, g = x; break;
+    case 1: r = x, g = c; break;
+    case 2: g = c, b = x; break;
+    case 3: g = x, b = c; break;
+    case 4: r = x, b = c; break;
+    default: r = c, b = x; break;
+  }
+  return {int(std::lround(255 * (r + m))), int(std::lround(255 * (g + m))), int(std::lround(255 * (b + m)))};
+}
+
+json summary_json(const DesignSummary& s) {
+  return {
+      {"patches", s.patches},
+      {"anchors", s.anchors},
+      {"avg_error_pct", s.avg_error_pct},
+      {"max_error_pct", s.max_error_pct},
+      {"avg_distortion_pct", s.avg_distortion_pct},
+      {"max_distortion_pct", s.max_distortion_pct},
+      {"delta_pct", s.delta_pct},
+      {"seam_length", s.seam_length},
+      {"all_patches_valid", s.all_patches_valid},
+      {"equilibrium_residual", s.equilibrium_residual},
+      {"max_displacement_pct", s.max_displacement_pct},
+      {"paths_inserted", s.paths_inserted},
+      {"paths_final", s.paths_final},
+      {"working_mesh_distance_pct", s.working_mesh_distance_pct},
+      {"time_s", s.time_s},
+  };
+}
+
+json design_json(const DesignResult& r, const DesignInput& input, const DesignParams& params,
+                 const std::string& version) {
+  json patches = json::array();
+  for (const auto& p : r.patch_verdicts)
+    patches.push_back({{"id", p.id},
+                       {"faces", p.faces},
+                       {"corners", p.corners},
+                       {"valid", p.solved},
+                       {"topology_ok", p.topology_ok},
+                       {"bijective", p.bijective},
+                       {"avg_distortion_pct", p.avg_d},
+                       {"max_distortion_pct", p.max_d},
+                       {"max_error_pct", 100.0 * p.max_error}});
+  json anchors = json::array();
+  for (const auto& a : r.anchors)
+    anchors.push_back({{"vertex", a.vertex},
+                       {"position", vec_json(a.position)},
+                       {"kind", anchor_kind_name(a.kind)},
+                       {"force", vec_json(a.force)},
+                       {"force_norm", a.force.norm()}});
+  json history = json::array();
+  for (const auto& s : r.history)
+    history.push_back({{"stage", s.stage},
+                       {"paths", s.paths},
+                       {"patches", s.patches},
+                       {"solved", s.solved},
+                       {"anchors", s.anchors},
+                       {"delta_pct", 100.0 * s.delta},
+                       {"accepted", s.accepted}});
+  json timings = {{"working_mesh", r.timings.working_mesh}, {"field", r.timings.field},
+                  {"candidates", r.timings.candidates},     {"refine", r.timings.refine},
+                  {"simplify", r.timings.simplify},         {"finalize", r.timings.finalize},
+                  {"measure", r.timings.measure},           {"total", r.timings.total}};
+  json history_times = json::array();
+  for (const auto& s : r.history) history_times.push_back(s.time_s);
+  timings["history"] = history_times;
+  return {
+      {"schema", 1},
+      {"version", version},
+      {"valid", r.valid},
+      {"reason", r.reason},
+      {"input",
+       {{"path", input.path},
+        {"vertices", input.vertices},
+        {"faces", input.faces},
+        {"bbox_diagonal", input.bbox_diagonal},
+        {"units", input.units},
+        {"warnings", input.warnings}}},
+      {"working_mesh",
+       {{"remeshed", r.remeshed},
+        {"reason", r.working_mesh_reason},
+        {"vertices", r.target.num_vertices()},
+        {"faces", r.target.num_faces()},
+        {"distance_to_input_pct", r.summary.working_mesh_distance_pct}}},
+      {"params", params_json(params)},
+      {"summary", summary_json(r.summary)},
+      {"patches", patches},
+      {"anchors", anchors},
+      {"history", history},
+      {"timings_s", timings},
+  };
+}
+
+void pattern_uv_layout(const DesignResult& r, Eigen::MatrixX2d& uv, Eigen::MatrixX3i& uv_faces) {
+  int total = 0;
+  for (const auto& p : r.patterns) total += static_cast<int>(p.uv.rows());
+  uv.resize(total, 2);
+  uv_faces.setConstant(r.membrane.num_faces(), 3, 0);
+  int offset = 0;
+  double x = 0;
+  const double gap = 0.02 * std::max(r.bbox_diagonal, 1e-12);
+  for (const auto& p : r.patterns) {
+    const int n = static_cast<int>(p.uv.rows());
+    if (n == 0) continue;
+    const Eigen::RowVector2d lo = p.uv.colwise().minCoeff(), hi = p.uv.colwise().maxCoeff();
+    for (int i = 0; i < n; ++i) uv.row(offset + i) = p.uv.row(i) - lo + Eigen::RowVector2d(x, 0);
+    for (int f = 0; f < static_cast<int>(p.faces.size()); ++f)
+      for (int k = 0; k < 3; ++k) uv_faces(p.faces[f], k) = offset + p.F(f, k);
+    x += (hi - lo).x() + gap;
+    offset += n;
+  }
+}
+
+void write_design_files(const std::string& dir, const DesignResult& r, const json& design_doc) {
+  {
+    const std::string path = dir + "/design.json";
+    std::ofstream out(path);
+    out << design_doc.dump(2) << "\n";
+    check(out, path);
+  }
+  // membrane.obj: final surface with the flat patterns as vt.
+  std::vector<int> groups(r.membrane.num_faces(), 0);
+  for (int f = 0; f < r.membrane.num_faces() && f < r.layout.face_patch.size(); ++f) groups[f] = r.layout.face_patch[f];
+  Eigen::MatrixX2d uv;
+  Eigen::MatrixX3i uv_faces;
+  ObjWriteOptions oo;
+  oo.face_groups = &groups;
+  if (!r.patterns.empty()) {
+    pattern_uv_layout(r, uv, uv_faces);
+    oo.uv = &uv;
+    oo.uv_faces = &uv_faces;
+  }
+  write_obj(dir + "/membrane.obj", r.membrane, oo);
+  // layout.ply: target coloured by patch.
+  Eigen::MatrixX3i colors(r.target.num_faces(), 3);
+  for (int f = 0; f < r.target.num_faces(); ++f)
+    colors.row(f) = patch_color(f < r.layout.face_patch.size() ? r.layout.face_patch[f] : 0).transpose();
+  write_ply(dir + "/layout.ply", r.target, &colors);
+  // seams.obj: one polyline per path on the target.
+  {
+    std::vector<std::vector<int>> lines;
+    for (const auto& p : r.paths) {
+      std::vector<int> l = p.vertices;
+      if (p.closed && !l.empty()) l.push_back(l.front());
+      lines.push_back(std::move(l));
+    }
+    ObjWriteOptions so;
+    so.lines = &lines;
+    TriMesh points{r.target.V, Eigen::MatrixX3i(0, 3)};
+    write_obj(dir + "/seams.obj", points, so);
+  }
+  // anchors.csv
+  {
+    const std::string path = dir + "/anchors.csv";
+    std::ofstream out(path);
+    out << "id,vertex,x,y,z,kind,fx,fy,fz,force\n" << std::setprecision(10);
+    for (size_t i = 0; i < r.anchors.size(); ++i) {
+      const Anchor& a = r.anchors[i];
+      out << i << "," << a.vertex << "," << a.position.x() << "," << a.position.y() << "," << a.position.z() << ","
+          << anchor_kind_name(a.kind) << "," << a.force.x() << "," << a.force.y() << "," << a.force.z() << ","
+          << a.force.norm() << "\n";
+    }
+    check(out, path);
+  }
+}
+
+}  // namespace velum
