@@ -22,6 +22,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include <Eigen/Geometry>
+
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 
@@ -414,8 +416,10 @@ Surface make_surface(const PolygonMesh& raw, const std::string& source, const Cl
           throw TopologyError(where + "the surface is not orientable (like a Moebius band): no choice of face "
                               "orientations is consistent; the contradiction closes at edge (" + std::to_string(a) + ", " +
                               std::to_string(b) + ") from " + fmt_point(V, a) + " to " + fmt_point(V, b) +
-                              " between input faces " + std::to_string(tri_src[f]) + " and " + std::to_string(tri_src[g]) +
-                              " (vertices numbered from 0 in file order)");
+                              (tri_src[f] == tri_src[g]
+                                   ? " inside input face " + std::to_string(tri_src[f]) + " (a polygon split into triangles)"
+                                   : " between input faces " + std::to_string(tri_src[f]) + " and " + std::to_string(tri_src[g])) +
+                              " (vertices and faces numbered from 0 in file order)");
         }
       }
     }

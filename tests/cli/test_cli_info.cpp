@@ -1,0 +1,179 @@
+// `velum info` through the real binary: exit codes, JSON keys, the messages for
+// bad input, and every mesh of the data folder (accepted, or refused with the reason).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <vector>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+fs::path temp_dir() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("velum_test_cli_info_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// Runs `velum ARGS`, capturing stdout, stderr and the exit code.
+Run velum(const std::string& args) {
+  const fs::path out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
+  const std::string cmd = shell_quote(VELUM_CLI) + " " + args + " >" + shell_quote(out.string()) + " 2>" +
+                          shell_quote(err.string());
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::string write_text(const std::string& name, const std::string& text) {
+  const fs::path p = temp_dir() / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p.string();
+}
+
+std::string data(const std::string& f) { return std::string(VELUM_DATA_DIR) + "/" + f; }
+
+}  // namespace
+
+TEST(CliInfo, JsonHasTheDocumentedKeys) {
+  const Run r = velum("info " + shell_quote(data("hypar_quad.obj")) + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"vertices", "faces", "boundary_loops", "components", "euler_characteristic", "bbox_diagonal",
+                          "warnings", "min_angle_deg", "edge_length", "bbox"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["vertices"], 81);
+  EXPECT_EQ(j["faces"], 128);  // 64 quads, two triangles each
+  EXPECT_EQ(j["boundary_loops"], 1);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_EQ(j["euler_characteristic"], 1);
+  EXPECT_EQ(j["genus"], 0);
+  // COMPAS hypar: 5 x 5 plan, z from 0 to 3.
+  EXPECT_NEAR(j["bbox_diagonal"].get<double>(), std::sqrt(25.0 + 25.0 + 9.0), 1e-9);
+  EXPECT_EQ(j["bbox"]["min"][2], 0.0);
+  EXPECT_EQ(j["bbox"]["max"][2], 3.0);
+  EXPECT_LE(j["edge_length"]["min"].get<double>(), j["edge_length"]["mean"].get<double>());
+  EXPECT_LE(j["edge_length"]["mean"].get<double>(), j["edge_length"]["max"].get<double>());
+  EXPECT_NEAR(j["min_angle_deg"].get<double>(), 37.5, 0.1);
+  ASSERT_TRUE(j["warnings"].is_array());
+  EXPECT_EQ(j["warnings"].size(), 1u);  // the triangulation
+}
+
+TEST(CliInfo, TextOutputAndExamples) {
+  const Run r = velum("info " + shell_quote(data("spot.ply")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("vertices:         2930"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("faces:            5856"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(closed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("genus:            0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("warnings:         none"), std::string::npos) << r.out;
+  const Run e = velum("info --example hypar --json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json j = nlohmann::json::parse(e.out);
+  EXPECT_GT(j["faces"].get<int>(), 0);
+  EXPECT_TRUE(j["warnings"].empty());
+  EXPECT_EQ(j["source"], "example:hypar");
+}
+
+TEST(CliInfo, LargestComponentOption) {
+  const Run all = velum("info " + shell_quote(data("platonic_shelf.obj")) + " --json");
+  ASSERT_EQ(all.code, 0) << all.err;
+  const nlohmann::json a = nlohmann::json::parse(all.out);
+  EXPECT_EQ(a["components"], 5);
+  EXPECT_EQ(a["faces"], 80);
+  EXPECT_EQ(a["genus"], nullptr);
+  const Run one = velum("info " + shell_quote(data("platonic_shelf.obj")) + " --json --largest-component");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const nlohmann::json b = nlohmann::json::parse(one.out);
+  EXPECT_EQ(b["components"], 1);
+  EXPECT_EQ(b["faces"], 36);
+  EXPECT_EQ(b["euler_characteristic"], 2);
+}
+
+TEST(CliInfo, BadInputGivesExitCode3AndTheReason) {
+  struct Case {
+    std::string file, content, expect;
+  };
+  const std::vector<Case> cases = {
+      {"missing.obj", "", "cannot open"},
+      {"mesh.xyz", "1 2 3\n", "unknown mesh format"},
+      {"trunc.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2\n", "truncated"},
+      {"badnum.obj", "v 0 0 0\nv 1 zero 0\nv 0 1 0\nf 1 2 3\n", "line 2: bad number 'zero'"},
+      {"nan.obj", "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n", "not finite"},
+      {"range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "out of range"},
+      {"empty.obj", "# nothing\n", "empty mesh"},
+      {"two.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", "face has 2 vertices"},
+      {"flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "nothing left after cleaning"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.file);
+    const std::string path = c.content.empty() ? (temp_dir() / c.file).string() : write_text(c.file, c.content);
+    const Run r = velum("info " + shell_quote(path));
+    EXPECT_EQ(r.code, 3);
+    EXPECT_NE(r.err.find("velum info: error:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.file), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  EXPECT_EQ(velum("info").code, 3);  // neither file nor example
+  EXPECT_EQ(velum("info --example no_such_shape").code, 3);
+}
+
+TEST(CliInfo, EveryDataMeshIsAcceptedOrRefusedWithItsReason) {
+  // The refused ones and the exact reason; every other mesh must load.
+  const std::map<std::string, std::string> refused = {
+      {"triple_vierbein.obj", "20 non-manifold edges"},
+      {"hourglass_ico.obj", "1 non-manifold vertex"},
+      {"moebius.obj", "not orientable"},
+  };
+  int accepted = 0;
+  for (const auto& entry : fs::directory_iterator(VELUM_DATA_DIR)) {
+    const std::string name = entry.path().filename().string();
+    if (name == "SOURCES.md") continue;
+    SCOPED_TRACE(name);
+    const Run r = velum("info --json " + shell_quote(entry.path().string()));
+    auto it = refused.find(name);
+    if (it != refused.end()) {
+      EXPECT_EQ(r.code, 3);
+      EXPECT_NE(r.err.find(name + ": " + it->second), std::string::npos) << r.err;
+    } else {
+      ASSERT_EQ(r.code, 0) << r.err;
+      const nlohmann::json j = nlohmann::json::parse(r.out);
+      EXPECT_GT(j["faces"].get<int>(), 0);
+      EXPECT_GT(j["bbox_diagonal"].get<double>(), 0);
+      ++accepted;
+    }
+  }
+  EXPECT_EQ(accepted, 17);
+}
