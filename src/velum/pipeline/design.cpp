@@ -1,5 +1,7 @@
 #include "velum/pipeline/design.hpp"
 
+#include "velum/pipeline/stages.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -58,28 +60,6 @@ struct Context {
   }
   bool out_of_time() const { return seconds_since(start) > params.time_limit_s; }
 };
-
-MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n) {
-  MembraneOptions o;
-  o.delta_max = delta * p.membrane_share;
-  o.w_anchor = p.w_anchor;
-  o.solver = p.anchor_solver;
-  o.anchor_spacing = p.anchor_spacing;
-  o.ground = p.ground;
-  o.ground_height = ground_height_n;
-  // Determinism: stop by the evaluation cap, not by the clock (the clock is a
-  // last resort far beyond what the cap takes).
-  o.time_limit_s = std::max(30.0, p.time_limit_s);
-  return o;
-}
-
-DevelopOptions develop_options(const DesignParams& p) {
-  DevelopOptions o;
-  o.max_avg_stretch = p.max_avg_stretch;
-  o.max_max_stretch = p.max_max_stretch;
-  o.threads = p.threads;
-  return o;
-}
 
 // Membrane (anchors for delta) + developability + per-patch verdict of the
 // layout currently held by ps, against the target positions ps.vertices().
@@ -177,47 +157,24 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   Context ctx{params, progress, Clock::now(), {}, {}, {}};
   DesignResult result;
 
-  // --- normalize: bbox centre to the origin, diagonal 1
-  const double diag = bbox_diagonal(input.V);
-  if (!(diag > 0) || !std::isfinite(diag)) throw InvalidInputError("design: the input has a zero or infinite extent");
-  const Eigen::RowVector3d centre = 0.5 * (input.V.colwise().maxCoeff() + input.V.colwise().minCoeff());
-  const TriMesh input_n{(input.V.rowwise() - centre) / diag, input.F};
-  auto to_input = [&](const Eigen::MatrixX3d& Vn) -> Eigen::MatrixX3d {
-    return (Vn * diag).rowwise() + centre;
-  };
-  const double ground_height_n = (params.ground_height - centre.z()) / diag;
+  // --- normalize, working mesh, cross field, candidate paths
+  const PreparedSurface prep = prepare_surface(input, params, progress);
+  const TriMesh& input_n = prep.input_n;
+  const double diag = prep.diag;
+  const Eigen::RowVector3d centre = prep.centre;
+  const double ground_height_n = prep.height_to_normalized(params.ground_height);
+  ctx.work = prep.work;
+  ctx.topo = prep.topo;
   result.bbox_diagonal = diag;
+  result.remeshed = prep.remeshed;
+  result.working_mesh_reason = prep.working_reason;
+  result.summary.working_mesh_distance_pct = 100.0 * prep.working_distance;
+  result.timings.working_mesh = prep.time_working_s;
+  result.timings.field = prep.time_field_s;
 
-  // --- working mesh
   auto t = Clock::now();
-  ctx.say("working", -1, "checking the mesh resolution");
-  WorkingMeshOptions wo = params.working;
-  wo.distance.threads = params.threads;
-  const WorkingMeshResult wm = working_mesh(input_n, wo);
-  const Surface surf = make_surface(wm.mesh, "working mesh");
-  ctx.work = surf.mesh;
-  ctx.topo = surf.topology;
-  result.remeshed = wm.remeshed;
-  result.working_mesh_reason = wm.reason;
-  result.summary.working_mesh_distance_pct = 100.0 * wm.distance_to_input.hausdorff;
-  result.timings.working_mesh = seconds_since(t);
-  ctx.say("working", -1, wm.reason + " (" + std::to_string(ctx.work.num_vertices()) + " vertices)");
-
-  // --- cross field
-  t = Clock::now();
-  ctx.say("field", -1, "curvature-aligned cross field");
-  CrossFieldOptions fo;
-  fo.alignment = params.field_alignment;
-  const CrossField field = compute_cross_field(ctx.work, ctx.topo, fo);
-  result.timings.field = seconds_since(t);
-  ctx.say("field", -1, std::to_string(field.singularities.size()) + " singularities");
-
-  // --- candidate paths
-  t = Clock::now();
-  PathSystemOptions po;
-  po.num_seeds = params.num_seeds;
-  po.seed = params.seed;
-  PathSystem ps(ctx.work, ctx.topo, field, po);
+  std::unique_ptr<PathSystem> ps_owner = make_path_system(prep, params);
+  PathSystem& ps = *ps_owner;
   result.timings.candidates = seconds_since(t);
   ctx.say("paths", -1, std::to_string(ps.candidates().size()) + " candidate paths");
 
@@ -328,13 +285,13 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
 
   // --- the result, back in input units
   t = Clock::now();
-  result.target = TriMesh{to_input(ps.vertices()), ctx.work.F};
+  result.target = TriMesh{prep.to_input(ps.vertices()), ctx.work.F};
   result.layout = ps.layout();
   result.layout.seam_length *= diag;
   result.paths = ps.paths();
   if (best && best->membrane.positions.rows() > 0) {
     const Evaluation& ev = *best;
-    result.membrane = TriMesh{to_input(ev.develop.V), ctx.work.F};
+    result.membrane = TriMesh{prep.to_input(ev.develop.V), ctx.work.F};
     result.patterns = ev.develop.patches;
     for (auto& pm : result.patterns) pm.uv *= diag;
     result.anchors = ev.membrane.anchors;

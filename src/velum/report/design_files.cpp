@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <map>
 
 #include "velum/core/errors.hpp"
 #include "velum/mesh/io.hpp"
@@ -233,6 +234,43 @@ void write_design_files(const std::string& dir, const DesignResult& r, const jso
     }
     check(out, path);
   }
+}
+
+void write_outline_svg(const std::string& path, const DesignResult& r) {
+  Eigen::MatrixX2d uv;
+  Eigen::MatrixX3i uv_faces;
+  pattern_uv_layout(r, uv, uv_faces);
+  const Eigen::RowVector2d lo = uv.rows() ? Eigen::RowVector2d(uv.colwise().minCoeff()) : Eigen::RowVector2d::Zero();
+  const Eigen::RowVector2d hi = uv.rows() ? Eigen::RowVector2d(uv.colwise().maxCoeff()) : Eigen::RowVector2d::Ones();
+  const double w = std::max(hi.x() - lo.x(), 1e-9), h = std::max(hi.y() - lo.y(), 1e-9);
+  const double margin = 0.02 * std::max(w, h);
+  std::ofstream out(path);
+  out << std::setprecision(9);
+  out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\""
+      << lo.x() - margin << " " << -hi.y() - margin << " " << w + 2 * margin << " " << h + 2 * margin << "\">\n";
+  int offset = 0;
+  for (size_t i = 0; i < r.patterns.size(); ++i) {
+    const PatchMap& p = r.patterns[i];
+    // Boundary edges of the patch: edges of its local faces used once.
+    std::map<std::pair<int, int>, int> count;
+    for (int f = 0; f < p.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = p.F(f, k), b = p.F(f, (k + 1) % 3);
+        ++count[{std::min(a, b), std::max(a, b)}];
+      }
+    const Eigen::Vector3i c = patch_color(p.id);
+    out << "<g id=\"patch_" << p.id << "\" fill=\"none\" stroke=\"rgb(" << c.x() << "," << c.y() << "," << c.z()
+        << ")\" stroke-width=\"" << 0.002 * std::max(w, h) << "\">\n";
+    for (const auto& [e, n] : count) {
+      if (n != 1) continue;
+      const auto a = uv.row(offset + e.first), b = uv.row(offset + e.second);
+      out << "<line x1=\"" << a.x() << "\" y1=\"" << -a.y() << "\" x2=\"" << b.x() << "\" y2=\"" << -b.y() << "\"/>\n";
+    }
+    out << "</g>\n";
+    offset += static_cast<int>(p.uv.rows());
+  }
+  out << "</svg>\n";
+  check(out, path);
 }
 
 }  // namespace velum

@@ -39,4 +39,8 @@ void write_design_files(const std::string& dir, const DesignResult& r, const nlo
 /// and per face the three uv indices (#F by 3).
 void pattern_uv_layout(const DesignResult& r, Eigen::MatrixX2d& uv, Eigen::MatrixX3i& uv_faces);
 
+/// A quick-look SVG of the flat patterns' outlines side by side (model units,
+/// not the fabrication export: see fabricate/export.hpp for that).
+void write_outline_svg(const std::string& path, const DesignResult& r);
+
 }  // namespace velum

@@ -1,0 +1,199 @@
+// Per-stage commands: velum membrane and velum flatten run the pipeline's
+// first stages with a fixed number of greedy paths, so each stage can be
+// inspected on its own.
+#include <chrono>
+#include <fstream>
+#include <iostream>
+
+#include "cli.hpp"
+#include "velum/core/errors.hpp"
+#include "velum/pipeline/stages.hpp"
+#include "velum/report/design_files.hpp"
+
+namespace velum::app {
+
+namespace {
+
+struct StageArgs {
+  InputArgs input;
+  std::string output;
+  std::string ground = "none";
+  int paths = 0;
+  bool json = false, force = false, quiet = false, exact = false;
+  DesignParams params;
+};
+
+void add_stage_options(CLI::App* sub, StageArgs& a) {
+  add_input_options(sub, a.input);
+  sub->add_option("-o,--output", a.output, "Output folder")->required();
+  sub->add_option("--paths", a.paths, "Paths to insert after the layout is topologically valid")->capture_default_str();
+  sub->add_option("--delta", a.params.delta_max, "Allowed deviation, fraction of the bbox diagonal")
+      ->capture_default_str();
+  sub->add_option("--ground", a.ground, "Ground anchors: none, auto or z=VALUE")->capture_default_str();
+  sub->add_flag("--exact", a.exact, "Exact anchor selection (MILP with CBC; small meshes)");
+  sub->add_option("--seed", a.params.seed, "Seed of the candidate paths")->capture_default_str();
+  sub->add_option("--threads", a.params.threads, "Threads (0 = all cores)")->capture_default_str();
+  sub->add_flag("--json", a.json, "Print the summary as JSON on stdout");
+  sub->add_flag("--force", a.force, "Replace an existing output folder");
+  sub->add_flag("-q,--quiet", a.quiet, "No progress on stderr");
+}
+
+// Shared: prepare, insert paths, solve the membrane (full delta: the stage
+// commands show the anchor problem itself, without the design's margin).
+struct StageRun {
+  PreparedSurface prep;
+  std::unique_ptr<PathSystem> ps;
+  MembraneResult membrane;
+  TriMesh target;  // normalized
+};
+
+StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const ProgressFn& progress) {
+  if (a.ground == "none") params.ground = GroundMode::None;
+  else if (a.ground == "auto") params.ground = GroundMode::Auto;
+  else if (a.ground.rfind("z=", 0) == 0) {
+    params.ground = GroundMode::Height;
+    try {
+      params.ground_height = std::stod(a.ground.substr(2));
+    } catch (const std::exception&) {
+      throw InvalidInputError("--ground " + a.ground + ": expected z=NUMBER");
+    }
+  } else {
+    throw InvalidInputError("--ground " + a.ground + ": expected auto, none or z=VALUE");
+  }
+  if (a.paths < 0) throw InvalidInputError("--paths must be >= 0");
+  params.anchor_solver = a.exact ? AnchorSolver::Exact : AnchorSolver::Fast;
+  params.membrane_share = 1.0;
+  validate(params);
+  const Surface surface = load_input(a.input);
+  StageRun run;
+  run.prep = prepare_surface(surface.mesh, params, progress);
+  run.ps = make_path_system(run.prep, params);
+  insert_paths(*run.ps, a.paths, params);
+  if (!run.ps->layout().valid)
+    throw InvalidInputError("the layout is not topologically valid after " + std::to_string(run.ps->num_paths()) +
+                            " paths (patches must be disks); try more --paths");
+  run.target = run.ps->smoothed_mesh();
+  if (progress) progress("membrane", -1, "selecting anchors");
+  run.membrane = solve_membrane(run.target, run.prep.topo, run.ps->layout(),
+                                membrane_options(params, params.delta_max,
+                                                 run.prep.height_to_normalized(params.ground_height)));
+  return run;
+}
+
+void write_anchors_csv(const std::string& path, const std::vector<Anchor>& anchors, const PreparedSurface& prep) {
+  std::ofstream out(path);
+  out << "id,vertex,x,y,z,kind,fx,fy,fz,force\n";
+  out.precision(10);
+  for (size_t i = 0; i < anchors.size(); ++i) {
+    const Anchor& an = anchors[i];
+    const Vec3 p = prep.to_input(an.position.transpose()).row(0).transpose();
+    const Vec3 f = an.force * prep.diag;
+    out << i << "," << an.vertex << "," << p.x() << "," << p.y() << "," << p.z() << ","
+        << (an.kind == AnchorKind::Fixed ? "ground" : "pillar") << "," << f.x() << "," << f.y() << "," << f.z() << ","
+        << f.norm() << "\n";
+  }
+  out.flush();
+  if (!out) throw IOError("cannot write " + path);
+}
+
+}  // namespace
+
+void register_stage_commands(CLI::App& app, Registry& registry) {
+  {
+    auto a = std::make_shared<StageArgs>();
+    auto* sub = app.add_subcommand("membrane", "Layout with N paths, then the tensile membrane and its anchors");
+    add_stage_options(sub, *a);
+    registry.add(sub, [a]() {
+      const auto t0 = std::chrono::steady_clock::now();
+      DesignParams params = a->params;
+      OutputDir dir(a->output, a->force);
+      StageRun run = run_membrane_stage(*a, params, stderr_progress(a->quiet));
+      const MembraneResult& m = run.membrane;
+      std::vector<int> groups(run.target.num_faces());
+      for (int f = 0; f < run.target.num_faces(); ++f) groups[f] = run.ps->layout().face_patch[f];
+      ObjWriteOptions oo;
+      oo.face_groups = &groups;
+      write_obj(dir.file("membrane.obj"), TriMesh{run.prep.to_input(m.positions), run.target.F}, oo);
+      write_anchors_csv(dir.file("anchors.csv"), m.anchors, run.prep);
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      nlohmann::json j = {{"feasible", m.feasible},
+                          {"anchors", m.num_anchors()},
+                          {"candidates", m.num_candidates},
+                          {"patches", run.ps->layout().num_patches()},
+                          {"paths", run.ps->num_paths()},
+                          {"max_deviation_pct", 100.0 * m.max_deviation},
+                          {"avg_deviation_pct", 100.0 * m.mean_deviation},
+                          {"delta_pct", 100.0 * params.delta_max},
+                          {"equilibrium_residual", m.residual},
+                          {"solver", a->exact ? "exact" : "fast"},
+                          {"time_s", t}};
+      write_json(dir.file("membrane.json"), j);
+      dir.commit();
+      if (a->json) print_json(j);
+      else
+        std::cout << (m.feasible ? "feasible" : "infeasible") << ": " << m.num_anchors() << " anchors, max deviation "
+                  << 100.0 * m.max_deviation << "% (delta " << 100.0 * params.delta_max << "%), residual "
+                  << m.residual << "\n";
+      return int(kOk);
+    });
+  }
+  {
+    auto a = std::make_shared<StageArgs>();
+    auto* sub = app.add_subcommand("flatten", "Layout, membrane, then the developability loop and flat patterns");
+    add_stage_options(sub, *a);
+    registry.add(sub, [a]() {
+      const auto t0 = std::chrono::steady_clock::now();
+      DesignParams params = a->params;
+      OutputDir dir(a->output, a->force);
+      auto progress = stderr_progress(a->quiet);
+      StageRun run = run_membrane_stage(*a, params, progress);
+      std::vector<int> fixed;
+      for (const auto& an : run.membrane.anchors) fixed.push_back(an.vertex);
+      if (progress) progress("develop", -1, "flattening and developability loop");
+      DevelopResult dev = develop(TriMesh{run.membrane.positions, run.target.F}, run.prep.topo,
+                                  run.ps->layout().face_patch, fixed, develop_options(params));
+      // Reuse the design-folder uv layout for patterns.obj.
+      DesignResult r;
+      r.bbox_diagonal = run.prep.diag;
+      r.membrane = TriMesh{run.prep.to_input(dev.V), run.target.F};
+      r.patterns = dev.patches;
+      for (auto& pm : r.patterns) pm.uv *= run.prep.diag;
+      Eigen::MatrixX2d uv;
+      Eigen::MatrixX3i uv_faces;
+      pattern_uv_layout(r, uv, uv_faces);
+      std::vector<int> groups(run.target.num_faces());
+      for (int f = 0; f < run.target.num_faces(); ++f) groups[f] = run.ps->layout().face_patch[f];
+      ObjWriteOptions oo;
+      oo.face_groups = &groups;
+      oo.uv = &uv;
+      oo.uv_faces = &uv_faces;
+      write_obj(dir.file("patterns.obj"), r.membrane, oo);
+      write_outline_svg(dir.file("patterns.svg"), r);
+      bool bijective = true;
+      for (const auto& pm : dev.patches) bijective = bijective && pm.bijective;
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      nlohmann::json j = {{"patches", static_cast<int>(dev.patches.size())},
+                          {"bijective", bijective},
+                          {"converged", dev.converged},
+                          {"iterations", dev.iterations},
+                          {"avg_distortion_pct", dev.avg_d},
+                          {"max_distortion_pct", dev.max_d},
+                          {"avg_distortion_initial_pct", dev.avg_d_initial},
+                          {"max_distortion_initial_pct", dev.max_d_initial},
+                          {"max_displacement_pct", dev.max_displacement},
+                          {"anchors", run.membrane.num_anchors()},
+                          {"membrane_feasible", run.membrane.feasible},
+                          {"time_s", t}};
+      write_json(dir.file("flatten.json"), j);
+      dir.commit();
+      if (a->json) print_json(j);
+      else
+        std::cout << dev.patches.size() << " patches, " << (bijective ? "all bijective" : "NOT all bijective")
+                  << ", Avg D " << dev.avg_d << "%, Max D " << dev.max_d << "% (before: " << dev.avg_d_initial
+                  << "% / " << dev.max_d_initial << "%), max displacement " << dev.max_displacement << "%\n";
+      return int(kOk);
+    });
+  }
+}
+
+}  // namespace velum::app

@@ -1,0 +1,52 @@
+#pragma once
+// The first stages of the pipeline, shared by `velum design` and the
+// per-stage commands (`velum membrane`, `velum flatten`): normalization,
+// working mesh, cross field, candidate paths, and a fixed number of greedy
+// path insertions.
+#include <memory>
+
+#include "velum/field/cross_field.hpp"
+#include "velum/layout/path_system.hpp"
+#include "velum/mesh/remesh.hpp"
+#include "velum/pipeline/design.hpp"
+
+namespace velum {
+
+/// The input scaled to diagonal 1 and its working mesh with the cross field.
+struct PreparedSurface {
+  TriMesh input_n;               ///< input, bbox centre at the origin, diagonal 1
+  TriMesh work;                  ///< working mesh (normalized units)
+  Topology topo;                 ///< of work
+  CrossField field;
+  Eigen::RowVector3d centre = Eigen::RowVector3d::Zero();  ///< input bbox centre
+  double diag = 1;               ///< input bbox diagonal
+  bool remeshed = false;
+  std::string working_reason;
+  double working_distance = 0;   ///< Hausdorff(work, input_n), normalized units
+  double time_working_s = 0, time_field_s = 0;
+
+  /// Normalized positions back to input units.
+  Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }
+  /// A height in input units (z) to normalized units.
+  double height_to_normalized(double z) const { return (z - centre.z()) / diag; }
+};
+
+/// Normalizes, picks the working mesh (params.working) and computes the cross
+/// field (params.field_alignment). Throws InvalidInputError for an empty or
+/// degenerate input.
+PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress = {});
+
+/// Candidate paths on the prepared surface (params.num_seeds, params.seed).
+std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params);
+
+/// Inserts paths greedily until the layout is topologically valid, then `extra`
+/// more (all patches allowed). Returns the number inserted; stops early when
+/// no candidate is left or params.max_paths is reached.
+int insert_paths(PathSystem& ps, int extra, const DesignParams& params);
+
+/// Membrane options of a design at the given delta (fraction) and ground height (normalized).
+MembraneOptions membrane_options(const DesignParams& params, double delta, double ground_height_n);
+/// Developability options of a design.
+DevelopOptions develop_options(const DesignParams& params);
+
+}  // namespace velum
