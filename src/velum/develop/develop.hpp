@@ -1,0 +1,91 @@
+#pragma once
+// The developability loop (paper section 4.2 and Fig. 4; DESIGN.md
+// "Flattening"): flatten every patch (Tutte + flip-free ARAP), take the 2D
+// edge lengths as rest lengths, relax the welded 3D membrane with
+// position-based dynamics (distance + bending constraints, anchors fixed),
+// re-flatten warm-started, repeat until every patch's edge stretch is within
+// the limit or an iteration cap.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "velum/core/mesh.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/develop/flatten.hpp"
+#include "velum/develop/pbd.hpp"
+
+namespace velum {
+
+struct DevelopOptions {
+  /// Limit on the mean edge stretch of a patch (fraction; DESIGN.md default 1%).
+  double max_avg_stretch = 0.01;
+  /// Limit on the max edge stretch of a patch (fraction; default 3%).
+  double max_max_stretch = 0.03;
+  /// Cap on the rounds of (PBD relaxation + re-flatten). 0 = flatten only.
+  int max_iterations = 20;
+  /// ARAP iterations of the first flattening of each patch (from Tutte).
+  int arap_iterations = 300;
+  /// ARAP iterations of each warm-started re-flattening.
+  int rearap_iterations = 60;
+  /// Relative energy decrease below which ARAP stops.
+  double arap_tolerance = 1e-7;
+  /// Gauss-Seidel sweeps of the PBD relaxation per round.
+  int pbd_iterations = 100;
+  /// PBD stiffness of the rest-length constraints, per round, in [0,1].
+  double distance_stiffness = 1.0;
+  /// PBD stiffness of the dihedral-angle constraints (targets = the input
+  /// membrane's angles), per round, in [0,1].
+  double bending_stiffness = 0.05;
+  /// Soft pull of free vertices towards their membrane positions, per round,
+  /// in [0,1]; limits drift. 0 = off.
+  double pull_stiffness = 0.0;
+  /// Threads for the per-patch flattening; 0 = all hardware threads. The
+  /// result does not depend on it.
+  int threads = 0;
+};
+
+/// One patch's flat map and statistics. Distortions are in percent (Avg D:
+/// unweighted mean over the patch's triangles), displacements in percent of
+/// the membrane's bounding-box diagonal.
+struct PatchMap {
+  int id = -1;                 ///< patch id from face_patch
+  std::vector<int> vertices;   ///< #v local -> global vertex id (ascending)
+  std::vector<int> faces;      ///< #f local -> global face id
+  Eigen::MatrixX3i F;          ///< #f by 3 local faces
+  Eigen::MatrixX2d uv;         ///< #v by 2 flat pattern (mesh units); empty when not a disk
+  bool disk = false;
+  bool bijective = false;      ///< disk, no flipped triangle, boundary not self-overlapping
+  bool within_limit = false;   ///< final avg_d / max_d within the stretch limits
+  int flipped = 0;
+  int boundary_crossings = 0;
+  int iterations = 0;          ///< rounds until within the limit (the cap when never)
+  double avg_d_initial = 0, max_d_initial = 0;  ///< distortion of the first flattening, on the membrane
+  double avg_d = 0, max_d = 0;                  ///< final distortion, on the final V
+  double avg_d_area_weighted = 0;               ///< final, weighted by 3D area
+  double area_3d = 0, area_2d = 0;              ///< final 3D area and flat area
+  double max_displacement = 0, mean_displacement = 0;  ///< of the patch's vertices, % of diagonal
+  std::string message;         ///< why it is not bijective (empty when it is)
+};
+
+struct DevelopResult {
+  Eigen::MatrixX3d V;                ///< #V by 3 membrane after the loop
+  std::vector<PatchMap> patches;     ///< ordered by patch id
+  int iterations = 0;                ///< rounds done
+  bool converged = false;            ///< every patch bijective and within the limit
+  double avg_d_initial = 0, max_d_initial = 0;  ///< over all triangles, percent
+  double avg_d = 0, max_d = 0;                  ///< over all triangles, percent
+  double max_displacement = 0, mean_displacement = 0;  ///< over all vertices, % of diagonal
+  double diagonal = 0;               ///< bbox diagonal of the input membrane
+};
+
+/// Runs the developability loop on membrane (V #V by 3, F #F by 3) with its
+/// topology, the patch of each face (face_patch, #F, ids >= 0) and the fixed
+/// anchor vertices. Patches that cannot be mapped bijectively are reported in
+/// their PatchMap, not thrown. Throws InvalidInputError for mismatched sizes,
+/// out-of-range anchors or degenerate triangles.
+DevelopResult develop(const TriMesh& membrane, const Topology& topology, const Eigen::VectorXi& face_patch,
+                      const std::vector<int>& fixed_vertices, const DevelopOptions& options = {},
+                      const ProgressFn& progress = {});
+
+}  // namespace velum
