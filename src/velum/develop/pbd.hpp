@@ -37,7 +37,8 @@ struct PbdOptions {
 
 /// Signed dihedral (bending) angle of the hinge a-b with wings c (face a,b,c)
 /// and d (face b,a,d), in (-pi, pi]; 0 when flat, positive when the wings
-/// fold towards the normal of face (a,b,c).
+/// fold away from the normal of face (a,b,c) (a ridge, as on a dome seen
+/// from its outward side), negative for a valley.
 double dihedral_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                       const Eigen::Vector3d& d);
 /// Gradient of dihedral_angle w.r.t. a, b, c, d (in that order). Returns

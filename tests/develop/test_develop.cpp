@@ -1,0 +1,211 @@
+// The developability loop (paper section 4.2, Fig. 4) and its PBD projection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/develop/develop.hpp"
+#include "velum/develop/pbd.hpp"
+#include "velum/examples/shapes.hpp"
+
+namespace velum {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Every 4th boundary vertex of the first loop.
+std::vector<int> boundary_anchors(const Topology& t, int step) {
+  std::vector<int> a;
+  for (size_t i = 0; i < t.boundary_loops[0].size(); i += step) a.push_back(t.boundary_loops[0][i]);
+  return a;
+}
+
+// Quadrants of the plan by face centroid.
+Eigen::VectorXi quadrants(const TriMesh& m) {
+  Eigen::VectorXi fp(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Vec3 c = (m.V.row(m.F(f, 0)) + m.V.row(m.F(f, 1)) + m.V.row(m.F(f, 2))) / 3.0;
+    fp(f) = (c.x() > 0 ? 1 : 0) + (c.y() > 0 ? 2 : 0);
+  }
+  return fp;
+}
+
+TEST(Pbd, DihedralGradientMatchesFiniteDifferences) {
+  const Vec3 a(0, 0, 0), b(1, 0.1, 0), c(0.4, 0.9, 0.2), d(0.6, -0.8, 0.5);
+  Vec3 g[4];
+  ASSERT_TRUE(dihedral_angle_gradient(a, b, c, d, g));
+  Vec3 p[4] = {a, b, c, d};
+  const double h = 1e-6;
+  for (int k = 0; k < 4; ++k)
+    for (int i = 0; i < 3; ++i) {
+      Vec3 q[4] = {p[0], p[1], p[2], p[3]}, r[4] = {p[0], p[1], p[2], p[3]};
+      q[k](i) += h;
+      r[k](i) -= h;
+      const double fd = (dihedral_angle(q[0], q[1], q[2], q[3]) - dihedral_angle(r[0], r[1], r[2], r[3])) / (2 * h);
+      EXPECT_NEAR(g[k](i), fd, 1e-6) << "vertex " << k << " coordinate " << i;
+    }
+  // Flat hinge: angle 0. Face (a,b,c) has normal +z; folding the wing d down
+  // (a ridge) is positive, up (a valley) negative, by atan(0.3 / 1).
+  EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0)), 0.0, 1e-15);
+  EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, -0.3)), std::atan(0.3), 1e-12);
+  EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0.3)), -std::atan(0.3), 1e-12);
+}
+
+TEST(Pbd, DistanceConstraintsReachRestLengthsAndAnchorsStay) {
+  TriMesh m = make_grid(6, 6);
+  const Topology t = build_topology(m);
+  std::vector<DistanceConstraint> dc;
+  for (int e = 0; e < t.num_edges(); ++e)
+    dc.push_back({t.edges(e, 0), t.edges(e, 1), 0.97 * (m.V.row(t.edges(e, 0)) - m.V.row(t.edges(e, 1))).norm()});
+  std::vector<double> w(m.num_vertices(), 1.0);
+  w[0] = 0;
+  Eigen::MatrixX3d X = m.V;
+  PbdOptions o;
+  o.iterations = 300;
+  o.bending_stiffness = 0;
+  pbd_project(X, w, dc, {}, nullptr, o);
+  double worst = 0;
+  for (const auto& c : dc) worst = std::max(worst, std::abs((X.row(c.a) - X.row(c.b)).norm() / c.rest - 1));
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_EQ(X.row(0), m.V.row(0));
+}
+
+TEST(Develop, DevelopableInputNeedsNoRound) {
+  const TriMesh m = make_example("vault", 16);
+  const Topology t = build_topology(m);
+  Eigen::VectorXi fp(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f) fp(f) = m.V(m.F(f, 0), 1) + m.V(m.F(f, 1), 1) + m.V(m.F(f, 2), 1) > 0 ? 1 : 0;
+  const DevelopResult r = develop(m, t, fp, boundary_anchors(t, 4));
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.iterations, 0);
+  ASSERT_EQ(r.patches.size(), 2u);
+  EXPECT_LT(r.max_d, 0.05);
+  EXPECT_EQ(r.max_displacement, 0.0);
+  for (const auto& p : r.patches) {
+    EXPECT_TRUE(p.bijective);
+    EXPECT_EQ(p.iterations, 0);
+  }
+}
+
+// Dome as one patch: ~6.5% Max D initially. With a tight limit (0.4% / 1.2%)
+// the loop must cut Max D at least 5x, end within the limit and keep the
+// vertices within delta_max = 2% of the diagonal.
+TEST(Develop, DomePatchBecomesNearlyDevelopable) {
+  const TriMesh m = make_example("dome", 16);
+  const Topology t = build_topology(m);
+  const Eigen::VectorXi fp = Eigen::VectorXi::Zero(m.num_faces());
+  const std::vector<int> anchors = boundary_anchors(t, 4);
+  DevelopOptions o;
+  o.max_avg_stretch = 0.004;
+  o.max_max_stretch = 0.012;
+  const DevelopResult r = develop(m, t, fp, anchors, o);
+  ASSERT_EQ(r.patches.size(), 1u);
+  const PatchMap& p = r.patches[0];
+  EXPECT_TRUE(p.bijective) << p.message;
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(p.max_d_initial, 3.0);
+  EXPECT_GE(p.max_d_initial / p.max_d, 5.0) << p.max_d_initial << " -> " << p.max_d;
+  EXPECT_LE(p.avg_d, 0.4);
+  EXPECT_LE(p.max_d, 1.2);
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_LT(r.max_displacement, 2.0);
+  EXPECT_GT(r.max_displacement, 0.0);
+  EXPECT_LE(r.mean_displacement, r.max_displacement);
+  for (int v : anchors) EXPECT_EQ(r.V.row(v), m.V.row(v)) << "anchor " << v;
+  // Flat area vs 3D area within the stretch bound: each edge ratio l2/l3 is in
+  // [1/(1+s), 1/(1-s)], so the area ratio is within the squares.
+  const double s = p.max_d / 100;
+  const double ratio = p.area_2d / p.area_3d;
+  EXPECT_GE(ratio, 1 / ((1 + s) * (1 + s)));
+  EXPECT_LE(ratio, 1 / ((1 - s) * (1 - s)));
+  // The membrane moved, but stays a dome: the distortion of the first map is
+  // recorded against the input.
+  EXPECT_NEAR(bbox_diagonal(r.V), r.diagonal, 0.02 * r.diagonal);
+}
+
+// Dome in 4 quadrant patches (seams shared): starts near the default limit;
+// a tight limit shows the loop works across welded seams.
+TEST(Develop, DomeQuadrantsAreWeldedAndSolved) {
+  const TriMesh m = make_example("dome", 16);
+  const Topology t = build_topology(m);
+  const Eigen::VectorXi fp = quadrants(m);
+  DevelopOptions o;
+  o.max_avg_stretch = 0.002;
+  o.max_max_stretch = 0.006;
+  const DevelopResult r = develop(m, t, fp, boundary_anchors(t, 4), o);
+  ASSERT_EQ(r.patches.size(), 4u);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(r.max_displacement, 2.0);
+  EXPECT_LE(r.max_d, 0.6);
+  EXPECT_GE(r.max_d_initial / r.max_d, 2.0);
+  int total_faces = 0;
+  for (const auto& p : r.patches) {
+    EXPECT_TRUE(p.bijective) << "patch " << p.id << ": " << p.message;
+    EXPECT_TRUE(p.within_limit);
+    EXPECT_LE(p.iterations, r.iterations);
+    EXPECT_EQ(p.uv.rows(), static_cast<int>(p.vertices.size()));
+    const double s = p.max_d / 100;
+    EXPECT_NEAR(p.area_2d / p.area_3d, 1.0, 2 * s + s * s + 1e-12);
+    total_faces += static_cast<int>(p.F.rows());
+  }
+  EXPECT_EQ(total_faces, m.num_faces());
+}
+
+TEST(Develop, ResultDoesNotDependOnThreadCount) {
+  const TriMesh m = make_example("dome", 12);
+  const Topology t = build_topology(m);
+  const Eigen::VectorXi fp = quadrants(m);
+  DevelopOptions o;
+  o.max_avg_stretch = 0.002;
+  o.max_max_stretch = 0.006;
+  o.max_iterations = 4;
+  o.threads = 1;
+  const DevelopResult r1 = develop(m, t, fp, boundary_anchors(t, 4), o);
+  o.threads = 2;
+  const DevelopResult r2 = develop(m, t, fp, boundary_anchors(t, 4), o);
+  EXPECT_GT(r1.iterations, 0);
+  EXPECT_EQ(r1.iterations, r2.iterations);
+  EXPECT_TRUE(r1.V == r2.V);
+  ASSERT_EQ(r1.patches.size(), r2.patches.size());
+  for (size_t p = 0; p < r1.patches.size(); ++p) {
+    EXPECT_TRUE(r1.patches[p].uv == r2.patches[p].uv) << "patch " << p;
+    EXPECT_EQ(r1.patches[p].max_d, r2.patches[p].max_d);
+  }
+}
+
+TEST(Develop, NonDiskPatchIsReported) {
+  // A cylinder as one patch is an annulus: reported, not thrown; the loop
+  // leaves it alone.
+  const TriMesh m = make_cylinder(16, 6);
+  const Topology t = build_topology(m);
+  const DevelopResult r = develop(m, t, Eigen::VectorXi::Zero(m.num_faces()), {});
+  ASSERT_EQ(r.patches.size(), 1u);
+  EXPECT_FALSE(r.patches[0].disk);
+  EXPECT_FALSE(r.patches[0].bijective);
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.patches[0].message.empty());
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_THROW(develop(m, t, Eigen::VectorXi::Zero(3), {}), InvalidInputError);
+  EXPECT_THROW(develop(m, t, Eigen::VectorXi::Zero(m.num_faces()), {m.num_vertices()}), InvalidInputError);
+}
+
+TEST(Develop, PullLimitsDrift) {
+  const TriMesh m = make_example("dome", 12);
+  const Topology t = build_topology(m);
+  const Eigen::VectorXi fp = Eigen::VectorXi::Zero(m.num_faces());
+  DevelopOptions o;
+  o.max_iterations = 3;
+  o.max_avg_stretch = 0.001;
+  o.max_max_stretch = 0.003;
+  const DevelopResult free = develop(m, t, fp, boundary_anchors(t, 4), o);
+  o.pull_stiffness = 0.5;
+  const DevelopResult pulled = develop(m, t, fp, boundary_anchors(t, 4), o);
+  EXPECT_LT(pulled.max_displacement, free.max_displacement);
+  EXPECT_LT(pulled.mean_displacement, free.mean_displacement);
+}
+
+}  // namespace
+}  // namespace velum
