@@ -1,0 +1,138 @@
+#pragma once
+// The state of the path insertion loop (paper section 5, "Path Insertion",
+// "Path Smoothing", "Layout Updating", "Final Path Layout Simplification";
+// DESIGN.md "DirectionGraph and paths").
+//
+// A PathSystem owns the direction graph of a cross field, the candidate paths
+// (traced once from farthest-point seeds, re-traced only when an insertion
+// blocks them), the inserted paths with what they block, the smoothed vertex
+// positions and the current layout. The pipeline drives it:
+//
+//   PathSystem ps(surface.mesh, surface.topology, field);
+//   while (...) {
+//     InsertResult r = ps.insert_next(unresolved);  // unresolved: #patches of ps.layout()
+//     if (!r.inserted) break;                        // nothing left to insert there
+//     ... evaluate ps.layout(), ps.smoothed_mesh() ...
+//   }
+//   for (int i = ps.num_paths(); i-- > 0;) { ps.remove_path(i); if (!ok) ps.insert_path(saved); }
+//
+// Rules enforced on every path (candidate or given): it is simple, it only
+// crosses inserted paths orthogonally (at a vertex where an inserted path
+// runs in direction k it may only use k+-1), never shares an edge with one,
+// and never touches the boundary end of an inserted path.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "velum/core/mesh.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/field/cross_field.hpp"
+#include "velum/layout/direction_graph.hpp"
+#include "velum/layout/layout.hpp"
+#include "velum/layout/smooth_paths.hpp"
+
+namespace velum {
+
+struct PathSystemOptions {
+  /// Farthest-point seed vertices; each gives two candidates (directions 0 and 1).
+  int num_seeds = 40;
+  /// Chooses the first seed; the others follow by farthest-point sampling from it and the boundary.
+  std::uint64_t seed = 1;
+  DirectionGraphOptions graph;
+  TraceOptions trace;
+  LayoutOptions layout;
+  /// Smooth every inserted path (and the paths it crosses) after insertion.
+  bool smooth = true;
+  SmoothOptions smoothing;
+};
+
+/// A candidate path: where it was traced from, its status and its current path.
+struct Candidate {
+  int seed_vertex = -1;
+  int direction = 0;                 ///< 0 or 1 (traced both ways: k and k+2)
+  TraceStatus status = TraceStatus::no_path;
+  TracedPath path;                   ///< valid when status == ok
+  double distance = 0;               ///< average layer distance of its nodes to inserted paths and boundary
+  int traces = 0;                    ///< how often it was traced (1 + re-traces)
+  int inserted_as = -1;              ///< index in paths() while inserted, else -1
+};
+
+struct InsertResult {
+  bool inserted = false;
+  int path = -1;          ///< index of the new path in paths()
+  int candidate = -1;     ///< index in candidates()
+  double distance = 0;    ///< its average distance (mesh units)
+  int eligible = 0;       ///< traced candidates through an allowed patch
+  int retraced = 0;       ///< candidates re-traced because this insertion blocked them
+  int failed = 0;         ///< candidates that cannot be traced any more (status != ok)
+};
+
+class PathSystem {
+public:
+  /// target: the surface the paths are traced on and projected back to
+  /// (copied, with t); field: #V frames, #E matchings. Generates and traces
+  /// the candidates. Throws InvalidInputError for a field of the wrong size
+  /// or num_seeds < 1.
+  PathSystem(const TriMesh& target, const Topology& t, const CrossField& field, const PathSystemOptions& options = {});
+
+  /// Inserts the candidate farthest (average layer distance) from the inserted
+  /// paths and the boundary among those passing through a patch p with
+  /// allowed_patches[p] (patch ids of layout(); empty = all patches). Then
+  /// smooths, re-extracts the layout and re-traces blocked candidates.
+  InsertResult insert_next(const std::vector<char>& allowed_patches = {});
+  /// Inserts a given path (e.g. one removed before). Throws InvalidInputError
+  /// when it breaks the rules above (naming the vertex or edge). Returns its index.
+  int insert_path(const TracedPath& path);
+  /// Removes path i (0 <= i < num_paths(), later indices shift down), restores
+  /// the positions of vertices no longer on any path, re-extracts the layout
+  /// and re-traces candidates that had failed.
+  void remove_path(int i);
+
+  const Layout& layout() const { return layout_; }
+  const std::vector<char>& seam_edges() const { return seam_; }
+  const std::vector<TracedPath>& paths() const { return paths_; }
+  int num_paths() const { return static_cast<int>(paths_.size()); }
+  const std::vector<Candidate>& candidates() const { return candidates_; }
+  const DirectionGraph& graph() const { return graph_; }
+  /// #V by 3 current positions (target positions moved by smoothing).
+  const Eigen::MatrixX3d& vertices() const { return vertices_; }
+  /// The target's faces on the current positions.
+  TriMesh smoothed_mesh() const { return {vertices_, target_.F}; }
+  const TriMesh& target() const { return target_; }
+  /// What later paths may not use (4#V nodes, #E edges).
+  const TraceConstraints& constraints() const { return constraints_; }
+
+private:
+  void generate_candidates();
+  void rebuild_constraints();
+  void add_constraints(const TracedPath& p);
+  void update_distance();
+  void refresh_layout();
+  bool path_blocked(const TracedPath& p) const;
+  int retrace(bool only_failed);
+  int do_insert(const TracedPath& p, int candidate, int* retraced);
+
+  TriMesh target_;
+  Topology topo_;
+  PathSystemOptions options_;
+  DirectionGraph graph_;
+  Eigen::VectorXd edge_length_;
+  double distance_cap_ = 0;
+  std::vector<Candidate> candidates_;
+  std::vector<TracedPath> paths_;
+  std::vector<int> path_candidate_;  ///< per path: candidate index or -1
+  TraceConstraints constraints_;
+  std::vector<char> seam_;
+  std::vector<int> boundary_sources_;
+  std::vector<double> distance_;     ///< 4#V layer distance
+  Eigen::MatrixX3d vertices_;
+  Layout layout_;
+};
+
+/// Farthest-point samples of the vertices by Dijkstra on the edges: the first
+/// is a vertex drawn from `seed` among the interior ones (all vertices on a
+/// mesh without interior vertices), each next one the vertex farthest from the
+/// boundary and the samples so far. Returns at most `count` distinct vertices.
+std::vector<int> farthest_point_vertices(const TriMesh& m, const Topology& t, int count, std::uint64_t seed);
+
+}  // namespace velum
