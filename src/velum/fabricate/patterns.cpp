@@ -5,6 +5,7 @@
 #include <clipper.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -176,34 +177,53 @@ std::vector<Vec2> offset_outline(const std::vector<Vec2>& sew, const PatternPiec
     off.Execute(out, amax * kScale);
     return largest_outer(out);
   }
-  // Per edge class: union of the polygon with the open-path offsets of every
-  // run of edges sharing one allowance value.
-  ClipperLib::Clipper uni;
-  uni.AddPath(poly, ClipperLib::ptSubject, true);
-  const ClipperLib::EndType ends = join == AllowanceJoin::round ? ClipperLib::etOpenRound : ClipperLib::etOpenSquare;
-  int start = 0;
-  while (start < b && edge_allowance(piece, start, allowance, hem) ==
-                          edge_allowance(piece, (start + b - 1) % b, allowance, hem))
-    ++start;
-  for (int k = 0; k < b;) {
-    const int i0 = (start + k) % b;
-    const double a = edge_allowance(piece, i0, allowance, hem);
-    ClipperLib::Path run{poly[i0]};
-    int m = 0;
-    while (k + m < b && edge_allowance(piece, (start + k + m) % b, allowance, hem) == a) {
-      run.push_back(poly[(start + k + m + 1) % b]);
-      ++m;
+  // Per edge class: union of the polygon, one rectangle per edge (pushed out
+  // by its own allowance) and a join polygon at each convex vertex.
+  ClipperLib::Paths parts{poly};
+  auto add = [&](const std::vector<Vec2>& q) {
+    if (q.size() >= 3) {
+      ClipperLib::Path path = to_path(q);
+      if (!ClipperLib::Orientation(path)) ClipperLib::ReversePath(path);
+      parts.push_back(std::move(path));
     }
-    k += m;
-    if (a <= 0) continue;
-    ClipperLib::ClipperOffset off;
-    off.ArcTolerance = 0.001 * kScale;
-    off.MiterLimit = 3.0;
-    off.AddPath(run, join_type(join), ends);
-    ClipperLib::Paths strip;
-    off.Execute(strip, a * kScale);
-    uni.AddPaths(strip, ClipperLib::ptClip, true);
+  };
+  auto normal = [&](int e) {
+    const Vec2 t = (sew[(e + 1) % b] - sew[e]).normalized();
+    return Vec2(t.y(), -t.x());  // outward for a counter-clockwise loop
+  };
+  for (int e = 0; e < b; ++e) {
+    const double a = edge_allowance(piece, e, allowance, hem);
+    const Vec2 p = sew[e], q = sew[(e + 1) % b];
+    if (a <= 0 || (q - p).norm() <= 0) continue;
+    const Vec2 n = normal(e);
+    add({p, q, q + a * n, p + a * n});
   }
+  for (int i = 0; i < b; ++i) {
+    const int e0 = (i + b - 1) % b, e1 = i;
+    const double a0 = edge_allowance(piece, e0, allowance, hem), a1 = edge_allowance(piece, e1, allowance, hem);
+    const Vec2 v = sew[i];
+    if ((sew[i] - sew[e0]).norm() <= 0 || (sew[(i + 1) % b] - v).norm() <= 0) continue;
+    const Vec2 n0 = normal(e0), n1 = normal(e1);
+    const double turn = n0.x() * n1.y() - n0.y() * n1.x();  // > 0: convex vertex
+    if (turn <= 1e-12 || std::max(a0, a1) <= 0) continue;
+    if (a0 == a1 && join == AllowanceJoin::round) {
+      // Sector from n0 to n1; chord error below 1 um.
+      const double phi = std::atan2(turn, n0.dot(n1));
+      const int steps = std::max(1, static_cast<int>(std::ceil(phi / (2 * std::acos(std::max(0.0, 1 - 0.001 / a0))))));
+      std::vector<Vec2> fan{v};
+      for (int s = 0; s <= steps; ++s) fan.push_back(v + a0 * rotation(phi * s / steps) * n0);
+      add(fan);
+      continue;
+    }
+    // Mitre: (x - v).n0 = a0 and (x - v).n1 = a1.
+    Eigen::Matrix2d m;
+    m << n0.x(), n0.y(), n1.x(), n1.y();
+    const Vec2 x = v + m.inverse() * Vec2(a0, a1);
+    if ((x - v).norm() <= 3 * std::max(a0, a1)) add({v, v + a0 * n0, x, v + a1 * n1});
+    else add({v, v + a0 * n0, v + a1 * n1});
+  }
+  ClipperLib::Clipper uni;
+  uni.AddPaths(parts, ClipperLib::ptSubject, true);
   uni.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
   return largest_outer(out);
 }
@@ -502,7 +522,10 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     }
     for (PatternLabel& l : pat.labels) {
       l.position = pl.apply(l.position);
-      l.angle += pl.rotation;
+      // Readable on the roll: the patch label along the roll, seam labels never upside down.
+      l.angle = l.seam < 0 ? 0.0 : std::remainder(l.angle + pl.rotation, 2 * std::numbers::pi);
+      if (l.angle > std::numbers::pi / 2 + 1e-9) l.angle -= std::numbers::pi;
+      if (l.angle <= -std::numbers::pi / 2 + 1e-9) l.angle += std::numbers::pi;
     }
     pat.linear = rotation(pl.rotation) * pat.linear;
     pat.offset = pl.translation;

@@ -99,7 +99,9 @@ struct MarkSegment {
 /// A text label: the patch id, or a seam id with its partner patch.
 struct PatternLabel {
   Vec2 position = Vec2::Zero();  ///< centre of the text
-  double angle = 0;              ///< baseline direction, radians counter-clockwise from +x
+  /// Baseline direction, radians counter-clockwise from +x, in (-pi/2, pi/2]
+  /// (never upside down on the roll); the patch label runs along the roll (0).
+  double angle = 0;
   double height_mm = 10;
   std::string text;
   int seam = -1;                 ///< -1 for the patch label
@@ -167,10 +169,14 @@ struct PatternsResult {
 /// the same number at corresponding places even when the flattening stretched
 /// one side a little more than the other.
 ///
-/// Allowance: a uniform allowance is one Clipper offset of the closed outline.
-/// When hems differ from seams, the cut line is the union of the outline with
-/// the offsets of each run of same-allowance edges as open paths (round or
-/// square ends), i.e. the Minkowski sum of every edge with its own disk.
+/// Allowance: a uniform allowance is one Clipper offset of the closed outline
+/// (round, mitred or squared corners). When hems differ from seams, the cut
+/// line is the union of the outline, one rectangle per edge (the edge pushed
+/// out by its own allowance) and, at each convex vertex, a join: a round
+/// sector between two edges of equal allowance (round join), otherwise the
+/// mitre where the two offset lines meet (bevelled beyond 3x the allowance).
+/// So where a seam meets a hem of allowance 0, the seam allowance ends flush
+/// with the hem line, as cut by hand.
 PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& options = {});
 
 }  // namespace velum

@@ -1,0 +1,108 @@
+// SVG exporter: plain XML text (labels stay <text>, unlike Cairo's glyph paths).
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+
+#include "velum/core/errors.hpp"
+#include "velum/fabricate/export.hpp"
+
+namespace velum {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", std::abs(v) < 5e-4 ? 0.0 : v);
+  return buf;
+}
+
+std::string escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
+  const double W = r.roll_width_mm;
+  const double L = std::max(r.roll_length_mm, 1.0);
+  // Roll y up -> SVG y down: flip, so patterns are not mirrored.
+  auto X = [](double x) { return num(x); };
+  auto Y = [W](double y) { return num(W - y); };
+  auto path_d = [&](const std::vector<Vec2>& poly) {
+    std::string d;
+    for (std::size_t i = 0; i < poly.size(); ++i)
+      d.append(i ? " L" : "M").append(X(poly[i].x())).append(",").append(Y(poly[i].y()));
+    return d + " Z";
+  };
+  std::string s;
+  s += "<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"no\"?>\n";
+  s += "<svg xmlns=\"http://www.w3.org/2000/svg\" "
+       "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" version=\"1.1\" width=\"" +
+       num(L) + "mm\" height=\"" + num(W) + "mm\" viewBox=\"0 0 " + num(L) + " " + num(W) + "\">\n";
+  s += "<title>Velum patterns</title>\n";
+  s += "<desc>" + std::to_string(r.patterns.size()) + " patterns on a roll " + num(W) + " mm wide, " + num(L) +
+       " mm used, utilization " + num(100 * r.utilization) + "%, nesting " + escape(r.nesting_method) +
+       "; 1 user unit = 1 mm</desc>\n";
+  const std::string stroke = num(o.stroke_mm);
+  if (o.draw_roll) {
+    s += "<g id=\"roll\" inkscape:groupmode=\"layer\" inkscape:label=\"roll\" fill=\"none\" stroke=\"#999999\" "
+         "stroke-width=\"" + stroke + "\">\n";
+    s += "<rect x=\"0\" y=\"0\" width=\"" + num(L) + "\" height=\"" + num(W) + "\"/>\n</g>\n";
+  }
+  s += "<g id=\"cut\" inkscape:groupmode=\"layer\" inkscape:label=\"cut\" fill=\"none\" stroke=\"#d00000\" "
+       "stroke-width=\"" + stroke + "\">\n";
+  for (const Pattern& p : r.patterns)
+    s += "<path id=\"cut-P" + std::to_string(p.id) + "\" d=\"" + path_d(p.cut) + "\"/>\n";
+  s += "</g>\n";
+  s += "<g id=\"sew\" inkscape:groupmode=\"layer\" inkscape:label=\"sew\" fill=\"none\" stroke=\"#0040c0\" "
+       "stroke-width=\"" + stroke + "\" stroke-dasharray=\"4,2\">\n";
+  for (const Pattern& p : r.patterns)
+    s += "<path id=\"sew-P" + std::to_string(p.id) + "\" d=\"" + path_d(p.sew) + "\"/>\n";
+  s += "</g>\n";
+  s += "<g id=\"marks\" inkscape:groupmode=\"layer\" inkscape:label=\"marks\" fill=\"none\" stroke=\"#008000\" "
+       "stroke-width=\"" + stroke + "\">\n";
+  for (const Pattern& p : r.patterns) {
+    if (p.marks.empty()) continue;
+    std::string d;
+    for (const MarkSegment& m : p.marks)
+    {
+      if (!d.empty()) d += ' ';
+      d.append("M").append(X(m.a.x())).append(",").append(Y(m.a.y()));
+      d.append(" L").append(X(m.b.x())).append(",").append(Y(m.b.y()));
+    }
+    s += "<path id=\"marks-P" + std::to_string(p.id) + "\" d=\"" + d + "\"/>\n";
+  }
+  s += "</g>\n";
+  s += "<g id=\"labels\" inkscape:groupmode=\"layer\" inkscape:label=\"labels\" fill=\"#000000\" stroke=\"none\" "
+       "font-family=\"sans-serif\" text-anchor=\"middle\" dominant-baseline=\"central\">\n";
+  for (const Pattern& p : r.patterns)
+    for (const PatternLabel& l : p.labels) {
+      const std::string x = X(l.position.x()), y = Y(l.position.y());
+      const double deg = -l.angle * 180 / std::numbers::pi;  // SVG rotates clockwise (y down)
+      s += "<text x=\"" + x + "\" y=\"" + y + "\" font-size=\"" + num(l.height_mm) + "\"";
+      if (std::abs(deg) > 1e-6) s += " transform=\"rotate(" + num(deg) + " " + x + " " + y + ")\"";
+      s.append(">").append(escape(l.text)).append("</text>\n");
+    }
+  s += "</g>\n</svg>\n";
+  return s;
+}
+
+void write_patterns_svg(const PatternsResult& r, const std::string& path, const SvgOptions& o) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw IOError("write_patterns_svg: cannot open '" + path + "' for writing");
+  f << patterns_svg(r, o);
+  f.close();
+  if (!f) throw IOError("write_patterns_svg: writing '" + path + "' failed");
+}
+
+}  // namespace velum

@@ -1,0 +1,159 @@
+#include <gtest/gtest.h>
+
+#include <clipper.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "fabricate/pieces.hpp"
+#include "velum/core/errors.hpp"
+#include "velum/fabricate/nesting.hpp"
+#include "velum/fabricate/patterns.hpp"
+
+using namespace velum;
+
+namespace {
+
+ClipperLib::Path to_path(const std::vector<Vec2>& poly) {
+  ClipperLib::Path p;
+  for (const Vec2& v : poly) p.emplace_back(std::llround(v.x() * 1000), std::llround(v.y() * 1000));
+  return p;
+}
+
+/// Area (mm^2) of the intersection of two polygons, each grown by `grow` mm first.
+double overlap_area(const std::vector<Vec2>& a, const std::vector<Vec2>& b, double grow) {
+  auto grown = [grow](const std::vector<Vec2>& poly) {
+    ClipperLib::ClipperOffset off;
+    off.ArcTolerance = 1;
+    off.AddPath(to_path(poly), ClipperLib::jtRound, ClipperLib::etClosedPolygon);
+    ClipperLib::Paths out;
+    off.Execute(out, grow * 1000);
+    return out;
+  };
+  ClipperLib::Clipper c;
+  c.AddPaths(grown(a), ClipperLib::ptSubject, true);
+  c.AddPaths(grown(b), ClipperLib::ptClip, true);
+  ClipperLib::Paths common;
+  c.Execute(ClipperLib::ctIntersection, common, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  double area = 0;
+  for (const auto& p : common) area += std::abs(ClipperLib::Area(p));
+  return area / 1e6;
+}
+
+/// No two parts overlap (or come closer than spacing, up to 0.02 mm), all within the roll.
+void expect_valid_layout(const std::vector<std::vector<Vec2>>& placed, double roll_width, double spacing,
+                         double roll_length) {
+  double area = 0;
+  for (std::size_t i = 0; i < placed.size(); ++i) {
+    Vec2 lo, hi;
+    polygon_bounds(placed[i], lo, hi);
+    EXPECT_GE(lo.y(), -1e-6) << "part " << i;
+    EXPECT_LE(hi.y(), roll_width + 1e-6) << "part " << i;
+    EXPECT_GE(lo.x(), -1e-6) << "part " << i;
+    EXPECT_LE(hi.x(), roll_length + 1e-6) << "part " << i;
+    area += std::abs(polygon_area(placed[i]));
+    for (std::size_t j = i + 1; j < placed.size(); ++j) {
+      EXPECT_EQ(overlap_area(placed[i], placed[j], 0.0), 0.0) << i << " and " << j << " overlap";
+      if (spacing > 0) {
+        EXPECT_EQ(overlap_area(placed[i], placed[j], 0.5 * spacing - 0.02), 0.0) << i << " and " << j << " too close";
+      }
+    }
+  }
+  // The roll can never be shorter than the total area divided by its width.
+  EXPECT_GE(roll_length * roll_width, area * (1 - 1e-9));
+}
+
+std::vector<std::vector<Vec2>> placed_cuts(const PatternsResult& r) {
+  std::vector<std::vector<Vec2>> out;
+  for (const Pattern& p : r.patterns) out.push_back(p.cut);
+  return out;
+}
+
+}  // namespace
+
+TEST(Nesting, PatternsDoNotOverlapAndStayOnTheRoll) {
+  for (const test::TestPieces& tp : {test::grid_quadrants(), test::dome_pieces(), test::grid_l_shape()}) {
+    PatternOptions o;
+    o.scale = 0.3;
+    const PatternsResult r = make_patterns(tp.pieces, o);
+    EXPECT_EQ(r.nesting_method, "libnest2d") << r.nesting_message;
+    EXPECT_FALSE(r.nesting_fallback) << r.nesting_message;
+    expect_valid_layout(placed_cuts(r), r.roll_width_mm, o.nesting.spacing_mm, r.roll_length_mm);
+    EXPECT_GT(r.utilization, 0.0);
+    EXPECT_LE(r.utilization, 1.0);
+    // Warp stays along the roll: rotations 0 or 180 degrees only.
+    for (const Pattern& p : r.patterns)
+      EXPECT_NEAR(std::abs(std::remainder(p.roll_rotation, std::numbers::pi)), 0.0, 1e-12) << "P" << p.id;
+  }
+}
+
+TEST(Nesting, ManyPartsWithFreeRotation) {
+  // 12 quadrants of three grids (different sizes), free rotation in 45 degree steps.
+  std::vector<PatternPiece> pieces;
+  int id = 0, seam = 0;
+  for (double size : {1.0, 1.6, 2.2}) {
+    test::TestPieces tp = test::grid_quadrants(6, 6, size, size);
+    int max_seam = 0;
+    for (PatternPiece& p : tp.pieces) {
+      p.id = id++;
+      for (int& s : p.edge_seam)
+        if (s >= 0) {
+          max_seam = std::max(max_seam, s);
+          s += seam;
+        }
+      for (int& g : p.boundary_global) g += 1000 * seam;
+      pieces.push_back(p);
+    }
+    seam += max_seam + 1;
+  }
+  PatternOptions o;
+  o.scale = 1.0;
+  o.nesting.free_rotation = true;
+  o.nesting.spacing_mm = 8;
+  const PatternsResult r = make_patterns(pieces, o);
+  EXPECT_EQ(r.nesting_method, "libnest2d") << r.nesting_message;
+  expect_valid_layout(placed_cuts(r), r.roll_width_mm, 8, r.roll_length_mm);
+  // Squares pack well: better than a third of the roll used.
+  EXPECT_GT(r.utilization, 0.33);
+}
+
+TEST(Nesting, ShelfPackerIsValidToo) {
+  const test::TestPieces tp = test::dome_pieces();
+  PatternOptions o;
+  o.scale = 0.3;
+  o.nesting.use_libnest2d = false;
+  const PatternsResult r = make_patterns(tp.pieces, o);
+  EXPECT_EQ(r.nesting_method, "shelf");
+  EXPECT_FALSE(r.nesting_fallback);
+  expect_valid_layout(placed_cuts(r), r.roll_width_mm, o.nesting.spacing_mm, r.roll_length_mm);
+  // libnest2d does at least as well as the shelf packer here.
+  o.nesting.use_libnest2d = true;
+  const PatternsResult n = make_patterns(tp.pieces, o);
+  EXPECT_LE(n.roll_length_mm, r.roll_length_mm * 1.0001);
+}
+
+TEST(Nesting, RawOutlinesAndBadInput) {
+  // Triangles and rectangles straight into nest_on_roll.
+  std::vector<std::vector<Vec2>> parts;
+  for (int k = 0; k < 7; ++k) {
+    const double s = 200 + 60 * k;
+    if (k % 2) parts.push_back({{0, 0}, {s, 0}, {0.5 * s, 0.8 * s}});
+    else parts.push_back({{0, 0}, {s, 0}, {s, 0.5 * s}, {0, 0.5 * s}});
+  }
+  NestOptions o;
+  o.roll_width_mm = 900;
+  o.spacing_mm = 10;
+  const NestResult r = nest_on_roll(parts, o);
+  ASSERT_EQ(r.placements.size(), parts.size());
+  std::vector<std::vector<Vec2>> placed;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    placed.emplace_back();
+    for (const Vec2& p : parts[i]) placed.back().push_back(r.placements[i].apply(p));
+  }
+  expect_valid_layout(placed, o.roll_width_mm, o.spacing_mm, r.roll_length_mm);
+  EXPECT_THROW(nest_on_roll({{{0, 0}, {2000, 0}, {2000, 2000}, {0, 2000}}}, o), InvalidInputError);
+  EXPECT_THROW(nest_on_roll({{{0, 0}, {1, 1}}}, o), InvalidInputError);
+  o.roll_width_mm = -1;
+  EXPECT_THROW(nest_on_roll(parts, o), InvalidInputError);
+  EXPECT_TRUE(nest_on_roll({}, NestOptions{}).placements.empty());
+}
