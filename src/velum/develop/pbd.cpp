@@ -20,16 +20,21 @@ double dihedral_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const 
   return std::atan2(n1.cross(n2).dot(e) / len, n1.dot(n2));
 }
 
-bool dihedral_angle_gradient(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                             const Eigen::Vector3d& d, Eigen::Vector3d g[4]) {
+namespace {
+
+// Angle and gradient together (they share the cross products).
+bool angle_and_gradient(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                        const Eigen::Vector3d& d, double& angle, Eigen::Vector3d g[4]) {
   const Eigen::Vector3d e = b - a;
   const Eigen::Vector3d n1 = e.cross(c - a), n2 = (d - a).cross(e);
   const double le2 = e.squaredNorm(), q1 = n1.squaredNorm(), q2 = n2.squaredNorm();
   if (!(le2 > 0) || !(q1 > 1e-24 * le2 * le2) || !(q2 > 1e-24 * le2 * le2)) {
     for (int k = 0; k < 4; ++k) g[k].setZero();
+    angle = 0;
     return false;
   }
   const double le = std::sqrt(le2);
+  angle = std::atan2(n1.cross(n2).dot(e) / le, n1.dot(n2));
   // Moving a wing tip along its face normal rotates that face about the hinge
   // by (distance / height); the hinge vertices take the rest so that the
   // gradient is invariant under translations and rotations (barycentric
@@ -40,6 +45,14 @@ bool dihedral_angle_gradient(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
   g[0] = -(1 - ac) * g[2] - (1 - ad) * g[3];
   g[1] = -ac * g[2] - ad * g[3];
   return true;
+}
+
+}  // namespace
+
+bool dihedral_angle_gradient(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                             const Eigen::Vector3d& d, Eigen::Vector3d g[4]) {
+  double angle = 0;
+  return angle_and_gradient(a, b, c, d, angle, g);
 }
 
 namespace {
@@ -72,35 +85,44 @@ void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& w, const std::v
   const double kd = per_sweep(opt.distance_stiffness, n);
   const double kb = per_sweep(opt.bending_stiffness, n);
   const double kp = per_sweep(opt.pull_stiffness, n);
+  // Work on a packed copy: X is column-major, so its rows are strided.
+  std::vector<Eigen::Vector3d> P(nv);
+  for (int v = 0; v < nv; ++v) P[v] = X.row(v).transpose();
+  std::vector<Eigen::Vector3d> T;
+  if (kp > 0) {
+    T.resize(nv);
+    for (int v = 0; v < nv; ++v) T[v] = pull_target->row(v).transpose();
+  }
   Eigen::Vector3d g[4];
   for (int it = 0; it < opt.iterations; ++it) {
     if (kd > 0)
       for (const auto& c : distance) {
         const double wsum = w[c.a] + w[c.b];
         if (wsum <= 0) continue;
-        Eigen::Vector3d p = X.row(c.a) - X.row(c.b);
+        const Eigen::Vector3d p = P[c.a] - P[c.b];
         const double len = p.norm();
         if (len == 0) continue;
         const Eigen::Vector3d corr = (kd * (len - c.rest) / (len * wsum)) * p;
-        X.row(c.a) -= w[c.a] * corr.transpose();
-        X.row(c.b) += w[c.b] * corr.transpose();
+        P[c.a] -= w[c.a] * corr;
+        P[c.b] += w[c.b] * corr;
       }
     if (kb > 0)
       for (const auto& c : bending) {
         const int id[4] = {c.a, c.b, c.c, c.d};
-        const Eigen::Vector3d a = X.row(c.a), b = X.row(c.b), cc = X.row(c.c), d = X.row(c.d);
-        if (!dihedral_angle_gradient(a, b, cc, d, g)) continue;
-        const double C = wrap_angle(dihedral_angle(a, b, cc, d) - c.rest_angle);
+        double angle = 0;
+        if (!angle_and_gradient(P[c.a], P[c.b], P[c.c], P[c.d], angle, g)) continue;
+        const double C = wrap_angle(angle - c.rest_angle);
         double denom = 0;
         for (int k = 0; k < 4; ++k) denom += w[id[k]] * g[k].squaredNorm();
         if (denom <= 0) continue;
         const double s = kb * C / denom;
-        for (int k = 0; k < 4; ++k) X.row(id[k]) -= (s * w[id[k]]) * g[k].transpose();
+        for (int k = 0; k < 4; ++k) P[id[k]] -= (s * w[id[k]]) * g[k];
       }
     if (kp > 0)
       for (int v = 0; v < nv; ++v)
-        if (w[v] > 0) X.row(v) += kp * (pull_target->row(v) - X.row(v));
+        if (w[v] > 0) P[v] += kp * (T[v] - P[v]);
   }
+  for (int v = 0; v < nv; ++v) X.row(v) = P[v].transpose();
 }
 
 }  // namespace velum
