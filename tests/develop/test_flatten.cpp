@@ -170,6 +170,13 @@ TEST(Flatten, NonDiskPatchIsReportedNotThrown) {
   EXPECT_FALSE(r.bijective);
   EXPECT_FALSE(r.message.empty());
   EXPECT_EQ(r.uv.rows(), 0);
+  // A zero-area triangle: reported, not thrown.
+  TriMesh d = make_grid(3, 3);
+  d.V.row(d.F(0, 2)) = 0.5 * (d.V.row(d.F(0, 0)) + d.V.row(d.F(0, 1)));
+  const FlattenResult rd = flatten_patch(d.V, d.F);
+  EXPECT_TRUE(rd.disk);
+  EXPECT_FALSE(rd.bijective);
+  EXPECT_NE(rd.message.find("degenerate"), std::string::npos) << rd.message;
   // Unused vertices are invalid input.
   TriMesh g = make_grid(2, 2);
   g.V.conservativeResize(g.V.rows() + 1, 3);

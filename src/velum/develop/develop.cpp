@@ -72,7 +72,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     arena.execute([&] {
       tbb::parallel_for(0, np, [&](int p) {
         const Eigen::MatrixX3d P = subs[p].positions(X);
-        if (warm_start && flat[p].disk && flat[p].uv.rows() == P.rows())
+        if (warm_start && flat[p].uv.rows() == P.rows())
           flat[p] = flatten_patch(P, subs[p].F, flat[p].uv, warm);
         else if (!warm_start)
           flat[p] = flatten_patch(P, subs[p].F, first);
@@ -121,7 +121,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   std::vector<DistanceConstraint> distance;
   for (int round = 1; round <= opt.max_iterations; ++round) {
     bool pending = false;
-    for (int p = 0; p < np; ++p) pending = pending || (flat[p].disk && !within(p));
+    for (int p = 0; p < np; ++p) pending = pending || (flat[p].disk && flat[p].uv.rows() > 0 && !within(p));
     if (!pending) break;
     // Rest lengths: one constraint per patch edge (a seam edge gets one per
     // side). Patches without a usable map keep their current lengths.

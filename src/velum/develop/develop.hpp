@@ -82,8 +82,8 @@ struct DevelopResult {
 /// Runs the developability loop on membrane (V #V by 3, F #F by 3) with its
 /// topology, the patch of each face (face_patch, #F, ids >= 0) and the fixed
 /// anchor vertices. Patches that cannot be mapped bijectively are reported in
-/// their PatchMap, not thrown. Throws InvalidInputError for mismatched sizes,
-/// out-of-range anchors or degenerate triangles.
+/// their PatchMap, not thrown. Throws InvalidInputError for mismatched sizes
+/// or out-of-range indices and anchors.
 DevelopResult develop(const TriMesh& membrane, const Topology& topology, const Eigen::VectorXi& face_patch,
                       const std::vector<int>& fixed_vertices, const DevelopOptions& options = {},
                       const ProgressFn& progress = {});

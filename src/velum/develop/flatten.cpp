@@ -353,6 +353,18 @@ FlattenResult flatten_impl(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
   }
   r.disk = true;
   const std::vector<int>& loop = topo.boundary_loops[0];
+  {
+    // A zero-area 3D triangle has no isometric image: report, do not throw.
+    Eigen::VectorXd area(F.rows());
+    for (int f = 0; f < F.rows(); ++f)
+      area(f) = 0.5 * (V.row(F(f, 1)) - V.row(F(f, 0))).cross(V.row(F(f, 2)) - V.row(F(f, 0))).norm();
+    const double mean = area.mean();
+    for (int f = 0; f < F.rows(); ++f)
+      if (!(area(f) > 1e-12 * mean)) {
+        r.message = "triangle " + std::to_string(f) + " is degenerate (area " + std::to_string(area(f)) + ")";
+        return r;
+      }
+  }
 
   Eigen::MatrixX2d U0;
   if (start && start->rows() == nv && count_flipped(*start, F) == 0) {

@@ -44,9 +44,10 @@ struct FlattenResult {
 
 /// Flattens the disk-like patch V (#v by 3), F (#f by 3, consistently
 /// oriented, every vertex used). Never throws for a patch that cannot be
-/// mapped bijectively (not a disk, flips): that is reported in the result.
-/// Throws InvalidInputError for out-of-range indices, unused vertices or a
-/// degenerate (zero-area) triangle.
+/// mapped bijectively (not a disk, a zero-area triangle, flips, boundary
+/// overlap): that is reported in the result (uv stays empty when no map was
+/// computed). Throws InvalidInputError for out-of-range indices, unused
+/// vertices or no faces.
 FlattenResult flatten_patch(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const FlattenOptions& options = {});
 
 /// Same, warm-started from uv_start (#v by 2), e.g. the previous map in the
