@@ -338,3 +338,67 @@ TEST(Patterns, Deterministic) {
     for (std::size_t j = 0; j < a.patterns[i].cut.size(); ++j) EXPECT_EQ(a.patterns[i].cut[j], b.patterns[i].cut[j]);
   }
 }
+
+TEST(Patterns, ClosedSeamOfTwoHemispheres) {
+  // A sphere cut at the equator: each half's whole boundary is one closed seam.
+  // uv: azimuthal equidistant maps around each pole (mirrored for the lower half).
+  const TriMesh m = make_sphere(3);
+  Eigen::MatrixX2d uv = Eigen::MatrixX2d::Zero(m.num_vertices(), 2);
+  std::vector<int> label(m.num_faces());
+  for (int f = 0; f < m.num_faces(); ++f)
+    label[f] = (m.vertex(m.F(f, 0)) + m.vertex(m.F(f, 1)) + m.vertex(m.F(f, 2))).z() > 0 ? 0 : 1;
+  std::vector<Eigen::MatrixX2d> maps(2, uv);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Vec3 x = m.vertex(v);
+    const double rho = std::hypot(x.x(), x.y());
+    for (int s = 0; s < 2; ++s) {
+      const double z = s == 0 ? x.z() : -x.z();
+      const double r = std::atan2(rho, z);
+      maps[s].row(v) = rho > 0 ? Eigen::RowVector2d(x.x() * r / rho, (s == 0 ? 1 : -1) * x.y() * r / rho)
+                               : Eigen::RowVector2d(0, 0);
+    }
+  }
+  // Global uv holds piece 0's map; piece 1 gets its own through the vertex lookup below.
+  std::map<std::pair<double, double>, int> vertex_of;
+  for (int v = 0; v < m.num_vertices(); ++v) vertex_of[{maps[0](v, 0), maps[0](v, 1)}] = v;
+  const TestPieces tp = test::cut_into_pieces(m, label, maps[0], [&](int piece, const Vec2& g) {
+    return piece == 0 ? g : Vec2(maps[1].row(vertex_of.at({g.x(), g.y()})).transpose());
+  });
+  ASSERT_EQ(tp.num_seams, 1);
+  PatternOptions o;
+  o.scale = 0.4;  // radius 0.4 m: the flat halves are 1.26 m across
+  o.mark_spacing_mm = 150;
+  const PatternsResult r = make_patterns(tp.pieces, o);
+  ASSERT_EQ(r.patterns.size(), 2u);
+  ASSERT_EQ(r.patterns[0].seams.size(), 1u);
+  ASSERT_EQ(r.patterns[1].seams.size(), 1u);
+  const int n = r.patterns[0].seams[0].num_marks;
+  EXPECT_EQ(n, r.patterns[1].seams[0].num_marks);
+  EXPECT_GE(n, static_cast<int>(2 * std::numbers::pi * 400 / 150) - 1);
+  EXPECT_EQ(r.patterns[0].seams[0].num_edges, static_cast<int>(tp.pieces[0].boundary.size()));
+  // Notch k on both sides lands at (nearly) the same point of the 3D equator.
+  std::map<int, std::vector<Vec3>> at;
+  double edge = 0;
+  for (int side = 0; side < 2; ++side) {
+    const Pattern& p = r.patterns[side];
+    const PatternPiece& piece = tp.pieces[side];
+    const int b = static_cast<int>(p.sew.size());
+    for (int i = 0; i < b; ++i) edge += (m.vertex(piece.boundary_global[(i + 1) % b]) - m.vertex(piece.boundary_global[i])).norm();
+    for (const MarkSegment& mk : p.marks) {
+      if (mk.kind != MarkSegment::Kind::notch) continue;
+      for (int i = 0; i < b; ++i) {
+        const Vec2 a = p.sew[i], c = p.sew[(i + 1) % b];
+        const double u = (mk.a - a).dot(c - a) / (c - a).squaredNorm();
+        if (u < -1e-9 || u > 1 + 1e-9 || (a + u * (c - a) - mk.a).norm() > 1e-6) continue;
+        at[mk.index].push_back((1 - u) * m.vertex(piece.boundary_global[i]) + u * m.vertex(piece.boundary_global[(i + 1) % b]));
+        break;
+      }
+    }
+  }
+  edge /= 2.0 * static_cast<double>(tp.pieces[0].boundary.size());
+  ASSERT_EQ(static_cast<int>(at.size()), n);
+  for (const auto& [k, pts] : at) {
+    ASSERT_EQ(pts.size(), 2u) << "notch " << k;
+    EXPECT_LT((pts[0] - pts[1]).norm(), edge) << "notch " << k;
+  }
+}
