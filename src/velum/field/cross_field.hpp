@@ -14,6 +14,10 @@ namespace velum {
 struct Curvature {
   Eigen::VectorXd k1, k2;
   Eigen::MatrixX3d d1, d2;
+  /// #V weighted RMS height residual of the fit, relative to the mean 1-ring edge length.
+  Eigen::VectorXd residual;
+  /// #V rings of the neighbourhood the fit used (0: no fit, isolated vertex).
+  Eigen::VectorXi rings;
 };
 
 struct CurvatureOptions {
@@ -22,6 +26,9 @@ struct CurvatureOptions {
   /// With rings = 0: the neighbourhood grows ring by ring (from 2) until it
   /// holds at least this many vertices and the fit is well conditioned ...
   int min_points = 12;
+  /// ... and its residual is at most `noise_tolerance` (relative to the mean
+  /// 1-ring edge length: a noisy mesh gets a larger neighbourhood) ...
+  double noise_tolerance = 0.05;
   /// ... or until it reaches this many rings.
   int max_rings = 4;
   /// Worker threads for the per-vertex fits (0 = hardware concurrency, at most 8).

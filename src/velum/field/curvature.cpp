@@ -48,6 +48,7 @@ struct Fit {
   double k1 = 0, k2 = 0;
   Vec2 dir1 = Vec2(1, 0);  // in (e1, e2)
   bool ok = false;         // well conditioned
+  double residual = 0;     // weighted RMS height residual, in units of h
 };
 
 /// Fits z = a x^2 + b xy + c y^2 + d x + e y to the first `count` points of
@@ -84,6 +85,16 @@ Fit fit_quadric(const std::vector<Vec3>& P, const std::vector<double>& W, int co
   // collinear neighbourhoods) bounded; it is negligible on well-posed ones.
   N.diagonal().array() += 1e-8 * lmax;
   const Eigen::Matrix<double, 5, 1> sol = N.ldlt().solve(rhs);
+  double r2 = 0, wsum = 0;
+  for (int i = 0; i < count; ++i) {
+    const double x = P[i].x(), y = P[i].y(), z = P[i].z();
+    const double rho2 = x * x + y * y;
+    const double s = rho2 > 0 ? 1 + z * z / rho2 : 1.0;
+    const double r = z - (s * (sol[0] * x * x + sol[1] * x * y + sol[2] * y * y) + sol[3] * x + sol[4] * y);
+    r2 += W[i] * r * r;
+    wsum += W[i];
+  }
+  fit.residual = wsum > 0 ? std::sqrt(r2 / wsum) : 0.0;
   const double a = sol[0], b = sol[1], c = sol[2];
   const double d = tilt ? sol[3] : 0.0, e = tilt ? sol[4] : 0.0;
   // Monge patch at the origin: fundamental forms of the graph z = f(x, y).
@@ -163,6 +174,8 @@ Curvature curvatures_in_frames(const TriMesh& m, const Topology& t, const Eigen:
   c.k2 = Eigen::VectorXd::Zero(nv);
   c.d1 = e1;
   c.d2 = e2;
+  c.residual = Eigen::VectorXd::Zero(nv);
+  c.rings = Eigen::VectorXi::Zero(nv);
   const int max_rings = options.rings > 0 ? options.rings : std::max(2, options.max_rings);
   const int first_rings = options.rings > 0 ? options.rings : 2;
 
@@ -198,10 +211,12 @@ Curvature curvatures_in_frames(const TriMesh& m, const Topology& t, const Eigen:
         W.resize(count);
         for (int i = 0; i < count; ++i) W[i] = std::exp(-0.5 * P[i].head<2>().squaredNorm() / s2);
         fit = fit_quadric(P, W, count, h);
-        if (options.rings > 0 || !more || rings >= max_rings || (fit.ok && count >= options.min_points)) break;
+        if (options.rings > 0 || !more || rings >= max_rings || (fit.ok && count >= options.min_points && fit.residual <= options.noise_tolerance)) break;
         if (!(more = rc.grow())) break;
         ++rings;
       }
+      c.residual[v] = fit.residual;
+      c.rings[v] = rings;
       c.k1[v] = fit.k1;
       c.k2[v] = fit.k2;
       const Vec3 d1 = (fit.dir1.x() * a + fit.dir1.y() * b).normalized();
