@@ -440,3 +440,34 @@ TEST(VoronoiLayout, KRegions) {
 
 }  // namespace
 }  // namespace velum
+
+namespace velum {
+namespace {
+
+TEST(SeamPolylines, ChainsAndLoops) {
+  const TriMesh m = make_grid(8, 8);
+  const Topology t = build_topology(m);
+  std::vector<char> seam(t.num_edges(), 0);
+  // A cross through the centre (2 x 2 lines of 4 edges meeting at the centre)...
+  for (int e = 0; e < t.num_edges(); ++e) {
+    const Vec3 a = m.vertex(t.edges(e, 0)), b = m.vertex(t.edges(e, 1));
+    if ((std::abs(a.y()) < 1e-9 && std::abs(b.y()) < 1e-9) || (std::abs(a.x()) < 1e-9 && std::abs(b.x()) < 1e-9))
+      seam[e] = 1;
+  }
+  const auto lines = seam_polylines(t, seam);
+  ASSERT_EQ(lines.size(), 4u);
+  for (const auto& l : lines) EXPECT_EQ(l.size(), 5u);
+  // ... and a closed loop around a cylinder.
+  const TriMesh c = make_cylinder(12, 4);
+  const Topology ct = build_topology(c);
+  std::vector<char> ring(ct.num_edges(), 0);
+  for (int e = 0; e < ct.num_edges(); ++e)
+    ring[e] = std::abs(c.vertex(ct.edges(e, 0)).z()) < 1e-9 && std::abs(c.vertex(ct.edges(e, 1)).z()) < 1e-9;
+  const auto loops = seam_polylines(ct, ring);
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_EQ(loops[0].size(), 13u);
+  EXPECT_EQ(loops[0].front(), loops[0].back());
+}
+
+}  // namespace
+}  // namespace velum

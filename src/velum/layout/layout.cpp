@@ -155,6 +155,50 @@ Layout extract_layout(const TriMesh& m, const Topology& t, const std::vector<cha
   return L;
 }
 
+std::vector<std::vector<int>> seam_polylines(const Topology& t, const std::vector<char>& seam_edge) {
+  const int ne = t.num_edges();
+  if (static_cast<int>(seam_edge.size()) != ne)
+    throw InvalidInputError("seam_polylines: seam_edge has " + std::to_string(seam_edge.size()) + " entries, the mesh " +
+                            std::to_string(ne) + " edges");
+  std::vector<int> degree(t.num_vertices, 0);
+  for (int e = 0; e < ne; ++e)
+    if (seam_edge[e]) {
+      ++degree[t.edges(e, 0)];
+      ++degree[t.edges(e, 1)];
+    }
+  std::vector<char> used(ne, 0);
+  std::vector<std::vector<int>> out;
+  // Walks from vertex v along seam edge e until a vertex of degree != 2 or the start.
+  auto walk = [&](int v, int e) {
+    std::vector<int> line{v};
+    const int start = v;
+    while (true) {
+      used[e] = 1;
+      v = t.other(e, v);
+      line.push_back(v);
+      if (v == start || degree[v] != 2) break;
+      int next = -1;
+      for (int f : t.vertex_edges(v))
+        if (seam_edge[f] && !used[f]) next = f;
+      if (next < 0) break;
+      e = next;
+    }
+    out.push_back(std::move(line));
+  };
+  for (int pass = 0; pass < 2; ++pass)  // open chains from their ends first, then closed loops
+    for (int e = 0; e < ne; ++e) {
+      if (!seam_edge[e] || used[e]) continue;
+      const int a = t.edges(e, 0), b = t.edges(e, 1);
+      if (pass == 0 && degree[a] != 2)
+        walk(a, e);
+      else if (pass == 0 && degree[b] != 2)
+        walk(b, e);
+      else if (pass == 1)
+        walk(a, e);
+    }
+  return out;
+}
+
 Layout voronoi_layout(const TriMesh& m, const Topology& t, const VoronoiOptions& options) {
   const int nf = m.num_faces();
   if (options.regions < 1)

@@ -54,6 +54,11 @@ struct LayoutOptions {
 Layout extract_layout(const TriMesh& m, const Topology& t, const std::vector<char>& seam_edge,
                       const LayoutOptions& options = {});
 
+/// The seam edges chained into polylines (vertex ids), broken at vertices
+/// where the number of seam edges is not 2 (crossings, ends); a closed chain
+/// repeats its first vertex at the end. Deterministic order (by smallest edge).
+std::vector<std::vector<int>> seam_polylines(const Topology& t, const std::vector<char>& seam_edge);
+
 struct VoronoiOptions {
   /// Number of regions K (clamped to #F).
   int regions = 8;
