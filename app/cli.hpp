@@ -27,6 +27,7 @@ struct Registry {
 // One function per command, each in its own cmd_*.cpp (add yours here and in main.cpp).
 void register_example(CLI::App& app, Registry& registry);
 void register_info(CLI::App& app, Registry& registry);
+void register_layout(CLI::App& app, Registry& registry);
 
 
 
