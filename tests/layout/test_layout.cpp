@@ -10,6 +10,7 @@
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/field/cross_field.hpp"
 #include "velum/layout/path_system.hpp"
 #include "velum/mesh/surface.hpp"
 
@@ -386,33 +387,42 @@ TEST(PathSystem, DeterministicForASeed) {
 struct RulesCase {
   std::string name;
   TriMesh mesh;
+  bool real_field;  // compute_cross_field (with singularities) or a synthetic rotating field
 };
 
 TEST(PathSystem, NoTangentialMeetingsOverManySeeds) {
   std::vector<RulesCase> cases;
-  cases.push_back({"wave", make_example("wave", 24)});
+  cases.push_back({"wave", make_example("wave", 24), true});
   for (const char* file : {"station.ply", "inspired_mesh.obj"}) {
     const std::string path = std::string(VELUM_DATA_DIR) + "/" + file;
     if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " missing";
-    cases.push_back({file, load_surface(path).mesh});
+    cases.push_back({file, load_surface(path).mesh, true});
   }
+  cases.push_back({"station.ply (synthetic field)", cases[1].mesh, false});
   for (const auto& c : cases) {
     const Topology t = build_topology(c.mesh);
-    // A field with variation: a slow rotation of the x axis across the plan.
-    const double diag = bbox_diagonal(c.mesh.V);
-    const Vec3 lo = c.mesh.V.colwise().minCoeff();
-    const CrossField f = test::make_test_field(c.mesh, t, [&](const Vec3& p) {
-      const double a = 1.5 * (p - lo).x() / diag;
-      return Vec3(std::cos(a), std::sin(a), 0);
-    });
-    int crossings = 0, inserted = 0;
+    CrossField f;
+    if (c.real_field) {
+      f = compute_cross_field(c.mesh, t);
+    } else {
+      // A slow rotation of the x axis across the plan.
+      const double diag = bbox_diagonal(c.mesh.V);
+      const Vec3 lo = c.mesh.V.colwise().minCoeff();
+      f = test::make_test_field(c.mesh, t, [&](const Vec3& p) {
+        const double a = 1.5 * (p - lo).x() / diag;
+        return Vec3(std::cos(a), std::sin(a), 0);
+      });
+    }
+    int crossings = 0, inserted = 0, valid = 0;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
       PathSystem ps(c.mesh, t, f, opts(30, seed));
       for (int i = 0; i < 8; ++i) inserted += ps.insert_next().inserted ? 1 : 0;
       crossings += expect_path_rules(ps, t, c.name + " seed " + std::to_string(seed));
+      valid += ps.layout().valid ? 1 : 0;
     }
     EXPECT_GT(inserted, 20) << c.name;
     EXPECT_GT(crossings, 8) << c.name;
+    EXPECT_GT(valid, 0) << c.name;
   }
 }
 

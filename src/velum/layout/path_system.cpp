@@ -261,7 +261,11 @@ int PathSystem::do_insert(const TracedPath& p, int candidate, int* retraced) {
     }
     SmoothResult s = smooth_paths(target_, topo_, vertices_, group, layout_.corner_vertex, options_.smoothing);
     vertices_ = std::move(s.V);
-    refresh_layout();
+    // The layout is combinatorial (from the target); only its seam length depends on the positions.
+    layout_.seam_length = 0;
+    for (int e = 0; e < topo_.num_edges(); ++e)
+      if (layout_.seam_edge[e])
+        layout_.seam_length += (vertices_.row(topo_.edges(e, 0)) - vertices_.row(topo_.edges(e, 1))).norm();
   }
   update_distance();
   const int n = retrace(false);
