@@ -1,0 +1,165 @@
+#pragma once
+// Anchor selection and equilibrium of the tensile membrane on a patch layout
+// (paper section 4.1, eq. 1-5; DESIGN.md "Membrane"):
+//   minimize  sum_i |v_i - t_i|^2 + w_anchor |A|
+//   s.t.      eq. 1 (membrane_model.hpp) at every non-anchor vertex,
+//             |v_i - t_i| <= delta_max at every vertex,
+// anchors A chosen among candidates on the patch sides. All lengths are
+// fractions of the target's bounding-box diagonal and the squared deviations
+// are measured in those units, so nothing depends on the mesh's units. With
+// w_anchor = 10 one anchor outweighs sum |v_i - t_i|^2 unless the mesh has
+// more than ~10 / delta_max^2 vertices: in practice the count is minimized
+// first and the squared error breaks ties.
+#include <memory>
+#include <vector>
+
+#include "velum/core/linear_solver.hpp"
+#include "velum/core/mesh.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/layout/layout.hpp"
+#include "velum/membrane/membrane_model.hpp"
+
+namespace velum {
+
+/// Which boundary vertices are fixed ground anchors (up axis z).
+enum class GroundMode {
+  None,    ///< no ground anchors
+  Auto,    ///< boundary vertices within ground_tolerance of the lowest boundary vertex
+  Height,  ///< boundary vertices within ground_tolerance of z = ground_height
+};
+
+enum class AnchorSolver {
+  Fast,   ///< reduced problem + greedy add / prune / swap (any size)
+  Exact,  ///< MILP on the reduced problem with COIN-OR CBC (small instances: reference)
+};
+
+/// How the greedy step picks the anchor to add near the worst vertex.
+enum class GreedyRule {
+  BestNearby,  ///< of the greedy_trials candidates nearest the worst vertex, the one that most reduces the max deviation
+  Nearest,     ///< the candidate nearest the worst vertex (one evaluation per step)
+};
+
+struct MembraneOptions {
+  /// Allowed deviation |v_i - t_i| at every vertex, fraction of the bbox diagonal (paper: 2%).
+  double delta_max = 0.02;
+  /// Cost of one anchor against sum |v_i - t_i|^2 in diagonal units (paper eq. 3: 10).
+  double w_anchor = 10.0;
+  AnchorSolver solver = AnchorSolver::Fast;
+  /// Spacing of the candidates sampled along each patch side, fraction of the diagonal.
+  double anchor_spacing = 0.05;
+  GroundMode ground = GroundMode::None;
+  /// z of the ground for GroundMode::Height, in the mesh's units (a coordinate).
+  double ground_height = 0.0;
+  /// Height tolerance of ground vertices, fraction of the diagonal.
+  double ground_tolerance = 1e-3;
+  MembraneModelOptions model = {};
+  SolverBackend backend = SolverBackend::Eigen;
+
+  // --- fast solver
+  GreedyRule greedy = GreedyRule::BestNearby;
+  /// Candidates tried per greedy step (BestNearby) and per swap.
+  int greedy_trials = 8;
+  /// Rounds of swap moves after pruning (0 = none).
+  int swap_rounds = 3;
+  /// Cap on subset evaluations (deterministic stop).
+  int max_evaluations = 20000;
+
+  // --- both solvers
+  /// Wall-clock limit of the selection in seconds (<= 0: none). Hitting it is
+  /// reported in the statistics; results then depend on timing.
+  double time_limit_s = 60.0;
+
+  // --- exact solver
+  /// Vertices (besides the candidates) whose deviation bound the first MILP
+  /// holds; violated ones are added each round.
+  int milp_initial_vertices = 48;
+  /// Violated vertices added per round, and the cap on rounds.
+  int milp_add_per_round = 40;
+  int milp_max_rounds = 40;
+};
+
+enum class AnchorKind { Fixed, Free };
+
+struct Anchor {
+  int vertex = -1;
+  Vec3 position = Vec3::Zero();  ///< equilibrium position, mesh units
+  AnchorKind kind = AnchorKind::Free;
+  Vec3 force = Vec3::Zero();     ///< net membrane force sum_j w_ij (v_j - v_i), mesh units (per unit tension)
+};
+
+struct MembraneStats {
+  int evaluations = 0;        ///< anchor subsets evaluated (fast) or MILPs solved (exact)
+  int full_evaluations = 0;   ///< evaluations checked on every vertex (fast)
+  int iterations = 0;         ///< greedy additions + prune/swap moves (fast), lazy rounds (exact)
+  double setup_time_s = 0;    ///< per-layout factorization and reduction
+  double time_s = 0;          ///< selection time
+  bool hit_limit = false;     ///< stopped by time_limit_s or max_evaluations
+  double milp_lower_bound = 0;///< best bound of the last MILP (exact): a lower bound on #free anchors
+  bool milp_optimal = false;  ///< the last MILP was solved to optimality
+};
+
+struct MembraneResult {
+  Eigen::MatrixX3d positions;            ///< #V by 3 equilibrium positions, mesh units
+  std::vector<Anchor> anchors;           ///< fixed (ground) anchors first, then the selected ones
+  double max_deviation = 0;              ///< max |v_i - t_i| / diagonal
+  double mean_deviation = 0;             ///< mean |v_i - t_i| / diagonal
+  std::vector<double> patch_max_deviation;  ///< per patch of the layout, max over its vertices
+  double residual = 0;                   ///< equilibrium_residual (membrane_model.hpp)
+  double objective = 0;                  ///< sum |v_i - t_i|^2 (diagonal units) + w_anchor |A|
+  bool feasible = false;                 ///< max_deviation <= delta_max
+  int num_candidates = 0;                ///< free candidates (ground vertices excluded)
+  MembraneStats stats;
+  int num_anchors() const { return static_cast<int>(anchors.size()); }
+};
+
+/// Anchor candidates of a layout: patch corners (layout.corner_vertex and
+/// every Patch::corners) plus vertices spaced about anchor_spacing apart along
+/// every patch side (maximal chains of seam and mesh-boundary edges between
+/// corners or junctions; a closed chain without corner starts at its smallest
+/// vertex id). Sorted vertex ids. Uses options.anchor_spacing only.
+std::vector<int> anchor_candidates(const TriMesh& mesh, const Topology& topo, const Layout& layout,
+                                   const MembraneOptions& options = {});
+
+/// Ground vertices for options.ground (sorted ids; empty for None or a closed mesh).
+std::vector<int> ground_vertices(const TriMesh& mesh, const Topology& topo, const MembraneOptions& options = {});
+
+/// The per-layout state of the anchor problem: candidates, ground anchors and
+/// the reduction of the membrane to the candidate set (one sparse
+/// factorization and a multi-RHS solve). Build it once per layout and call
+/// solve() for any delta_max / w_anchor / solver settings: each call reuses
+/// the reduction. Copies what it needs; the inputs may be destroyed after
+/// construction. Construction uses the layout-level options (anchor_spacing,
+/// ground*, model, backend); solve() uses the others.
+class MembraneSolver {
+public:
+  /// Throws InvalidInputError when the sizes of layout and mesh disagree or a
+  /// connected component of the mesh has no candidate and no ground vertex.
+  MembraneSolver(const TriMesh& target, const Topology& topo, const Layout& layout, const MembraneOptions& options = {});
+  /// Same with an explicit candidate list (vertex ids; ground vertices in it are dropped).
+  MembraneSolver(const TriMesh& target, const Topology& topo, const Layout& layout, std::vector<int> candidates,
+                 const MembraneOptions& options = {});
+  ~MembraneSolver();
+  MembraneSolver(MembraneSolver&&) noexcept;
+  MembraneSolver& operator=(MembraneSolver&&) noexcept;
+
+  /// Selects anchors and solves the equilibrium (options.solver).
+  MembraneResult solve(const MembraneOptions& options) const;
+  /// The least-squares equilibrium with exactly these free anchors (a subset
+  /// of candidates()) plus the ground anchors; feasible is judged against
+  /// options.delta_max.
+  MembraneResult evaluate(const std::vector<int>& free_anchors, const MembraneOptions& options) const;
+
+  const std::vector<int>& candidates() const;  ///< free candidates, sorted
+  const std::vector<int>& ground() const;      ///< fixed ground anchors, sorted
+  double setup_time_s() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One-shot: builds the MembraneSolver of the layout and solves.
+MembraneResult solve_membrane(const TriMesh& target, const Topology& topo, const Layout& layout,
+                              const MembraneOptions& options = {});
+
+}  // namespace velum

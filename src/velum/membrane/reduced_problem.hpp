@@ -1,0 +1,55 @@
+#pragma once
+// Internal: the anchor problem reduced to the candidate set, shared by the
+// fast (select_anchors.cpp) and exact (exact_milp.cpp) solvers. The
+// formulation is written out in select_anchors.cpp.
+#include <Eigen/Core>
+#include <vector>
+
+#include "velum/membrane/membrane.hpp"
+
+namespace velum::detail {
+
+struct ReducedProblem {
+  int nv = 0;
+  double diag = 1;                 ///< bbox diagonal of the target (mesh units)
+  Eigen::RowVector3d origin;       ///< bbox min (mesh units)
+  Eigen::MatrixX3d T;              ///< #V by 3 targets, normalized (x - origin) / diag
+  Eigen::MatrixX3d V_mesh;         ///< #V by 3 targets in mesh units
+  Eigen::MatrixX3i F;
+  Eigen::VectorXi face_patch;      ///< #F
+  int num_patches = 0;
+  MembraneModel model;
+  double mean_edge = 0;            ///< normalized units
+
+  std::vector<int> ground;         ///< G: fixed anchors, sorted
+  std::vector<int> cand;           ///< C: free candidates, sorted
+  std::vector<int> rest;           ///< N: always-membrane vertices, sorted
+  std::vector<int> component;      ///< #V connected component
+  std::vector<char> comp_has_ground;
+
+  Eigen::MatrixXd B;               ///< #N by #C: x_N = B x_C + X0
+  Eigen::MatrixX3d X0;             ///< #N by 3
+  Eigen::MatrixX3d TC, TN;         ///< targets of C and N
+  Eigen::MatrixXd S;               ///< #C by #C Schur complement K_CC - K_CN K_NN^-1 K_NC
+  Eigen::MatrixX3d g;              ///< #C by 3 constant part of the candidates' equations
+  Eigen::MatrixXd Q;               ///< #C by #C: B^T B + I
+  Eigen::MatrixX3d q;              ///< #C by 3: B^T (T_N - X0) + T_C
+  double setup_time_s = 0;
+
+  int num_c() const { return static_cast<int>(cand.size()); }
+  int num_n() const { return static_cast<int>(rest.size()); }
+};
+
+/// Least-squares candidate positions (#C by 3) with candidates sel[c] != 0
+/// free anchors and the others membrane vertices.
+Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel);
+/// Positions and statistics of a final selection. xC: #C by 3.
+MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixX3d& xC,
+                           const MembraneOptions& options);
+/// Per-vertex deviations |x - t| (normalized) of all vertices for candidate positions xC.
+Eigen::VectorXd all_deviations(const ReducedProblem& rp, const Eigen::MatrixX3d& xC);
+
+MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& options);
+MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& options);
+
+}  // namespace velum::detail

@@ -1,0 +1,612 @@
+// Anchor selection on the reduced problem (paper 4.1, eq. 5) — the fast path.
+//
+// Reduction (a Schur complement on the candidate set). Vertices split into
+//   G  fixed (ground) anchors, positions t_G;
+//   C  free candidates: each is either a selected anchor (free position) or a
+//      membrane vertex;
+//   N  all other vertices, always membrane.
+// With K the symmetric membrane matrix (membrane_model.hpp) the equations of
+// the N vertices, K_NN x_N + K_NC x_C + K_NG t_G = 0, give
+//   x_N = B x_C + X0,   B = -K_NN^-1 K_NC (#N by #C),  X0 = -K_NN^-1 K_NG t_G,
+// with K_NN factored once per layout and B obtained by one multi-RHS solve.
+// Substituting into the rows of C gives the reduced equations
+//   (S x_C + g)_c = 0 for every non-selected candidate c, where
+//   S = K_CC + K_CN B = K_CC - K_CN K_NN^-1 K_NC   (Schur complement, SPD on
+//       every proper subset of a component, a Kron-reduced Laplacian),
+//   g = K_CG t_G + K_CN X0.
+// The approximation energy (eq. 2) over N and C is a quadratic in x_C:
+//   E(x_C) = |B x_C + X0 - T_N|^2 + |x_C - T_C|^2
+//          = x_C^T Q x_C - 2 q^T x_C + const, Q = B^T B + I, q = B^T (T_N - X0) + T_C
+// (ground anchors contribute zero). Each of the 3 coordinates is independent
+// and shares Q and S.
+//
+// For a subset P of selected candidates (U = C \ P membrane) the equality-
+// constrained least squares eliminates x_U = -S_UU^-1 (S_UP x_P + g_U), i.e.
+// x_C = E x_P + e0, and minimizes over the free anchor positions x_P:
+//   (E^T Q E) x_P = E^T (q - Q e0).
+// One evaluation is a dense Cholesky of S_UU (|U| <= #C) and of E^T Q E
+// (|P|), then x_N = B x_C + X0 for the deviations. delta_max enters only in
+// the feasibility test, so re-solving with another delta reuses everything.
+//
+// Feasibility of a subset is judged on these least-squares positions (when
+// they violate delta somewhere, other positions of the same anchors might
+// not: the fast path is conservative; the MILP of exact_milp.cpp is not).
+//
+// Search: seed one anchor per component without ground; greedy add at the
+// worst vertex until feasible; prune in reverse order of addition; swap
+// rounds (move an anchor next to the worst vertex of its removal when that
+// keeps feasibility and lowers E), each followed by a prune. Trial subsets are
+// first checked on a watch set (candidates + vertices that have been violated
+// before): a violation there is a violation, and only watch-feasible trials
+// pay for the full #N by #C product.
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
+#include "velum/membrane/reduced_problem.hpp"
+
+namespace velum {
+
+namespace detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::vector<int> vertex_components(const TriMesh& m, const Topology& topo) {
+  std::vector<int> comp(m.num_vertices(), -1);
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) comp[m.F(f, k)] = topo.face_component[f];
+  int next = topo.num_components;
+  for (auto& c : comp)
+    if (c < 0) c = next++;  // isolated vertices: their own component
+  return comp;
+}
+
+}  // namespace
+
+Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel) {
+  const int nc = rp.num_c();
+  std::vector<int> P, U;
+  for (int c = 0; c < nc; ++c) (sel[c] ? P : U).push_back(c);
+  Eigen::MatrixX3d x(nc, 3);
+  if (U.empty()) {
+    x = Eigen::LLT<Eigen::MatrixXd>(rp.Q).solve(Eigen::MatrixXd(rp.q));
+    return x;
+  }
+  const int np = static_cast<int>(P.size()), nu = static_cast<int>(U.size());
+  Eigen::LLT<Eigen::MatrixXd> suu(rp.S(U, U));
+  if (suu.info() != Eigen::Success)
+    throw SolverError("solve_subset: the reduced membrane block is singular (a component without anchor?)");
+  Eigen::MatrixXd rhs(nu, np + 3);
+  if (np > 0) rhs.leftCols(np) = rp.S(U, P);
+  rhs.rightCols(3) = rp.g(U, Eigen::all);
+  const Eigen::MatrixXd R = suu.solve(rhs);
+  // x_C = E x_P + e0: E rows P identity, rows U -R_P; e0 rows U -R_g.
+  Eigen::MatrixX3d e0 = Eigen::MatrixX3d::Zero(nc, 3);
+  e0(U, Eigen::all) = -R.rightCols(3);
+  if (np == 0) return e0;
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nc, np);
+  for (int k = 0; k < np; ++k) E(P[k], k) = 1.0;
+  E(U, Eigen::all) = -R.leftCols(np);
+  const Eigen::MatrixXd QE = rp.Q * E;
+  const Eigen::MatrixXd A = E.transpose() * QE;
+  const Eigen::MatrixXd b = E.transpose() * (rp.q - rp.Q * e0);
+  Eigen::LLT<Eigen::MatrixXd> a(A);
+  if (a.info() != Eigen::Success) throw SolverError("solve_subset: the anchor system is not positive definite");
+  const Eigen::MatrixXd xp = a.solve(b);
+  x = E * xp + e0;
+  return x;
+}
+
+Eigen::VectorXd all_deviations(const ReducedProblem& rp, const Eigen::MatrixX3d& xC) {
+  Eigen::VectorXd dev = Eigen::VectorXd::Zero(rp.nv);
+  if (rp.num_n() > 0) {
+    const Eigen::MatrixX3d XN = rp.B * xC + rp.X0;
+    for (int i = 0; i < rp.num_n(); ++i) dev[rp.rest[i]] = (XN.row(i) - rp.TN.row(i)).norm();
+  }
+  for (int c = 0; c < rp.num_c(); ++c) dev[rp.cand[c]] = (xC.row(c) - rp.TC.row(c)).norm();
+  return dev;
+}
+
+MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixX3d& xC,
+                           const MembraneOptions& options) {
+  MembraneResult res;
+  Eigen::MatrixX3d X = rp.T;  // ground stays at target
+  if (rp.num_n() > 0) X(rp.rest, Eigen::all) = rp.B * xC + rp.X0;
+  if (rp.num_c() > 0) X(rp.cand, Eigen::all) = xC;
+  res.positions = (X * rp.diag).rowwise() + rp.origin;
+  for (int v : rp.ground) res.positions.row(v) = rp.V_mesh.row(v);  // exactly, not through the scaling
+
+  // Deviations from the returned positions, as a caller would measure them.
+  Eigen::VectorXd dev(rp.nv);
+  for (int v = 0; v < rp.nv; ++v) dev[v] = (res.positions.row(v) - rp.V_mesh.row(v)).norm() / rp.diag;
+  res.max_deviation = rp.nv > 0 ? dev.maxCoeff() : 0.0;
+  res.mean_deviation = rp.nv > 0 ? dev.mean() : 0.0;
+  res.patch_max_deviation.assign(rp.num_patches, 0.0);
+  for (int f = 0; f < rp.F.rows(); ++f) {
+    const int p = rp.face_patch.size() ? rp.face_patch[f] : -1;
+    if (p < 0 || p >= rp.num_patches) continue;
+    for (int k = 0; k < 3; ++k) res.patch_max_deviation[p] = std::max(res.patch_max_deviation[p], dev[rp.F(f, k)]);
+  }
+
+  std::vector<char> is_anchor(rp.nv, 0);
+  for (int v : rp.ground) {
+    is_anchor[v] = 1;
+    res.anchors.push_back({v, res.positions.row(v).transpose(), AnchorKind::Fixed, Vec3::Zero()});
+  }
+  for (int c = 0; c < rp.num_c(); ++c)
+    if (sel[c]) {
+      const int v = rp.cand[c];
+      is_anchor[v] = 1;
+      res.anchors.push_back({v, res.positions.row(v).transpose(), AnchorKind::Free, Vec3::Zero()});
+    }
+  for (auto& a : res.anchors) a.force = membrane_force(rp.model, res.positions, a.vertex);
+  res.residual = equilibrium_residual(rp.model, X, is_anchor, rp.mean_edge);
+  res.objective = dev.squaredNorm() + options.w_anchor * static_cast<double>(res.anchors.size());
+  res.feasible = res.max_deviation <= options.delta_max;
+  res.num_candidates = rp.num_c();
+  return res;
+}
+
+namespace {
+
+/// Subset evaluations with a watch set, the caps and the statistics.
+class Search {
+public:
+  Search(const ReducedProblem& rp, const MembraneOptions& opt)
+      : rp_(rp), opt_(opt), t0_(Clock::now()), in_watch_(rp.num_n(), 0) {
+    // A hair below delta so that the deviations recomputed from the returned
+    // positions (in mesh units) stay within delta_max.
+    delta_ = opt.delta_max * (1 - 1e-9);
+  }
+
+  struct Eval {
+    Eigen::MatrixX3d xC;
+    double max_dev = 0;
+    int worst = -1;      ///< vertex id of the max deviation
+    double energy = 0;   ///< sum of squared deviations (full evaluations only)
+    bool full = false;
+    bool feasible() const { return max_dev <= delta; }
+    double delta = 0;
+  };
+
+  bool out_of_budget() {
+    if (stats.evaluations >= opt_.max_evaluations ||
+        (opt_.time_limit_s > 0 && seconds_since(t0_) > opt_.time_limit_s)) {
+      stats.hit_limit = true;
+      return true;
+    }
+    return false;
+  }
+
+  /// Full evaluation: deviations on every vertex; violated vertices join the watch set.
+  Eval full(const std::vector<char>& sel) {
+    Eval ev = solve(sel);
+    ++stats.full_evaluations;
+    ev.full = true;
+    const Eigen::VectorXd dev = all_deviations(rp_, ev.xC);
+    Eigen::Index w = 0;
+    ev.max_dev = rp_.nv > 0 ? dev.maxCoeff(&w) : 0.0;
+    ev.worst = static_cast<int>(w);
+    ev.energy = dev.squaredNorm();
+    // Watch the violated N vertices (largest first, a few per evaluation).
+    std::vector<int> viol;
+    for (int i = 0; i < rp_.num_n(); ++i)
+      if (!in_watch_[i] && dev[rp_.rest[i]] > delta_) viol.push_back(i);
+    const size_t keep = std::min<size_t>(viol.size(), 32);
+    std::partial_sort(viol.begin(), viol.begin() + keep, viol.end(),
+                      [&](int a, int b) { return dev[rp_.rest[a]] > dev[rp_.rest[b]]; });
+    for (size_t k = 0; k < keep; ++k) {
+      in_watch_[viol[k]] = 1;
+      watch_.push_back(viol[k]);
+    }
+    return ev;
+  }
+
+  /// Deviations on the candidates and the watch set only (a lower bound of the max).
+  Eval watched(const std::vector<char>& sel) {
+    Eval ev = solve(sel);
+    ev.max_dev = -1;
+    for (int c = 0; c < rp_.num_c(); ++c) {
+      const double d = (ev.xC.row(c) - rp_.TC.row(c)).norm();
+      if (d > ev.max_dev) {
+        ev.max_dev = d;
+        ev.worst = rp_.cand[c];
+      }
+    }
+    if (!watch_.empty()) {
+      const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+      for (size_t k = 0; k < watch_.size(); ++k) {
+        const double d = (XW.row(k) - rp_.TN.row(watch_[k])).norm();
+        if (d > ev.max_dev) {
+          ev.max_dev = d;
+          ev.worst = rp_.rest[watch_[k]];
+        }
+      }
+    }
+    return ev;
+  }
+
+  /// Watch check, then the full check when the watch set is satisfied.
+  Eval check(const std::vector<char>& sel) {
+    Eval ev = watched(sel);
+    if (!ev.feasible()) return ev;
+    return full(sel);
+  }
+
+  double delta() const { return delta_; }
+  MembraneStats stats;
+
+private:
+  Eval solve(const std::vector<char>& sel) {
+    ++stats.evaluations;
+    Eval ev;
+    ev.delta = delta_;
+    ev.xC = solve_subset(rp_, sel);
+    return ev;
+  }
+
+  const ReducedProblem& rp_;
+  const MembraneOptions& opt_;
+  Clock::time_point t0_;
+  double delta_ = 0;
+  std::vector<char> in_watch_;
+  std::vector<int> watch_;
+};
+
+}  // namespace
+
+MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt) {
+  const auto t0 = Clock::now();
+  const int nc = rp.num_c();
+  Search search(rp, opt);
+  std::vector<char> sel(nc, 0);
+  std::vector<int> order;  // selected candidates in order of addition
+
+  std::vector<int> comp_count(*std::max_element(rp.component.begin(), rp.component.end()) + 1, 0);
+  auto add = [&](int c) {
+    sel[c] = 1;
+    order.push_back(c);
+    ++comp_count[rp.component[rp.cand[c]]];
+  };
+  auto remove = [&](int c) {
+    sel[c] = 0;
+    order.erase(std::find(order.begin(), order.end(), c));
+    --comp_count[rp.component[rp.cand[c]]];
+  };
+  // Removing c must leave an anchor in its component (else it collapses).
+  auto removable = [&](int c) {
+    const int k = rp.component[rp.cand[c]];
+    return rp.comp_has_ground[k] || comp_count[k] > 1;
+  };
+  // Up to k unselected candidates nearest (in the target) to vertex w, same component.
+  auto nearest = [&](int w, int k, int exclude) {
+    std::vector<std::pair<double, int>> d;
+    for (int c = 0; c < nc; ++c)
+      if (!sel[c] && c != exclude && rp.component[rp.cand[c]] == rp.component[w])
+        d.emplace_back((rp.TC.row(c) - rp.T.row(w)).squaredNorm(), c);
+    const size_t keep = std::min<size_t>(d.size(), std::max(1, k));
+    std::partial_sort(d.begin(), d.begin() + keep, d.end());
+    std::vector<int> out;
+    for (size_t i = 0; i < keep; ++i) out.push_back(d[i].second);
+    return out;
+  };
+
+  // Seeds: a component without ground would collapse to a point (the
+  // centroid of its targets); its worst vertex is the farthest from the
+  // centroid, and the seed is the candidate nearest to it.
+  for (size_t k = 0; k < rp.comp_has_ground.size(); ++k) {
+    if (rp.comp_has_ground[k]) continue;
+    Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+    int count = 0;
+    bool has_cand = false;
+    for (int v = 0; v < rp.nv; ++v)
+      if (rp.component[v] == static_cast<int>(k)) {
+        centroid += rp.T.row(v);
+        ++count;
+      }
+    for (int c = 0; c < nc && !has_cand; ++c) has_cand = rp.component[rp.cand[c]] == static_cast<int>(k);
+    if (!has_cand || count == 0) continue;
+    centroid /= count;
+    int far = -1;
+    double best = -1;
+    for (int v = 0; v < rp.nv; ++v)
+      if (rp.component[v] == static_cast<int>(k)) {
+        const double d = (rp.T.row(v) - centroid).squaredNorm();
+        if (d > best) {
+          best = d;
+          far = v;
+        }
+      }
+    add(nearest(far, 1, -1).front());
+  }
+
+  // Greedy addition where the worst violation is.
+  Search::Eval cur = search.full(sel);
+  while (!cur.feasible() && !search.out_of_budget()) {
+    const std::vector<int> near = nearest(cur.worst, opt.greedy == GreedyRule::Nearest ? 1 : opt.greedy_trials, -1);
+    if (near.empty()) break;  // every candidate of that component is an anchor
+    int pick = near.front();
+    if (near.size() > 1) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int c : near) {
+        sel[c] = 1;
+        const Search::Eval ev = search.watched(sel);
+        sel[c] = 0;
+        if (ev.max_dev < best) {
+          best = ev.max_dev;
+          pick = c;
+        }
+      }
+    }
+    add(pick);
+    ++search.stats.iterations;
+    cur = search.full(sel);
+  }
+
+  if (cur.feasible()) {
+    // Prune in reverse order of addition.
+    auto prune = [&]() {
+      bool any = false;
+      const std::vector<int> snapshot = order;
+      for (auto it = snapshot.rbegin(); it != snapshot.rend(); ++it) {
+        if (!removable(*it) || search.out_of_budget()) continue;
+        sel[*it] = 0;
+        const Search::Eval ev = search.check(sel);
+        sel[*it] = 1;
+        if (ev.full && ev.feasible()) {
+          remove(*it);
+          cur = ev;
+          any = true;
+          ++search.stats.iterations;
+        }
+      }
+      return any;
+    };
+    prune();
+    // Swaps: move an anchor towards the worst vertex of its removal when that
+    // stays feasible and lowers the squared error; prune after each round.
+    for (int round = 0; round < opt.swap_rounds && !search.out_of_budget(); ++round) {
+      bool changed = false;
+      const std::vector<int> snapshot = order;
+      for (int a : snapshot) {
+        if (!sel[a] || search.out_of_budget()) continue;
+        sel[a] = 0;
+        const Search::Eval gone = search.full(sel);
+        if (gone.feasible() && removable(a)) {
+          sel[a] = 1;
+          remove(a);
+          cur = gone;
+          changed = true;
+          ++search.stats.iterations;
+          continue;
+        }
+        int best_c = -1;
+        Search::Eval best_ev;
+        for (int c : nearest(gone.worst, opt.greedy_trials, a)) {
+          if (search.out_of_budget()) break;
+          sel[c] = 1;
+          Search::Eval ev = search.check(sel);
+          sel[c] = 0;
+          const double bar = best_c < 0 ? cur.energy : best_ev.energy;
+          if (ev.full && ev.feasible() && ev.energy < bar * (1 - 1e-12)) {
+            best_c = c;
+            best_ev = std::move(ev);
+          }
+        }
+        sel[a] = 1;
+        if (best_c >= 0) {
+          // Replace a by best_c, keeping the order slot.
+          sel[a] = 0;
+          sel[best_c] = 1;
+          *std::find(order.begin(), order.end(), a) = best_c;
+          cur = best_ev;
+          changed = true;
+          ++search.stats.iterations;
+        }
+      }
+      if (prune()) changed = true;
+      if (!changed) break;
+    }
+  }
+
+  // Final positions of the chosen set (cur matches sel).
+  MembraneResult res = make_result(rp, sel, cur.xC, opt);
+  res.stats = search.stats;
+  res.stats.setup_time_s = rp.setup_time_s;
+  res.stats.time_s = seconds_since(t0);
+  return res;
+}
+
+}  // namespace detail
+
+// --- MembraneSolver
+
+struct MembraneSolver::Impl {
+  detail::ReducedProblem rp;
+};
+
+namespace {
+
+void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topology& topo, const Layout& layout,
+                   std::vector<int> candidates, const MembraneOptions& options) {
+  const auto t0 = detail::Clock::now();
+  const int nv = target.num_vertices();
+  if (layout.face_patch.size() != 0 && layout.face_patch.size() != target.num_faces())
+    throw InvalidInputError("MembraneSolver: layout has " + std::to_string(layout.face_patch.size()) +
+                            " face patches for " + std::to_string(target.num_faces()) + " faces");
+  if (topo.num_vertices != nv || topo.num_faces != target.num_faces())
+    throw InvalidInputError("MembraneSolver: topology does not match the mesh");
+  rp.nv = nv;
+  rp.V_mesh = target.V;
+  rp.diag = bbox_diagonal(target.V);
+  if (!(rp.diag > 0)) rp.diag = 1.0;
+  rp.origin = nv > 0 ? Eigen::RowVector3d(target.V.colwise().minCoeff()) : Eigen::RowVector3d::Zero();
+  rp.T = (target.V.rowwise() - rp.origin) / rp.diag;
+  rp.F = target.F;
+  rp.face_patch = layout.face_patch;
+  rp.num_patches = layout.num_patches();
+  for (int f = 0; f < layout.face_patch.size(); ++f) rp.num_patches = std::max(rp.num_patches, layout.face_patch[f] + 1);
+  rp.model = build_membrane_model(target, topo, options.model);
+  rp.mean_edge = mean_edge_length(TriMesh{rp.T, target.F}, topo);
+
+  rp.ground = ground_vertices(target, topo, options);
+  std::vector<char> role(nv, 0);  // 1 ground, 2 candidate
+  for (int v : rp.ground) role[v] = 1;
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  for (int v : candidates) {
+    if (v < 0 || v >= nv) throw InvalidInputError("MembraneSolver: candidate " + std::to_string(v) + " is out of range");
+    if (!role[v]) {
+      role[v] = 2;
+      rp.cand.push_back(v);
+    }
+  }
+  // Isolated vertices have no membrane equation: they count as ground (stay at target).
+  for (int v = 0; v < nv; ++v)
+    if (!role[v] && topo.neighbors(v).empty()) {
+      role[v] = 1;
+      rp.ground.insert(std::upper_bound(rp.ground.begin(), rp.ground.end(), v), v);
+    }
+  for (int v = 0; v < nv; ++v)
+    if (!role[v]) rp.rest.push_back(v);
+
+  rp.component = detail::vertex_components(target, topo);
+  const int ncomp = nv > 0 ? *std::max_element(rp.component.begin(), rp.component.end()) + 1 : 0;
+  rp.comp_has_ground.assign(ncomp, 0);
+  std::vector<char> comp_has_any(ncomp, 0);
+  for (int v = 0; v < nv; ++v)
+    if (role[v]) {
+      comp_has_any[rp.component[v]] = 1;
+      if (role[v] == 1) rp.comp_has_ground[rp.component[v]] = 1;
+    }
+  for (int v = 0; v < nv; ++v)
+    if (!comp_has_any[rp.component[v]])
+      throw InvalidInputError("MembraneSolver: the mesh component of vertex " + std::to_string(v) +
+                              " has no anchor candidate and no ground vertex");
+
+  const int nc = rp.num_c(), nn = rp.num_n();
+  std::vector<int> idx(nv, -1);
+  for (int i = 0; i < nn; ++i) idx[rp.rest[i]] = i;
+  std::vector<int> cidx(nv, -1);
+  for (int c = 0; c < nc; ++c) cidx[rp.cand[c]] = c;
+
+  rp.TC = rp.T(rp.cand, Eigen::all);
+  rp.TN = rp.T(rp.rest, Eigen::all);
+  Eigen::MatrixX3d TG = rp.T(rp.ground, Eigen::all);
+  std::vector<int> gidx(nv, -1);
+  for (size_t k = 0; k < rp.ground.size(); ++k) gidx[rp.ground[k]] = static_cast<int>(k);
+
+  // Blocks of K: K_NN sparse; K_NC, K_NG t_G, K_CC, K_CN, K_CG t_G.
+  std::vector<Eigen::Triplet<double>> nn_trip;
+  Eigen::MatrixXd KNC = Eigen::MatrixXd::Zero(nn, nc);
+  Eigen::MatrixX3d KNG_tG = Eigen::MatrixX3d::Zero(nn, 3);
+  Eigen::MatrixXd KCC = Eigen::MatrixXd::Zero(nc, nc);
+  Eigen::SparseMatrix<double> KCN(nc, nn);
+  std::vector<Eigen::Triplet<double>> cn_trip;
+  Eigen::MatrixX3d KCG_tG = Eigen::MatrixX3d::Zero(nc, 3);
+  for (int col = 0; col < nv; ++col)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(rp.model.K, col); it; ++it) {
+      const int row = static_cast<int>(it.row());
+      const double w = it.value();
+      if (idx[row] >= 0) {
+        if (idx[col] >= 0) nn_trip.emplace_back(idx[row], idx[col], w);
+        else if (cidx[col] >= 0) KNC(idx[row], cidx[col]) = w;
+        else if (gidx[col] >= 0) KNG_tG.row(idx[row]) += w * TG.row(gidx[col]);
+      } else if (cidx[row] >= 0) {
+        if (idx[col] >= 0) cn_trip.emplace_back(cidx[row], idx[col], w);
+        else if (cidx[col] >= 0) KCC(cidx[row], cidx[col]) = w;
+        else if (gidx[col] >= 0) KCG_tG.row(cidx[row]) += w * TG.row(gidx[col]);
+      }
+    }
+  KCN.setFromTriplets(cn_trip.begin(), cn_trip.end());
+  if (nn > 0) {
+    Eigen::SparseMatrix<double> KNN(nn, nn);
+    KNN.setFromTriplets(nn_trip.begin(), nn_trip.end());
+    SpdSolver solver(options.backend);
+    solver.compute(KNN);
+    Eigen::MatrixXd rhs(nn, nc + 3);
+    rhs.leftCols(nc) = -KNC;
+    rhs.rightCols(3) = -KNG_tG;
+    const Eigen::MatrixXd sol = solver.solve(rhs);
+    rp.B = sol.leftCols(nc);
+    rp.X0 = sol.rightCols(3);
+  } else {
+    rp.B.resize(0, nc);
+    rp.X0.resize(0, 3);
+  }
+  rp.S = KCC + KCN * rp.B;
+  rp.S = 0.5 * (rp.S + rp.S.transpose()).eval();  // symmetric up to round-off; make it exact
+  rp.g = KCG_tG + KCN * rp.X0;
+  rp.Q = Eigen::MatrixXd::Identity(nc, nc);
+  if (nn > 0) rp.Q.selfadjointView<Eigen::Lower>().rankUpdate(rp.B.transpose());
+  rp.Q = rp.Q.selfadjointView<Eigen::Lower>();
+  rp.q = rp.TC;
+  if (nn > 0) rp.q += rp.B.transpose() * (rp.TN - rp.X0);
+  rp.setup_time_s = detail::seconds_since(t0);
+}
+
+void check_options(const MembraneOptions& o) {
+  if (!(o.delta_max > 0)) throw InvalidInputError("MembraneSolver::solve: delta_max " + std::to_string(o.delta_max) + " must be positive");
+  if (!(o.w_anchor >= 0)) throw InvalidInputError("MembraneSolver::solve: w_anchor " + std::to_string(o.w_anchor) + " must be non-negative");
+  if (o.greedy_trials < 1) throw InvalidInputError("MembraneSolver::solve: greedy_trials must be at least 1");
+}
+
+}  // namespace
+
+MembraneSolver::MembraneSolver(const TriMesh& target, const Topology& topo, const Layout& layout,
+                               const MembraneOptions& options)
+    : MembraneSolver(target, topo, layout, anchor_candidates(target, topo, layout, options), options) {}
+
+MembraneSolver::MembraneSolver(const TriMesh& target, const Topology& topo, const Layout& layout,
+                               std::vector<int> candidates, const MembraneOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  build_reduced(impl_->rp, target, topo, layout, std::move(candidates), options);
+}
+
+MembraneSolver::~MembraneSolver() = default;
+MembraneSolver::MembraneSolver(MembraneSolver&&) noexcept = default;
+MembraneSolver& MembraneSolver::operator=(MembraneSolver&&) noexcept = default;
+
+MembraneResult MembraneSolver::solve(const MembraneOptions& options) const {
+  check_options(options);
+  return options.solver == AnchorSolver::Exact ? detail::select_exact(impl_->rp, options)
+                                               : detail::select_fast(impl_->rp, options);
+}
+
+MembraneResult MembraneSolver::evaluate(const std::vector<int>& free_anchors, const MembraneOptions& options) const {
+  const auto& rp = impl_->rp;
+  std::vector<char> sel(rp.num_c(), 0);
+  for (int v : free_anchors) {
+    const auto it = std::lower_bound(rp.cand.begin(), rp.cand.end(), v);
+    if (it == rp.cand.end() || *it != v)
+      throw InvalidInputError("MembraneSolver::evaluate: vertex " + std::to_string(v) + " is not a free candidate");
+    sel[it - rp.cand.begin()] = 1;
+  }
+  const auto t0 = detail::Clock::now();
+  MembraneResult res = detail::make_result(rp, sel, detail::solve_subset(rp, sel), options);
+  res.stats.evaluations = res.stats.full_evaluations = 1;
+  res.stats.setup_time_s = rp.setup_time_s;
+  res.stats.time_s = detail::seconds_since(t0);
+  return res;
+}
+
+const std::vector<int>& MembraneSolver::candidates() const { return impl_->rp.cand; }
+const std::vector<int>& MembraneSolver::ground() const { return impl_->rp.ground; }
+double MembraneSolver::setup_time_s() const { return impl_->rp.setup_time_s; }
+
+MembraneResult solve_membrane(const TriMesh& target, const Topology& topo, const Layout& layout,
+                              const MembraneOptions& options) {
+  return MembraneSolver(target, topo, layout, options).solve(options);
+}
+
+}  // namespace velum

@@ -1,0 +1,277 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "membrane/layout_helpers.hpp"
+#include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/examples/shapes.hpp"
+#include "velum/membrane/membrane.hpp"
+
+using namespace velum;
+using velum::testing::quadrant_layout;
+using velum::testing::single_patch_layout;
+
+namespace {
+
+/// Max |v_i - t_i| / diagonal recomputed from returned positions.
+double max_dev(const TriMesh& target, const Eigen::MatrixX3d& P) {
+  return (P - target.V).rowwise().norm().maxCoeff() / bbox_diagonal(target.V);
+}
+
+std::vector<int> boundary_vertices(const Topology& t) {
+  std::vector<int> out;
+  for (int v = 0; v < t.num_vertices; ++v)
+    if (t.boundary_vertex[v]) out.push_back(v);
+  return out;
+}
+
+}  // namespace
+
+// --- model and equilibrium
+
+TEST(MembraneModel, WeightsArePositiveAndRowsSumToZero) {
+  // A sheared grid has obtuse triangles: some cotangent weights are negative.
+  const TriMesh m = map_vertices(make_grid(6, 6), [](const Vec3& p) { return Vec3(p.x() + 0.9 * p.y(), p.y(), 0); });
+  const Topology t = build_topology(m);
+  ASSERT_LT(cotan_weights(m, t).minCoeff(), 0.0);
+  const MembraneModel model = build_membrane_model(m, t);
+  EXPECT_GT(model.num_clamped, 0);
+  EXPECT_GT(model.edge_weight.minCoeff(), 0.0);
+  const Eigen::VectorXd rows = model.K * Eigen::VectorXd::Ones(m.num_vertices());
+  EXPECT_LT(rows.cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((Eigen::MatrixXd(model.K) - Eigen::MatrixXd(model.K).transpose()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_THROW(build_membrane_model(m, t, {.min_weight_fraction = 0}), InvalidInputError);
+}
+
+TEST(Equilibrium, EveryVertexAnAnchorGivesTheTarget) {
+  const TriMesh m = make_example("canopy", 10);
+  const Topology t = build_topology(m);
+  std::vector<int> all(m.num_vertices());
+  for (int v = 0; v < m.num_vertices(); ++v) all[v] = v;
+  const EquilibriumResult r = equilibrium(m, t, all);
+  EXPECT_LT((r.positions - m.V).cwiseAbs().maxCoeff(), 1e-12 * bbox_diagonal(m.V));
+  EXPECT_LT(r.max_deviation, 1e-12);
+}
+
+TEST(Equilibrium, FlatDiskAnchoredOnItsBoundaryStaysFlat) {
+  const TriMesh m = make_disk(10, 3.0);
+  const Topology t = build_topology(m);
+  const std::vector<int> b = boundary_vertices(t);
+  for (bool fixed : {false, true}) {
+    const EquilibriumResult r = equilibrium(m, t, b, std::vector<char>(b.size(), fixed));
+    EXPECT_LT(r.positions.col(2).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(r.residual, 1e-9);
+    // Linear functions are discrete-harmonic on a flat Delaunay mesh: the disk barely moves in-plane.
+    EXPECT_LT(r.max_deviation, 1e-3);
+  }
+}
+
+TEST(Equilibrium, CatenoidAnchoredOnItsCirclesBarelyMoves) {
+  const TriMesh m = make_catenoid(64, 16);
+  const Topology t = build_topology(m);
+  const std::vector<int> b = boundary_vertices(t);
+  ASSERT_EQ(t.boundary_loops.size(), 2u);
+  const EquilibriumResult r = equilibrium(m, t, b, std::vector<char>(b.size(), 1));
+  EXPECT_LT(r.max_deviation, 0.01);
+  EXPECT_LT(max_dev(m, r.positions), 0.01);
+  EXPECT_LT(r.residual, 1e-9);
+  // A cylinder (not minimal) anchored the same way pulls in: a real deviation.
+  const TriMesh c = make_cylinder(64, 16, 1.0, 1.2);
+  const Topology tc = build_topology(c);
+  const std::vector<int> bc = boundary_vertices(tc);
+  EXPECT_GT(equilibrium(c, tc, bc, std::vector<char>(bc.size(), 1)).max_deviation, 0.05);
+}
+
+TEST(Equilibrium, RejectsBadAnchors) {
+  const TriMesh m = make_grid(3, 3);
+  const Topology t = build_topology(m);
+  EXPECT_THROW(equilibrium(m, t, {0, 0}), InvalidInputError);
+  EXPECT_THROW(equilibrium(m, t, {99}), InvalidInputError);
+  EXPECT_THROW(equilibrium(m, t, {}), InvalidInputError);  // nothing holds the membrane
+}
+
+// --- candidates and ground
+
+TEST(AnchorCandidates, CornersAndEvenlySpacedSidePoints) {
+  const TriMesh m = make_grid(40, 40, 10.0, 10.0);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  MembraneOptions o;
+  o.anchor_spacing = 0.05;  // 0.707 m: every 3rd vertex (cells 0.25 m)
+  const std::vector<int> c = anchor_candidates(m, t, L, o);
+  std::vector<char> is_c(m.num_vertices(), 0);
+  for (int v : c) is_c[v] = 1;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (L.corner_vertex[v]) EXPECT_TRUE(is_c[v]) << v;
+  // Side length: boundary 40 + seams 20 = 60 m; about 60 / 0.707 = 85 points.
+  EXPECT_GT(c.size(), 70u);
+  EXPECT_LT(c.size(), 100u);
+  // Every candidate is on a side; on the bottom boundary y = -5 consecutive ones are 0.5-1 m apart.
+  std::vector<double> xs;
+  for (int v : c) {
+    const Vec3 p = m.vertex(v);
+    EXPECT_TRUE(std::abs(std::abs(p.x()) - 5) < 1e-9 || std::abs(std::abs(p.y()) - 5) < 1e-9 ||
+                std::abs(p.x()) < 1e-9 || std::abs(p.y()) < 1e-9);
+    if (std::abs(p.y() + 5) < 1e-9) xs.push_back(p.x());
+  }
+  std::sort(xs.begin(), xs.end());
+  for (size_t i = 1; i < xs.size(); ++i) {
+    EXPECT_GE(xs[i] - xs[i - 1], 0.49);
+    EXPECT_LE(xs[i] - xs[i - 1], 1.01);
+  }
+  // A closed boundary circle without corners still gets evenly spaced candidates.
+  const TriMesh d = make_disk(12);
+  const Topology td = build_topology(d);
+  const auto cd = anchor_candidates(d, td, single_patch_layout(d, td), o);
+  const double circumference = 2 * std::numbers::pi, spacing = 0.05 * bbox_diagonal(d.V);
+  EXPECT_NEAR(static_cast<double>(cd.size()), circumference / spacing, 2.0);
+}
+
+TEST(GroundVertices, AutoPicksTheLowestBoundary) {
+  const TriMesh m = make_example("vault", 12);  // half cylinder: the two long edges are on z = 0
+  const Topology t = build_topology(m);
+  const std::vector<int> g = ground_vertices(m, t, {.ground = GroundMode::Auto});
+  ASSERT_FALSE(g.empty());
+  for (int v : g) EXPECT_LT(std::abs(m.V(v, 2)), 1e-9);
+  int on_ground = 0;
+  for (int v = 0; v < m.num_vertices(); ++v) on_ground += t.boundary_vertex[v] && std::abs(m.V(v, 2)) < 1e-9;
+  EXPECT_EQ(static_cast<int>(g.size()), on_ground);
+  EXPECT_TRUE(ground_vertices(m, t, {.ground = GroundMode::Height, .ground_height = 100.0}).empty());
+  EXPECT_TRUE(ground_vertices(m, t, {}).empty());
+}
+
+// --- anchor selection
+
+namespace {
+
+struct Instance {
+  const char* name;
+  TriMesh mesh;
+  double delta;
+};
+
+std::vector<Instance> small_instances() {
+  return {
+      {"hypar", make_example("hypar", 8), 0.02},
+      {"sail4", make_example("sail4", 8), 0.02},
+      {"dome", make_example("dome", 5), 0.02},
+      {"wave", make_example("wave", 10), 0.03},
+      {"canopy", make_example("canopy", 10), 0.02},
+  };
+}
+
+}  // namespace
+
+TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
+  for (const Instance& in : small_instances()) {
+    const Topology t = build_topology(in.mesh);
+    const Layout L = quadrant_layout(in.mesh, t);
+    for (double delta : {in.delta, 2 * in.delta}) {
+      const MembraneResult r = solve_membrane(in.mesh, t, L, {.delta_max = delta, .anchor_spacing = 0.1});
+      ASSERT_EQ(r.positions.rows(), in.mesh.num_vertices());
+      EXPECT_TRUE(r.feasible) << in.name;
+      if (r.feasible) EXPECT_LE(max_dev(in.mesh, r.positions), delta) << in.name;
+      EXPECT_LT(r.residual, 1e-9) << in.name;
+      EXPECT_EQ(r.patch_max_deviation.size(), 4u);
+      EXPECT_NEAR(*std::max_element(r.patch_max_deviation.begin(), r.patch_max_deviation.end()), r.max_deviation, 1e-15);
+    }
+  }
+}
+
+TEST(SolveMembrane, FastIsCloseToExact) {
+  for (const Instance& in : small_instances()) {
+    const Topology t = build_topology(in.mesh);
+    const Layout L = quadrant_layout(in.mesh, t);
+    MembraneOptions o{.delta_max = in.delta, .anchor_spacing = 0.1};
+    const MembraneSolver solver(in.mesh, t, L, o);
+    const MembraneResult fast = solver.solve(o);
+    o.solver = AnchorSolver::Exact;
+    const MembraneResult exact = solver.solve(o);
+    ASSERT_TRUE(fast.feasible) << in.name;
+    ASSERT_TRUE(exact.feasible) << in.name;
+    EXPECT_FALSE(exact.stats.hit_limit) << in.name;
+    EXPECT_LE(max_dev(in.mesh, exact.positions), in.delta) << in.name;
+    EXPECT_LT(exact.residual, 1e-8) << in.name;
+    EXPECT_LE(fast.num_anchors(), 1.25 * exact.num_anchors() + 1) << in.name;
+    std::printf("%-7s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d (%.3fs, %d rounds)\n", in.name,
+                in.mesh.num_vertices(), fast.num_candidates, fast.num_anchors(), fast.stats.time_s,
+                fast.stats.evaluations, exact.num_anchors(), exact.stats.time_s, exact.stats.iterations);
+  }
+}
+
+TEST(SolveMembrane, Deterministic) {
+  const TriMesh m = make_example("canopy", 14);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  const MembraneResult a = solve_membrane(m, t, L), b = solve_membrane(m, t, L);
+  ASSERT_EQ(a.num_anchors(), b.num_anchors());
+  for (int k = 0; k < a.num_anchors(); ++k) EXPECT_EQ(a.anchors[k].vertex, b.anchors[k].vertex);
+  EXPECT_EQ((a.positions - b.positions).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(SolveMembrane, DoesNotDependOnUnitsOrPlacement) {
+  const TriMesh m = make_example("sail4", 12);
+  const TriMesh s = map_vertices(m, [](const Vec3& p) { return Vec3(1000 * p + Vec3(5e4, -3e4, 200)); });
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  const MembraneResult a = solve_membrane(m, t, L), b = solve_membrane(s, t, L);
+  ASSERT_EQ(a.num_anchors(), b.num_anchors());
+  for (int k = 0; k < a.num_anchors(); ++k) EXPECT_EQ(a.anchors[k].vertex, b.anchors[k].vertex);
+  EXPECT_NEAR(a.max_deviation, b.max_deviation, 1e-9);
+}
+
+TEST(SolveMembrane, SynclasticDomeWithBoundaryCandidatesOnlyIsInfeasible) {
+  const TriMesh m = make_example("dome", 10);
+  const Topology t = build_topology(m);
+  const Layout L = single_patch_layout(m, t);
+  for (AnchorSolver s : {AnchorSolver::Fast, AnchorSolver::Exact}) {
+    const MembraneResult r = solve_membrane(m, t, L, {.delta_max = 0.01, .solver = s, .anchor_spacing = 0.1});
+    EXPECT_FALSE(r.feasible);
+    ASSERT_EQ(r.patch_max_deviation.size(), 1u);
+    EXPECT_GT(r.patch_max_deviation[0], 0.01);
+    EXPECT_GT(max_dev(m, r.positions), 0.01);
+  }
+}
+
+TEST(SolveMembrane, GroundAnchorsStayAtTheirTargets) {
+  const TriMesh m = make_example("vault", 16);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  const MembraneOptions o{.delta_max = 0.03, .ground = GroundMode::Auto};
+  const MembraneResult r = solve_membrane(m, t, L, o);
+  const std::vector<int> g = ground_vertices(m, t, o);
+  int fixed = 0;
+  for (const Anchor& a : r.anchors)
+    if (a.kind == AnchorKind::Fixed) {
+      ++fixed;
+      EXPECT_EQ((a.position - m.vertex(a.vertex)).norm(), 0.0);
+    }
+  EXPECT_EQ(fixed, static_cast<int>(g.size()));
+  if (r.feasible) EXPECT_LE(max_dev(m, r.positions), 0.03);
+  // Anchor forces are the membrane's pull: they balance the membrane vertices (sum of all forces is zero).
+  Vec3 total = Vec3::Zero();
+  for (const Anchor& a : r.anchors) total += a.force;
+  EXPECT_LT(total.norm(), 1e-9 * bbox_diagonal(m.V));
+}
+
+TEST(MembraneSolver, ResolvingWithAnotherDeltaReusesTheReduction) {
+  const TriMesh m = make_example("hypar", 16);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  const MembraneSolver solver(m, t, L);
+  int prev = 0;
+  for (double delta : {0.04, 0.02, 0.01, 0.005}) {
+    const MembraneResult r = solver.solve({.delta_max = delta});
+    ASSERT_TRUE(r.feasible) << delta;
+    EXPECT_LE(max_dev(m, r.positions), delta);
+    EXPECT_GE(r.num_anchors() + 2, prev) << delta;  // tighter bounds need (about) as many anchors or more
+    prev = r.num_anchors();
+  }
+  // evaluate(): an explicit subset reproduces its own least-squares solution.
+  const MembraneResult all = solver.evaluate(solver.candidates(), {});
+  EXPECT_LT(all.residual, 1e-9);
+  EXPECT_EQ(all.num_anchors(), static_cast<int>(solver.candidates().size()));
+}
