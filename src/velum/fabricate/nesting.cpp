@@ -153,24 +153,30 @@ NestResult shelf_pack(const std::vector<std::vector<Vec2>>& outlines, const Nest
     r.placements[i].rotation = rot;
     polygon_bounds(transformed(outlines[i], r.placements[i]), lo[i], hi[i]);
   }
-  // Columns across the roll ("next fit"), parts by decreasing length along the roll.
+  // Columns across the roll, parts by decreasing length along the roll, each
+  // into the first column with room left ("first fit decreasing"): a column
+  // is as long as its first part, so the later ones always fit its length.
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return hi[a].x() - lo[a].x() > hi[b].x() - lo[b].x();
   });
   const double s = o.spacing_mm;
-  double x = 0.5 * s, y = 0.5 * s, column = 0;
+  struct Column {
+    double x, length, y;
+  };
+  std::vector<Column> columns;
   for (std::size_t i : order) {
     const double w = hi[i].x() - lo[i].x(), h = hi[i].y() - lo[i].y();
-    if (y > 0.5 * s && y + h + 0.5 * s > o.roll_width_mm) {
-      x += column + s;
-      y = 0.5 * s;
-      column = 0;
+    auto it = std::find_if(columns.begin(), columns.end(),
+                           [&](const Column& c) { return c.y + h + 0.5 * s <= o.roll_width_mm; });
+    if (it == columns.end()) {
+      const double x = columns.empty() ? 0.5 * s : columns.back().x + columns.back().length + s;
+      columns.push_back({x, w, 0.5 * s});
+      it = columns.end() - 1;
     }
-    r.placements[i].translation += Vec2(x - lo[i].x(), y - lo[i].y());
-    y += h + s;
-    column = std::max(column, w);
+    r.placements[i].translation += Vec2(it->x - lo[i].x(), it->y - lo[i].y());
+    it->y += h + s;
   }
   finish(outlines, o, r);
   return r;

@@ -45,8 +45,9 @@ struct NestResult {
 /// any allowed rotation, and for bad options. Deterministic.
 NestResult nest_on_roll(const std::vector<std::vector<Vec2>>& outlines, const NestOptions& options = {});
 
-/// Shelf packer alone (columns across the roll, parts sorted by length along
-/// the roll, rotation 0): the fallback of nest_on_roll, exposed for tests.
+/// Shelf packer alone (columns across the roll, first fit by decreasing
+/// length along the roll, the first allowed rotation that fits across): the
+/// fallback of nest_on_roll, exposed for tests.
 NestResult shelf_pack(const std::vector<std::vector<Vec2>>& outlines, const NestOptions& options = {});
 
 }  // namespace velum

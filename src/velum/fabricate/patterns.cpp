@@ -316,12 +316,14 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
       throw InvalidInputError("make_patterns: " + piece_name(piece) + ": boundary is not counter-clockwise (signed area " +
                               std::to_string(area) + " mm^2)");
     {  // Simple polygon? A self-overlapping loop changes area under a non-zero union.
+      // Compare integer areas with integer areas: rounding to 1 um moves the area.
+      const ClipperLib::Path path = to_path(raw);
       ClipperLib::Paths simple;
-      ClipperLib::SimplifyPolygon(to_path(raw), simple, ClipperLib::pftNonZero);
+      ClipperLib::SimplifyPolygon(path, simple, ClipperLib::pftNonZero);
       double a = 0;
       for (const auto& p : simple) a += ClipperLib::Area(p);
-      a /= kScale * kScale;
-      if (simple.size() != 1 || std::abs(a - area) > 1e-6 * area + 1e-3)
+      const double a0 = ClipperLib::Area(path);
+      if (simple.size() != 1 || std::abs(a - a0) > 1e-9 * std::abs(a0))
         throw InvalidInputError("make_patterns: " + piece_name(piece) + ": boundary intersects itself");
     }
     pat.warp_angle = std::isfinite(piece.warp_angle) ? piece.warp_angle : choose_warp_angle(raw, o.orientation);

@@ -47,7 +47,7 @@ bool nest_with_libnest2d(const std::vector<IPolygon>& parts, const Libnest2dOpti
     pc.parallel = false;  // deterministic and polite on a shared machine
 
     // Strip packing: minimize the x extent of the pile, then prefer low x and
-    // low y; a quadratic penalty keeps the part inside the roll width.
+    // low y; a large penalty keeps the part inside the roll.
     const double width = static_cast<double>(options.bin_width);
     const double length = static_cast<double>(options.bin_length);
     auto pile_box = std::make_shared<ln::Box>();
@@ -69,7 +69,10 @@ bool nest_with_libnest2d(const std::vector<IPolygon>& parts, const Libnest2dOpti
       double score = (maxx + 0.2 * iminx + 0.05 * iminy) / width;
       const double miss = std::max(0.0, imaxy - width) + std::max(0.0, -iminy) +
                           std::max(0.0, -iminx) + std::max(0.0, imaxx - length);
-      score += 10.0 * (miss / width) * (miss / width) + (miss > 0 ? 1.0 : 0.0);
+      // libnest2d checks only the best candidate of each no-fit polygon, so an
+      // infeasible position must score worse than any feasible one (scores of
+      // feasible ones stay below 3 * length / width).
+      if (miss > 0) score += 1e3 * (1.0 + length / width) * (1.0 + miss / width);
       return score;
     };
 
