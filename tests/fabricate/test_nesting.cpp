@@ -157,3 +157,16 @@ TEST(Nesting, RawOutlinesAndBadInput) {
   EXPECT_THROW(nest_on_roll(parts, o), InvalidInputError);
   EXPECT_TRUE(nest_on_roll({}, NestOptions{}).placements.empty());
 }
+
+TEST(Nesting, TwentyFivePartsStayInOneRollWithLibnest2d) {
+  // Regression: with a weak out-of-roll penalty libnest2d opened extra bins here.
+  const test::TestPieces tp = test::dome_pieces(36, 24);
+  PatternOptions o;
+  o.scale = 0.5;
+  const PatternsResult r = make_patterns(tp.pieces, o);
+  ASSERT_EQ(r.patterns.size(), 25u);
+  EXPECT_EQ(r.nesting_method, "libnest2d") << r.nesting_message;
+  expect_valid_layout(placed_cuts(r), r.roll_width_mm, o.nesting.spacing_mm, r.roll_length_mm);
+  o.nesting.use_libnest2d = false;
+  EXPECT_LT(r.roll_length_mm, make_patterns(tp.pieces, o).roll_length_mm);
+}
