@@ -28,6 +28,7 @@ struct Registry {
 void register_example(CLI::App& app, Registry& registry);
 void register_info(CLI::App& app, Registry& registry);
 void register_layout(CLI::App& app, Registry& registry);
+void register_field(CLI::App& app, Registry& registry);
 
 
 

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   register_example(app, registry);
   register_info(app, registry);
   register_layout(app, registry);
+  register_field(app, registry);
 
   try {
     app.parse(argc, argv);
