@@ -69,12 +69,13 @@ std::vector<int> anchor_candidates(const TriMesh& mesh, const Topology& topo, co
       e = next;
     }
     const double length = arc.back();
-    const int pieces = std::max(1, static_cast<int>(std::lround(length / spacing)));
+    const int pieces = std::max(1, static_cast<int>(std::lround(length / spacing * (1 - 1e-9))));
     size_t k = 0;
     for (int i = 1; i < pieces; ++i) {
       const double s = length * i / pieces;
       while (k + 1 < arc.size() && arc[k + 1] <= s) ++k;
-      const size_t best = (k + 1 < arc.size() && arc[k + 1] - s < s - arc[k]) ? k + 1 : k;
+      // Ties (s halfway between two vertices) go to the earlier one, whatever the round-off.
+      const size_t best = (k + 1 < arc.size() && arc[k + 1] - s < s - arc[k] - 1e-9 * length) ? k + 1 : k;
       pick[chain[best]] = 1;
     }
   };

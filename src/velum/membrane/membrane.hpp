@@ -63,6 +63,11 @@ struct MembraneOptions {
   int swap_rounds = 3;
   /// Cap on subset evaluations (deterministic stop).
   int max_evaluations = 20000;
+  /// When the least-squares positions of a subset exceed delta_max by at most
+  /// this factor, look for other positions of the same anchors that meet it
+  /// (reweighted least squares, repair_iterations per round; 0 = off).
+  double repair_ratio = 1.5;
+  int repair_iterations = 10;
 
   // --- both solvers
   /// Wall-clock limit of the selection in seconds (<= 0: none). Hitting it is
@@ -91,6 +96,7 @@ struct MembraneStats {
   int evaluations = 0;        ///< anchor subsets evaluated (fast) or MILPs solved (exact)
   int full_evaluations = 0;   ///< evaluations checked on every vertex (fast)
   int iterations = 0;         ///< greedy additions + prune/swap moves (fast), lazy rounds (exact)
+  int repairs = 0;            ///< subsets made feasible by moving the anchors off least squares (fast)
   double setup_time_s = 0;    ///< per-layout factorization and reduction
   double time_s = 0;          ///< selection time
   bool hit_limit = false;     ///< stopped by time_limit_s or max_evaluations

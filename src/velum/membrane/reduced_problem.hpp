@@ -43,6 +43,9 @@ struct ReducedProblem {
 /// Least-squares candidate positions (#C by 3) with candidates sel[c] != 0
 /// free anchors and the others membrane vertices.
 Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel);
+/// Same with the energy matrices replaced (weighted energy): Qw #C by #C, qw #C by 3.
+Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixXd& Qw,
+                              const Eigen::MatrixX3d& qw);
 /// Positions and statistics of a final selection. xC: #C by 3.
 MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixX3d& xC,
                            const MembraneOptions& options);

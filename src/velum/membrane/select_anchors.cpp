@@ -74,12 +74,17 @@ std::vector<int> vertex_components(const TriMesh& m, const Topology& topo) {
 }  // namespace
 
 Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel) {
+  return solve_subset(rp, sel, rp.Q, rp.q);
+}
+
+Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixXd& Qm,
+                              const Eigen::MatrixX3d& qm) {
   const int nc = rp.num_c();
   std::vector<int> P, U;
   for (int c = 0; c < nc; ++c) (sel[c] ? P : U).push_back(c);
   Eigen::MatrixX3d x(nc, 3);
   if (U.empty()) {
-    x = Eigen::LLT<Eigen::MatrixXd>(rp.Q).solve(Eigen::MatrixXd(rp.q));
+    x = Eigen::LLT<Eigen::MatrixXd>(Qm).solve(Eigen::MatrixXd(qm));
     return x;
   }
   const int np = static_cast<int>(P.size()), nu = static_cast<int>(U.size());
@@ -97,9 +102,9 @@ Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>&
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nc, np);
   for (int k = 0; k < np; ++k) E(P[k], k) = 1.0;
   E(U, Eigen::all) = -R.leftCols(np);
-  const Eigen::MatrixXd QE = rp.Q * E;
+  const Eigen::MatrixXd QE = Qm * E;
   const Eigen::MatrixXd A = E.transpose() * QE;
-  const Eigen::MatrixXd b = E.transpose() * (rp.q - rp.Q * e0);
+  const Eigen::MatrixXd b = E.transpose() * (qm - Qm * e0);
   Eigen::LLT<Eigen::MatrixXd> a(A);
   if (a.info() != Eigen::Success) throw SolverError("solve_subset: the anchor system is not positive definite");
   const Eigen::MatrixXd xp = a.solve(b);
@@ -189,64 +194,35 @@ public:
   }
 
   /// Full evaluation: deviations on every vertex; violated vertices join the watch set.
-  Eval full(const std::vector<char>& sel) {
-    Eval ev = solve(sel);
-    ++stats.full_evaluations;
-    ev.full = true;
-    const Eigen::VectorXd dev = all_deviations(rp_, ev.xC);
-    Eigen::Index w = 0;
-    ev.max_dev = rp_.nv > 0 ? dev.maxCoeff(&w) : 0.0;
-    ev.worst = static_cast<int>(w);
-    ev.energy = dev.squaredNorm();
-    // Watch the violated N vertices (largest first, a few per evaluation).
-    std::vector<int> viol;
-    for (int i = 0; i < rp_.num_n(); ++i)
-      if (!in_watch_[i] && dev[rp_.rest[i]] > delta_) viol.push_back(i);
-    const size_t keep = std::min<size_t>(viol.size(), 32);
-    std::partial_sort(viol.begin(), viol.begin() + keep, viol.end(),
-                      [&](int a, int b) { return dev[rp_.rest[a]] > dev[rp_.rest[b]]; });
-    for (size_t k = 0; k < keep; ++k) {
-      in_watch_[viol[k]] = 1;
-      watch_.push_back(viol[k]);
-    }
-    return ev;
-  }
+  Eval full(const std::vector<char>& sel) { return finish_full(solve(sel)); }
 
   /// Deviations on the candidates and the watch set only (a lower bound of the max).
-  Eval watched(const std::vector<char>& sel) {
-    Eval ev = solve(sel);
-    ev.max_dev = -1;
-    for (int c = 0; c < rp_.num_c(); ++c) {
-      const double d = (ev.xC.row(c) - rp_.TC.row(c)).norm();
-      if (d > ev.max_dev) {
-        ev.max_dev = d;
-        ev.worst = rp_.cand[c];
-      }
-    }
-    if (!watch_.empty()) {
-      const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
-      for (size_t k = 0; k < watch_.size(); ++k) {
-        const double d = (XW.row(k) - rp_.TN.row(watch_[k])).norm();
-        if (d > ev.max_dev) {
-          ev.max_dev = d;
-          ev.worst = rp_.rest[watch_[k]];
-        }
-      }
-    }
-    return ev;
-  }
+  Eval watched(const std::vector<char>& sel) { return finish_watched(solve(sel)); }
 
-  /// Watch check, then the full check when the watch set is satisfied.
+  /// Watch check, then the full check, then the repair of the positions.
   Eval check(const std::vector<char>& sel) {
     Eval ev = watched(sel);
-    if (!ev.feasible()) return ev;
-    return full(sel);
+    if (ev.max_dev > repair_limit()) return ev;
+    ev = finish_full(std::move(ev));
+    if (ev.feasible()) return ev;
+    return repair(sel, std::move(ev));
+  }
+
+  /// Full evaluation followed by the repair when it is infeasible.
+  Eval full_repaired(const std::vector<char>& sel) {
+    Eval ev = full(sel);
+    if (ev.feasible()) return ev;
+    return repair(sel, std::move(ev));
   }
 
   double delta() const { return delta_; }
   MembraneStats stats;
 
 private:
+  double repair_limit() const {
+    return opt_.repair_iterations > 0 ? std::max(1.0, opt_.repair_ratio) * delta_ : delta_;
+  }
+
   Eval solve(const std::vector<char>& sel) {
     ++stats.evaluations;
     Eval ev;
@@ -255,12 +231,138 @@ private:
     return ev;
   }
 
+  Eval finish_full(Eval ev) {
+    ++stats.full_evaluations;
+    ev.full = true;
+    dev_ = all_deviations(rp_, ev.xC);
+    ev.max_dev = rp_.nv > 0 ? dev_.maxCoeff() : 0.0;
+    ev.worst = worst_of(dev_, ev.max_dev);
+    ev.energy = dev_.squaredNorm();
+    // Watch the violated N vertices (largest first, a few per evaluation;
+    // rounded keys so that symmetric ties break by index, not round-off).
+    std::vector<std::pair<double, int>> viol;
+    for (int i = 0; i < rp_.num_n(); ++i)
+      if (!in_watch_[i] && dev_[rp_.rest[i]] > delta_) viol.emplace_back(-std::round(dev_[rp_.rest[i]] * 1e10), i);
+    const size_t keep = std::min<size_t>(viol.size(), 32);
+    std::partial_sort(viol.begin(), viol.begin() + keep, viol.end());
+    for (size_t k = 0; k < keep; ++k) {
+      in_watch_[viol[k].second] = 1;
+      watch_.push_back(viol[k].second);
+    }
+    return ev;
+  }
+
+  /// Smallest vertex id whose deviation is within round-off of the max.
+  static int worst_of(const Eigen::VectorXd& dev, double max_dev) {
+    for (int v = 0; v < dev.size(); ++v)
+      if (dev[v] >= max_dev - 1e-12) return v;
+    return -1;
+  }
+
+  Eval finish_watched(Eval ev) {
+    ev.max_dev = -1;
+    ev.full = false;
+    std::vector<std::pair<int, double>> dv;  // (vertex, deviation)
+    for (int c = 0; c < rp_.num_c(); ++c) dv.emplace_back(rp_.cand[c], (ev.xC.row(c) - rp_.TC.row(c)).norm());
+    if (!watch_.empty()) {
+      const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+      for (size_t k = 0; k < watch_.size(); ++k) dv.emplace_back(rp_.rest[watch_[k]], (XW.row(k) - rp_.TN.row(watch_[k])).norm());
+    }
+    for (const auto& [v, d] : dv) ev.max_dev = std::max(ev.max_dev, d);
+    ev.worst = rp_.nv;
+    for (const auto& [v, d] : dv)
+      if (d >= ev.max_dev - 1e-12) ev.worst = std::min(ev.worst, v);
+    return ev;
+  }
+
+  // Repair: the least-squares positions violate delta by a little; look for
+  // other positions of the same anchors that meet it (eq. 5 lets anchors
+  // move). Minimizing sum (1 + mu_i) |x_i - t_i|^2 over the same equilibrium
+  // manifold with multipliers mu_i >= 0 on the violated vertices is the KKT
+  // form of  min E s.t. |x_i - t_i| <= delta; the weights grow
+  // multiplicatively, w_i <- w_i (d_i / (0.97 delta))^2, on the vertices
+  // still violated (a Lawson-type update), the weighted energy matrices
+  // being rank-k updates of Q and q. Iterations look at the candidates and
+  // the watch set; a full check closes each outer round.
+  Eval repair(const std::vector<char>& sel, Eval ls) {
+    if (opt_.repair_iterations <= 0 || ls.max_dev > repair_limit() || !ls.full) return ls;
+    const double target = 0.97 * delta_;
+    std::vector<int> wv;           // weighted vertex ids
+    std::vector<double> weight;    // their w_i = 1 + mu_i
+    std::vector<int> slot(rp_.nv, -1);
+    auto bump = [&](int v, double d) {
+      const double f = (d / target) * (d / target);
+      if (f <= 1) return;
+      if (slot[v] < 0) {
+        slot[v] = static_cast<int>(wv.size());
+        wv.push_back(v);
+        weight.push_back(1.0);
+      }
+      weight[slot[v]] *= f;
+    };
+    for (int v = 0; v < rp_.nv; ++v)
+      if (dev_[v] > delta_) bump(v, dev_[v]);
+    std::vector<int> n_index(rp_.nv, -1), c_index(rp_.nv, -1);
+    for (int i = 0; i < rp_.num_n(); ++i) n_index[rp_.rest[i]] = i;
+    for (int c = 0; c < rp_.num_c(); ++c) c_index[rp_.cand[c]] = c;
+    for (int outer = 0; outer < 3; ++outer) {
+      Eval ev;
+      for (int it = 0; it < opt_.repair_iterations; ++it) {
+        if (out_of_budget()) return ls;
+        Eigen::MatrixXd Qw = rp_.Q;
+        Eigen::MatrixX3d qw = rp_.q;
+        std::vector<int> rows;
+        std::vector<double> mu;
+        for (size_t k = 0; k < wv.size(); ++k) {
+          const double m = weight[k] - 1;
+          if (c_index[wv[k]] >= 0) {
+            Qw(c_index[wv[k]], c_index[wv[k]]) += m;
+            qw.row(c_index[wv[k]]) += m * rp_.TC.row(c_index[wv[k]]);
+          } else if (n_index[wv[k]] >= 0) {
+            rows.push_back(n_index[wv[k]]);
+            mu.push_back(m);
+          }
+        }
+        if (!rows.empty()) {
+          const Eigen::Map<const Eigen::VectorXd> m(mu.data(), static_cast<Eigen::Index>(mu.size()));
+          const Eigen::MatrixXd Br = rp_.B(rows, Eigen::all);
+          const Eigen::MatrixXd sBr = m.cwiseSqrt().asDiagonal() * Br;
+          Qw.selfadjointView<Eigen::Lower>().rankUpdate(sBr.transpose());
+          Qw = Qw.selfadjointView<Eigen::Lower>();
+          qw += Br.transpose() * (m.asDiagonal() * (rp_.TN(rows, Eigen::all) - rp_.X0(rows, Eigen::all)));
+        }
+        ++stats.evaluations;
+        ev = Eval{};
+        ev.delta = delta_;
+        ev.xC = solve_subset(rp_, sel, Qw, qw);
+        ev = finish_watched(std::move(ev));
+        if (ev.max_dev <= delta_) break;
+        // Bump the violated watched vertices and candidates.
+        for (int c = 0; c < rp_.num_c(); ++c) bump(rp_.cand[c], (ev.xC.row(c) - rp_.TC.row(c)).norm());
+        if (!watch_.empty()) {
+          const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+          for (size_t k = 0; k < watch_.size(); ++k) bump(rp_.rest[watch_[k]], (XW.row(k) - rp_.TN.row(watch_[k])).norm());
+        }
+      }
+      if (ev.max_dev > delta_) return ls;
+      ev = finish_full(std::move(ev));
+      if (ev.feasible()) {
+        ++stats.repairs;
+        return ev;
+      }
+      for (int v = 0; v < rp_.nv; ++v)
+        if (dev_[v] > delta_) bump(v, dev_[v]);
+    }
+    return ls;
+  }
+
   const ReducedProblem& rp_;
   const MembraneOptions& opt_;
   Clock::time_point t0_;
   double delta_ = 0;
   std::vector<char> in_watch_;
   std::vector<int> watch_;
+  Eigen::VectorXd dev_;  ///< deviations of the last full evaluation
 };
 
 }  // namespace
@@ -293,7 +395,8 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
     std::vector<std::pair<double, int>> d;
     for (int c = 0; c < nc; ++c)
       if (!sel[c] && c != exclude && rp.component[rp.cand[c]] == rp.component[w])
-        d.emplace_back((rp.TC.row(c) - rp.T.row(w)).squaredNorm(), c);
+        // Rounded so that ties (symmetric meshes) break by index, not by round-off.
+        d.emplace_back(std::round((rp.TC.row(c) - rp.T.row(w)).squaredNorm() * 1e10), c);
     const size_t keep = std::min<size_t>(d.size(), std::max(1, k));
     std::partial_sort(d.begin(), d.begin() + keep, d.end());
     std::vector<int> out;
@@ -322,7 +425,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
     for (int v = 0; v < rp.nv; ++v)
       if (rp.component[v] == static_cast<int>(k)) {
         const double d = (rp.T.row(v) - centroid).squaredNorm();
-        if (d > best) {
+        if (d > best + 1e-12) {  // ties: smallest index
           best = d;
           far = v;
         }
@@ -331,7 +434,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   }
 
   // Greedy addition where the worst violation is.
-  Search::Eval cur = search.full(sel);
+  Search::Eval cur = search.full_repaired(sel);
   while (!cur.feasible() && !search.out_of_budget()) {
     const std::vector<int> near = nearest(cur.worst, opt.greedy == GreedyRule::Nearest ? 1 : opt.greedy_trials, -1);
     if (near.empty()) break;  // every candidate of that component is an anchor
@@ -342,7 +445,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
         sel[c] = 1;
         const Search::Eval ev = search.watched(sel);
         sel[c] = 0;
-        if (ev.max_dev < best) {
+        if (ev.max_dev < best - 1e-12) {
           best = ev.max_dev;
           pick = c;
         }
@@ -350,7 +453,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
     }
     add(pick);
     ++search.stats.iterations;
-    cur = search.full(sel);
+    cur = search.full_repaired(sel);
   }
 
   if (cur.feasible()) {
@@ -381,7 +484,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
       for (int a : snapshot) {
         if (!sel[a] || search.out_of_budget()) continue;
         sel[a] = 0;
-        const Search::Eval gone = search.full(sel);
+        const Search::Eval gone = search.full_repaired(sel);
         if (gone.feasible() && removable(a)) {
           sel[a] = 1;
           remove(a);
@@ -398,7 +501,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
           Search::Eval ev = search.check(sel);
           sel[c] = 0;
           const double bar = best_c < 0 ? cur.energy : best_ev.energy;
-          if (ev.full && ev.feasible() && ev.energy < bar * (1 - 1e-12)) {
+          if (ev.full && ev.feasible() && ev.energy < bar * (1 - 1e-9)) {
             best_c = c;
             best_ev = std::move(ev);
           }
