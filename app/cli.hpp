@@ -27,7 +27,11 @@ struct Registry {
 // One function per command, each in its own cmd_*.cpp (add yours here and in main.cpp).
 void register_example(CLI::App& app, Registry& registry);
 void register_info(CLI::App& app, Registry& registry);
+void register_compare(CLI::App& app, Registry& registry);
 void register_layout(CLI::App& app, Registry& registry);
+void register_design(CLI::App& app, Registry& registry);
+void register_stage_commands(CLI::App& app, Registry& registry);
+void register_patterns(CLI::App& app, Registry& registry);
 void register_field(CLI::App& app, Registry& registry);
 
 
@@ -38,8 +42,9 @@ struct InputArgs {
   std::string example;
   int resolution = 0;
   bool largest_component = false;
+  double remesh = 0;  ///< > 0: remesh to this edge length relative to the bbox diagonal
 };
-/// Adds FILE, --example, --resolution and --largest-component to a subcommand.
+/// Adds FILE, --example, --resolution, --largest-component and --remesh to a subcommand.
 void add_input_options(CLI::App* sub, InputArgs& args);
 /// Loads and cleans the input; throws InvalidInputError / IOError.
 Surface load_input(const InputArgs& args);
@@ -57,6 +62,8 @@ public:
   OutputDir& operator=(const OutputDir&) = delete;
   /// Path of a file inside the (temporary) folder.
   std::string file(const std::string& name) const { return (tmp_ / name).string(); }
+  /// The (temporary) folder itself.
+  std::string path() const { return tmp_.string(); }
   void commit();
   const std::filesystem::path& target() const { return target_; }
 

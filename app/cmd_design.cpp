@@ -3,6 +3,8 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "fabrication.hpp"
+#include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/pipeline/design.hpp"
 #include "velum/report/design_files.hpp"
@@ -16,7 +18,8 @@ struct DesignArgs {
   std::string output;
   std::string ground = "none";
   std::string working = "auto";
-  std::string units = "model";
+  FabricationArgs fab;
+  bool no_patterns = false;
   bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
   DesignParams params;
 };
@@ -77,8 +80,8 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_flag("--no-finalize", a->no_finalize, "Skip the finalization (shrinking delta)");
   sub->add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
   sub->add_option("--working-mesh", a->working, "Remesh the input: auto, force or skip")->capture_default_str();
-  sub->add_option("--units", a->units, "Name of the input's length unit, recorded in design.json")
-      ->capture_default_str();
+  add_fabrication_options(sub, a->fab);
+  sub->add_flag("--no-patterns", a->no_patterns, "Do not write the cutting patterns (SVG, DXF, PDF)");
   sub->add_flag("--json", a->json, "Print the summary as JSON on stdout");
   sub->add_flag("--force", a->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
@@ -98,6 +101,7 @@ void register_design(CLI::App& app, Registry& registry) {
     else
       throw InvalidInputError("--working-mesh " + a->working + ": expected auto, force or skip");
     validate(params);
+    if (!a->no_patterns) pattern_options(a->fab);  // check the fabrication options before the long work
 
     const Surface surface = load_input(a->input);
     const std::string out_dir = a->output.empty() ? input_stem(a->input) + ".velum" : a->output;
@@ -110,10 +114,18 @@ void register_design(CLI::App& app, Registry& registry) {
     in.vertices = surface.mesh.num_vertices();
     in.faces = surface.mesh.num_faces();
     in.bbox_diagonal = r.bbox_diagonal;
-    in.units = a->units;
+    in.units = a->fab.units;
     in.warnings = surface.report.warnings;
-    const nlohmann::json doc = design_json(r, in, params, VELUM_VERSION);
-    write_design_files(dir.file(""), r, doc);
+    nlohmann::json doc = design_json(r, in, params, VELUM_VERSION);
+    if (!a->no_patterns && !r.patterns.empty() && r.valid) {
+      try {
+        doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab);
+      } catch (const InvalidInputError& e) {
+        doc["fabrication"] = {{"error", e.what()}};
+        std::cerr << "velum design: warning: no cutting patterns: " << e.what() << "\n";
+      }
+    }
+    write_design_files(dir.path(), r, doc);
     dir.commit();
 
     if (a->json) {

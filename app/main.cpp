@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   register_example(app, registry);
   register_info(app, registry);
   register_layout(app, registry);
+  register_design(app, registry);
+  register_stage_commands(app, registry);
+  register_patterns(app, registry);
   register_field(app, registry);
 
   try {

@@ -109,10 +109,16 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
     }
   // The vertex bound leaves a little room for the distance between vertices.
   const double vertex_delta = 0.97 * delta;
+  // develop() orders its maps by patch id; find each layout patch's map by id.
+  std::vector<const PatchMap*> map_of(ev.patches.size(), nullptr);
+  for (const PatchMap& m : ev.develop.patches)
+    for (size_t i = 0; i < ev.patches.size(); ++i)
+      if (ev.patches[i].id == m.id) map_of[i] = &m;
   ev.all_solved = true;
   for (size_t i = 0; i < ev.patches.size(); ++i) {
     auto& v = ev.patches[i];
-    const PatchMap& map = ev.develop.patches[i];
+    if (!map_of[i]) throw SolverError("evaluate_layout: no flat map for patch " + std::to_string(v.id));
+    const PatchMap& map = *map_of[i];
     v.bijective = map.bijective;
     v.avg_d = map.avg_d;
     v.max_d = map.max_d;

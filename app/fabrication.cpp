@@ -1,0 +1,160 @@
+#include "fabrication.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "cli.hpp"
+#include "velum/core/errors.hpp"
+#include "velum/fabricate/export.hpp"
+
+namespace velum::app {
+
+void add_fabrication_options(CLI::App* sub, FabricationArgs& a) {
+  sub->add_option("--units", a.units, "Real unit of the model coordinates x scale: mm, cm, m or in")
+      ->capture_default_str();
+  sub->add_option("--scale", a.scale, "Model units to real size (in --units)")->capture_default_str();
+  sub->add_option("--allowance", a.allowance_mm, "Seam allowance in mm at real size")->capture_default_str();
+  sub->add_option("--hem", a.hem_mm, "Allowance of free edges in mm (default: the seam allowance)");
+  sub->add_option("--compensation", a.compensation, "Prestress compensation WARP,WEFT in percent")
+      ->capture_default_str();
+  sub->add_option("--mark-spacing", a.mark_spacing_mm, "Matching marks along seams every N mm")
+      ->capture_default_str();
+  sub->add_option("--roll-width", a.roll_width_mm, "Fabric roll width in mm")->capture_default_str();
+  sub->add_flag("--free-rotation", a.free_rotation, "Let the nesting rotate patterns freely (warp not along the roll)");
+  sub->add_option("--page-length", a.page_length_mm, "Roll length per PDF page in mm")->capture_default_str();
+}
+
+PatternOptions pattern_options(const FabricationArgs& a) {
+  PatternOptions o;
+  o.units = parse_length_unit(a.units);
+  if (!(a.scale > 0)) throw InvalidInputError("--scale must be > 0");
+  o.scale = a.scale;
+  if (!(a.allowance_mm >= 0)) throw InvalidInputError("--allowance must be >= 0");
+  o.allowance_mm = a.allowance_mm;
+  o.hem_mm = a.hem_mm;
+  double warp = 0, weft = 0;
+  char extra = 0;
+  if (std::sscanf(a.compensation.c_str(), "%lf,%lf%c", &warp, &weft, &extra) != 2)
+    throw InvalidInputError("--compensation " + a.compensation + ": expected WARP,WEFT in percent, e.g. 2,1");
+  if (!(warp >= 0 && warp < 50 && weft >= 0 && weft < 50))
+    throw InvalidInputError("--compensation: both percentages must be in [0, 50)");
+  o.warp_shrink_percent = warp;
+  o.weft_shrink_percent = weft;
+  if (!(a.mark_spacing_mm > 0)) throw InvalidInputError("--mark-spacing must be > 0");
+  o.mark_spacing_mm = a.mark_spacing_mm;
+  if (!(a.roll_width_mm > 0)) throw InvalidInputError("--roll-width must be > 0");
+  o.nesting.roll_width_mm = a.roll_width_mm;
+  o.nesting.free_rotation = a.free_rotation;
+  if (!(a.page_length_mm > 0)) throw InvalidInputError("--page-length must be > 0");
+  return o;
+}
+
+nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const auto& p : pieces) {
+    nlohmann::json uv = nlohmann::json::array();
+    for (int i = 0; i < p.uv.rows(); ++i) uv.push_back({p.uv(i, 0), p.uv(i, 1)});
+    std::vector<int> corner(p.corner.begin(), p.corner.end());
+    arr.push_back({{"id", p.id},
+                   {"uv", uv},
+                   {"boundary", p.boundary},
+                   {"boundary_global", p.boundary_global},
+                   {"edge_seam", p.edge_seam},
+                   {"corner", corner}});
+  }
+  return {{"schema", 1}, {"pieces", arr}};
+}
+
+std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::string& source) {
+  std::vector<PatternPiece> pieces;
+  try {
+    for (const auto& jp : j.at("pieces")) {
+      PatternPiece p;
+      p.id = jp.at("id").get<int>();
+      const auto& uv = jp.at("uv");
+      p.uv.resize(static_cast<int>(uv.size()), 2);
+      for (size_t i = 0; i < uv.size(); ++i) {
+        p.uv(i, 0) = uv[i].at(0).get<double>();
+        p.uv(i, 1) = uv[i].at(1).get<double>();
+      }
+      p.boundary = jp.at("boundary").get<std::vector<int>>();
+      p.boundary_global = jp.at("boundary_global").get<std::vector<int>>();
+      p.edge_seam = jp.at("edge_seam").get<std::vector<int>>();
+      for (int c : jp.at("corner").get<std::vector<int>>()) p.corner.push_back(static_cast<char>(c != 0));
+      pieces.push_back(std::move(p));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInputError(source + ": not a pieces file of velum (" + std::string(e.what()) + ")");
+  }
+  return pieces;
+}
+
+nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
+                                 const FabricationArgs& args) {
+  const PatternOptions po = pattern_options(args);
+  const PatternsResult pr = make_patterns(pieces, po);
+  write_patterns_svg(pr, dir + "/patterns.svg");
+  write_patterns_dxf(pr, dir + "/patterns.dxf");
+  PdfOptions pdf;
+  pdf.page_length_mm = args.page_length_mm;
+  const int pages = write_patterns_pdf(pr, dir + "/patterns.pdf", pdf);
+  write_json(dir + "/pieces.json", pieces_json(pieces));
+  return {{"patterns", static_cast<int>(pr.patterns.size())},
+          {"units", std::string(to_string(pr.units))},
+          {"scale", pr.scale},
+          {"roll_width_mm", pr.roll_width_mm},
+          {"roll_length_mm", pr.roll_length_mm},
+          {"utilization", pr.utilization},
+          {"nesting", pr.nesting_method},
+          {"nesting_fallback", pr.nesting_fallback},
+          {"seams", pr.num_seams},
+          {"marks", pr.num_marks},
+          {"pdf_pages", pages},
+          {"allowance_mm", po.allowance_mm},
+          {"warnings", pr.warnings}};
+}
+
+void register_patterns(CLI::App& app, Registry& registry) {
+  struct Args {
+    std::string dir;
+    FabricationArgs fab;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand("patterns", "Re-make the cutting patterns of an existing design folder");
+  sub->add_option("design_dir", a->dir, "A folder written by velum design")->required();
+  add_fabrication_options(sub, a->fab);
+  registry.add(sub, [a]() {
+    namespace fs = std::filesystem;
+    const std::string src = (fs::path(a->dir) / "pieces.json").string();
+    std::ifstream in(src);
+    if (!in) throw InvalidInputError(src + ": cannot open (is " + a->dir + " a design folder?)");
+    nlohmann::json j;
+    try {
+      in >> j;
+    } catch (const nlohmann::json::exception& e) {
+      throw InvalidInputError(src + ": not valid JSON (" + std::string(e.what()) + ")");
+    }
+    const auto pieces = pieces_from_json(j, src);
+    // Write aside, then move the files in, so a failure leaves the old ones.
+    const fs::path tmp = fs::path(a->dir) / ".patterns.tmp";
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    fs::create_directory(tmp, ec);
+    if (ec) throw IOError("cannot create " + tmp.string() + ": " + ec.message());
+    nlohmann::json summary;
+    try {
+      summary = write_fabrication(tmp.string(), pieces, a->fab);
+    } catch (...) {
+      fs::remove_all(tmp, ec);
+      throw;
+    }
+    for (const char* name : {"patterns.svg", "patterns.dxf", "patterns.pdf", "pieces.json"})
+      fs::rename(tmp / name, fs::path(a->dir) / name);
+    fs::remove_all(tmp, ec);
+    print_json(summary);
+    return int(kOk);
+  });
+}
+
+}  // namespace velum::app

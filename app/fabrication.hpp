@@ -1,0 +1,37 @@
+#pragma once
+// Fabrication outputs of a design folder, shared by `velum design` and
+// `velum patterns`: options, pieces.json (the flat pieces, so patterns can be
+// re-made without recomputing the design) and patterns.svg/.dxf/.pdf.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "velum/fabricate/patterns.hpp"
+
+namespace velum::app {
+
+struct FabricationArgs {
+  std::string units = "m";
+  double scale = 1.0;
+  double allowance_mm = 10.0;
+  double hem_mm = -1.0;
+  std::string compensation = "0,0";
+  double mark_spacing_mm = 500.0;
+  double roll_width_mm = 1500.0;
+  bool free_rotation = false;
+  double page_length_mm = 2000.0;
+};
+
+void add_fabrication_options(CLI::App* sub, FabricationArgs& args);
+PatternOptions pattern_options(const FabricationArgs& args);
+
+nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces);
+std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::string& source);
+
+/// Makes the patterns and writes patterns.svg, patterns.dxf, patterns.pdf into
+/// dir (file names joined with '/'). Returns the "fabrication" summary.
+nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
+                                 const FabricationArgs& args);
+
+}  // namespace velum::app

@@ -1,0 +1,66 @@
+#include "velum/pipeline/pattern_pieces.hpp"
+
+#include <map>
+#include <string>
+
+#include "velum/core/errors.hpp"
+#include "velum/core/topology.hpp"
+
+namespace velum {
+
+std::vector<PatternPiece> pattern_pieces(const DesignResult& r) {
+  const Topology topo = build_topology(r.target);
+  std::map<std::pair<int, int>, int> seam_of_pair;
+  std::vector<PatternPiece> pieces;
+  for (const PatchMap& p : r.patterns) {
+    if (p.uv.rows() == 0) continue;
+    // Directed boundary edges of the local faces: a -> b where no face has b -> a.
+    std::map<std::pair<int, int>, int> directed;  // (a,b) -> local face
+    for (int f = 0; f < p.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) directed[{p.F(f, k), p.F(f, (k + 1) % 3)}] = p.faces[f];
+    std::map<int, int> next;
+    for (const auto& [e, f] : directed)
+      if (!directed.count({e.second, e.first})) {
+        if (next.count(e.first))
+          throw InvalidInputError("pattern_pieces: patch " + std::to_string(p.id) + " is pinched at vertex " +
+                                  std::to_string(p.vertices[e.first]));
+        next[e.first] = e.second;
+      }
+    if (next.empty()) throw InvalidInputError("pattern_pieces: patch " + std::to_string(p.id) + " has no boundary");
+    PatternPiece piece;
+    piece.id = p.id;
+    piece.uv = p.uv;
+    // Start at the smallest local id for determinism.
+    const int start = next.begin()->first;
+    int v = start;
+    do {
+      piece.boundary.push_back(v);
+      v = next.at(v);
+    } while (v != start && piece.boundary.size() <= next.size());
+    if (piece.boundary.size() != next.size())
+      throw InvalidInputError("pattern_pieces: patch " + std::to_string(p.id) +
+                              " has more than one boundary loop (not a disk)");
+    const int nb = static_cast<int>(piece.boundary.size());
+    for (int i = 0; i < nb; ++i) {
+      const int a = p.vertices[piece.boundary[i]], b = p.vertices[piece.boundary[(i + 1) % nb]];
+      piece.boundary_global.push_back(a);
+      piece.corner.push_back(a < static_cast<int>(r.layout.corner_vertex.size()) ? r.layout.corner_vertex[a] : 0);
+      const int e = topo.find_edge(a, b);
+      int seam = -1;
+      if (e >= 0 && !topo.is_boundary_edge(e)) {
+        const int f0 = topo.edge_faces(e, 0), f1 = topo.edge_faces(e, 1);
+        const int q0 = r.layout.face_patch[f0], q1 = r.layout.face_patch[f1];
+        const int other = q0 == p.id ? q1 : q0;
+        const auto key = std::minmax(p.id, other);
+        auto it = seam_of_pair.find(key);
+        if (it == seam_of_pair.end()) it = seam_of_pair.emplace(key, static_cast<int>(seam_of_pair.size())).first;
+        seam = it->second;
+      }
+      piece.edge_seam.push_back(seam);
+    }
+    pieces.push_back(std::move(piece));
+  }
+  return pieces;
+}
+
+}  // namespace velum

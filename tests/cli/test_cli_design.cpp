@@ -1,0 +1,221 @@
+// `velum design` end to end through the real binary, on the built-in examples
+// and real meshes. Every claim of the design folder is re-measured here from
+// membrane.obj and the input, not read from design.json.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "cli/run_velum.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/examples/shapes.hpp"
+#include "velum/mesh/distance.hpp"
+#include "velum/mesh/surface.hpp"
+
+namespace fs = std::filesystem;
+using namespace velum;
+using velum_test::velum;
+
+namespace {
+
+const fs::path& scratch() {
+  static const fs::path d = velum_test::temp_dir("cli_design");
+  return d;
+}
+
+// membrane.obj as written by velum design: v, vt, faces v/vt, g patch_K.
+struct DesignObj {
+  TriMesh mesh;
+  Eigen::MatrixX2d uv;
+  Eigen::MatrixX3i uv_faces;
+  std::vector<int> face_group;
+};
+
+DesignObj read_design_obj(const fs::path& p) {
+  std::ifstream in(p);
+  std::vector<Vec3> v;
+  std::vector<Vec2> vt;
+  std::vector<Eigen::Vector3i> f, ft;
+  std::vector<int> groups;
+  int group = -1;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::string tag;
+    s >> tag;
+    if (tag == "v") {
+      Vec3 x;
+      s >> x.x() >> x.y() >> x.z();
+      v.push_back(x);
+    } else if (tag == "vt") {
+      Vec2 x;
+      s >> x.x() >> x.y();
+      vt.push_back(x);
+    } else if (tag == "g") {
+      std::string name;
+      s >> name;
+      group = std::stoi(name.substr(name.find('_') + 1));
+    } else if (tag == "f") {
+      Eigen::Vector3i a, b;
+      b.setConstant(-1);
+      for (int k = 0; k < 3; ++k) {
+        std::string c;
+        s >> c;
+        const auto slash = c.find('/');
+        a[k] = std::stoi(c.substr(0, slash)) - 1;
+        if (slash != std::string::npos) b[k] = std::stoi(c.substr(slash + 1)) - 1;
+      }
+      f.push_back(a);
+      ft.push_back(b);
+      groups.push_back(group);
+    }
+  }
+  DesignObj d;
+  d.mesh.V.resize(v.size(), 3);
+  for (size_t i = 0; i < v.size(); ++i) d.mesh.V.row(i) = v[i].transpose();
+  d.mesh.F.resize(f.size(), 3);
+  d.uv_faces.resize(f.size(), 3);
+  for (size_t i = 0; i < f.size(); ++i) {
+    d.mesh.F.row(i) = f[i].transpose();
+    d.uv_faces.row(i) = ft[i].transpose();
+  }
+  d.uv.resize(vt.size(), 2);
+  for (size_t i = 0; i < vt.size(); ++i) d.uv.row(i) = vt[i].transpose();
+  d.face_group = groups;
+  return d;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  nlohmann::json j;
+  in >> j;
+  return j;
+}
+
+struct Measured {
+  double max_error_pct = 0, avg_d_pct = 0, max_d_pct = 0;
+  int patches = 0;
+  int flipped = 0;
+};
+
+// Re-measures a design folder against its input.
+Measured measure(const fs::path& dir, const TriMesh& input) {
+  const DesignObj d = read_design_obj(dir / "membrane.obj");
+  Measured m;
+  const double diag = (input.V.colwise().maxCoeff() - input.V.colwise().minCoeff()).norm();
+  const HausdorffResult h = two_sided_distance(d.mesh, input);
+  m.max_error_pct = 100.0 * h.hausdorff / diag;
+  EXPECT_EQ(d.uv_faces.rows(), d.mesh.F.rows());
+  double sum = 0;
+  std::set<int> groups;
+  for (int f = 0; f < d.mesh.F.rows(); ++f) {
+    groups.insert(d.face_group[f]);
+    double worst = 0;
+    for (int k = 0; k < 3; ++k) {
+      const int a = d.mesh.F(f, k), b = d.mesh.F(f, (k + 1) % 3);
+      const int ta = d.uv_faces(f, k), tb = d.uv_faces(f, (k + 1) % 3);
+      const double l3 = (d.mesh.V.row(a) - d.mesh.V.row(b)).norm();
+      const double l2 = (d.uv.row(ta) - d.uv.row(tb)).norm();
+      worst = std::max(worst, std::abs(l3 / l2 - 1));
+    }
+    const Vec2 p = d.uv.row(d.uv_faces(f, 0)), q = d.uv.row(d.uv_faces(f, 1)), r = d.uv.row(d.uv_faces(f, 2));
+    const double area = (q - p).x() * (r - p).y() - (q - p).y() * (r - p).x();
+    if (area <= 0) ++m.flipped;
+    sum += worst;
+    m.max_d_pct = std::max(m.max_d_pct, 100.0 * worst);
+  }
+  m.avg_d_pct = 100.0 * sum / std::max<int>(1, d.mesh.F.rows());
+  m.patches = static_cast<int>(groups.size());
+  return m;
+}
+
+void check_design(const std::string& input_args, const TriMesh& input, const std::string& name,
+                  const std::string& extra = "") {
+  const fs::path dir = scratch() / (name + ".velum");
+  const auto r = velum("design " + input_args + " -o " + velum_test::shell_quote(dir.string()) +
+                           " --quiet --force " + extra,
+                       scratch());
+  ASSERT_EQ(r.code, 0) << name << ": " << r.err;
+  const nlohmann::json j = read_json(dir / "design.json");
+  const auto& s = j.at("summary");
+  EXPECT_TRUE(s.at("all_patches_valid").get<bool>()) << name;
+  const Measured m = measure(dir, input);
+  const double delta_pct = s.at("delta_pct").get<double>();
+  const double delta_max_pct = 100.0 * j.at("params").at("delta_max").get<double>();
+  EXPECT_LE(delta_pct, delta_max_pct * (1 + 1e-9)) << name;
+  // The membrane really stays within the reported delta, measured two-sided.
+  EXPECT_LE(m.max_error_pct, delta_pct * (1 + 1e-3)) << name;
+  EXPECT_NEAR(m.max_error_pct, s.at("max_error_pct").get<double>(), 0.05 * delta_pct) << name;
+  // Patterns within the stretch limit and bijective.
+  EXPECT_LE(m.avg_d_pct, 100.0 * j.at("params").at("max_avg_stretch").get<double>() + 1e-6) << name;
+  EXPECT_EQ(m.flipped, 0) << name;
+  EXPECT_EQ(m.patches, s.at("patches").get<int>()) << name;
+  EXPECT_LE(s.at("paths_final").get<int>(), s.at("paths_inserted").get<int>()) << name;
+  for (const char* f : {"layout.ply", "seams.obj", "anchors.csv", "patterns.svg", "patterns.dxf", "patterns.pdf"})
+    EXPECT_TRUE(fs::exists(dir / f)) << name << " " << f;
+  std::cerr << "[ design ] " << name << ": #P " << s["patches"] << " #A " << s["anchors"] << " MaxE "
+            << m.max_error_pct << "% (delta " << delta_pct << "%) AvgD " << m.avg_d_pct << "% MaxD " << m.max_d_pct
+            << "% time " << s["time_s"] << " s\n";
+}
+
+}  // namespace
+
+class DesignExample : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DesignExample, ValidAndWithinDelta) {
+  const std::string name = GetParam();
+  check_design("--example " + name, make_example(name), "example_" + name);
+}
+
+INSTANTIATE_TEST_SUITE_P(Builtin, DesignExample,
+                         ::testing::Values("hypar", "sail4", "cone", "dome", "vault", "wave", "canopy"));
+
+class DesignRealMesh : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DesignRealMesh, ValidAndWithinDelta) {
+  const std::string file = std::string(VELUM_DATA_DIR) + "/" + GetParam();
+  const Surface s = load_surface(file);
+  check_design(velum_test::shell_quote(file), s.mesh, fs::path(GetParam()).stem().string());
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
+                         ::testing::Values("tent.ply", "station.ply", "xochimilco.ply", "british_museum_roof.ply",
+                                           "inspired_mesh.obj", "barrel_vault.ply"));
+
+TEST(Design, DeterministicApartFromTimings) {
+  auto run = [](const std::string& name) {
+    const fs::path dir = scratch() / name;
+    const auto r = velum("design --example hypar --resolution 16 --seed 7 --quiet --force -o " +
+                             velum_test::shell_quote(dir.string()),
+                         scratch());
+    EXPECT_EQ(r.code, 0) << r.err;
+    nlohmann::json j = read_json(dir / "design.json");
+    j.erase("timings_s");
+    j["summary"].erase("time_s");
+    return j.dump();
+  };
+  EXPECT_EQ(run("det_a"), run("det_b"));
+}
+
+TEST(Design, RefusesExistingFolderWithoutForce) {
+  const fs::path dir = scratch() / "existing";
+  fs::create_directories(dir);
+  std::ofstream(dir / "keep.txt") << "mine";
+  const auto r = velum("design --example hypar --resolution 8 --quiet -o " + velum_test::shell_quote(dir.string()),
+                       scratch());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("exists"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "keep.txt"));
+}
+
+TEST(Design, BadParametersAreUsageOrInputErrors) {
+  EXPECT_EQ(velum("design --example hypar --delta -1 -o x", scratch()).code, 3);
+  EXPECT_EQ(velum("design --example hypar --ground sideways -o x", scratch()).code, 3);
+  EXPECT_EQ(velum("design --example nope -o x", scratch()).code, 3);
+  EXPECT_EQ(velum("design --no-such-flag", scratch()).code, 2);
+  EXPECT_FALSE(fs::exists("x"));
+}
