@@ -6,7 +6,9 @@
 
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/mesh/remesh.hpp"
 
 namespace fs = std::filesystem;
 
@@ -17,6 +19,8 @@ void add_input_options(CLI::App* sub, InputArgs& args) {
   sub->add_option("--example", args.example, "Use a built-in example instead of a file (see `velum example --list`)");
   sub->add_option("--resolution", args.resolution, "Resolution of the built-in example (default per example)");
   sub->add_flag("--largest-component", args.largest_component, "Keep only the largest connected component");
+  sub->add_option("--remesh", args.remesh,
+                  "Remesh the input isotropically to this edge length, relative to the bbox diagonal (e.g. 0.01)");
 }
 
 Surface load_input(const InputArgs& args) {
@@ -24,9 +28,23 @@ Surface load_input(const InputArgs& args) {
     throw InvalidInputError("give exactly one input: a mesh file or --example NAME");
   CleanOptions clean;
   clean.largest_component = args.largest_component;
-  if (!args.example.empty())
-    return make_surface(make_example(args.example, args.resolution), "example:" + args.example, clean);
-  return load_surface(args.file, clean);
+  Surface s = !args.example.empty()
+                  ? make_surface(make_example(args.example, args.resolution), "example:" + args.example, clean)
+                  : load_surface(args.file, clean);
+  if (args.remesh == 0) return s;
+  if (!(args.remesh > 0 && args.remesh <= 1))
+    throw InvalidInputError("--remesh " + std::to_string(args.remesh) + ": expected a length in (0, 1] of the diagonal");
+  RemeshOptions ro;
+  ro.target_edge_length = args.remesh * bbox_diagonal(s.mesh.V);
+  const RemeshResult r = remesh_isotropic(s.mesh, ro);
+  Surface out = make_surface(r.mesh, s.source, clean);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "remeshed to edge length %.4g: %d -> %d vertices, min angle %.2f -> %.2f degrees",
+                ro.target_edge_length, r.vertices_before, r.vertices_after, r.min_angle_before_deg,
+                r.min_angle_after_deg);
+  out.report = s.report;
+  out.report.warnings.push_back(buf);
+  return out;
 }
 
 std::string input_stem(const InputArgs& args) {

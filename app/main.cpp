@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   Registry registry;
   register_example(app, registry);
   register_info(app, registry);
+  register_compare(app, registry);
   register_layout(app, registry);
   register_design(app, registry);
   register_stage_commands(app, registry);
