@@ -57,7 +57,7 @@ void register_layout(CLI::App& app, Registry& registry) {
   sub->add_flag("--force", args->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   registry.add(sub, [args]() {
-    if ((args->paths < 0) == (args->voronoi < 0)) throw InvalidInputError("layout: give exactly one of --paths N or --voronoi K");
+    if ((args->paths < 0) == (args->voronoi < 0)) throw InvalidInputError("give exactly one of --paths N or --voronoi K");
     const auto start = std::chrono::steady_clock::now();
     const ProgressFn progress = stderr_progress(args->quiet);
     const Surface surface = load_input(args->input);
