@@ -196,6 +196,7 @@ CrossField compute_cross_field(const TriMesh& m, const Topology& t, const CrossF
     for (int it = 0; it < options.fallback_iterations; ++it) {
       Eigen::VectorXcd b(nv);
       for (int v = 0; v < nv; ++v) b[v] = x[v] * std::max(area[v], 1e-300);
+      const Eigen::VectorXcd previous = x;
       x = ldlt.solve(b);
       std::fill(norm2.begin(), norm2.end(), 0.0);
       for (int v = 0; v < nv; ++v)
@@ -203,6 +204,18 @@ CrossField compute_cross_field(const TriMesh& m, const Topology& t, const CrossF
         else x[v] = 0.0;
       for (int v = 0; v < nv; ++v)
         if (vcomp[v] >= 0 && fallback[vcomp[v]] && norm2[vcomp[v]] > 0) x[v] /= std::sqrt(norm2[vcomp[v]]);
+      // Converged when the iterate stops turning: |<x, previous>_M| ~ |x| |previous|
+      // (both M-normalised per component after the first step).
+      if (it > 0) {
+        cd dot = 0;
+        double nx = 0, np = 0;
+        for (int v = 0; v < nv; ++v) {
+          dot += std::conj(previous[v]) * x[v] * area[v];
+          nx += std::norm(x[v]) * area[v];
+          np += std::norm(previous[v]) * area[v];
+        }
+        if (nx > 0 && np > 0 && 1 - std::abs(dot) / std::sqrt(nx * np) < 1e-10) break;
+      }
     }
     for (int v = 0; v < nv; ++v)
       if (vcomp[v] >= 0 && fallback[vcomp[v]]) z[v] = x[v];

@@ -72,8 +72,10 @@ struct CrossFieldOptions {
   double length_scale = 0.05;
   /// Inverse power iterations of the fallback (components without any
   /// alignment weight get the smoothest field: the smallest eigenvector of
-  /// the connection Laplacian, started from z = 1 in every frame).
-  int fallback_iterations = 30;
+  /// the connection Laplacian, started from z = 1 in every frame); they stop
+  /// early once the iterate no longer turns (relative change < 1e-10). Eight
+  /// damp the next eigenmodes of a sphere (eigenvalue ratio 3.5) by 4e-5.
+  int fallback_iterations = 8;
 };
 
 /// A singular face: the four directions turn by `index` quarter turns around it.
