@@ -419,6 +419,16 @@ TEST(RealMeshClean, NastyMeshesGetTheirWarnings) {
   EXPECT_EQ(pinched.report.merged_vertices, 97);
   EXPECT_EQ(pinched.report.unreferenced_vertices, 3);
   EXPECT_TRUE(has_warning(pinched, "welded 97 vertices"));
+  EXPECT_TRUE(has_warning(pinched, "2 points had 8 or more copies each, the largest 50 copies at (-0.255051, 0, 0)"));
+  // Each pole ends up as one boundary vertex of valence 51 (a manifold fan of 50 faces).
+  for (const double x : {0.255051, -0.255051}) {
+    int pole = -1;
+    for (int v = 0; v < pinched.mesh.num_vertices(); ++v)
+      if (pinched.mesh.vertex(v).isApprox(Vec3(x, 0, 0), 1e-9)) pole = v;
+    ASSERT_GE(pole, 0);
+    EXPECT_EQ(pinched.topology.neighbors(pole).size(), 51u);
+    EXPECT_TRUE(pinched.topology.boundary_vertex[pole]);
+  }
   EXPECT_TRUE(has_warning(pinched, "dropped 3 vertices that no face uses"));
 
   const Surface box = load_surface(data("stl_box_binary.stl"));

@@ -32,6 +32,7 @@ namespace velum {
 namespace {
 
 constexpr int kShow = 3;  // how many offending elements a message lists
+constexpr int kPinched = 8;  // welded copies of one point that get named in the warning
 
 std::string fmt_num(double x) {
   std::ostringstream ss;
@@ -234,11 +235,28 @@ Surface make_surface(const PolygonMesh& raw, const std::string& source, const Cl
   // 2. weld
   const double tol = options.weld_tolerance * diag;
   const std::vector<int> weld_rep = weld(V, used, tol, rep.merged_vertices);
-  if (rep.merged_vertices > 0)
+  if (rep.merged_vertices > 0) {
+    // Groups of many copies at one point are worth naming (a collapsed row of
+    // vertices, as at the poles of sinclastic_pinched.ply).
+    std::unordered_map<int, int> group_size;
+    for (int v = 0; v < nv; ++v)
+      if (used[v]) ++group_size[weld_rep[v]];
+    int pinched = 0, largest = -1;
+    for (const auto& [r, n] : group_size)
+      if (n >= kPinched) {
+        ++pinched;
+        if (largest < 0 || n > group_size[largest] || (n == group_size[largest] && r < largest)) largest = r;
+      }
+    std::string detail;
+    if (pinched > 0)
+      detail = "; " + plural(pinched, "point", "points") + " had " + std::to_string(kPinched) +
+               " or more copies each, the largest " + std::to_string(group_size[largest]) + " copies at " +
+               fmt_point(V, largest) + ", a collapsed row of vertices that leaves a high-valence vertex";
     rep.warnings.push_back("welded " + plural(rep.merged_vertices, "vertex", "vertices") +
                            " into coincident ones (closer than " + fmt_num(options.weld_tolerance) +
-                           " of the bbox diagonal)" + (raw.format == "stl" ? " (STL stores each triangle separately)" : "") +
-                           ".");
+                           " of the bbox diagonal" + (raw.format == "stl" ? "; STL stores each triangle separately" : "") +
+                           ")" + detail + ".");
+  }
 
   // 3. triangulate
   std::vector<std::array<int, 3>> tris;
@@ -417,9 +435,9 @@ Surface make_surface(const PolygonMesh& raw, const std::string& source, const Cl
                               "orientations is consistent; the contradiction closes at edge (" + std::to_string(a) + ", " +
                               std::to_string(b) + ") from " + fmt_point(V, a) + " to " + fmt_point(V, b) +
                               (tri_src[f] == tri_src[g]
-                                   ? " inside input face " + std::to_string(tri_src[f]) + " (a polygon split into triangles)"
+                                   ? " inside input face " + std::to_string(tri_src[f]) + ", a polygon split into triangles"
                                    : " between input faces " + std::to_string(tri_src[f]) + " and " + std::to_string(tri_src[g])) +
-                              " (vertices and faces numbered from 0 in file order)");
+                              "; vertices and faces are numbered from 0 in file order");
         }
       }
     }
