@@ -56,11 +56,15 @@ struct MembraneOptions {
   SolverBackend backend = SolverBackend::Eigen;
 
   // --- fast solver
-  GreedyRule greedy = GreedyRule::BestNearby;
+  /// Measured on a 10k-vertex canopy (bench_membrane BM_Variants): Nearest
+  /// reaches the same anchor count as BestNearby with ~6x fewer evaluations.
+  GreedyRule greedy = GreedyRule::Nearest;
   /// Candidates tried per greedy step (BestNearby) and per swap.
   int greedy_trials = 8;
-  /// Rounds of swap moves after pruning (0 = none).
-  int swap_rounds = 3;
+  /// Rounds of swap moves after pruning (0 = none). Swaps lower the squared
+  /// error at equal count and rarely remove an anchor; each round costs about
+  /// #anchors x greedy_trials evaluations, so they are off by default.
+  int swap_rounds = 0;
   /// Cap on subset evaluations (deterministic stop).
   int max_evaluations = 20000;
   /// When the least-squares positions of a subset exceed delta_max by at most

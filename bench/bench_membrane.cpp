@@ -1,0 +1,120 @@
+// Anchor selection: fast path vs the CBC MILP, anchors and time.
+//   BM_Setup      per-layout reduction (factorization of K_NN, B, Schur complement)
+//   BM_Fast       one anchor selection on a prepared layout (the pipeline's per-layout evaluation)
+//   BM_Exact/Fast on small instances: anchor counts side by side
+// Target: BM_Fast <= 100 ms at 10k vertices.
+#include <benchmark/benchmark.h>
+
+#include "../tests/membrane/layout_helpers.hpp"
+#include "velum/examples/shapes.hpp"
+#include "velum/membrane/membrane.hpp"
+
+using namespace velum;
+
+namespace {
+
+struct Case {
+  TriMesh mesh;
+  Topology topo;
+  Layout layout;
+};
+
+Case make_case(const char* name, int resolution) {
+  Case c;
+  c.mesh = make_example(name, resolution);
+  c.topo = build_topology(c.mesh);
+  c.layout = velum::testing::quadrant_layout(c.mesh, c.topo);
+  return c;
+}
+
+// canopy (ring disk): resolution 2n gives 6 n^2 faces: 36 -> ~2k faces, 82 -> ~10k, 116 -> ~20k faces (~10k vertices).
+const int kSizes[] = {36, 82, 116};
+
+void BM_Setup(benchmark::State& state) {
+  const Case c = make_case("canopy", static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    MembraneSolver solver(c.mesh, c.topo, c.layout);
+    benchmark::DoNotOptimize(solver.candidates().data());
+  }
+  state.counters["V"] = c.mesh.num_vertices();
+  state.counters["F"] = c.mesh.num_faces();
+}
+
+void BM_Fast(benchmark::State& state) {
+  const Case c = make_case("canopy", static_cast<int>(state.range(0)));
+  const MembraneSolver solver(c.mesh, c.topo, c.layout);
+  MembraneOptions o;
+  o.delta_max = static_cast<double>(state.range(1)) / 1000.0;
+  MembraneResult r;
+  for (auto _ : state) r = solver.solve(o);
+  state.counters["V"] = c.mesh.num_vertices();
+  state.counters["C"] = r.num_candidates;
+  state.counters["anchors"] = r.num_anchors();
+  state.counters["feasible"] = r.feasible;
+  state.counters["evals"] = r.stats.evaluations;
+  state.counters["full_evals"] = r.stats.full_evaluations;
+  state.counters["max_dev"] = r.max_deviation;
+  state.counters["setup_s"] = solver.setup_time_s();
+}
+
+// Search variants at 10k vertices, delta 4%: greedy rule (0 best of nearby, 1 nearest) x swap rounds x repair.
+void BM_Variants(benchmark::State& state) {
+  static const Case c = make_case("canopy", kSizes[2]);
+  static const MembraneSolver solver(c.mesh, c.topo, c.layout);
+  MembraneOptions o;
+  o.delta_max = 0.04;
+  o.greedy = state.range(0) == 0 ? GreedyRule::BestNearby : GreedyRule::Nearest;
+  o.swap_rounds = static_cast<int>(state.range(1));
+  o.repair_iterations = static_cast<int>(state.range(2));
+  MembraneResult r;
+  for (auto _ : state) r = solver.solve(o);
+  state.counters["anchors"] = r.num_anchors();
+  state.counters["feasible"] = r.feasible;
+  state.counters["evals"] = r.stats.evaluations;
+  state.counters["full_evals"] = r.stats.full_evaluations;
+}
+
+struct Small {
+  const char* name;
+  int resolution;
+  double spacing, delta;
+};
+const Small kSmall[] = {{"hypar", 6, 0.1, 0.03}, {"wave", 8, 0.1, 0.03}, {"vault", 6, 0.1, 0.03}};
+
+void BM_Small(benchmark::State& state, AnchorSolver solver_kind) {
+  const Small& s = kSmall[state.range(0)];
+  const Case c = make_case(s.name, s.resolution);
+  MembraneOptions o;
+  o.anchor_spacing = s.spacing;
+  o.delta_max = s.delta;
+  o.solver = solver_kind;
+  const MembraneSolver solver(c.mesh, c.topo, c.layout, o);
+  MembraneResult r;
+  for (auto _ : state) r = solver.solve(o);
+  state.SetLabel(s.name);
+  state.counters["V"] = c.mesh.num_vertices();
+  state.counters["C"] = r.num_candidates;
+  state.counters["anchors"] = r.num_anchors();
+  state.counters["optimal"] = r.stats.milp_optimal;
+}
+
+void BM_SmallFast(benchmark::State& state) { BM_Small(state, AnchorSolver::Fast); }
+void BM_SmallExact(benchmark::State& state) { BM_Small(state, AnchorSolver::Exact); }
+
+}  // namespace
+
+BENCHMARK(BM_Setup)->Arg(kSizes[0])->Arg(kSizes[1])->Arg(kSizes[2])->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Fast)
+    ->Args({kSizes[0], 20})
+    ->Args({kSizes[1], 20})
+    ->Args({kSizes[2], 20})
+    ->Args({kSizes[2], 40})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_Variants)
+    ->ArgsProduct({{0, 1}, {0, 1, 3}, {0, 10}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_SmallFast)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_SmallExact)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_MAIN();
