@@ -43,8 +43,9 @@ struct InputArgs {
   int resolution = 0;
   bool largest_component = false;
   double remesh = 0;  ///< > 0: remesh to this edge length relative to the bbox diagonal
+  int max_faces = 500000;  ///< refuse larger inputs (triangles; after remeshing when remesh > 0); 0 = no limit
 };
-/// Adds FILE, --example, --resolution, --largest-component and --remesh to a subcommand.
+/// Adds FILE, --example, --resolution, --largest-component, --remesh and --max-faces to a subcommand.
 void add_input_options(CLI::App* sub, InputArgs& args);
 /// Loads and cleans the input; throws InvalidInputError / IOError.
 Surface load_input(const InputArgs& args);

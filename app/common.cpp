@@ -5,6 +5,7 @@
 #include <random>
 
 #include "cli.hpp"
+#include "interrupt.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/examples/shapes.hpp"
@@ -21,22 +22,54 @@ void add_input_options(CLI::App* sub, InputArgs& args) {
   sub->add_flag("--largest-component", args.largest_component, "Keep only the largest connected component");
   sub->add_option("--remesh", args.remesh,
                   "Remesh the input isotropically to this edge length, relative to the bbox diagonal (e.g. 0.01)");
+  sub->add_option("--max-faces", args.max_faces,
+                  "Refuse inputs with more triangles than this (after --remesh when given; 0 = no limit)")
+      ->capture_default_str();
 }
+
+namespace {
+
+// Stops before the expensive stages when the mesh has more triangles than --max-faces.
+void check_size(long long triangles, const std::string& what, const InputArgs& args) {
+  if (args.max_faces <= 0 || triangles <= args.max_faces) return;
+  throw InvalidInputError(what + " has " + std::to_string(triangles) + " triangles, more than --max-faces " +
+                          std::to_string(args.max_faces) +
+                          (args.remesh > 0 ? ": use a larger --remesh length"
+                                           : ": remesh it coarser with --remesh (e.g. --remesh 0.005), or raise "
+                                             "--max-faces (memory grows about linearly with the faces)"));
+}
+
+long long count_triangles(const PolygonMesh& m) {
+  long long n = 0;
+  for (const auto& f : m.faces) n += f.size() >= 3 ? static_cast<long long>(f.size()) - 2 : 0;
+  return n;
+}
+
+}  // namespace
 
 Surface load_input(const InputArgs& args) {
   if (args.file.empty() == args.example.empty())
     throw InvalidInputError("give exactly one input: a mesh file or --example NAME");
   CleanOptions clean;
   clean.largest_component = args.largest_component;
-  Surface s = !args.example.empty()
-                  ? make_surface(make_example(args.example, args.resolution), "example:" + args.example, clean)
-                  : load_surface(args.file, clean);
+  Surface s;
+  if (!args.example.empty()) {
+    const TriMesh m = make_example(args.example, args.resolution);
+    if (args.remesh == 0) check_size(m.num_faces(), "example " + args.example, args);
+    s = make_surface(m, "example:" + args.example, clean);
+  } else {
+    const PolygonMesh raw = read_mesh(args.file);
+    const std::string name = fs::path(args.file).filename().string();
+    if (args.remesh == 0) check_size(count_triangles(raw), name, args);
+    s = make_surface(raw, name, clean);
+  }
   if (args.remesh == 0) return s;
   if (!(args.remesh > 0 && args.remesh <= 1))
     throw InvalidInputError("--remesh " + std::to_string(args.remesh) + ": expected a length in (0, 1] of the diagonal");
   RemeshOptions ro;
   ro.target_edge_length = args.remesh * bbox_diagonal(s.mesh.V);
   const RemeshResult r = remesh_isotropic(s.mesh, ro);
+  check_size(r.mesh.num_faces(), "the remeshed " + s.source, args);
   Surface out = make_surface(r.mesh, s.source, clean);
   char buf[200];
   std::snprintf(buf, sizeof buf, "remeshed to edge length %.4g: %d -> %d vertices, min angle %.2f -> %.2f degrees",
@@ -65,7 +98,9 @@ OutputDir::OutputDir(fs::path target, bool force) : target_(std::move(target)), 
   std::random_device rd;
   const auto stamp = std::to_string(rd() % 1000000);
   tmp_ = parent / ("." + target_.filename().string() + ".tmp-" + stamp);
+  set_interrupt_cleanup(tmp_.string());  // a fast exit on a signal removes it
   fs::create_directory(tmp_, ec);
+  if (ec) set_interrupt_cleanup("");
   if (ec) throw IOError("cannot create folder " + tmp_.string() + ": " + ec.message());
 }
 
@@ -74,9 +109,16 @@ OutputDir::~OutputDir() {
     std::error_code ec;
     fs::remove_all(tmp_, ec);
   }
+  set_interrupt_cleanup("");
 }
 
 void OutputDir::commit() {
+  // A signal during the renames below is only recorded (interrupt.hpp).
+  struct Committing {
+    Committing() { set_committing(true); }
+    ~Committing() { set_committing(false); }
+  } committing;
+  throw_if_interrupted();
   std::error_code ec;
   fs::path backup;
   if (fs::exists(target_)) {
@@ -104,9 +146,11 @@ void write_json(const std::string& path, const nlohmann::json& j) {
 void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
 ProgressFn stderr_progress(bool quiet) {
-  if (quiet) return {};
+  // Both callbacks stop the command after SIGINT/SIGTERM (throw Interrupted).
+  if (quiet) return [](std::string_view, double, std::string_view) { throw_if_interrupted(); };
   auto start = std::chrono::steady_clock::now();
   return [start](std::string_view stage, double fraction, std::string_view message) {
+    throw_if_interrupted();
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (fraction >= 0)
       std::fprintf(stderr, "[%7.2fs] %-10.*s %3.0f%% %.*s\n", t, int(stage.size()), stage.data(), 100 * fraction,

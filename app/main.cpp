@@ -4,10 +4,12 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "interrupt.hpp"
 #include "velum/core/errors.hpp"
 
 int main(int argc, char** argv) {
   using namespace velum::app;
+  install_interrupt_handlers();  // SIGINT/SIGTERM stop cleanly; SIGXFSZ ignored (writes fail with EFBIG)
   CLI::App app{"velum: tensile structures of nearly developable patches from a surface mesh"};
   app.set_version_flag("--version", std::string("velum ") + VELUM_VERSION);
   app.require_subcommand(1);
@@ -31,6 +33,10 @@ int main(int argc, char** argv) {
     if (!sub->parsed()) continue;
     try {
       return run();
+    } catch (const Interrupted& e) {
+      std::cerr << "velum " << sub->get_name() << ": interrupted (" << signal_name(e.signal)
+                << "); no output written\n";
+      return 128 + e.signal;
     } catch (const velum::InvalidInputError& e) {
       std::cerr << "velum " << sub->get_name() << ": error: " << e.what() << "\n";
       return kBadInput;
