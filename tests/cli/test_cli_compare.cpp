@@ -21,7 +21,7 @@ using namespace velum;
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -46,11 +46,11 @@ std::string slurp(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-Run velum(const std::string& args) {
+CliRun run_velum(const std::string& args) {
   const fs::path out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
   const std::string cmd = quote(VELUM_CLI) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
   const int status = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
@@ -62,7 +62,7 @@ std::string data(const std::string& f) { return std::string(VELUM_DATA_DIR) + "/
 }  // namespace
 
 TEST(CliCompare, MeshWithItselfIsZeroWithTheDocumentedKeys) {
-  const Run r = velum("compare " + quote(data("tent.ply")) + " " + quote(data("tent.ply")) + " --json");
+  const CliRun r = run_velum("compare " + quote(data("tent.ply")) + " " + quote(data("tent.ply")) + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   for (const char* key : {"mean_a_to_b_pct", "max_a_to_b_pct", "mean_b_to_a_pct", "max_b_to_a_pct", "hausdorff_pct"}) {
@@ -79,14 +79,14 @@ TEST(CliCompare, TranslatedGridIsOffByTheTranslationInPercentOfADiagonal) {
   const std::string fa = (temp_dir() / "a.obj").string(), fb = (temp_dir() / "b.obj").string();
   write_obj(fa, a);
   write_obj(fb, b);
-  const Run r = velum("compare " + quote(fa) + " " + quote(fb) + " --json");
+  const CliRun r = run_velum("compare " + quote(fa) + " " + quote(fb) + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   // OBJ round trip keeps ~7+ significant digits.
   for (const char* key : {"mean_a_to_b_pct", "max_a_to_b_pct", "mean_b_to_a_pct", "max_b_to_a_pct", "hausdorff_pct"})
     EXPECT_NEAR(j[key].get<double>(), 2.0, 1e-4) << key;
 
-  const Run text = velum("compare " + quote(fa) + " " + quote(fb));
+  const CliRun text = run_velum("compare " + quote(fa) + " " + quote(fb));
   ASSERT_EQ(text.code, 0) << text.err;
   EXPECT_NE(text.out.find("Hausdorff"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("2.0000 %"), std::string::npos) << text.out;
@@ -101,7 +101,7 @@ TEST(CliCompare, OneSidedDifferencesShowInTheRightDirection) {
   const std::string fa = (temp_dir() / "full.obj").string(), fb = (temp_dir() / "half.obj").string();
   write_obj(fa, a);
   write_obj(fb, b);
-  const Run r = velum("compare " + quote(fa) + " " + quote(fb) + " --json");
+  const CliRun r = run_velum("compare " + quote(fa) + " " + quote(fb) + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const double diag = std::sqrt(5.0);
@@ -113,26 +113,26 @@ TEST(CliCompare, OneSidedDifferencesShowInTheRightDirection) {
 }
 
 TEST(CliCompare, BuiltInExamplesAndErrors) {
-  Run r = velum("compare --example-a canopy --example-b canopy --json");
+  CliRun r = run_velum("compare --example-a canopy --example-b canopy --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_LT(nlohmann::json::parse(r.out)["hausdorff_pct"].get<double>(), 1e-10);
-  r = velum("compare --example-a hypar --example-b canopy --json");
+  r = run_velum("compare --example-a hypar --example-b canopy --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_GT(nlohmann::json::parse(r.out)["hausdorff_pct"].get<double>(), 1.0);
 
-  r = velum("compare " + quote(data("tent.ply")));
+  r = run_velum("compare " + quote(data("tent.ply")));
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("B"), std::string::npos) << r.err;
-  r = velum("compare " + quote(data("tent.ply")) + " " + quote((temp_dir() / "missing.obj").string()));
+  r = run_velum("compare " + quote(data("tent.ply")) + " " + quote((temp_dir() / "missing.obj").string()));
   EXPECT_EQ(r.code, 3);
-  r = velum("compare " + quote(data("tent.ply")) + " " + quote(data("tent.ply")) + " --samples 5");
+  r = run_velum("compare " + quote(data("tent.ply")) + " " + quote(data("tent.ply")) + " --samples 5");
   EXPECT_EQ(r.code, 2);
 }
 
 TEST(CliRemesh, InfoOnARemeshedInput) {
-  Run plain = velum("info " + quote(data("aquadom.ply")) + " --json");
+  CliRun plain = run_velum("info " + quote(data("aquadom.ply")) + " --json");
   ASSERT_EQ(plain.code, 0) << plain.err;
-  Run remeshed = velum("info " + quote(data("aquadom.ply")) + " --remesh 0.01 --json");
+  CliRun remeshed = run_velum("info " + quote(data("aquadom.ply")) + " --remesh 0.01 --json");
   ASSERT_EQ(remeshed.code, 0) << remeshed.err;
   const nlohmann::json p = nlohmann::json::parse(plain.out), q = nlohmann::json::parse(remeshed.out);
   EXPECT_LT(p["min_angle_deg"].get<double>(), 1.0);
@@ -146,8 +146,8 @@ TEST(CliRemesh, InfoOnARemeshedInput) {
   for (const auto& w : q["warnings"]) mentioned |= w.get<std::string>().find("remeshed") != std::string::npos;
   EXPECT_TRUE(mentioned) << q["warnings"].dump();
 
-  Run bad = velum("info --example canopy --remesh -0.5");
+  CliRun bad = run_velum("info --example canopy --remesh -0.5");
   EXPECT_EQ(bad.code, 3) << bad.err;
-  bad = velum("info --example canopy --remesh 1e-7");
+  bad = run_velum("info --example canopy --remesh 1e-7");
   EXPECT_EQ(bad.code, 3) << bad.err;
 }
