@@ -1,0 +1,307 @@
+#include "velum/report/html.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "velum/core/errors.hpp"
+#include "velum/core/topology.hpp"
+#include "velum/report/design_files.hpp"
+#include "velum/report/html_viewer.hpp"
+
+namespace velum {
+
+using nlohmann::json;
+
+namespace {
+
+std::string escape_html(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+/// JSON text safe inside <script>: "</" never appears (it only occurs inside
+/// JSON strings, where "<\/" is the same string).
+std::string script_safe(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '<' && i + 1 < s.size() && s[i + 1] == '/') {
+      out += "<\\/";
+      ++i;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string hex_color(int i) {
+  const Eigen::Vector3i c = patch_color(i);
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c.x(), c.y(), c.z());
+  return buf;
+}
+
+std::string cell(const json& v) {
+  if (v.is_string()) return escape_html(v.get<std::string>());
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number_float()) return escape_html(fmt("%.6g", v.get<double>()));
+  return escape_html(v.dump());
+}
+
+/// Rows "key | value" of a JSON object, nested objects with dotted keys.
+void key_value_rows(std::ostringstream& o, const json& j, const std::string& prefix) {
+  if (!j.is_object()) return;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) {
+      key_value_rows(o, *it, key);
+    } else {
+      o << "<tr><td class=\"l\">" << escape_html(key) << "</td><td class=\"l\">" << cell(*it) << "</td></tr>\n";
+    }
+  }
+}
+
+double rounded(double x, double q) { return std::round(x / q) * q; }
+
+}  // namespace
+
+std::string base64_encode(const std::vector<unsigned char>& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (bytes[i] << 16) | (bytes[i + 1] << 8) | bytes[i + 2];
+    out += table[(v >> 18) & 63], out += table[(v >> 12) & 63], out += table[(v >> 6) & 63], out += table[v & 63];
+  }
+  if (i + 1 == bytes.size()) {
+    const unsigned v = bytes[i] << 16;
+    out += table[(v >> 18) & 63], out += table[(v >> 12) & 63], out += "==";
+  } else if (i + 2 == bytes.size()) {
+    const unsigned v = (bytes[i] << 16) | (bytes[i + 1] << 8);
+    out += table[(v >> 18) & 63], out += table[(v >> 12) & 63], out += table[(v >> 6) & 63], out += '=';
+  }
+  return out;
+}
+
+json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const PreviewSupports& supports) {
+  const int nv = r.target.num_vertices(), nf = r.target.num_faces();
+  if (r.membrane.num_vertices() != nv || r.membrane.num_faces() != nf)
+    throw InvalidInputError("viewer_data: membrane and target differ in size");
+  if (!(options.coordinate_resolution > 0))
+    throw InvalidInputError("viewer_data: coordinate_resolution must be > 0");
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  if (nv) lo = r.target.V.colwise().minCoeff().transpose(), hi = r.target.V.colwise().maxCoeff().transpose();
+  const Vec3 center = 0.5 * (lo + hi);
+  const double diag = std::max((hi - lo).norm(), 1e-300);
+  const double q = options.coordinate_resolution;
+  auto coords = [&](const Vec3& p, json& out) {
+    const Vec3 n = (p - center) / diag;
+    for (int k = 0; k < 3; ++k) out.push_back(rounded(n[k], q));
+  };
+  json target = json::array(), membrane = json::array(), faces = json::array(), face_patch = json::array();
+  for (int v = 0; v < nv; ++v) coords(r.target.vertex(v), target), coords(r.membrane.vertex(v), membrane);
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) faces.push_back(r.target.F(f, k));
+    face_patch.push_back(f < r.layout.face_patch.size() ? r.layout.face_patch[f] : 0);
+  }
+  int np = 0;
+  for (int f = 0; f < r.layout.face_patch.size(); ++f) np = std::max(np, r.layout.face_patch[f] + 1);
+  json colors = json::array();
+  for (int i = 0; i < np; ++i) colors.push_back(hex_color(i));
+
+  json seams = json::array(), boundary = json::array();
+  if (nf > 0) {
+    const Topology t = build_topology(r.target);
+    const bool have_seams = static_cast<int>(r.layout.seam_edge.size()) == t.num_edges();
+    for (int e = 0; e < t.num_edges(); ++e) {
+      if (t.is_boundary_edge(e)) {
+        boundary.push_back(t.edges(e, 0)), boundary.push_back(t.edges(e, 1));
+      } else if (have_seams && r.layout.seam_edge[e]) {
+        seams.push_back(t.edges(e, 0)), seams.push_back(t.edges(e, 1));
+      }
+    }
+  }
+  json anchor_positions = json::array(), anchor_fixed = json::array();
+  for (const Anchor& a : r.anchors) {
+    coords(a.position, anchor_positions);
+    anchor_fixed.push_back(a.kind == AnchorKind::Fixed ? 1 : 0);
+  }
+  json err = json::array(), stretch = json::array();
+  const Eigen::VectorXd e = vertex_deviation_pct(r), d = face_stretch_pct(r);
+  for (int v = 0; v < e.size(); ++v) err.push_back(rounded(e[v], 1e-4));
+  for (int f = 0; f < d.size(); ++f) {
+    if (d[f] == d[f])
+      stretch.push_back(std::isfinite(d[f]) ? rounded(d[f], 1e-4) : 1e6);
+    else
+      stretch.push_back(nullptr);
+  }
+  json poles = json::array(), ropes = json::array();
+  for (const auto& s : supports.poles) coords(s[0], poles), coords(s[1], poles);
+  for (const auto& s : supports.ropes) coords(s[0], ropes), coords(s[1], ropes);
+  return {
+      {"center", {center.x(), center.y(), center.z()}},
+      {"diagonal", diag},
+      {"target", std::move(target)},
+      {"membrane", std::move(membrane)},
+      {"faces", std::move(faces)},
+      {"face_patch", std::move(face_patch)},
+      {"patch_colors", std::move(colors)},
+      {"seams", std::move(seams)},
+      {"boundary", std::move(boundary)},
+      {"anchor_positions", std::move(anchor_positions)},
+      {"anchor_fixed", std::move(anchor_fixed)},
+      {"vertex_error_pct", std::move(err)},
+      {"face_stretch_pct", std::move(stretch)},
+      {"error_red_pct", options.error_red_pct},
+      {"distortion_red_pct", options.distortion_red_pct},
+      {"poles", std::move(poles)},
+      {"ropes", std::move(ropes)},
+      {"summary", summary_json(r.summary)},
+  };
+}
+
+std::string report_html(const DesignResult& r, const json& doc, const std::vector<PreviewFile>& pictures,
+                        const ReportHtmlOptions& options, const PreviewSupports& supports) {
+  const DesignSummary& s = r.summary;
+  const std::string input = doc.contains("input") && doc["input"].contains("path") && doc["input"]["path"].is_string()
+                                ? doc["input"]["path"].get<std::string>()
+                                : std::string("design");
+  const std::string version = doc.contains("version") && doc["version"].is_string() ? doc["version"].get<std::string>()
+                                                                                      : std::string("?");
+  std::ostringstream o;
+  o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+    << "<meta name=\"generator\" content=\"velum " << escape_html(version) << "\">\n"
+    << "<title>Velum design: " << escape_html(input) << "</title>\n<style>" << report_detail::kReportCss
+    << "</style>\n</head>\n<body>\n";
+  o << "<header><h1>Tensile structure for " << escape_html(input) << " ";
+  if (r.valid)
+    o << "<span class=\"badge ok\" id=\"velum-valid\">valid</span>";
+  else
+    o << "<span class=\"badge bad\" id=\"velum-valid\">no valid design</span>";
+  o << "</h1>\n<div class=\"sub\">";
+  if (!r.valid && !r.reason.empty()) o << "Reason: " << escape_html(r.reason) << ". ";
+  o << s.patches << " patches, " << s.anchors << " anchors; target " << r.target.num_vertices() << " vertices, "
+    << r.target.num_faces() << " faces" << (r.remeshed ? " (remeshed working mesh)" : "") << ".</div></header>\n<main>\n";
+
+  // Table-1 row.
+  o << "<section id=\"velum-summary\"><h2>Summary (the paper's Table 1 row)</h2>\n<table>\n"
+    << "<tr><th>#P</th><th>#A</th><th>Avg E %</th><th>Max E %</th><th>Avg D %</th><th>Max D %</th>"
+    << "<th>&delta; %</th><th>seams (diagonals)</th><th>time s</th></tr>\n<tr>"
+    << "<td>" << s.patches << "</td><td>" << s.anchors << "</td><td>" << fmt("%.2f", s.avg_error_pct) << "</td><td>"
+    << fmt("%.2f", s.max_error_pct) << "</td><td>" << fmt("%.2f", s.avg_distortion_pct) << "</td><td>"
+    << fmt("%.2f", s.max_distortion_pct) << "</td><td>" << fmt("%.2f", s.delta_pct) << "</td><td>"
+    << fmt("%.2f", s.seam_length) << "</td><td>" << fmt("%.2f", s.time_s) << "</td></tr>\n</table>\n"
+    << "<p>E: two-sided distance membrane vs input, % of the bbox diagonal; D: edge stretch |l3D/l2D &minus; 1| of "
+       "the flat patterns, %. Equilibrium residual "
+    << fmt("%.3g", s.equilibrium_residual) << ", developability displacement max "
+    << fmt("%.2f", s.max_displacement_pct) << "%, paths inserted " << s.paths_inserted << ", kept "
+    << s.paths_final << ", working mesh vs input " << fmt("%.3f", s.working_mesh_distance_pct) << "%.</p>\n"
+    << "</section>\n";
+
+  // 3D view.
+  o << "<section id=\"velum-3d\"><h2>3D view</h2>\n<div class=\"controls\">"
+    << "<strong>Layers:</strong>"
+    << "<label><input type=\"checkbox\" id=\"velum-layer-membrane\" checked> membrane</label>"
+    << "<label><input type=\"checkbox\" id=\"velum-layer-target\"> target</label>"
+    << "<label><input type=\"checkbox\" id=\"velum-layer-seams\" checked> seams</label>"
+    << "<label><input type=\"checkbox\" id=\"velum-layer-boundary\" checked> boundary</label>"
+    << "<label><input type=\"checkbox\" id=\"velum-layer-anchors\" checked> anchors</label>"
+    << "<label><input type=\"checkbox\" id=\"velum-layer-supports\" checked> poles &amp; ropes</label>"
+    << "</div>\n<div class=\"controls\"><strong>Colour:</strong>"
+    << "<label><input type=\"radio\" name=\"velum-color\" id=\"velum-color-patches\" checked> patches</label>"
+    << "<label><input type=\"radio\" name=\"velum-color\" id=\"velum-color-error\"> deviation from the target</label>"
+    << "<label><input type=\"radio\" name=\"velum-color\" id=\"velum-color-distortion\"> pattern distortion</label>"
+    << "<label><input type=\"radio\" name=\"velum-color\" id=\"velum-color-plain\"> plain</label>"
+    << "<button type=\"button\" id=\"velum-reset\">reset view</button></div>\n"
+    << "<canvas id=\"velum-view\" width=\"1200\" height=\"620\"></canvas>\n"
+    << "<div class=\"legend\" id=\"velum-legend\"></div>\n"
+    << "<p class=\"sub\">Drag to orbit, right-drag or shift-drag to pan, wheel to zoom, double-click to reset. "
+       "With both surfaces on, the target is drawn blue-grey: where it shows through, the membrane lies behind it. "
+       "Square anchors are fixed to the ground.</p>\n"
+    << "<noscript><p>The 3D view needs JavaScript; the pictures below show the same.</p></noscript>\n"
+    << "</section>\n";
+
+  // Pictures.
+  if (!pictures.empty()) {
+    o << "<section id=\"velum-pictures\"><h2>Pictures</h2>\n";
+    for (const PreviewFile& p : pictures)
+      o << "<figure><img alt=\"" << escape_html(p.name) << "\" src=\"data:image/png;base64," << base64_encode(p.png)
+        << "\"><figcaption>" << escape_html(p.title) << " (" << escape_html(p.name) << ")</figcaption></figure>\n";
+    o << "</section>\n";
+  }
+
+  // Patches.
+  o << "<section id=\"velum-patches\"><h2>Patches</h2>\n<div class=\"scroll\"><table>\n"
+    << "<tr><th>patch</th><th>faces</th><th>corners</th><th>disk</th><th>bijective</th><th>Avg D %</th>"
+    << "<th>Max D %</th><th>max deviation %</th><th>solved</th></tr>\n";
+  for (const PatchVerdict& p : r.patch_verdicts)
+    o << "<tr><td class=\"l\"><span style=\"display:inline-block;width:12px;height:12px;background:"
+      << hex_color(p.id) << ";border:1px solid #666;margin-right:6px\"></span>P" << p.id << "</td><td>" << p.faces
+      << "</td><td>" << p.corners << "</td><td>" << (p.topology_ok ? "yes" : "no") << "</td><td>"
+      << (p.bijective ? "yes" : "no") << "</td><td>" << fmt("%.2f", p.avg_d) << "</td><td>" << fmt("%.2f", p.max_d)
+      << "</td><td>" << fmt("%.2f", 100.0 * p.max_error) << "</td><td>" << (p.solved ? "yes" : "no")
+      << "</td></tr>\n";
+  o << "</table></div></section>\n";
+
+  // Parameters, input, working mesh, history.
+  o << "<section id=\"velum-params\"><div class=\"grid2\"><div><h2>Parameters</h2><table>\n";
+  if (doc.contains("params")) key_value_rows(o, doc["params"], "");
+  o << "</table></div><div><h2>Input</h2><table>\n";
+  if (doc.contains("input")) key_value_rows(o, doc["input"], "");
+  if (doc.contains("working_mesh")) key_value_rows(o, doc["working_mesh"], "working_mesh");
+  o << "</table>\n";
+  if (!r.history.empty()) {
+    o << "<h2>Refinement history</h2><div class=\"scroll\"><table>\n<tr><th class=\"l\">stage</th><th>paths</th>"
+      << "<th>patches</th><th>solved</th><th>anchors</th><th>&delta; %</th><th>accepted</th></tr>\n";
+    for (const DesignStep& h : r.history)
+      o << "<tr><td class=\"l\">" << escape_html(h.stage) << "</td><td>" << h.paths << "</td><td>" << h.patches
+        << "</td><td>" << h.solved << "</td><td>" << h.anchors << "</td><td>" << fmt("%.2f", 100.0 * h.delta)
+        << "</td><td>" << (h.accepted ? "yes" : "no") << "</td></tr>\n";
+    o << "</table></div>\n";
+  }
+  o << "</div></div></section>\n</main>\n<footer>velum " << escape_html(version)
+    << ", design.json schema " << (doc.contains("schema") ? cell(doc["schema"]) : std::string("?"))
+    << ". This page is self-contained: it works offline.</footer>\n";
+
+  o << "<script type=\"application/json\" id=\"velum-data\">" << script_safe(viewer_data(r, options, supports).dump())
+    << "</script>\n<script>" << report_detail::kViewerJs << "</script>\n</body>\n</html>\n";
+  return o.str();
+}
+
+void write_report(const std::string& dir, const DesignResult& r, const json& design_doc,
+                  const PreviewOptions& previews, const PreviewSupports& supports, const PatternsResult* roll) {
+  const std::vector<PreviewFile> pictures = write_previews(dir, r, previews, supports, roll);
+  ReportHtmlOptions ho;
+  ho.error_red_pct = previews.error_red_pct;
+  ho.distortion_red_pct = previews.distortion_red_pct;
+  const std::string html = report_html(r, design_doc, pictures, ho, supports);
+  const std::string path = dir + "/report.html";
+  std::ofstream out(path, std::ios::binary);
+  out << html;
+  out.flush();
+  if (!out) throw IOError("write_report: cannot write " + path);
+}
+
+}  // namespace velum

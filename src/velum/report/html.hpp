@@ -1,0 +1,53 @@
+#pragma once
+// report.html of a design folder (DESIGN.md "Report"): one self-contained
+// page that works offline from disk: the Table-1 row, the parameters, the
+// per-patch verdicts, the preview pictures (base64 data URIs) and an
+// interactive 3D view of the target and the membrane (patch colours, seams,
+// anchors, supports; error and distortion colourings; a layer toggle each).
+//
+// The 3D view is a small hand-written JavaScript z-buffer rasterizer drawing
+// into a 2D canvas (orbit, pan, zoom), embedded in the C++ code: no external
+// script, no WebGL, no build-time download.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "velum/pipeline/design.hpp"
+#include "velum/report/preview.hpp"
+
+namespace velum {
+
+struct ReportHtmlOptions {
+  /// Same colour scales as the previews (percent drawn in full red).
+  double error_red_pct = 5.0;
+  double distortion_red_pct = 1.0;
+  /// Coordinates in the viewer data are rounded to this fraction of the bbox diagonal.
+  double coordinate_resolution = 1e-5;
+};
+
+/// Base64 (RFC 4648, with padding) of bytes.
+std::string base64_encode(const std::vector<unsigned char>& bytes);
+
+/// The data the 3D view draws, as one JSON object: coordinates centred on the
+/// bbox centre and divided by the bbox diagonal (`center`, `diagonal` give the
+/// input units back), flat arrays "target" and "membrane" (#V*3), "faces"
+/// (#F*3), "face_patch" (#F), "patch_colors" (#P, "#rrggbb"), "seams" and
+/// "boundary" (vertex pairs, 2 per edge), "anchor_positions" (3 per anchor),
+/// "anchor_fixed" (0/1), "vertex_error_pct" (#V), "face_stretch_pct" (#F,
+/// null without a flat map), "poles"/"ropes" (6 per segment), "summary".
+nlohmann::json viewer_data(const DesignResult& r, const ReportHtmlOptions& options = {},
+                           const PreviewSupports& supports = {});
+
+/// The whole page as a string. design_doc is design.json (design_json());
+/// pictures are embedded in the given order.
+std::string report_html(const DesignResult& r, const nlohmann::json& design_doc,
+                        const std::vector<PreviewFile>& pictures, const ReportHtmlOptions& options = {},
+                        const PreviewSupports& supports = {});
+
+/// Writes the previews (write_previews) and report.html into the folder dir
+/// (which must exist). Throws IOError when a write fails.
+void write_report(const std::string& dir, const DesignResult& r, const nlohmann::json& design_doc,
+                  const PreviewOptions& previews = {}, const PreviewSupports& supports = {},
+                  const PatternsResult* roll = nullptr);
+
+}  // namespace velum

@@ -1,0 +1,113 @@
+#pragma once
+// Shared by the report tests: one small design (hypar, resolution 8, two
+// paths at most, no finalization; about a second) and one design folder with
+// the previews and report.html written once per test program.
+#include <cairo.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "velum/examples/shapes.hpp"
+#include "velum/pipeline/design.hpp"
+#include "velum/report/design_files.hpp"
+#include "velum/report/html.hpp"
+#include "velum/report/preview.hpp"
+
+namespace velum::test {
+
+inline const DesignParams& small_params() {
+  static const DesignParams p = [] {
+    DesignParams q;
+    q.max_paths = 2;
+    q.finalize = false;
+    q.threads = 1;
+    return q;
+  }();
+  return p;
+}
+
+inline const DesignResult& small_design() {
+  static const DesignResult r = design(make_example("hypar", 8), small_params());
+  return r;
+}
+
+inline nlohmann::json small_doc() {
+  DesignInput in;
+  in.path = "example:hypar";
+  in.vertices = small_design().target.num_vertices();
+  in.faces = small_design().target.num_faces();
+  in.bbox_diagonal = small_design().bbox_diagonal;
+  return design_json(small_design(), in, small_params(), "test");
+}
+
+/// A temporary folder removed at exit.
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& name)
+      : path(std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+/// The folder with preview-*.png and report.html of small_design().
+inline const std::filesystem::path& report_dir() {
+  static const TempDir dir("velum_test_report");
+  static const bool written = [] {
+    write_report(dir.path.string(), small_design(), small_doc());
+    return true;
+  }();
+  (void)written;
+  return dir.path;
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// A PNG read back with Cairo: size, status and 0xRRGGBB pixels.
+struct DecodedPng {
+  bool ok = false;
+  int width = 0, height = 0;
+  std::vector<std::uint32_t> pixels;
+  std::uint32_t at(int x, int y) const { return pixels[static_cast<size_t>(y) * width + x]; }
+};
+
+inline DecodedPng decode_surface(cairo_surface_t* s) {
+  DecodedPng d;
+  if (cairo_surface_status(s) == CAIRO_STATUS_SUCCESS) {
+    cairo_surface_flush(s);
+    d.ok = true;
+    d.width = cairo_image_surface_get_width(s);
+    d.height = cairo_image_surface_get_height(s);
+    const int stride = cairo_image_surface_get_stride(s);
+    const unsigned char* data = cairo_image_surface_get_data(s);
+    d.pixels.resize(static_cast<size_t>(d.width) * d.height);
+    for (int y = 0; y < d.height; ++y)
+      for (int x = 0; x < d.width; ++x)
+        d.pixels[static_cast<size_t>(y) * d.width + x] =
+            *reinterpret_cast<const std::uint32_t*>(data + static_cast<size_t>(y) * stride + 4 * x) & 0xFFFFFF;
+  }
+  cairo_surface_destroy(s);
+  return d;
+}
+
+inline DecodedPng decode_png_file(const std::filesystem::path& p) {
+  return decode_surface(cairo_image_surface_create_from_png(p.string().c_str()));
+}
+
+inline std::uint32_t rgb_of(const Eigen::Vector3i& c) {
+  return (static_cast<std::uint32_t>(c.x()) << 16) | (static_cast<std::uint32_t>(c.y()) << 8) |
+         static_cast<std::uint32_t>(c.z());
+}
+
+}  // namespace velum::test
