@@ -1,5 +1,6 @@
 // velum design INPUT|--example NAME [-o DIR] [--delta D] ... : the whole method.
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "cli.hpp"
@@ -8,6 +9,8 @@
 #include "velum/core/errors.hpp"
 #include "velum/pipeline/design.hpp"
 #include "velum/report/design_files.hpp"
+#include "velum/support/support_files.hpp"
+#include "velum/report/html.hpp"
 
 namespace velum::app {
 
@@ -21,6 +24,8 @@ struct DesignArgs {
   FabricationArgs fab;
   bool no_patterns = false;
   bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
+  bool ropes = false;        // --ropes: poles, ropes and ground anchors (support stage)
+  SupportOptions supports;
   DesignParams params;
 };
 
@@ -85,6 +90,17 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_flag("--json", a->json, "Print the summary as JSON on stdout");
   sub->add_flag("--force", a->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
+  sub->add_flag("--ropes", a->ropes, "Derive poles, ropes and ground anchors (ropes.csv, poles.csv, ropes.obj)");
+  sub->add_option("--poles", a->supports.max_poles, "Boundary poles at most (with --ropes)")->capture_default_str();
+  sub->add_flag("--centre-pole", a->supports.centre_pole, "Add a pole at the centre of the anchors (with --ropes)");
+  sub->add_option("--max-height", a->supports.max_height,
+                  "Cap on rope attachment heights above the ground, input units (0 = 1.5 x the height)")
+      ->capture_default_str();
+  sub->add_option("--prestress", a->supports.prestress, "Membrane prestress, force per length (kN/m)")
+      ->capture_default_str();
+  sub->add_option("--residual", a->supports.residual, "Allowed residual anchor force, fraction of |f|")
+      ->capture_default_str();
+  sub->add_option("--rope-lambda", a->supports.lambda, "Cost of one rope (paper eq. 6)")->capture_default_str();
 
   registry.add(sub, [a]() {
     DesignParams params = a->params;
@@ -101,6 +117,7 @@ void register_design(CLI::App& app, Registry& registry) {
     else
       throw InvalidInputError("--working-mesh " + a->working + ": expected auto, force or skip");
     validate(params);
+    if (a->ropes) validate(a->supports);
     if (!a->no_patterns) pattern_options(a->fab);  // check the fabrication options before the long work
 
     const Surface surface = load_input(a->input);
@@ -120,12 +137,28 @@ void register_design(CLI::App& app, Registry& registry) {
     if (!a->no_patterns && !r.patterns.empty() && r.valid) {
       try {
         doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab);
+        for (const auto& note : doc["fabrication"]["notes"])
+          if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
       } catch (const InvalidInputError& e) {
         doc["fabrication"] = {{"error", e.what()}};
         std::cerr << "velum design: warning: no cutting patterns: " << e.what() << "\n";
       }
     }
+    if (a->ropes && !r.anchors.empty()) {
+      SupportOptions so = a->supports;
+      so.threads = params.threads;
+      const SupportResult sr = design_supports(r.membrane, r.anchors, so);
+      for (const auto& [name, text] : {std::pair{"ropes.csv", ropes_csv(sr)}, std::pair{"poles.csv", poles_csv(sr)},
+                                       std::pair{"ropes.obj", ropes_obj(sr)}}) {
+        std::ofstream out(dir.file(name));
+        out << text;
+        out.flush();
+        if (!out) throw IOError("velum design: cannot write " + dir.file(name));
+      }
+      doc["supports"] = supports_json(sr, so);
+    }
     write_design_files(dir.path(), r, doc);
+    write_report(dir.path(), r, doc);  // preview-*.png, report.html
     dir.commit();
 
     if (a->json) {

@@ -126,6 +126,11 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
                           {"delta_pct", 100.0 * params.delta_max},
                           {"equilibrium_residual", m.residual},
                           {"solver", a->exact ? "exact" : "fast"},
+                          {"evaluations", m.stats.evaluations},
+                          {"full_evaluations", m.stats.full_evaluations},
+                          {"setup_time_s", m.stats.setup_time_s},
+                          {"selection_time_s", m.stats.time_s},
+                          {"hit_limit", m.stats.hit_limit},
                           {"time_s", t}};
       write_json(dir.file("membrane.json"), j);
       dir.commit();

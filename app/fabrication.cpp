@@ -92,8 +92,25 @@ std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::s
 
 nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
                                  const FabricationArgs& args) {
-  const PatternOptions po = pattern_options(args);
-  const PatternsResult pr = make_patterns(pieces, po);
+  PatternOptions po = pattern_options(args);
+  // A patch wider than the roll cannot be cut in one piece (a workshop would
+  // split it into cloth panels, which Velum does not do yet): widen the sheet
+  // until every pattern fits, and say so.
+  PatternsResult pr;
+  std::vector<std::string> notes;
+  for (int attempt = 0;; ++attempt) {
+    try {
+      pr = make_patterns(pieces, po);
+      break;
+    } catch (const InvalidInputError& e) {
+      if (attempt >= 12 || std::string(e.what()).find("does not fit across the roll") == std::string::npos) throw;
+      po.nesting.roll_width_mm *= 1.5;
+    }
+  }
+  if (po.nesting.roll_width_mm > args.roll_width_mm)
+    notes.push_back("some patterns are wider than the " + std::to_string(args.roll_width_mm) +
+                    " mm roll: nested on a " + std::to_string(po.nesting.roll_width_mm) +
+                    " mm wide sheet instead; split those patches into cloth panels or check --scale/--units");
   write_patterns_svg(pr, dir + "/patterns.svg");
   write_patterns_dxf(pr, dir + "/patterns.dxf");
   PdfOptions pdf;
@@ -112,6 +129,8 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
           {"marks", pr.num_marks},
           {"pdf_pages", pages},
           {"allowance_mm", po.allowance_mm},
+          {"requested_roll_width_mm", args.roll_width_mm},
+          {"notes", notes},
           {"warnings", pr.warnings}};
 }
 

@@ -36,7 +36,7 @@ inline std::filesystem::path temp_dir(const std::string& name) {
 
 /// Runs `velum ARGS` in a shell, capturing stdout, stderr and the exit code
 /// (-1 when it died from a signal).
-inline Run velum(const std::string& args, const std::filesystem::path& scratch) {
+inline Run run_velum(const std::string& args, const std::filesystem::path& scratch) {
   const auto out = scratch / "stdout.txt", err = scratch / "stderr.txt";
   const std::string cmd = shell_quote(VELUM_CLI) + " " + args + " >" + shell_quote(out.string()) + " 2>" +
                           shell_quote(err.string()) + " </dev/null";

@@ -51,7 +51,7 @@ struct DesignParams {
   bool simplify = true;
   bool finalize = true;
   /// Bisection steps of the finalization.
-  int finalize_steps = 6;
+  int finalize_steps = 4;
   /// Threads for flattening and distance queries (0 = all hardware threads).
   int threads = 0;
   /// Working mesh (remeshing of fine or sliver-ridden inputs).
