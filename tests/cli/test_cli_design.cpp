@@ -221,3 +221,29 @@ TEST(Design, BadParametersAreUsageOrInputErrors) {
   EXPECT_EQ(run_velum("design --no-such-flag", scratch()).code, 2);
   EXPECT_FALSE(fs::exists("x"));
 }
+
+TEST(Design, PatternsAreRemadeFromTheFolder) {
+  const fs::path dir = scratch() / "patterns";
+  auto r = run_velum("design --example sail4 --resolution 12 --quiet --force --no-finalize -o " +
+                         velum_test::shell_quote(dir.string()),
+                     scratch());
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(dir / "pieces.json"));
+  const auto before = fs::file_size(dir / "patterns.svg");
+  // A wider allowance makes every cut line longer, so the SVG changes.
+  r = run_velum("patterns " + velum_test::shell_quote(dir.string()) + " --allowance 40 --roll-width 20000",
+                scratch());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j.at("patterns").get<int>(), 1);
+  EXPECT_DOUBLE_EQ(j.at("allowance_mm").get<double>(), 40.0);
+  EXPECT_GT(j.at("utilization").get<double>(), 0.0);
+  EXPECT_LE(j.at("utilization").get<double>(), 1.0);
+  for (const char* f : {"patterns.svg", "patterns.dxf", "patterns.pdf"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_NE(fs::file_size(dir / "patterns.svg"), before);
+  EXPECT_FALSE(fs::exists(dir / ".patterns.tmp"));
+  // Not a design folder: a clear error, exit code 3.
+  r = run_velum("patterns " + velum_test::shell_quote(scratch().string()), scratch());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("pieces.json"), std::string::npos) << r.err;
+}
