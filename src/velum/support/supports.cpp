@@ -274,9 +274,7 @@ std::vector<int> pole_candidates(const TriMesh& m, const Topology& topo, int max
 
 }  // namespace
 
-SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>& anchors,
-                              const SupportOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
+void validate(const SupportOptions& o) {
   const char* fn = "design_supports: ";
   auto bad = [&](const std::string& what) { throw InvalidInputError(fn + what); };
   if (!(o.prestress > 0) || !std::isfinite(o.prestress)) bad("prestress must be > 0");
@@ -290,6 +288,15 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   if (o.max_options < 1) bad("max_options must be >= 1");
   if (!(o.trim >= 0) || !(o.ground_tolerance >= 0)) bad("trim and ground_tolerance must be >= 0");
   if (!(o.max_height_factor > 0)) bad("max_height_factor must be > 0");
+  if (!std::isfinite(o.max_height)) bad("max_height must be finite");
+}
+
+SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>& anchors,
+                              const SupportOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const char* fn = "design_supports: ";
+  auto bad = [&](const std::string& what) { throw InvalidInputError(fn + what); };
+  validate(o);
   if (membrane.num_faces() == 0) bad("the membrane has no faces");
   const int nv = membrane.num_vertices();
   for (size_t i = 0; i < anchors.size(); ++i)

@@ -170,6 +170,9 @@ struct SupportResult {
 SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>& anchors,
                               const SupportOptions& options = {});
 
+/// Checks the options; throws InvalidInputError naming the bad one.
+void validate(const SupportOptions& options);
+
 /// Feasible attachment heights of a rope from `anchor` to the vertical pole
 /// standing at foot_xy: the heights h_k = k * max_height / samples (k =
 /// 1..samples) for which the segment from anchor + trim * d to (foot_xy,
