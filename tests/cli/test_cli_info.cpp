@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -44,12 +44,12 @@ std::string slurp(const fs::path& p) {
 }
 
 /// Runs `velum ARGS`, capturing stdout, stderr and the exit code.
-Run velum(const std::string& args) {
+CliRun velum(const std::string& args) {
   const fs::path out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
   const std::string cmd = shell_quote(VELUM_CLI) + " " + args + " >" + shell_quote(out.string()) + " 2>" +
                           shell_quote(err.string());
   const int status = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
@@ -67,7 +67,7 @@ std::string data(const std::string& f) { return std::string(VELUM_DATA_DIR) + "/
 }  // namespace
 
 TEST(CliInfo, JsonHasTheDocumentedKeys) {
-  const Run r = velum("info " + shell_quote(data("hypar_quad.obj")) + " --json");
+  const CliRun r = velum("info " + shell_quote(data("hypar_quad.obj")) + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   for (const char* key : {"vertices", "faces", "boundary_loops", "components", "euler_characteristic", "bbox_diagonal",
@@ -91,14 +91,14 @@ TEST(CliInfo, JsonHasTheDocumentedKeys) {
 }
 
 TEST(CliInfo, TextOutputAndExamples) {
-  const Run r = velum("info " + shell_quote(data("spot.ply")));
+  const CliRun r = velum("info " + shell_quote(data("spot.ply")));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("vertices:         2930"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("faces:            5856"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(closed)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("genus:            0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("warnings:         none"), std::string::npos) << r.out;
-  const Run e = velum("info --example hypar --json");
+  const CliRun e = velum("info --example hypar --json");
   ASSERT_EQ(e.code, 0) << e.err;
   const nlohmann::json j = nlohmann::json::parse(e.out);
   EXPECT_GT(j["faces"].get<int>(), 0);
@@ -107,13 +107,13 @@ TEST(CliInfo, TextOutputAndExamples) {
 }
 
 TEST(CliInfo, LargestComponentOption) {
-  const Run all = velum("info " + shell_quote(data("platonic_shelf.obj")) + " --json");
+  const CliRun all = velum("info " + shell_quote(data("platonic_shelf.obj")) + " --json");
   ASSERT_EQ(all.code, 0) << all.err;
   const nlohmann::json a = nlohmann::json::parse(all.out);
   EXPECT_EQ(a["components"], 5);
   EXPECT_EQ(a["faces"], 80);
   EXPECT_EQ(a["genus"], nullptr);
-  const Run one = velum("info " + shell_quote(data("platonic_shelf.obj")) + " --json --largest-component");
+  const CliRun one = velum("info " + shell_quote(data("platonic_shelf.obj")) + " --json --largest-component");
   ASSERT_EQ(one.code, 0) << one.err;
   const nlohmann::json b = nlohmann::json::parse(one.out);
   EXPECT_EQ(b["components"], 1);
@@ -139,7 +139,7 @@ TEST(CliInfo, BadInputGivesExitCode3AndTheReason) {
   for (const auto& c : cases) {
     SCOPED_TRACE(c.file);
     const std::string path = c.content.empty() ? (temp_dir() / c.file).string() : write_text(c.file, c.content);
-    const Run r = velum("info " + shell_quote(path));
+    const CliRun r = velum("info " + shell_quote(path));
     EXPECT_EQ(r.code, 3);
     EXPECT_NE(r.err.find("velum info: error:"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(c.file), std::string::npos) << r.err;
@@ -155,14 +155,14 @@ TEST(CliInfo, EveryDataMeshIsAcceptedOrRefusedWithItsReason) {
   const std::map<std::string, std::string> refused = {
       {"triple_vierbein.obj", "20 non-manifold edges"},
       {"hourglass_ico.obj", "1 non-manifold vertex"},
-      {"moebius.obj", "not orientable"},
+      {"moebius.obj", "the surface is not orientable"},
   };
   int accepted = 0;
   for (const auto& entry : fs::directory_iterator(VELUM_DATA_DIR)) {
     const std::string name = entry.path().filename().string();
     if (name == "SOURCES.md") continue;
     SCOPED_TRACE(name);
-    const Run r = velum("info --json " + shell_quote(entry.path().string()));
+    const CliRun r = velum("info --json " + shell_quote(entry.path().string()));
     auto it = refused.find(name);
     if (it != refused.end()) {
       EXPECT_EQ(r.code, 3);
