@@ -125,6 +125,17 @@ foreach(dir ${test_dirs})
   endif()
 endforeach()
 
+# report.html run in a JS engine / a headless browser: these tests exist only
+# where node / chromium are installed at configure time.
+find_program(VELUM_NODE NAMES node nodejs)
+find_program(VELUM_CHROMIUM NAMES chromium chromium-browser)
+if(TARGET test_report AND VELUM_NODE)
+  target_compile_definitions(test_report PRIVATE VELUM_NODE="${VELUM_NODE}")
+endif()
+if(TARGET test_report AND VELUM_CHROMIUM)
+  target_compile_definitions(test_report PRIVATE VELUM_CHROMIUM="${VELUM_CHROMIUM}")
+endif()
+
 # --- benchmarks
 if(VELUM_BUILD_BENCH AND benchmark_FOUND)
   file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)

@@ -33,6 +33,7 @@ void register_design(CLI::App& app, Registry& registry);
 void register_stage_commands(CLI::App& app, Registry& registry);
 void register_patterns(CLI::App& app, Registry& registry);
 void register_field(CLI::App& app, Registry& registry);
+void register_view(CLI::App& app, Registry& registry);
 
 
 

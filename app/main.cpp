@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   register_stage_commands(app, registry);
   register_patterns(app, registry);
   register_field(app, registry);
+  register_view(app, registry);
 
   try {
     app.parse(argc, argv);
