@@ -216,6 +216,32 @@ TEST(ReportHtml, SupportsAreCarriedToTheViewer) {
   EXPECT_NE(encode_png(render_layout_preview(r, o, sup)), encode_png(render_layout_preview(r, o)));
 }
 
+TEST(ReportHtml, SupportsComeFromDesignJson) {
+  const DesignResult& r = small_design();
+  ASSERT_GE(r.anchors.size(), 2u);
+  nlohmann::json doc = small_doc();
+  doc["supports"] = {{"poles", {{{"foot", {1.0, 2.0, 0.0}}, {"height", 3.0}}, {{"foot", "bad"}, {"height", 1.0}}}},
+                     {"ropes", {{{"anchor", 0}, {"pole", 0}, {"height", 2.5}},
+                                {{"anchor", 1}, {"pole", 1}, {"height", 1.0}},     // pole 1 is malformed
+                                {{"anchor", 999}, {"pole", 0}, {"height", 1.0}}}}};  // no such anchor
+  const PreviewSupports s = supports_from_design_json(doc, r);
+  ASSERT_EQ(s.poles.size(), 1u);
+  EXPECT_TRUE(s.poles[0][0].isApprox(Vec3(1, 2, 0)));
+  EXPECT_TRUE(s.poles[0][1].isApprox(Vec3(1, 2, 3)));
+  ASSERT_EQ(s.ropes.size(), 1u);
+  EXPECT_TRUE(s.ropes[0][0].isApprox(r.anchors[0].position));
+  EXPECT_TRUE(s.ropes[0][1].isApprox(Vec3(1, 2, 2.5)));
+  EXPECT_TRUE(supports_from_design_json(small_doc(), r).poles.empty());
+  // write_report draws them.
+  const TempDir dir("velum_test_report_supports");
+  write_report(dir.path.string(), r, doc);
+  const std::string h = read_text(dir.path / "report.html");
+  const nlohmann::json d =
+      nlohmann::json::parse(between(h, "<script type=\"application/json\" id=\"velum-data\">", "</script>"));
+  EXPECT_EQ(d["poles"].size(), 6u);
+  EXPECT_EQ(d["ropes"].size(), 6u);
+}
+
 TEST(ReportHtml, EscapesTextFromTheInput) {
   const DesignResult& r = small_design();
   nlohmann::json doc = small_doc();

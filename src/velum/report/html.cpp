@@ -290,8 +290,46 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
   return o.str();
 }
 
+PreviewSupports supports_from_design_json(const json& doc, const DesignResult& r) {
+  PreviewSupports out;
+  if (!doc.is_object() || !doc.contains("supports") || !doc["supports"].is_object()) return out;
+  const json& s = doc["supports"];
+  auto vec3 = [](const json& j, Vec3& v) {
+    if (!j.is_array() || j.size() != 3) return false;
+    for (int k = 0; k < 3; ++k) {
+      if (!j[k].is_number()) return false;
+      v[k] = j[k].get<double>();
+    }
+    return v.allFinite();
+  };
+  std::vector<Vec3> feet;
+  std::vector<char> ok;
+  if (s.contains("poles") && s["poles"].is_array())
+    for (const json& p : s["poles"]) {
+      Vec3 foot;
+      const bool good = p.is_object() && p.contains("foot") && vec3(p["foot"], foot) && p.contains("height") &&
+                        p["height"].is_number();
+      feet.push_back(good ? foot : Vec3::Zero());
+      ok.push_back(good);
+      if (good) out.poles.push_back({foot, foot + Vec3(0, 0, p["height"].get<double>())});
+    }
+  if (s.contains("ropes") && s["ropes"].is_array())
+    for (const json& rope : s["ropes"]) {
+      if (!rope.is_object() || !rope.contains("anchor") || !rope.contains("pole") || !rope.contains("height") ||
+          !rope["anchor"].is_number_integer() || !rope["pole"].is_number_integer() || !rope["height"].is_number())
+        continue;
+      const int a = rope["anchor"].get<int>(), p = rope["pole"].get<int>();
+      if (a < 0 || a >= static_cast<int>(r.anchors.size()) || p < 0 || p >= static_cast<int>(feet.size()) || !ok[p])
+        continue;
+      out.ropes.push_back({r.anchors[a].position, feet[p] + Vec3(0, 0, rope["height"].get<double>())});
+    }
+  return out;
+}
+
 void write_report(const std::string& dir, const DesignResult& r, const json& design_doc,
-                  const PreviewOptions& previews, const PreviewSupports& supports, const PatternsResult* roll) {
+                  const PreviewOptions& previews, const PreviewSupports& given, const PatternsResult* roll) {
+  const PreviewSupports supports =
+      given.poles.empty() && given.ropes.empty() ? supports_from_design_json(design_doc, r) : given;
   const std::vector<PreviewFile> pictures = write_previews(dir, r, previews, supports, roll);
   ReportHtmlOptions ho;
   ho.error_red_pct = previews.error_red_pct;

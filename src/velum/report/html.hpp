@@ -44,8 +44,15 @@ std::string report_html(const DesignResult& r, const nlohmann::json& design_doc,
                         const std::vector<PreviewFile>& pictures, const ReportHtmlOptions& options = {},
                         const PreviewSupports& supports = {});
 
+/// Poles and ropes from the "supports" object of design.json (support stage:
+/// poles with "foot" and "height", ropes with "anchor" (index into
+/// r.anchors), "pole" and "height" above the foot). Malformed entries are
+/// skipped; no "supports" gives none.
+PreviewSupports supports_from_design_json(const nlohmann::json& design_doc, const DesignResult& r);
+
 /// Writes the previews (write_previews) and report.html into the folder dir
-/// (which must exist). Throws IOError when a write fails.
+/// (which must exist). When `supports` is empty the poles and ropes of
+/// design_doc["supports"] are drawn. Throws IOError when a write fails.
 void write_report(const std::string& dir, const DesignResult& r, const nlohmann::json& design_doc,
                   const PreviewOptions& previews = {}, const PreviewSupports& supports = {},
                   const PatternsResult* roll = nullptr);

@@ -351,6 +351,14 @@ std::string patch_label(int id) {
   return s;
 }
 
+std::string plural(int n, const std::string& noun) {
+  std::string s = std::to_string(n);
+  s += ' ';
+  s += noun;
+  if (n != 1) s += noun.back() == 'h' ? "es" : "s";
+  return s;
+}
+
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
@@ -620,9 +628,14 @@ void draw_pattern_overlay(RgbImage& img, const std::vector<PlacedPattern>& ps,
     const double size = std::clamp(0.25 * sc * std::min((q.hi - q.lo).x(), (q.hi - q.lo).y()), 9 * unit, 20 * unit);
     text(cr, c.x() - 0.5 * text_width(cr, size, label), c.y() + 0.35 * size, size, label);
   }
-  draw_header(cr, fr, unit, "flat patterns: " + std::to_string(ps.size()) + " pieces (model units)", false);
-  double area2 = 0;
-  for (const auto& q : ps) area2 += q.map->area_2d;
+  draw_header(cr, fr, unit, "flat patterns: " + plural(static_cast<int>(ps.size()), "piece") + " (model units)", false);
+  double area2 = 0;  // from uv (input units)
+  for (const auto& q : ps)
+    for (int f = 0; f < q.map->F.rows(); ++f) {
+      const Eigen::Vector2d a = q.map->uv.row(q.map->F(f, 0)), b = q.map->uv.row(q.map->F(f, 1)),
+                            c = q.map->uv.row(q.map->F(f, 2));
+      area2 += 0.5 * std::fabs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+    }
   text(cr, fr.footer.x0 + 24 * unit, fr.footer.y0 + 40 * unit, 14 * unit,
        "flat area " + fmt("%.4g", area2) + "   Avg D " + fmt("%.2f%%", r.summary.avg_distortion_pct) + "   Max D " +
            fmt("%.2f%%", r.summary.max_distortion_pct) + "   colours = patches, outlines = sewing lines");
@@ -689,7 +702,7 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
     text(cr, at.x() - 0.5 * text_width(cr, 13 * unit, label), at.y() + 5 * unit, 13 * unit, label);
   }
   draw_header(cr, fr, unit,
-              "nested on the roll: " + std::to_string(roll.patterns.size()) + " pieces, roll " +
+              "nested on the roll: " + plural(static_cast<int>(roll.patterns.size()), "piece") + ", roll " +
                   fmt("%.0f", roll.roll_width_mm) + " mm wide, " + fmt("%.0f", roll.roll_length_mm) + " mm used",
               false);
   text(cr, fr.footer.x0 + 24 * unit, fr.footer.y0 + 40 * unit, 14 * unit,
@@ -785,10 +798,10 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   const int np = count_patches(r);
   int fixed = 0;
   for (const Anchor& a : r.anchors) fixed += a.kind == AnchorKind::Fixed;
-  std::string title = "layout: " + std::to_string(np) + " patches, " + std::to_string(r.anchors.size()) + " anchors";
+  std::string title = "layout: " + plural(np, "patch") + ", " + plural(static_cast<int>(r.anchors.size()), "anchor");
   if (!supports.poles.empty() || !supports.ropes.empty())
-    title += ", " + std::to_string(supports.poles.size()) + " poles, " + std::to_string(supports.ropes.size()) +
-             " ropes";
+    title += ", " + plural(static_cast<int>(supports.poles.size()), "pole") + ", " +
+             plural(static_cast<int>(supports.ropes.size()), "rope");
   if (!r.valid) title += "  (no valid design: " + r.reason + ")";
   return render_scene(s, o, title, [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
     double x = fr.footer.x0 + 24 * unit;
