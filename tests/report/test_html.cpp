@@ -324,3 +324,19 @@ TEST(ReportHtmlBrowser, HeadlessScreenshotIsNotUniform) {
   EXPECT_GE(colours.size(), 50u);
 }
 #endif
+
+TEST(ReportHtml, EmptyResultStillGivesAPage) {
+  // A design that stopped before it had any geometry: pictures and page are
+  // still written (blank views), nothing throws.
+  DesignResult r;
+  r.valid = false;
+  r.reason = "test: nothing computed";
+  const TempDir dir("velum_test_report_empty");
+  ASSERT_NO_THROW(write_report(dir.path.string(), r, nlohmann::json::object()));
+  const std::string h = read_text(dir.path / "report.html");
+  EXPECT_NE(h.find("no valid design"), std::string::npos);
+  EXPECT_NE(h.find("test: nothing computed"), std::string::npos);
+  const DecodedPng img = decode_png_file(dir.path / "preview-layout.png");
+  ASSERT_TRUE(img.ok);
+  EXPECT_EQ(img.width, 1600);
+}
