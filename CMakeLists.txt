@@ -67,7 +67,7 @@ velum_stage(layout   DEPS velum_field)
 velum_stage(membrane DEPS velum_layout PkgConfig::CBC)
 velum_stage(develop  DEPS velum_core TBB::tbb)
 velum_stage(pipeline DEPS velum_mesh velum_field velum_layout velum_membrane velum_develop velum_fabricate)
-velum_stage(support  DEPS velum_mesh velum_membrane PkgConfig::CBC)
+velum_stage(support  DEPS velum_mesh velum_membrane PkgConfig::CBC nlohmann_json::nlohmann_json)
 velum_stage(fabricate DEPS velum_core PkgConfig::CLIPPER PkgConfig::CAIRO PkgConfig::DXFLIB)
 # libnest2d is header-only and does not compile as C++20 (DEPENDENCIES.md pitfall 1):
 # its only TU lives in src/velum/fabricate/nesting/ (outside the stage glob), built as C++17.
