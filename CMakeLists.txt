@@ -112,7 +112,7 @@ foreach(dir ${test_dirs})
       target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
       target_compile_definitions(test_${stage} PRIVATE
         VELUM_DATA_DIR="${VELUM_DATA_DIR}" VELUM_CLI="$<TARGET_FILE:velum_cli>")
-      if(stage STREQUAL "cli")
+      if(stage STREQUAL "cli" OR stage STREQUAL "faults")  # both run the real binary
         target_link_libraries(test_${stage} PRIVATE velum)
         add_dependencies(test_${stage} velum_cli)
       elseif(TARGET velum_${stage})
@@ -120,7 +120,7 @@ foreach(dir ${test_dirs})
       endif()
       target_link_libraries(test_${stage} PRIVATE velum_mesh velum_examples GTest::gtest_main GTest::gmock
         nlohmann_json::nlohmann_json)
-      gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+      gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${stage})
     endif()
   endif()
 endforeach()
