@@ -11,6 +11,7 @@
 #include "velum/support/supports.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -392,7 +393,6 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   res.num_candidates = static_cast<int>(cand_all.size());
 
   const DistanceQuery query(membrane);
-  long tests = 0;
   auto pair_options = [&](int i, const PoleSpec& p, int pole_index) {
     const std::vector<HeightInterval> ivs = rope_height_intervals(
         query, res.anchors[i].position, p.xy, ground, res.max_height, o.height_samples, trim);
@@ -427,13 +427,42 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
 
   // options[i]: all rope options of anchor i on the current poles (before pruning)
   std::vector<std::vector<RopeOption>> options(na);
+  // Options of (anchor, candidate pole) pairs, computed once (pole index set on use).
+  const int ncand = static_cast<int>(cand_all.size());
+  std::vector<int> cand_index(nv, -1);
+  for (int c = 0; c < ncand; ++c) cand_index[cand_all[c]] = c;
+  std::vector<std::vector<RopeOption>> cache(static_cast<size_t>(na) * ncand);
+  std::vector<char> cached(static_cast<size_t>(na) * ncand, 0);
+  std::atomic<long> cache_tests{0};
+  auto candidate_options = [&](int i, int v) {
+    const int c = cand_index[v];
+    const PoleSpec p{v, membrane.V.row(v).head<2>().transpose(), false};
+    if (c < 0) {  // a given pole outside the candidate sample
+      cache_tests += o.height_samples;
+      return pair_options(i, p, -1);
+    }
+    const size_t slot = static_cast<size_t>(i) * ncand + c;
+    if (!cached[slot]) {
+      cache[slot] = pair_options(i, p, -1);
+      cached[slot] = 1;
+      cache_tests += o.height_samples;
+    }
+    return cache[slot];
+  };
   auto add_pole_options = [&](int pole_index, const std::vector<int>& which) {
     std::vector<std::vector<RopeOption>> extra(which.size());
-    parallel_for(static_cast<int>(which.size()), o.threads,
-                 [&](int k) { extra[k] = pair_options(which[k], poles[pole_index], pole_index); });
+    const PoleSpec& p = poles[pole_index];
+    parallel_for(static_cast<int>(which.size()), o.threads, [&](int k) {
+      if (p.centre) {
+        extra[k] = pair_options(which[k], p, pole_index);
+        cache_tests += o.height_samples;
+      } else {
+        extra[k] = candidate_options(which[k], p.vertex);
+      }
+      for (auto& op : extra[k]) op.pole = pole_index;
+    });
     for (size_t k = 0; k < which.size(); ++k)
       options[which[k]].insert(options[which[k]].end(), extra[k].begin(), extra[k].end());
-    tests += static_cast<long>(which.size()) * o.height_samples;
   };
   std::vector<int> need_list;
   for (int i = 0; i < na; ++i)
@@ -469,13 +498,11 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     std::vector<double> new_ratio(static_cast<size_t>(nc) * nf);
     parallel_for(nc * nf, o.threads, [&](int job) {
       const int c = job / nf, i = failing[job % nf];
-      const PoleSpec p{cands[c], membrane.V.row(cands[c]).head<2>().transpose(), false};
       std::vector<RopeOption> opts = options[i];
-      const std::vector<RopeOption> more = pair_options(i, p, static_cast<int>(poles.size()));
+      const std::vector<RopeOption> more = candidate_options(i, cands[c]);
       opts.insert(opts.end(), more.begin(), more.end());
       new_ratio[job] = best_ratio(pruned(std::move(opts), i), g[i], o.max_ropes);
     });
-    tests += static_cast<long>(nc) * nf * o.height_samples;
     int best = -1, best_count = nf;
     double best_sum = cur_sum;  // a pole must lower the sum by more than 1e-9
     for (int c = 0; c < nc; ++c) {
@@ -586,7 +613,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   }
   res.poles = std::move(kept);
   for (auto& r : res.ropes) r.pole = new_index[r.pole];
-  res.clearance_tests = tests;
+  res.clearance_tests = cache_tests.load();
   res.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
