@@ -469,6 +469,31 @@ TEST(Supports, DomeApexWithoutAPoleAboveIsAPillar) {
   EXPECT_NEAR(high.max_height, 1.5 * z, 1e-9);
 }
 
+TEST(Supports, FewerRopesPerAnchorNeverBalanceBetter) {
+  const Scene s = dome_scene();
+  SupportOptions o;
+  const SupportResult first = design_supports(s.membrane, s.anchors, o);
+  o.poles = pole_vertices(first);  // the same poles for every run below
+  o.max_poles = static_cast<int>(o.poles.size());
+  ASSERT_GE(o.max_poles, 2);
+  std::vector<double> prev;
+  for (int k : {3, 2, 1}) {
+    o.max_ropes = k;
+    for (const ForceScale sc : {ForceScale::MeanForce, ForceScale::PerAnchor}) {
+      o.scale = sc;
+      const SupportResult r = design_supports(s.membrane, s.anchors, o);
+      expect_consistent(r, s.membrane, o, "max_ropes " + std::to_string(k));
+      std::vector<double> best;
+      for (const auto& a : r.anchors) best.push_back(a.best_residual_ratio);
+      if (!prev.empty()) {
+        for (size_t i = 0; i < best.size(); ++i) EXPECT_GE(best[i], prev[i] - 1e-9) << "max_ropes " << k;
+      }
+      if (sc == ForceScale::MeanForce) prev = best;
+    }
+  }
+  EXPECT_GT(prev[s.anchors.size() - 1], 0.5);  // one rope cannot lift an anchor from the side
+}
+
 TEST(Supports, DeterministicAndThreadIndependent) {
   const Scene s = dome_scene();
   SupportOptions o;
