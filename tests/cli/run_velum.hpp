@@ -49,3 +49,8 @@ inline Run run_velum(const std::string& args, const std::filesystem::path& scrat
 }
 
 }  // namespace velum_test
+
+namespace velum_test {
+/// Same as run_velum (the older name, used by tests that do not also use namespace velum).
+inline Run velum(const std::string& args, const std::filesystem::path& scratch) { return run_velum(args, scratch); }
+}  // namespace velum_test
