@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Sanitizer pass of the test suite: builds the library stages and their unit
+# tests with AddressSanitizer + UndefinedBehaviorSanitizer (-O1, no benchmarks,
+# no command line) and runs them with LeakSanitizer on. The end-to-end tests
+# (tests/cli, tests/faults: they run the real binary and are slow) are left to
+# the normal build. Called by ./test; VELUM_SKIP_SANITIZE=1 skips it (local runs
+# only: CI always runs it).
+# Usage: scripts/sanitize.sh [BUILD_DIR]   (default build-asan/)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+dir=${1:-"$root/build-asan"}
+if [[ "${VELUM_SKIP_SANITIZE:-0}" == 1 && "${CI:-}" != true ]]; then
+  echo "velum sanitize: skipped (VELUM_SKIP_SANITIZE=1)" >&2
+  exit 0
+fi
+jobs=$(nproc 2>/dev/null || echo 2)
+
+# Every tests/<stage>/ with sources, except the ones that drive the binary.
+stages=()
+for d in "$root"/tests/*/; do
+  s=$(basename "$d")
+  [[ "$s" == cli || "$s" == faults ]] && continue
+  compgen -G "$d*.cpp" >/dev/null && stages+=("$s")
+done
+targets=("${stages[@]/#/test_}")
+labels="^($(IFS='|'; echo "${stages[*]}"))\$"
+
+start=$SECONDS
+# -O1 keeps the instrumented code reasonably fast; -g1 gives file:line in the
+# stacks; asserts stay on (Eigen's index checks) except CGAL's costly ones.
+cmake -S "$root" -B "$dir" -DVELUM_SANITIZE=ON -DVELUM_BUILD_BENCH=OFF \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DCGAL_NDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" >/dev/null
+cmake --build "$dir" -j"$jobs" --target "${targets[@]}"
+echo "velum sanitize: built ${targets[*]} in $((SECONDS - start)) s" >&2
+
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+supp="$root/scripts/lsan.supp"
+[[ -f "$supp" ]] && export LSAN_OPTIONS="suppressions=$supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+cd "$dir"
+echo "velum sanitize: running the tests labelled $labels" >&2
+ctest --output-on-failure -j"$jobs" -L "$labels"
