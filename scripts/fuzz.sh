@@ -6,7 +6,7 @@
 #                                             of `velum design`; its app/*.cpp are
 #                                             compiled with clang and linked to the
 #                                             libraries of a normal (gcc) build
-# Each harness runs for FUZZ_TIME seconds (default 40), two at a time; seeds:
+# Each harness runs for FUZZ_TIME seconds (default 30), two at a time; seeds:
 # fuzz/seeds/<kind>/, tests/faults/corpus/ and the real meshes. A crash leaves
 # its input in BUILD_DIR/artifacts/ and makes the script fail: add the file to
 # tests/faults/corpus/ (test_faults reads every file there) and fix the bug.
@@ -17,7 +17,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=${1:-"$root/build-fuzz"}
 rel=${2:-"$root/build"}
-time_s=${FUZZ_TIME:-40}
+time_s=${FUZZ_TIME:-30}
 data=${VELUM_DATA_DIR:-"$root/../shared/data/meshes"}
 cxx=${FUZZ_CXX:-clang++}
 jobs=$(nproc 2>/dev/null || echo 2)

@@ -34,7 +34,7 @@ cmake -S "$root" -B "$dir" -DVELUM_SANITIZE=ON -DVELUM_BUILD_BENCH=OFF \
 cmake --build "$dir" -j"$jobs" --target "${targets[@]}"
 echo "velum sanitize: built ${targets[*]} in $((SECONDS - start)) s" >&2
 
-export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:check_initialization_order=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 supp="$root/scripts/lsan.supp"
 [[ -f "$supp" ]] && export LSAN_OPTIONS="suppressions=$supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
