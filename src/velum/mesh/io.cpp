@@ -251,6 +251,8 @@ PolygonMesh read_off(const std::string& text, const Reader& r) {
   const int nf = read_count("face");
   read_count("edge");
   lex.skip_rest_of_line();
+  // Every vertex takes >= 6 bytes ("0 0 0\n"), every face >= 8: no huge allocation for a lying header.
+  if (6.0 * nv + 8.0 * nf > text.size() + 16.0) r.fail(lex.line(), "header claims " + std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces, more than the " + std::to_string(text.size()) + " bytes of the file can hold (truncated?)");
 
   std::vector<std::array<double, 3>> pts(nv);
   for (int v = 0; v < nv; ++v) {
@@ -503,8 +505,8 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
             for (long long k = 0; k < static_cast<long long>(n); ++k) {
               const double x = value(e, i, pr, pr.type);
               if (indices) {
-                if (x < 0 || x >= nv)
-                  r.fail(lex.line(), "vertex index " + std::to_string(static_cast<long long>(x)) + " of " + where(e, i) +
+                if (!(x >= 0 && x < nv))  // also NaN; no cast of huge values (UB) in the message
+                  r.fail(lex.line(), "vertex index " + (std::fabs(x) < 1e18 ? std::to_string(static_cast<long long>(x)) : std::to_string(x)) + " of " + where(e, i) +
                                          " is out of range [0, " + std::to_string(nv) + ")");
                 face.push_back(static_cast<int>(x));
               }
