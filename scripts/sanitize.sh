@@ -15,11 +15,13 @@ if [[ "${VELUM_SKIP_SANITIZE:-0}" == 1 && "${CI:-}" != true ]]; then
 fi
 jobs=$(nproc 2>/dev/null || echo 2)
 
-# Every tests/<stage>/ with sources, except the ones that drive the binary.
+# Every tests/<stage>/ with sources, except the ones that drive the binary
+# (VELUM_SANITIZE_STAGES="core mesh ..." picks a subset, e.g. to save CI time).
 stages=()
 for d in "$root"/tests/*/; do
   s=$(basename "$d")
   [[ "$s" == cli || "$s" == faults ]] && continue
+  [[ -n "${VELUM_SANITIZE_STAGES:-}" && " $VELUM_SANITIZE_STAGES " != *" $s "* ]] && continue
   compgen -G "$d*.cpp" >/dev/null && stages+=("$s")
 done
 targets=("${stages[@]/#/test_}")
