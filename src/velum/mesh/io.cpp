@@ -500,7 +500,7 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
           const PlyProperty& pr = e.props[pi];
           if (pr.is_list) {
             const double n = value(e, i, pr, pr.count_type);
-            if (n < 0) r.fail(lex.line(), "negative list length for '" + pr.name + "' of " + where(e, i));
+            if (!(n >= 0 && n < 1e9)) r.fail(lex.line(), "bad list length " + std::to_string(n) + " for '" + pr.name + "' of " + where(e, i));
             const bool indices = ei == face_el && pi == index_prop;
             for (long long k = 0; k < static_cast<long long>(n); ++k) {
               const double x = value(e, i, pr, pr.type);
@@ -540,7 +540,7 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
           if (pr.is_list) {
             if (!cur.read(pr.count_type, x))
               r.fail("binary data ends inside " + where(e, i) + " (truncated file, byte " + std::to_string(cur.pos()) + ")");
-            if (x < 0) r.fail("negative list length for '" + pr.name + "' in " + where(e, i));
+            if (!(x >= 0 && x < 1e9)) r.fail("bad list length " + std::to_string(x) + " for '" + pr.name + "' in " + where(e, i));
             const bool indices = ei == face_el && pi == index_prop;
             const long long n = static_cast<long long>(x);
             for (long long k = 0; k < n; ++k) {
@@ -548,7 +548,7 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
                 r.fail("binary data ends inside " + where(e, i) + " (truncated file, byte " + std::to_string(cur.pos()) + ")");
               if (indices) {
                 if (!(x >= 0 && x < nv))
-                  r.fail("vertex index " + std::to_string(static_cast<long long>(x)) + " of " + where(e, i) +
+                  r.fail("vertex index " + (std::fabs(x) < 1e18 ? std::to_string(static_cast<long long>(x)) : std::to_string(x)) + " of " + where(e, i) +
                          " is out of range [0, " + std::to_string(nv) + ")");
                 face.push_back(static_cast<int>(x));
               }
