@@ -6,18 +6,24 @@
 #                                             of `velum design`; its app/*.cpp are
 #                                             compiled with clang and linked to the
 #                                             libraries of a normal (gcc) build
-# Each harness runs for FUZZ_TIME seconds (default 30), two at a time; seeds:
+# Each harness runs a fixed number of inputs (FUZZ_RUNS; default 100000 for a
+# reader, 10000 for design_args) from a fixed seed (FUZZ_SEED, default 1) and a
+# fresh corpus, so a run is reproducible: what passes here passes in CI.
+# FUZZ_TIME (default 60 s) caps each harness. Two run at a time; seeds:
 # fuzz/seeds/<kind>/, tests/faults/corpus/ and the real meshes. A crash leaves
 # its input in BUILD_DIR/artifacts/ and makes the script fail: add the file to
 # tests/faults/corpus/ (test_faults reads every file there) and fix the bug.
 # Usage: scripts/fuzz.sh [BUILD_DIR (default build-fuzz)] [RELEASE_BUILD (default build)]
-#        FUZZ_TIME=600 scripts/fuzz.sh      longer runs by hand
+#        FUZZ_RUNS=-1 FUZZ_TIME=600 FUZZ_SEED=$RANDOM scripts/fuzz.sh
+#                                           longer, new-ground runs by hand
 #        FUZZ_ONLY="obj ply" scripts/fuzz.sh only some harnesses
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=${1:-"$root/build-fuzz"}
 rel=${2:-"$root/build"}
-time_s=${FUZZ_TIME:-30}
+time_s=${FUZZ_TIME:-60}
+runs=${FUZZ_RUNS:-}
+seed=${FUZZ_SEED:-1}
 data=${VELUM_DATA_DIR:-"$root/../shared/data/meshes"}
 cxx=${FUZZ_CXX:-clang++}
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -95,7 +101,9 @@ echo "velum fuzz: built in $((SECONDS - start)) s" >&2
 
 # --- run
 run_one() {  # kind
-  local k=$1 corpus="$dir/corpus/$1" seeds=()
+  local k=$1 corpus="$dir/corpus/$1" seeds=() n=$runs
+  [[ -z "$n" ]] && { [[ $k == design_args ]] && n=10000 || n=100000; }
+  rm -rf "$corpus"
   mkdir -p "$corpus"
   [[ -d "$root/fuzz/seeds/$k" ]] && seeds+=("$root/fuzz/seeds/$k")
   if [[ $k != design_args ]]; then
@@ -104,7 +112,7 @@ run_one() {  # kind
     find "$root/tests/faults/corpus" "$data" -maxdepth 1 -type f -iname "*.$k" -exec cp -f {} "$s/" \; 2>/dev/null || true
     seeds+=("$s")
   fi
-  "$dir/fuzz_$k" "$corpus" "${seeds[@]}" -max_total_time="$time_s" -max_len=8192 -timeout=10 \
+  "$dir/fuzz_$k" "$corpus" "${seeds[@]}" -runs="$n" -seed="$seed" -max_total_time="$time_s" -max_len=8192 -timeout=10 \
     -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$dir/artifacts/$k-" \
     > "$dir/logs/$k.log" 2>&1
 }
@@ -119,8 +127,9 @@ done
 for p in "${!pid_kind[@]}"; do
   k=${pid_kind[$p]}
   if wait "$p"; then
-    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/logs/$k.log")
-    echo "velum fuzz: fuzz_$k: ${runs:-?} inputs in ${time_s} s, no crash" >&2
+    local_runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/logs/$k.log")
+    secs=$(sed -n 's/^Done [0-9]* runs in \([0-9]*\) second.*/\1/p' "$dir/logs/$k.log")
+    echo "velum fuzz: fuzz_$k: ${local_runs:-?} inputs (seed $seed) in ${secs:-?} s, no crash" >&2
   else
     failed+=("$k")
     echo "velum fuzz: fuzz_$k FAILED (log $dir/logs/$k.log):" >&2

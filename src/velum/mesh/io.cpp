@@ -467,9 +467,21 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
   if (elements[vertex_el].count > std::numeric_limits<int>::max() || elements[face_el].count > std::numeric_limits<int>::max())
     r.fail("element counts are too large");
   const int nv = static_cast<int>(elements[vertex_el].count);
-  if (elements[face_el].count * 3 > static_cast<long long>(text.size()) ||
-      (format != Format::ascii && elements[vertex_el].count * 3 > static_cast<long long>(text.size())))
-    r.fail("element counts in the header exceed what the file can hold (truncated file?)");
+  // Every record takes at least its smallest encoding (ascii: one digit and a
+  // separator per value; binary: the value sizes, a list at least its length),
+  // and at least one byte: a lying header can neither allocate nor loop far
+  // beyond the file (a 300-byte file once asked for 2^31 vertices).
+  double need = 0;
+  for (const PlyElement& e : elements) {
+    double rec = 0;
+    for (const PlyProperty& pr : e.props)
+      rec += format == Format::ascii ? 2.0 : static_cast<double>(ply_size(pr.is_list ? pr.count_type : pr.type));
+    need += static_cast<double>(e.count) * std::max(rec, 1.0);
+  }
+  if (need > static_cast<double>(text.size() - std::min(pos, text.size())) + 1.0)
+    r.fail("element counts in the header (" + std::to_string(elements[vertex_el].count) + " vertices, " +
+           std::to_string(elements[face_el].count) + " faces) need at least " + std::to_string(static_cast<long long>(need)) +
+           " bytes, more than the " + std::to_string(text.size() - std::min(pos, text.size())) + " bytes after the header (truncated file?)");
 
   std::vector<std::array<double, 3>> pts;
   pts.reserve(nv);
