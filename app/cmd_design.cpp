@@ -134,9 +134,10 @@ void register_design(CLI::App& app, Registry& registry) {
     in.units = a->fab.units;
     in.warnings = surface.report.warnings;
     nlohmann::json doc = design_json(r, in, params, VELUM_VERSION);
+    PatternsResult roll;  // as nested by write_fabrication, drawn in preview-patterns.png
     if (!a->no_patterns && !r.patterns.empty() && r.valid) {
       try {
-        doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab);
+        doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab, &roll);
         for (const auto& note : doc["fabrication"]["notes"])
           if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
       } catch (const InvalidInputError& e) {
@@ -158,7 +159,7 @@ void register_design(CLI::App& app, Registry& registry) {
       doc["supports"] = supports_json(sr, so);
     }
     write_design_files(dir.path(), r, doc);
-    write_report(dir.path(), r, doc);  // preview-*.png, report.html
+    write_report(dir.path(), r, doc, {}, {}, roll.patterns.empty() ? nullptr : &roll);  // preview-*.png, report.html
     dir.commit();
 
     if (a->json) {

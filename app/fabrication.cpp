@@ -91,7 +91,7 @@ std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::s
 }
 
 nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
-                                 const FabricationArgs& args) {
+                                 const FabricationArgs& args, PatternsResult* made) {
   PatternOptions po = pattern_options(args);
   // A patch wider than the roll cannot be cut in one piece (a workshop would
   // split it into cloth panels, which Velum does not do yet): widen the sheet
@@ -117,6 +117,7 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
   pdf.page_length_mm = args.page_length_mm;
   const int pages = write_patterns_pdf(pr, dir + "/patterns.pdf", pdf);
   write_json(dir + "/pieces.json", pieces_json(pieces));
+  if (made) *made = pr;
   return {{"patterns", static_cast<int>(pr.patterns.size())},
           {"units", std::string(to_string(pr.units))},
           {"scale", pr.scale},

@@ -30,8 +30,9 @@ nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces);
 std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::string& source);
 
 /// Makes the patterns and writes patterns.svg, patterns.dxf, patterns.pdf into
-/// dir (file names joined with '/'). Returns the "fabrication" summary.
+/// dir (file names joined with '/'). Returns the "fabrication" summary; when
+/// made is given it receives the patterns as nested (for preview-patterns.png).
 nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
-                                 const FabricationArgs& args);
+                                 const FabricationArgs& args, PatternsResult* made = nullptr);
 
 }  // namespace velum::app
