@@ -52,6 +52,9 @@ struct MembraneOptions {
   double ground_height = 0.0;
   /// Height tolerance of ground vertices, fraction of the diagonal.
   double ground_tolerance = 1e-3;
+  /// Membrane equations, including the boundary model (free edges or edge
+  /// cables, membrane_model.hpp): the reduction, both solvers and the
+  /// residual use it.
   MembraneModelOptions model = {};
   SolverBackend backend = SolverBackend::Eigen;
 
@@ -93,7 +96,9 @@ struct Anchor {
   int vertex = -1;
   Vec3 position = Vec3::Zero();  ///< equilibrium position, mesh units
   AnchorKind kind = AnchorKind::Free;
-  Vec3 force = Vec3::Zero();     ///< net membrane force sum_j w_ij (v_j - v_i), mesh units (per unit tension)
+  /// Net pull of the membrane and, for EdgeModel::Cable, of the edge cables
+  /// ending here: sum_j (w_ij + c_ij) (v_j - v_i), mesh units (per unit prestress).
+  Vec3 force = Vec3::Zero();
 };
 
 struct MembraneStats {

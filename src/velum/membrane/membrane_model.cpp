@@ -10,10 +10,19 @@
 
 namespace velum {
 
-MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, const MembraneModelOptions& options) {
+void check_model_options(const MembraneModelOptions& options, const char* who) {
   if (!(options.min_weight_fraction > 0) || options.min_weight_fraction > 1)
-    throw InvalidInputError("build_membrane_model: min_weight_fraction " + std::to_string(options.min_weight_fraction) +
+    throw InvalidInputError(std::string(who) + ": min_weight_fraction " + std::to_string(options.min_weight_fraction) +
                             " is outside (0, 1]");
+  if (options.edges != EdgeModel::Free && options.edges != EdgeModel::Cable)
+    throw InvalidInputError(std::string(who) + ": unknown edge model " + std::to_string(static_cast<int>(options.edges)));
+  if (!(options.cable_tension >= 0) || !std::isfinite(options.cable_tension))
+    throw InvalidInputError(std::string(who) + ": cable_tension " + std::to_string(options.cable_tension) +
+                            " must be finite and >= 0");
+}
+
+MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, const MembraneModelOptions& options) {
+  check_model_options(options, "build_membrane_model");
   const int nv = target.num_vertices(), ne = topo.num_edges();
   MembraneModel model;
   model.edge_weight = cotan_weights(target, topo);
@@ -48,11 +57,25 @@ MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, 
     }
   }
 
+  // Edge cables: force density (T/p) / len_e on every mesh-boundary edge.
+  model.cable_weight = Eigen::VectorXd::Zero(ne);
+  if (options.edges == EdgeModel::Cable && options.cable_tension > 0)
+    for (int e = 0; e < ne; ++e) {
+      if (!topo.is_boundary_edge(e)) continue;
+      const int a = topo.edges(e, 0), b = topo.edges(e, 1);
+      const double len = (target.vertex(a) - target.vertex(b)).norm();
+      if (!(len > 0))
+        throw InvalidInputError("build_membrane_model: boundary edge " + std::to_string(e) + " (" + std::to_string(a) +
+                                ", " + std::to_string(b) + ") has zero length: no cable force density");
+      model.cable_weight[e] = options.cable_tension / len;
+      ++model.num_cable_edges;
+    }
+
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(4 * ne);
   for (int e = 0; e < ne; ++e) {
     const int a = topo.edges(e, 0), b = topo.edges(e, 1);
-    const double w = model.edge_weight[e];
+    const double w = model.edge_weight[e] + model.cable_weight[e];
     trip.emplace_back(a, a, w);
     trip.emplace_back(b, b, w);
     trip.emplace_back(a, b, -w);

@@ -8,10 +8,22 @@
 // force-density net with densities w_ij: the membrane is the minimizer of
 // sum_edges w_ij |v_i - v_j|^2 / 2 for given anchor positions.
 //
-// Other per-vertex equation models (e.g. an edge cable hemmed into the free
-// boundary: extra force densities on boundary edges) fit the same solvers as
-// long as K stays symmetric with positive edge weights; they will be options
-// of MembraneModelOptions.
+// Boundary model (MembraneModelOptions::edges). With EdgeModel::Free (the
+// paper's model) a boundary vertex is the average of its neighbours like any
+// other, so a free edge is pulled inward between anchors. With
+// EdgeModel::Cable every mesh-boundary edge carries a cable in a sleeve (a
+// seam between patches is welded, not an edge: only topological boundary
+// edges get one): a cable of tension T pulls its two end vertices with force
+// density T / len_e (force density method), against the membrane's
+// cotangent-weighted pull p w_ij (p the isotropic prestress). Divided by p,
+// the cable adds the dimensionless weight
+//   c_e = (T / p) / len_e      (len_e: target length of boundary edge e)
+// to K, so K stays a symmetric weighted Laplacian with positive weights and
+// every solver built on it (equilibrium, MembraneSolver, the MILP) and
+// equilibrium_residual take the cables into account unchanged. T / p is a
+// length (the radius of the circular arc a cable takes between two anchors
+// in a uniform isotropic prestress field): the effect depends on the ratio
+// of that length to the spans, not on the mesh resolution.
 #include <Eigen/SparseCore>
 #include <vector>
 
@@ -20,38 +32,62 @@
 
 namespace velum {
 
+/// How the mesh-boundary vertices are held between anchors.
+enum class EdgeModel {
+  Free,   ///< paper's model: a boundary vertex is the average of its neighbours
+  Cable,  ///< an edge cable of tension cable_tension runs along every boundary loop
+};
+
 struct MembraneModelOptions {
   /// Cotangent weights below this fraction of the local mean |weight| are
   /// raised to it. Per edge ab the local mean is min(mean_a, mean_b), mean_v
   /// being the mean |w| over the edges at v; the weights stay symmetric, so K
-  /// stays symmetric positive semi-definite.
+  /// stays symmetric positive semi-definite. (Cable weights are not clamped,
+  /// and do not enter the local means.)
   double min_weight_fraction = 0.05;
+  /// Boundary model.
+  EdgeModel edges = EdgeModel::Free;
+  /// EdgeModel::Cable: the cable tension divided by the membrane prestress,
+  /// T / p, a LENGTH in the units of the mesh the model is built on (e.g. a
+  /// 20 kN cable in a 2 kN/m membrane, mesh in metres: 10; on a copy scaled
+  /// to bbox diagonal 1, divide by the original diagonal). >= 0; 0 is the
+  /// same as EdgeModel::Free. Ignored for EdgeModel::Free.
+  double cable_tension = 0.0;
 };
+
+/// Throws InvalidInputError (naming `who`) when an option is out of range.
+void check_model_options(const MembraneModelOptions& options, const char* who);
 
 /// The linear per-vertex equations of the membrane.
 struct MembraneModel {
-  Eigen::VectorXd edge_weight;      ///< #E positive (clamped) weights w_e
-  Eigen::SparseMatrix<double> K;    ///< #V by #V weighted Laplacian, (K x)_i = sum_j w_ij (x_i - x_j)
+  Eigen::VectorXd edge_weight;      ///< #E positive (clamped) membrane weights w_e (cotangent)
+  Eigen::VectorXd cable_weight;     ///< #E cable weights c_e = (T/p) / len_e on boundary edges (Cable), else 0
+  Eigen::SparseMatrix<double> K;    ///< #V by #V weighted Laplacian, (K x)_i = sum_j (w_ij + c_ij) (x_i - x_j)
   int num_clamped = 0;              ///< edges whose cotangent weight was raised
+  int num_cable_edges = 0;          ///< edges with c_e > 0
 };
 
-/// Builds the membrane equations from the target's cotangent weights.
-/// Throws InvalidInputError when an option is out of range.
+/// Builds the membrane equations from the target's cotangent weights, plus
+/// the cable weights of the boundary edges for EdgeModel::Cable (target
+/// lengths). Throws InvalidInputError when an option is out of range or a
+/// cable edge has zero length.
 MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo,
                                    const MembraneModelOptions& options = {});
 
-/// Net membrane force at vertex v: sum_j w_ij (x_j - x_i) = -(K x)_v, in the
-/// units of V (force per unit of tension). V is #V by 3.
+/// Net force of the membrane and the edge cables at vertex v:
+/// sum_j (w_ij + c_ij) (x_j - x_i) = -(K x)_v, in the units of V (force per
+/// unit of prestress). V is #V by 3.
 Vec3 membrane_force(const MembraneModel& model, const Eigen::MatrixX3d& V, int v);
 
-/// max over vertices with is_anchor[v] == 0 of |v_i - sum_j w_ij v_j / sum_j w_ij|
-/// divided by mean_edge_length (dimensionless). V is #V by 3, is_anchor #V.
+/// max over vertices with is_anchor[v] == 0 of |v_i - sum_j k_ij v_j / sum_j k_ij|
+/// (k_ij = w_ij + c_ij: membrane and cable forces) divided by
+/// mean_edge_length (dimensionless). V is #V by 3, is_anchor #V.
 double equilibrium_residual(const MembraneModel& model, const Eigen::MatrixX3d& V,
                             const std::vector<char>& is_anchor, double mean_edge_length);
 
 struct EquilibriumResult {
   Eigen::MatrixX3d positions;       ///< #V by 3, in the target's units
-  std::vector<Vec3> anchor_forces;  ///< per anchor (same order as the input), net membrane force
+  std::vector<Vec3> anchor_forces;  ///< per anchor (same order as the input), net membrane + cable force
   double max_deviation = 0;         ///< max |v_i - t_i| / bbox diagonal
   double mean_deviation = 0;        ///< mean |v_i - t_i| / bbox diagonal
   double residual = 0;              ///< equilibrium_residual of the positions

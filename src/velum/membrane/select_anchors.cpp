@@ -33,7 +33,8 @@
 // not: the fast path is conservative; the MILP of exact_milp.cpp is not).
 //
 // Search: seed one anchor per component without ground; greedy add at the
-// worst vertex until feasible; prune in reverse order of addition; swap
+// worst vertex (the worst non-anchor one when the worst is an anchor) until
+// feasible; prune in reverse order of addition; swap
 // rounds (move an anchor next to the worst vertex of its removal when that
 // keeps feasibility and lowers E), each followed by a prune. Trial subsets are
 // first checked on a watch set (candidates + vertices that have been violated
@@ -434,9 +435,30 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   }
 
   // Greedy addition where the worst violation is.
+  std::vector<int> cand_index(rp.nv, -1);
+  for (int c = 0; c < nc; ++c) cand_index[rp.cand[c]] = c;
+  // Where to add: the worst vertex, unless it is a selected anchor (pulled
+  // off its target by the least-squares placement; its unselected
+  // neighbours would help little and the greedy would crawl along the side
+  // one candidate at a time, which happens with stiff edge cables): then the
+  // worst of the other vertices when that one violates delta.
+  auto add_target = [&](const Search::Eval& ev) {
+    const int w = ev.worst;
+    if (w < 0 || cand_index[w] < 0 || !sel[cand_index[w]]) return w;
+    Eigen::VectorXd dev = all_deviations(rp, ev.xC);
+    for (int c = 0; c < nc; ++c)
+      if (sel[c]) dev[rp.cand[c]] = -1;
+    const double m = rp.nv > 0 ? dev.maxCoeff() : -1.0;
+    if (!(m > search.delta())) return w;
+    for (int v = 0; v < rp.nv; ++v)
+      if (dev[v] >= m - 1e-12) return v;  // ties: smallest index
+    return w;
+  };
+
   Search::Eval cur = search.full_repaired(sel);
   while (!cur.feasible() && !search.out_of_budget()) {
-    const std::vector<int> near = nearest(cur.worst, opt.greedy == GreedyRule::Nearest ? 1 : opt.greedy_trials, -1);
+    const std::vector<int> near =
+        nearest(add_target(cur), opt.greedy == GreedyRule::Nearest ? 1 : opt.greedy_trials, -1);
     if (near.empty()) break;  // every candidate of that component is an anchor
     int pick = near.front();
     if (near.size() > 1) {

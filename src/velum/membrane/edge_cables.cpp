@@ -1,0 +1,99 @@
+// Cable spans along the boundary loops (edge_cables.hpp).
+#include "velum/membrane/edge_cables.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "velum/core/errors.hpp"
+
+namespace velum {
+
+namespace {
+
+/// Distance of p from the segment [a, b] (from a when a == b).
+double segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+}  // namespace
+
+std::vector<CableSpan> cable_spans(const TriMesh& target, const Topology& topo, const MembraneModelOptions& options,
+                                   const std::vector<int>& anchors, const Eigen::MatrixX3d& positions) {
+  check_model_options(options, "cable_spans");
+  const int nv = target.num_vertices();
+  if (topo.num_vertices != nv) throw InvalidInputError("cable_spans: topology does not match the mesh");
+  if (positions.rows() != nv)
+    throw InvalidInputError("cable_spans: " + std::to_string(positions.rows()) + " positions for " +
+                            std::to_string(nv) + " vertices");
+  std::vector<char> is_anchor(nv, 0);
+  for (int a : anchors) {
+    if (a < 0 || a >= nv) throw InvalidInputError("cable_spans: anchor " + std::to_string(a) + " is out of range");
+    is_anchor[a] = 1;
+  }
+  std::vector<CableSpan> spans;
+  if (options.edges == EdgeModel::Free) return spans;
+  const double L = options.cable_tension;
+
+  auto finish = [&](CableSpan& s) {
+    const Vec3 a = positions.row(s.vertices.front()).transpose(), b = positions.row(s.vertices.back()).transpose();
+    s.chord = (b - a).norm();
+    s.nominal_tension = L;
+    for (size_t k = 0; k + 1 < s.vertices.size(); ++k) {
+      const int i = s.vertices[k], j = s.vertices[k + 1];
+      const double len_t = (target.vertex(i) - target.vertex(j)).norm();
+      if (!(len_t > 0))
+        throw InvalidInputError("cable_spans: boundary edge (" + std::to_string(i) + ", " + std::to_string(j) +
+                                ") has zero length");
+      const double len = (positions.row(i) - positions.row(j)).norm();
+      const double c = L / len_t;
+      s.force_density.push_back(c);
+      s.tension.push_back(c * len);
+      s.length += len;
+      s.max_tension = std::max(s.max_tension, c * len);
+      s.mean_tension += c * len * len;
+    }
+    s.mean_tension = s.length > 0 ? s.mean_tension / s.length : (s.tension.empty() ? 0.0 : s.tension.front());
+    for (int v : s.vertices) s.sag = std::max(s.sag, segment_distance(positions.row(v).transpose(), a, b));
+  };
+
+  for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
+    const std::vector<int>& loop = topo.boundary_loops[l];
+    const int n = static_cast<int>(loop.size());
+    if (n == 0) continue;
+    int first = -1;  // position in the loop of the first anchor
+    for (int k = 0; k < n && first < 0; ++k)
+      if (is_anchor[loop[k]]) first = k;
+    if (first < 0) {
+      CableSpan s;
+      s.loop = static_cast<int>(l);
+      s.vertices = loop;
+      s.vertices.push_back(loop.front());
+      finish(s);
+      spans.push_back(std::move(s));
+      continue;
+    }
+    CableSpan s;
+    s.loop = static_cast<int>(l);
+    s.vertices.push_back(loop[first]);
+    s.start_anchor = loop[first];
+    for (int step = 1; step <= n; ++step) {
+      const int v = loop[(first + step) % n];
+      s.vertices.push_back(v);
+      if (is_anchor[v]) {
+        s.end_anchor = v;
+        finish(s);
+        spans.push_back(std::move(s));
+        s = CableSpan{};
+        s.loop = static_cast<int>(l);
+        s.vertices.push_back(v);
+        s.start_anchor = v;
+      }
+    }
+  }
+  return spans;
+}
+
+}  // namespace velum
