@@ -80,6 +80,9 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_option("--seeds", p.num_seeds, "Candidate path seeds")->capture_default_str();
   sub->add_option("--seed", p.seed, "Random seed of the candidate seeds")->capture_default_str();
   sub->add_option("--max-paths", p.max_paths, "Cap on inserted paths")->capture_default_str();
+  sub->add_option("--voronoi", p.voronoi_regions,
+                  "Baseline (paper Fig. 9): K geodesic Voronoi patches instead of the field-guided layout, no refinement")
+      ->check(CLI::Range(1, 10000));
   sub->add_option("--time-limit", p.time_limit_s, "Time limit of the refinement in seconds")->capture_default_str();
   sub->add_flag("--no-simplify", a->no_simplify, "Skip the simplification (path removal)");
   sub->add_flag("--no-finalize", a->no_finalize, "Skip the finalization (shrinking delta)");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -34,6 +35,7 @@ void validate(const DesignParams& p) {
   if (!(p.anchor_spacing > 0 && p.anchor_spacing < 1)) bad("anchor_spacing must be in (0, 1)");
   if (p.num_seeds < 1 || p.num_seeds > 100000) bad("num_seeds must be in [1, 100000]");
   if (p.max_paths < 0) bad("max_paths must be >= 0");
+  if (p.voronoi_regions < 0 || p.voronoi_regions > 10000) bad("voronoi_regions must be in [0, 10000]");
   if (!(p.time_limit_s > 0)) bad("time_limit_s must be > 0");
   if (p.finalize_steps < 0 || p.finalize_steps > 30) bad("finalize_steps must be in [0, 30]");
   if (p.threads < 0) bad("threads must be >= 0");
@@ -63,11 +65,16 @@ struct Context {
 
 // Membrane (anchors for delta) + developability + per-patch verdict of the
 // layout currently held by ps, against the target positions ps.vertices().
-Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const MembraneSolver* solver_in, double delta,
-                           double ground_height_n) {
+// With develop_if_infeasible false, a layout whose anchor problem has no
+// solution is judged on the membrane alone (the developability loop moves
+// vertices further, so a patch beyond the membrane's share of delta cannot
+// be solved): its patches beyond the bound are unsolved, the others count as
+// solved for the refinement mask, and ev.developed stays false.
+Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layout& layout,
+                           const MembraneSolver* solver_in, double delta, double ground_height_n,
+                           bool develop_if_infeasible = false) {
   const auto t0 = Clock::now();
   const DesignParams& p = ctx.params;
-  const Layout& layout = ps.layout();
   Evaluation ev;
   ev.delta = delta;
   ev.topology_valid = layout.valid;
@@ -84,13 +91,23 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  const TriMesh target = ps.smoothed_mesh();
   const MembraneOptions mo = membrane_options(p, delta, ground_height_n);
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(target, ctx.topo, layout, mo);
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
   ev.membrane = solver.solve(mo);
   ev.membrane_feasible = ev.membrane.feasible;
+  if (!ev.membrane_feasible && !develop_if_infeasible) {
+    for (size_t i = 0; i < ev.patches.size(); ++i) {
+      auto& v = ev.patches[i];
+      v.max_error = ev.membrane.patch_max_deviation[i];
+      v.solved = v.topology_ok && v.max_error <= mo.delta_max;
+    }
+    ev.all_solved = false;
+    ev.time_s = seconds_since(t0);
+    return ev;
+  }
+  ev.developed = true;
 
   std::vector<int> fixed;
   fixed.reserve(ev.membrane.anchors.size());
@@ -130,6 +147,20 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
   return ev;
 }
 
+// The layout currently held by ps, against its (smoothed) target positions.
+Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const MembraneSolver* solver_in, double delta,
+                           double ground_height_n, bool develop_if_infeasible = false) {
+  return evaluate_layout(ctx, ps.smoothed_mesh(), ps.layout(), solver_in, delta, ground_height_n,
+                         develop_if_infeasible);
+}
+
+// 100 x f with two decimals.
+std::string fixed_pct(double f) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", 100.0 * f);
+  return buf;
+}
+
 std::vector<char> unsolved_mask(const Evaluation& ev) {
   std::vector<char> mask(ev.patches.size(), 0);
   for (size_t i = 0; i < ev.patches.size(); ++i) mask[i] = ev.patches[i].solved ? 0 : 1;
@@ -152,6 +183,9 @@ void log_step(Context& ctx, const char* stage, const PathSystem& ps, const Evalu
   ctx.say(stage, -1,
           std::to_string(s.paths) + " paths, " + std::to_string(s.patches) + " patches, " + std::to_string(s.solved) +
               "/" + std::to_string(s.patches) + " solved, " + std::to_string(s.anchors) + " anchors" +
+              (ev ? ", membrane max " + fixed_pct(ev->membrane.max_deviation) + "%" +
+                        (ev->developed ? "" : " (not developed)") + ", " + fixed_pct(ev->time_s / 100.0) + " s"
+                  : std::string()) +
               (accepted ? "" : " (rejected)"));
 }
 
@@ -178,123 +212,161 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   result.timings.working_mesh = prep.time_working_s;
   result.timings.field = prep.time_field_s;
 
-  auto t = Clock::now();
-  std::unique_ptr<PathSystem> ps_owner = make_path_system(prep, params);
-  PathSystem& ps = *ps_owner;
-  result.timings.candidates = seconds_since(t);
-  ctx.say("paths", -1, std::to_string(ps.candidates().size()) + " candidate paths");
-
-  // --- refinement: topology first, then the geometric verdict
-  t = Clock::now();
+  // What the layout search leaves: the best evaluation and its layout.
+  std::optional<Evaluation> best;
+  std::string failure;           // empty when every patch ended solved
+  Eigen::MatrixX3d final_vertices;  // target positions of the final layout (normalized)
+  Layout final_layout;
+  std::vector<TracedPath> final_paths;
   int inserted_total = 0;
-  std::string failure;
-  auto insert_through = [&](const std::vector<char>& mask) {
-    if (ps.num_paths() >= params.max_paths) return false;
-    InsertResult r = ps.insert_next(mask);
-    if (!r.inserted && !mask.empty()) r = ps.insert_next({});
-    if (r.inserted) ++inserted_total;
-    return r.inserted;
-  };
-  while (!ps.layout().valid) {
-    std::vector<char> mask(ps.layout().num_patches(), 0);
-    for (int i = 0; i < ps.layout().num_patches(); ++i) mask[i] = ps.layout().patches[i].valid() ? 0 : 1;
-    const bool ok = insert_through(mask);
-    log_step(ctx, "topology", ps, nullptr, ok);
-    if (!ok || ctx.out_of_time()) break;
-  }
-  std::optional<Evaluation> best;  // the last evaluation of a topologically valid layout
-  if (!ps.layout().valid) {
-    failure = "no path set cuts the surface into disk patches within " + std::to_string(params.max_paths) +
-              " paths (" + std::to_string(ps.num_paths()) + " inserted)";
+  bool solved = false;
+  auto t = Clock::now();
+  if (params.voronoi_regions > 0) {
+    // Baseline of the paper's Figure 9: a geodesic Voronoi partition with the
+    // same membrane derivation, no refinement.
+    VoronoiOptions vo;
+    vo.regions = params.voronoi_regions;
+    vo.seed = params.seed;
+    final_layout = voronoi_layout(ctx.work, ctx.topo, vo);
+    final_vertices = ctx.work.V;
+    result.timings.candidates = seconds_since(t);
+    t = Clock::now();
+    best = evaluate_layout(ctx, ctx.work, final_layout, nullptr, params.delta_max, ground_height_n, true);
+    result.timings.refine = seconds_since(t);
+    solved = best->all_solved;
+    if (!final_layout.valid) failure = "the Voronoi layout has patches that are not disks";
+    else if (!solved) failure = std::to_string(best->num_unsolved()) + " Voronoi patches are not solved";
+    ctx.say("voronoi", -1, std::to_string(final_layout.num_patches()) + " patches, " +
+                               std::to_string(final_layout.num_patches() - best->num_unsolved()) + " solved, " +
+                               std::to_string(best->membrane.num_anchors()) + " anchors");
   } else {
-    for (;;) {
-      Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
-      log_step(ctx, "refine", ps, &ev, true);
-      const bool solved = ev.all_solved;
-      const std::vector<char> mask = unsolved_mask(ev);
-      best = std::move(ev);
-      if (solved) break;
-      if (ctx.out_of_time()) {
-        failure = "time limit of " + std::to_string(params.time_limit_s) + " s reached during refinement";
-        break;
-      }
-      if (!insert_through(mask)) {
-        failure = ps.num_paths() >= params.max_paths
-                      ? "the path cap (" + std::to_string(params.max_paths) + ") was reached with " +
-                            std::to_string(best->num_unsolved()) + " patches unsolved"
-                      : "no candidate path is left to refine " + std::to_string(best->num_unsolved()) +
-                            " unsolved patches";
-        break;
-      }
-      // Topology may break (e.g. a path ending inside a patch): keep inserting.
-      while (!ps.layout().valid && !ctx.out_of_time()) {
-        std::vector<char> tmask(ps.layout().num_patches(), 0);
-        for (int i = 0; i < ps.layout().num_patches(); ++i) tmask[i] = ps.layout().patches[i].valid() ? 0 : 1;
-        if (!insert_through(tmask)) break;
-        log_step(ctx, "topology", ps, nullptr, true);
-      }
-      if (!ps.layout().valid) {
-        failure = "the layout could not be made topologically valid again";
-        break;
-      }
+    std::unique_ptr<PathSystem> ps_owner = make_path_system(prep, params);
+    PathSystem& ps = *ps_owner;
+    result.timings.candidates = seconds_since(t);
+    ctx.say("paths", -1, std::to_string(ps.candidates().size()) + " candidate paths");
+
+    // --- refinement: topology first, then the geometric verdict
+    t = Clock::now();
+    auto insert_through = [&](const std::vector<char>& mask) {
+      if (ps.num_paths() >= params.max_paths) return false;
+      InsertResult r = ps.insert_next(mask);
+      if (!r.inserted && !mask.empty()) r = ps.insert_next({});
+      if (r.inserted) ++inserted_total;
+      return r.inserted;
+    };
+    while (!ps.layout().valid) {
+      std::vector<char> mask(ps.layout().num_patches(), 0);
+      for (int i = 0; i < ps.layout().num_patches(); ++i) mask[i] = ps.layout().patches[i].valid() ? 0 : 1;
+      const bool ok = insert_through(mask);
+      log_step(ctx, "topology", ps, nullptr, ok);
+      if (!ok || ctx.out_of_time()) break;
     }
-  }
-  result.timings.refine = seconds_since(t);
-  result.summary.paths_inserted = inserted_total;
-
-  const bool solved = failure.empty() && best && best->all_solved;
-
-  // --- simplification: remove paths in reverse insertion order while valid
-  t = Clock::now();
-  if (solved && params.simplify) {
-    for (int i = ps.num_paths() - 1; i >= 0; --i) {
-      if (ctx.out_of_time()) break;
-      const TracedPath saved = ps.paths()[i];
-      ps.remove_path(i);
-      bool keep_removed = false;
-      if (ps.layout().valid) {
+    int best_paths = 0;              // ps.num_paths() when best was evaluated
+    if (!ps.layout().valid) {
+      failure = "no path set cuts the surface into disk patches within " + std::to_string(params.max_paths) +
+                " paths (" + std::to_string(ps.num_paths()) + " inserted)";
+    } else {
+      for (;;) {
         Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
-        keep_removed = ev.all_solved;
-        log_step(ctx, "simplify", ps, &ev, keep_removed);
-        if (keep_removed) best = std::move(ev);
-      } else {
-        log_step(ctx, "simplify", ps, nullptr, false);
-      }
-      if (!keep_removed) ps.insert_path(saved);
-    }
-    if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
-      best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
-  }
-  result.timings.simplify = seconds_since(t);
-
-  // --- finalization: shrink delta_max by bisection while the design stays valid
-  t = Clock::now();
-  if (solved && params.finalize && params.finalize_steps > 0) {
-    const MembraneSolver solver(ps.smoothed_mesh(), ctx.topo, ps.layout(),
-                                membrane_options(params, params.delta_max, ground_height_n));
-    // The smallest delta any anchor set can reach is that of all candidates.
-    double lo = 0.0, hi = params.delta_max;
-    for (int step = 0; step < params.finalize_steps && !ctx.out_of_time(); ++step) {
-      const double mid = 0.5 * (lo + hi);
-      Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);
-      const bool ok = ev.all_solved;
-      log_step(ctx, "finalize", ps, &ev, ok);
-      if (ok) {
-        hi = mid;
+        log_step(ctx, "refine", ps, &ev, true);
+        const bool solved = ev.all_solved;
+        const std::vector<char> mask = unsolved_mask(ev);
         best = std::move(ev);
-      } else {
-        lo = mid;
+        best_paths = ps.num_paths();
+        if (solved) break;
+        if (ctx.out_of_time()) {
+          failure = "time limit of " + std::to_string(params.time_limit_s) + " s reached during refinement";
+          break;
+        }
+        if (!insert_through(mask)) {
+          failure = ps.num_paths() >= params.max_paths
+                        ? "the path cap (" + std::to_string(params.max_paths) + ") was reached with " +
+                              std::to_string(best->num_unsolved()) + " patches unsolved"
+                        : "no candidate path is left to refine " + std::to_string(best->num_unsolved()) +
+                              " unsolved patches";
+          break;
+        }
+        // Topology may break (e.g. a path ending inside a patch): keep inserting.
+        while (!ps.layout().valid && !ctx.out_of_time()) {
+          std::vector<char> tmask(ps.layout().num_patches(), 0);
+          for (int i = 0; i < ps.layout().num_patches(); ++i) tmask[i] = ps.layout().patches[i].valid() ? 0 : 1;
+          if (!insert_through(tmask)) break;
+          log_step(ctx, "topology", ps, nullptr, true);
+        }
+        if (!ps.layout().valid) {
+          failure = "the layout could not be made topologically valid again";
+          break;
+        }
       }
     }
-  }
-  result.timings.finalize = seconds_since(t);
+    if (!failure.empty() && best) {
+      // Give back the layout of the best evaluation (paths inserted after it,
+      // e.g. to repair the topology, are the last ones), developed, so the
+      // invalid design still shows its patterns.
+      while (ps.num_paths() > best_paths) ps.remove_path(ps.num_paths() - 1);
+      if (!best->developed && ps.layout().valid)
+        best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n, true);
+    }
+    result.timings.refine = seconds_since(t);
+    result.summary.paths_inserted = inserted_total;
+
+    solved = failure.empty() && best && best->all_solved;
+
+    // --- simplification: remove paths in reverse insertion order while valid
+    t = Clock::now();
+    if (solved && params.simplify) {
+      for (int i = ps.num_paths() - 1; i >= 0; --i) {
+        if (ctx.out_of_time()) break;
+        const TracedPath saved = ps.paths()[i];
+        ps.remove_path(i);
+        bool keep_removed = false;
+        if (ps.layout().valid) {
+          Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
+          keep_removed = ev.all_solved;
+          log_step(ctx, "simplify", ps, &ev, keep_removed);
+          if (keep_removed) best = std::move(ev);
+        } else {
+          log_step(ctx, "simplify", ps, nullptr, false);
+        }
+        if (!keep_removed) ps.insert_path(saved);
+      }
+      if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
+        best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n, true);
+    }
+    result.timings.simplify = seconds_since(t);
+
+    // --- finalization: shrink delta_max by bisection while the design stays valid
+    t = Clock::now();
+    if (solved && params.finalize && params.finalize_steps > 0) {
+      const MembraneSolver solver(ps.smoothed_mesh(), ctx.topo, ps.layout(),
+                                  membrane_options(params, params.delta_max, ground_height_n));
+      // The smallest delta any anchor set can reach is that of all candidates.
+      double lo = 0.0, hi = params.delta_max;
+      for (int step = 0; step < params.finalize_steps && !ctx.out_of_time(); ++step) {
+        const double mid = 0.5 * (lo + hi);
+        Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);
+        const bool ok = ev.all_solved;
+        log_step(ctx, "finalize", ps, &ev, ok);
+        if (ok) {
+          hi = mid;
+          best = std::move(ev);
+        } else {
+          lo = mid;
+        }
+      }
+    }
+    result.timings.finalize = seconds_since(t);
+    final_vertices = ps.vertices();
+    final_layout = ps.layout();
+    final_paths = ps.paths();
+  }  // field layout
 
   // --- the result, back in input units
   t = Clock::now();
-  result.target = TriMesh{prep.to_input(ps.vertices()), ctx.work.F};
-  result.layout = ps.layout();
+  result.target = TriMesh{prep.to_input(final_vertices), ctx.work.F};
+  result.layout = std::move(final_layout);
   result.layout.seam_length *= diag;
-  result.paths = ps.paths();
+  result.paths = std::move(final_paths);
   if (best && best->membrane.positions.rows() > 0) {
     const Evaluation& ev = *best;
     result.membrane = TriMesh{prep.to_input(ev.develop.V), ctx.work.F};
@@ -331,7 +403,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   result.summary.patches = result.layout.num_patches();
   result.summary.anchors = static_cast<int>(result.anchors.size());
   result.summary.seam_length = result.layout.seam_length / diag;
-  result.summary.paths_final = ps.num_paths();
+  result.summary.paths_final = static_cast<int>(result.paths.size());
   result.valid = solved && result.summary.all_patches_valid &&
                  result.summary.max_error_pct <= 100.0 * params.delta_max * (1 + 1e-9);
   if (!result.valid) {

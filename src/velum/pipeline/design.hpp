@@ -44,6 +44,9 @@ struct DesignParams {
   /// Candidate paths: farthest-point seeds (two candidates each) and their seed.
   int num_seeds = 40;
   std::uint64_t seed = 1;
+  /// > 0: the baseline of the paper's Figure 9 instead of the field-guided
+  /// layout: this many geodesic Voronoi patches, evaluated once (no refinement).
+  int voronoi_regions = 0;
   /// Caps of the refinement.
   int max_paths = 40;
   double time_limit_s = 120.0;
@@ -78,6 +81,7 @@ struct Evaluation {
   DevelopResult develop;
   std::vector<PatchVerdict> patches;
   bool all_solved = false;
+  bool developed = false; ///< the developability loop ran (not when the membrane alone already fails)
   double delta = 0;       ///< the delta_max it was evaluated with (fraction)
   double time_s = 0;
   int num_unsolved() const;

@@ -42,6 +42,7 @@ json params_json(const DesignParams& p) {
       {"num_seeds", p.num_seeds},
       {"seed", p.seed},
       {"max_paths", p.max_paths},
+      {"voronoi_regions", p.voronoi_regions},
       {"time_limit_s", p.time_limit_s},
       {"simplify", p.simplify},
       {"finalize", p.finalize},

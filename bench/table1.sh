@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The paper's Table 1 for Velum: `velum design` over the built-in examples and
+# the real meshes of ../shared/data/meshes, one row per mesh (#P, #A, Avg E,
+# Max E, Avg D, Max D in percent, the final delta, seam length in bbox
+# diagonals, time per stage and in total), read from each design.json.
+# Usage: bench/table1.sh [VELUM (default build/velum)] [OUT_DIR (default a temp dir)]
+#   MESHES="tent station"   only these (example names or mesh file stems)
+#   VELUM_ARGS="--delta 0.03" extra `velum design` options for every row
+#   VARIANTS="default"        rows per mesh: a space-separated list of
+#                             name=options pairs, e.g.
+#                             VARIANTS="field= voronoi=--voronoi-auto"
+# Exit code 0 even when some meshes have no valid design (their row says so).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+velum=${1:-"$root/build/velum"}
+out=${2:-$(mktemp -d)}
+data=${VELUM_DATA_DIR:-"$root/../shared/data/meshes"}
+mkdir -p "$out"
+command -v python3 >/dev/null || { echo "table1.sh needs python3 (Debian package python3)" >&2; exit 2; }
+
+examples=(hypar sail4 cone dome vault wave canopy)
+real=(tent station xochimilco british_museum_roof inspired_mesh barrel_vault bubble_shell aquadom
+  sinclastic_pinched negshell_anet_quad inspired_quads_conjugate hypar_quad camelhead)
+names=${MESHES:-"${examples[*]} ${real[*]}"}
+variants=${VARIANTS:-"default="}
+read -r -a extra <<< "${VELUM_ARGS:-}"
+
+rows=()
+for name in $names; do
+  input=()
+  if [[ " ${examples[*]} " == *" $name "* ]]; then
+    input=(--example "$name")
+  else
+    f=$(find "$data" -maxdepth 1 -name "$name.*" | head -1)
+    [[ -n "$f" ]] || { echo "table1.sh: no mesh $name in $data" >&2; continue; }
+    input=("$f")
+  fi
+  for v in $variants; do
+    vname=${v%%=*}
+    read -r -a vopts <<< "${v#*=}"
+    dir="$out/$name-$vname.velum"
+    set +e
+    "$velum" design "${input[@]}" -o "$dir" --force --quiet --no-patterns "${extra[@]}" "${vopts[@]}" \
+      > "$out/$name-$vname.json" 2> "$out/$name-$vname.err"
+    code=$?
+    set -e
+    rows+=("$name|$vname|$code|$dir")
+  done
+done
+
+python3 - "${rows[@]}" <<'EOF'
+import json, sys, os
+hdr = f"{'mesh':24} {'layout':8} {'#F':>6} {'#P':>4} {'#A':>4} {'AvgE':>6} {'MaxE':>6} {'AvgD':>6} {'MaxD':>6} {'delta':>6} {'seams':>6} {'field':>6} {'refine':>7} {'simpl':>6} {'final':>6} {'total':>7}  verdict"
+print(hdr)
+print('-' * len(hdr))
+for row in sys.argv[1:]:
+    name, variant, code, d = row.split('|')
+    p = os.path.join(d, 'design.json')
+    if not os.path.exists(p):
+        err = open(d[:-len('.velum')] + '.err').read().strip().splitlines() if os.path.exists(d[:-len('.velum')] + '.err') else []
+        print(f"{name:24} {variant:8} exit {code}: {err[-1] if err else 'no output'}")
+        continue
+    j = json.load(open(p))
+    s, t = j['summary'], j.get('timings_s', {})
+    verdict = 'valid' if code == '0' else 'INVALID: ' + j.get('reason', s.get('reason', ''))
+    print(f"{name:24} {variant:8} {j['input']['faces']:>6} {s['patches']:>4} {s['anchors']:>4} {s['avg_error_pct']:6.2f} {s['max_error_pct']:6.2f} "
+          f"{s['avg_distortion_pct']:6.2f} {s['max_distortion_pct']:6.2f} {s['delta_pct']:6.2f} {s['seam_length']:6.2f} "
+          f"{t.get('field', 0):6.2f} {t.get('refine', 0):7.2f} {t.get('simplify', 0):6.2f} {t.get('finalize', 0):6.2f} {s['time_s']:7.2f}  {verdict}")
+EOF
