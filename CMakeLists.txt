@@ -129,6 +129,10 @@ endforeach()
 # where node / chromium are installed at configure time.
 find_program(VELUM_NODE NAMES node nodejs)
 find_program(VELUM_CHROMIUM NAMES chromium chromium-browser)
+if(NOT VELUM_CHROMIUM AND "$ENV{CI}" STREQUAL "true")
+  message(FATAL_ERROR "CI=true but chromium was not found: the report.html browser tests (tests/report/test_browser.cpp) "
+                      "would not run. Install the packages of scripts/debian-packages.txt (scripts/setup.sh).")
+endif()
 if(TARGET test_report AND VELUM_NODE)
   target_compile_definitions(test_report PRIVATE VELUM_NODE="${VELUM_NODE}")
 endif()

@@ -4,6 +4,7 @@
 // the previews and report.html written once per test program.
 #include <cairo.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -103,6 +104,45 @@ inline DecodedPng decode_surface(cairo_surface_t* s) {
 
 inline DecodedPng decode_png_file(const std::filesystem::path& p) {
   return decode_surface(cairo_image_surface_create_from_png(p.string().c_str()));
+}
+
+/// A PNG in memory read back with Cairo.
+inline DecodedPng decode_png_bytes(const std::vector<unsigned char>& png) {
+  struct Reader {
+    const std::vector<unsigned char>* bytes;
+    size_t pos = 0;
+  } reader{&png};
+  auto read = [](void* closure, unsigned char* data, unsigned int length) -> cairo_status_t {
+    auto* r = static_cast<Reader*>(closure);
+    if (r->pos + length > r->bytes->size()) return CAIRO_STATUS_READ_ERROR;
+    std::copy_n(r->bytes->data() + r->pos, length, data);
+    r->pos += length;
+    return CAIRO_STATUS_SUCCESS;
+  };
+  return decode_surface(cairo_image_surface_create_from_png_stream(read, &reader));
+}
+
+/// Base64 (RFC 4648) back to bytes; stops at the first character outside the alphabet.
+inline std::vector<unsigned char> base64_decode(const std::string& s) {
+  auto val = [](char c) -> int {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+  };
+  std::vector<unsigned char> out;
+  unsigned buf = 0;
+  int bits = 0;
+  for (char c : s) {
+    const int v = val(c);
+    if (v < 0) break;
+    buf = (buf << 6) | v;
+    bits += 6;
+    if (bits >= 8) bits -= 8, out.push_back(static_cast<unsigned char>((buf >> bits) & 255));
+  }
+  return out;
 }
 
 inline std::uint32_t rgb_of(const Eigen::Vector3i& c) {

@@ -1,7 +1,8 @@
 // report.html: self-contained (no external URL), the Table-1 numbers, the
 // viewer's data arrays consistent with the design, the pictures embedded
-// byte for byte, balanced markup; where node or chromium are installed (found
-// at configure time) the viewer runs and draws.
+// byte for byte, balanced markup; where node is installed (found at
+// configure time) the viewer runs and draws in it (the real browser:
+// test_browser.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,34 +41,13 @@ nlohmann::json viewer_json() {
   return nlohmann::json::parse(between(html(), "<script type=\"application/json\" id=\"velum-data\">", "</script>"));
 }
 
-std::vector<unsigned char> base64_decode(const std::string& s) {
-  auto val = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::vector<unsigned char> out;
-  unsigned buf = 0;
-  int bits = 0;
-  for (char c : s) {
-    const int v = val(c);
-    if (v < 0) break;
-    buf = (buf << 6) | v;
-    bits += 6;
-    if (bits >= 8) bits -= 8, out.push_back(static_cast<unsigned char>((buf >> bits) & 255));
-  }
-  return out;
-}
-
 std::string fmt2(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f", v);
   return b;
 }
 
+#ifdef VELUM_NODE
 std::string run(const std::string& cmd, int& status) {
   std::string out;
   FILE* p = ::popen(cmd.c_str(), "r");
@@ -78,6 +58,7 @@ std::string run(const std::string& cmd, int& status) {
   status = ::pclose(p);
   return out;
 }
+#endif
 
 }  // namespace
 
@@ -305,23 +286,6 @@ console.log(JSON.stringify({ frames: Number(els["velum-view"].attrs["data-frames
   EXPECT_GT(j["covered"].get<double>(), 0.15);
   EXPECT_GT(j["changed"].get<double>(), 0.05) << "the error colouring looks different from the patch colouring";
   EXPECT_GT(j["legend"].get<int>(), 0);
-}
-#endif
-
-#ifdef VELUM_CHROMIUM
-// A real browser renders the page from disk without network: the screenshot is not uniform.
-TEST(ReportHtmlBrowser, HeadlessScreenshotIsNotUniform) {
-  const std::filesystem::path shot = report_dir() / "screenshot.png";
-  int status = 0;
-  const std::string out = run(std::string(VELUM_CHROMIUM) +
-                                  " --headless --no-sandbox --disable-gpu --window-size=1280,1600 --screenshot=" +
-                                  shot.string() + " file://" + (report_dir() / "report.html").string() + " 2>&1",
-                              status);
-  ASSERT_EQ(status, 0) << out;
-  const DecodedPng img = decode_png_file(shot);
-  ASSERT_TRUE(img.ok) << out;
-  std::set<std::uint32_t> colours(img.pixels.begin(), img.pixels.end());
-  EXPECT_GE(colours.size(), 50u);
 }
 #endif
 
