@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/membrane/edge_cables.hpp"
 #include "velum/pipeline/stages.hpp"
 #include "velum/report/design_files.hpp"
 
@@ -21,7 +22,28 @@ struct StageArgs {
   int paths = 0;
   bool json = false, force = false, quiet = false, exact = false;
   DesignParams params;
+  // Boundary model (velum membrane only; flatten keeps free edges).
+  std::string edges = "free";
+  double cable_tension = -1;  ///< kN; < 0: not given (kDefaultCableTension)
+  double prestress = 1.0;     ///< kN/m
 };
+
+constexpr double kDefaultCableTension = 20.0;  // kN: with 1 kN/m, arcs of radius 20 m between anchors
+
+void add_edge_options(CLI::App* sub, StageArgs& a) {
+  sub->add_option("--edges", a.edges,
+                  "Free boundary model: free (every boundary vertex is the average of its neighbours, "
+                  "the paper's model) or cable (an edge cable in a sleeve along every boundary loop)")
+      ->check(CLI::IsMember({"free", "cable"}))
+      ->capture_default_str();
+  sub->add_option("--cable-tension", a.cable_tension,
+                  "Edge cable tension, force units of the prestress times the input's length units "
+                  "(kN with kN/m and metres; default 20); needs --edges cable")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--prestress", a.prestress, "Membrane prestress, force per length (kN/m)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+}
 
 void add_stage_options(CLI::App* sub, StageArgs& a) {
   add_input_options(sub, a.input);
@@ -45,7 +67,24 @@ struct StageRun {
   std::unique_ptr<PathSystem> ps;
   MembraneResult membrane;
   TriMesh target;  // normalized
+  MembraneModelOptions model;  // on the normalized target
 };
+
+double cable_tension_kN(const StageArgs& a) { return a.cable_tension < 0 ? kDefaultCableTension : a.cable_tension; }
+
+// The boundary model on the diagonal-1 copy: T/p is a length, divided by the diagonal.
+MembraneModelOptions model_options(const StageArgs& a, double diag) {
+  MembraneModelOptions m;
+  if (a.edges == "cable") {
+    m.edges = EdgeModel::Cable;
+    m.cable_tension = cable_tension_kN(a) / a.prestress / diag;
+  } else if (a.edges == "free") {
+    if (a.cable_tension >= 0) throw InvalidInputError("--cable-tension needs --edges cable");
+  } else {
+    throw InvalidInputError("--edges " + a.edges + ": expected free or cable");
+  }
+  return m;
+}
 
 StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const ProgressFn& progress) {
   if (a.ground == "none") params.ground = GroundMode::None;
@@ -74,23 +113,68 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
                             " paths (patches must be disks); try more --paths");
   run.target = run.ps->smoothed_mesh();
   if (progress) progress("membrane", -1, "selecting anchors");
-  run.membrane = solve_membrane(run.target, run.prep.topo, run.ps->layout(),
-                                membrane_options(params, params.delta_max,
-                                                 run.prep.height_to_normalized(params.ground_height)));
+  MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height));
+  mo.model = model_options(a, run.prep.diag);
+  run.membrane = solve_membrane(run.target, run.prep.topo, run.ps->layout(), mo);
+  run.model = mo.model;
   return run;
 }
 
-void write_anchors_csv(const std::string& path, const std::vector<Anchor>& anchors, const PreparedSurface& prep) {
+// Cable polylines between anchors: one `g cable_K` and `l` line per span;
+// the tension (kN) and sag in a comment.
+void write_edges_obj(const std::string& path, const std::vector<CableSpan>& spans, const PreparedSurface& prep,
+                     const Eigen::MatrixX3d& positions, double prestress) {
   std::ofstream out(path);
-  out << "id,vertex,x,y,z,kind,fx,fy,fz,force\n";
+  out.precision(10);
+  out << "# velum edge cables: one polyline per span between consecutive anchors\n";
+  int next = 1;
+  for (size_t k = 0; k < spans.size(); ++k) {
+    const CableSpan& s = spans[k];
+    out << "g cable_" << k << "\n# loop " << s.loop << ", anchors " << s.start_anchor << " -> " << s.end_anchor
+        << ", tension " << prestress * prep.diag * s.max_tension << " kN (nominal "
+        << prestress * prep.diag * s.nominal_tension << "), length " << prep.diag * s.length << ", sag "
+        << prep.diag * s.sag << "\n";
+    for (int v : s.vertices) {
+      const Eigen::RowVector3d p = prep.to_input(positions.row(v)).row(0);
+      out << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
+    }
+    out << "l";
+    for (size_t i = 0; i < s.vertices.size(); ++i) out << " " << next + static_cast<int>(i);
+    out << "\n";
+    next += static_cast<int>(s.vertices.size());
+  }
+  out.flush();
+  if (!out) throw IOError("cannot write " + path);
+}
+
+/// Per anchor: the largest tension (kN) of the cable spans ending at it, 0 without cable.
+std::vector<double> anchor_cable_tension(const std::vector<Anchor>& anchors, const std::vector<CableSpan>& spans,
+                                         double to_kN) {
+  std::vector<double> out(anchors.size(), 0.0);
+  for (size_t i = 0; i < anchors.size(); ++i)
+    for (const CableSpan& s : spans) {
+      if (s.tension.empty()) continue;
+      if (s.start_anchor == anchors[i].vertex) out[i] = std::max(out[i], to_kN * s.tension.front());
+      if (s.end_anchor == anchors[i].vertex) out[i] = std::max(out[i], to_kN * s.tension.back());
+    }
+  return out;
+}
+
+/// Forces in kN: prestress (kN/m) x the force per unit prestress (a length) in input units.
+void write_anchors_csv(const std::string& path, const std::vector<Anchor>& anchors, const PreparedSurface& prep,
+                       double prestress, const std::vector<double>& cable_tension = {}) {
+  std::ofstream out(path);
+  out << "id,vertex,x,y,z,kind,fx,fy,fz,force" << (cable_tension.empty() ? "" : ",cable_tension") << "\n";
   out.precision(10);
   for (size_t i = 0; i < anchors.size(); ++i) {
     const Anchor& an = anchors[i];
     const Vec3 p = prep.to_input(an.position.transpose()).row(0).transpose();
-    const Vec3 f = an.force * prep.diag;
+    const Vec3 f = an.force * (prestress * prep.diag);
     out << i << "," << an.vertex << "," << p.x() << "," << p.y() << "," << p.z() << ","
         << (an.kind == AnchorKind::Fixed ? "ground" : "pillar") << "," << f.x() << "," << f.y() << "," << f.z() << ","
-        << f.norm() << "\n";
+        << f.norm();
+    if (!cable_tension.empty()) out << "," << cable_tension[i];
+    out << "\n";
   }
   out.flush();
   if (!out) throw IOError("cannot write " + path);
@@ -103,6 +187,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
     auto a = std::make_shared<StageArgs>();
     auto* sub = app.add_subcommand("membrane", "Layout with N paths, then the tensile membrane and its anchors");
     add_stage_options(sub, *a);
+    add_edge_options(sub, *a);
     registry.add(sub, [a]() {
       const auto t0 = std::chrono::steady_clock::now();
       DesignParams params = a->params;
@@ -114,7 +199,29 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       ObjWriteOptions oo;
       oo.face_groups = &groups;
       write_obj(dir.file("membrane.obj"), TriMesh{run.prep.to_input(m.positions), run.target.F}, oo);
-      write_anchors_csv(dir.file("anchors.csv"), m.anchors, run.prep);
+      std::vector<int> anchor_vertices;
+      for (const Anchor& an : m.anchors) anchor_vertices.push_back(an.vertex);
+      const std::vector<CableSpan> spans =
+          cable_spans(run.target, run.prep.topo, run.model, anchor_vertices, m.positions);
+      const bool cable = run.model.edges == EdgeModel::Cable;
+      // Tension per unit prestress is a length on the diagonal-1 copy: x diagonal x prestress = kN.
+      const double to_kN = a->prestress * run.prep.diag;
+      write_anchors_csv(dir.file("anchors.csv"), m.anchors, run.prep, a->prestress,
+                        cable ? anchor_cable_tension(m.anchors, spans, to_kN) : std::vector<double>{});
+      if (cable) write_edges_obj(dir.file("edges.obj"), spans, run.prep, m.positions, a->prestress);
+      double max_sag = 0, max_tension = 0;
+      for (const CableSpan& s : spans) {
+        max_sag = std::max(max_sag, s.sag);
+        max_tension = std::max(max_tension, s.max_tension);
+      }
+      nlohmann::json edges = {{"model", cable ? "cable" : "free"}};
+      if (cable)
+        edges.update({{"cable_tension_kN", cable_tension_kN(*a)},
+                      {"prestress_kN_per_m", a->prestress},
+                      {"cable_tension_over_prestress", cable_tension_kN(*a) / a->prestress},
+                      {"spans", static_cast<int>(spans.size())},
+                      {"max_span_tension_kN", to_kN * max_tension},
+                      {"max_sag_pct", 100.0 * max_sag}});
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       nlohmann::json j = {{"feasible", m.feasible},
                           {"anchors", m.num_anchors()},
@@ -126,6 +233,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
                           {"delta_pct", 100.0 * params.delta_max},
                           {"equilibrium_residual", m.residual},
                           {"solver", a->exact ? "exact" : "fast"},
+                          {"edges", edges},
                           {"evaluations", m.stats.evaluations},
                           {"full_evaluations", m.stats.full_evaluations},
                           {"setup_time_s", m.stats.setup_time_s},
@@ -138,7 +246,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       else
         std::cout << (m.feasible ? "feasible" : "infeasible") << ": " << m.num_anchors() << " anchors, max deviation "
                   << 100.0 * m.max_deviation << "% (delta " << 100.0 * params.delta_max << "%), residual "
-                  << m.residual << "\n";
+                  << m.residual << ", " << (cable ? "edge cables" : "free edges") << "\n";
       return int(kOk);
     });
   }
