@@ -10,15 +10,51 @@
 
 #include <cstdlib>
 #include <set>
+#include <thread>
 
+#include "browser.hpp"
 #include "fixture.hpp"
 
 using namespace velum;
 using namespace velum::test;
 
-#ifdef VELUM_CHROMIUM
-#include "browser.hpp"
+// The deadline holds: a "browser" that never answers fails the call once its
+// budget is spent, and its whole process group is gone afterwards.
+TEST(ReportHtmlBrowser, AHungBrowserFailsWithinItsBudget) {
+  const TempDir dir("velum_test_browser_hang");
+  const std::filesystem::path fake = dir.path / "hung-browser.sh", child = dir.path / "child.pid";
+  {
+    std::ofstream out(fake);
+    out << "#!/bin/sh\nsleep 60 &\necho $! > '" << child.string() << "'\nwait\n";
+  }
+  std::filesystem::permissions(fake, std::filesystem::perms::owner_all);
+  const auto start = std::chrono::steady_clock::now();
+  std::string what;
+  {
+    HeadlessChromium browser(fake.string(), std::chrono::seconds(2));
+    try {
+      browser.call("Target.getTargets", nlohmann::json::object(), "");
+    } catch (const std::exception& e) {
+      what = e.what();
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_NE(what.find("timed out"), std::string::npos) << what;
+  EXPECT_GE(seconds, 1.9);
+  EXPECT_LT(seconds, 10.0) << "bounded by the budget, not by the hung process";
+  const int pid = std::stoi(read_text(child));
+  bool gone = false;
+  for (int i = 0; i < 100 && !gone; ++i) {
+    // Gone, or a zombie left for an init that does not reap (some containers).
+    const std::string stat = read_text("/proc/" + std::to_string(pid) + "/stat");
+    const size_t paren = stat.rfind(')');
+    gone = ::kill(pid, 0) != 0 || (paren != std::string::npos && stat.compare(paren, 3, ") Z") == 0);
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(gone) << "the hung browser's child " << pid << " was killed with its group";
+}
 
+#ifdef VELUM_CHROMIUM
 namespace {
 
 constexpr std::uint32_t kCanvasBackground = 0xECEEF1;  // the viewer's clear colour
