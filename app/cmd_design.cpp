@@ -21,6 +21,7 @@ struct DesignArgs {
   std::string output;
   std::string ground = "none";
   std::string working = "auto";
+  std::string edges = "cable";
   FabricationArgs fab;
   bool no_patterns = false;
   bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
@@ -76,6 +77,16 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_option("--ground", a->ground, "Ground anchors: none, auto (lowest boundary) or z=VALUE")
       ->capture_default_str();
   sub->add_flag("--exact", a->exact, "Select anchors with the exact MILP (CBC; small meshes only)");
+  sub->add_option("--edges", a->edges,
+                  "Free boundaries: cable (an edge cable in a sleeve along every boundary loop) or free (the paper's "
+                  "model: each boundary vertex is the average of its neighbours, so edges sag between anchors)")
+      ->check(CLI::IsMember({"cable", "free"}))
+      ->capture_default_str();
+  sub->add_option("--cable-tension", p.cable_tension,
+                  "Edge cable tension in force units (kN with --prestress in kN/m and metres); 0 = fitted to the "
+                  "curvature of the input's free edges")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--alignment", p.field_alignment, "Cross-field alignment to curvature")->capture_default_str();
   sub->add_option("--seeds", p.num_seeds, "Candidate path seeds")->capture_default_str();
   sub->add_option("--seed", p.seed, "Random seed of the candidate seeds")->capture_default_str();
@@ -108,6 +119,8 @@ void register_design(CLI::App& app, Registry& registry) {
   registry.add(sub, [a]() {
     DesignParams params = a->params;
     parse_ground(a->ground, params);
+    params.edges = a->edges == "free" ? EdgeModel::Free : EdgeModel::Cable;
+    params.prestress = a->supports.prestress;
     params.anchor_solver = a->exact ? AnchorSolver::Exact : AnchorSolver::Fast;
     params.simplify = !a->no_simplify;
     params.finalize = !a->no_finalize;

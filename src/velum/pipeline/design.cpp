@@ -40,6 +40,8 @@ void validate(const DesignParams& p) {
   if (p.finalize_steps < 0 || p.finalize_steps > 30) bad("finalize_steps must be in [0, 30]");
   if (p.threads < 0) bad("threads must be >= 0");
   if (!(p.field_alignment >= 0)) bad("field_alignment must be >= 0");
+  if (!(p.cable_tension >= 0) || !std::isfinite(p.cable_tension)) bad("cable_tension must be >= 0 (0 = fitted)");
+  if (!(p.prestress > 0) || !std::isfinite(p.prestress)) bad("prestress must be > 0");
 }
 
 namespace {
@@ -56,6 +58,7 @@ struct Context {
   TriMesh work;        // normalized working mesh
   Topology topo;
   std::vector<DesignStep> history;
+  double cable_ratio_n = 0;  // cable tension / prestress, normalized units (EdgeModel::Cable)
 
   void say(std::string_view stage, double fraction, const std::string& message) const {
     if (progress) progress(stage, fraction, message);
@@ -91,7 +94,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  const MembraneOptions mo = membrane_options(p, delta, ground_height_n);
+  const MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n);
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(target, ctx.topo, layout, mo);
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -184,7 +187,9 @@ void log_step(Context& ctx, const char* stage, const PathSystem& ps, const Evalu
           std::to_string(s.paths) + " paths, " + std::to_string(s.patches) + " patches, " + std::to_string(s.solved) +
               "/" + std::to_string(s.patches) + " solved, " + std::to_string(s.anchors) + " anchors" +
               (ev ? ", membrane max " + fixed_pct(ev->membrane.max_deviation) + "%" +
-                        (ev->developed ? "" : " (not developed)") + ", " + fixed_pct(ev->time_s / 100.0) + " s"
+                        (ev->developed ? ", " + std::to_string(ev->develop.iterations) + " develop rounds"
+                                       : " (not developed)") +
+                        ", " + fixed_pct(ev->time_s / 100.0) + " s"
                   : std::string()) +
               (accepted ? "" : " (rejected)"));
 }
@@ -205,6 +210,8 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   const double ground_height_n = prep.height_to_normalized(params.ground_height);
   ctx.work = prep.work;
   ctx.topo = prep.topo;
+  ctx.cable_ratio_n = design_cable_ratio(prep, params);
+  result.summary.cable_tension = ctx.cable_ratio_n * diag * params.prestress;
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
   result.working_mesh_reason = prep.working_reason;
@@ -339,7 +346,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     t = Clock::now();
     if (solved && params.finalize && params.finalize_steps > 0) {
       const MembraneSolver solver(ps.smoothed_mesh(), ctx.topo, ps.layout(),
-                                  membrane_options(params, params.delta_max, ground_height_n));
+                                  membrane_options(params, params.delta_max, ground_height_n, ctx.cable_ratio_n));
       // The smallest delta any anchor set can reach is that of all candidates.
       double lo = 0.0, hi = params.delta_max;
       for (int step = 0; step < params.finalize_steps && !ctx.out_of_time(); ++step) {
@@ -378,6 +385,21 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
       a.force *= diag;
     }
     result.patch_verdicts = ev.patches;
+    if (params.edges == EdgeModel::Cable) {
+      std::vector<int> anchor_ids;
+      for (const auto& a : ev.membrane.anchors) anchor_ids.push_back(a.vertex);
+      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n);
+      result.cables = cable_spans(TriMesh{final_vertices, ctx.work.F}, ctx.topo, mo.model, anchor_ids, ev.develop.V);
+      for (auto& c : result.cables) {
+        c.length *= diag;
+        c.chord *= diag;
+        c.sag *= diag;
+        c.nominal_tension *= diag * params.prestress;
+        c.max_tension *= diag * params.prestress;
+        c.mean_tension *= diag * params.prestress;
+        for (double& x : c.tension) x *= diag * params.prestress;
+      }
+    }
     result.summary.delta_pct = 100.0 * ev.delta;
     result.summary.equilibrium_residual = ev.membrane.residual;
     result.summary.max_displacement_pct = ev.develop.max_displacement;

@@ -18,6 +18,7 @@
 #include "velum/develop/develop.hpp"
 #include "velum/layout/layout.hpp"
 #include "velum/layout/path_system.hpp"
+#include "velum/membrane/edge_cables.hpp"
 #include "velum/membrane/membrane.hpp"
 #include "velum/mesh/remesh.hpp"
 
@@ -38,6 +39,18 @@ struct DesignParams {
   double anchor_spacing = 0.05;
   GroundMode ground = GroundMode::None;
   double ground_height = 0.0;  ///< input units (GroundMode::Height)
+  /// Free boundaries: an edge cable in a sleeve along every boundary loop
+  /// (Cable), or the paper's model where every boundary vertex is the
+  /// average of its neighbours (Free: the edge sags between anchors and needs
+  /// many of them). See membrane_model.hpp.
+  EdgeModel edges = EdgeModel::Cable;
+  /// Cable tension in force units (prestress x input length units, e.g. kN
+  /// with kN/m and metres). 0 = fitted to the target: the tension whose
+  /// circular arcs between anchors (radius T / prestress) match the mean
+  /// geodesic curvature of the input's free boundary (DesignSummary::cable_tension).
+  double cable_tension = 0.0;
+  /// Membrane prestress, force per length (kN/m): only T / prestress matters for the shape.
+  double prestress = 1.0;
   AnchorSolver anchor_solver = AnchorSolver::Fast;
   /// Cross-field alignment weight.
   double field_alignment = 1.0;
@@ -113,6 +126,7 @@ struct DesignSummary {
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)
+  double cable_tension = 0;                            ///< used (EdgeModel::Cable), force units; 0 for Free
   double time_s = 0;
 };
 
@@ -126,6 +140,7 @@ struct DesignResult {
   std::vector<TracedPath> paths;
   std::vector<PatchMap> patterns;     ///< flat maps, uv in input units
   std::vector<Anchor> anchors;        ///< positions in input units
+  std::vector<CableSpan> cables;      ///< edge cable spans between anchors (EdgeModel::Cable), input units
   std::vector<PatchVerdict> patch_verdicts;
   DesignSummary summary;
   DesignTimings timings;

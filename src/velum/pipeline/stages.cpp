@@ -1,6 +1,7 @@
 #include "velum/pipeline/stages.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include "velum/core/errors.hpp"
@@ -73,8 +74,10 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
   return inserted;
 }
 
-MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n) {
+MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n, double cable_ratio_n) {
   MembraneOptions o;
+  o.model.edges = p.edges;
+  o.model.cable_tension = p.edges == EdgeModel::Cable ? cable_ratio_n : 0.0;
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;
   o.solver = p.anchor_solver;
@@ -85,6 +88,36 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, double gro
   // last resort far beyond what the cap takes.
   o.time_limit_s = std::max(30.0, p.time_limit_s);
   return o;
+}
+
+double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, double corner_deg, double min_ratio,
+                       double max_ratio) {
+  if (topo.boundary_loops.empty()) return 0.0;
+  const int nv = mesh.num_vertices();
+  std::vector<double> angle_sum(nv, 0.0);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) angle_sum[mesh.F(f, k)] += corner_angle(mesh, f, k);
+  const double corner = corner_deg * M_PI / 180.0;
+  double turning = 0, length = 0;
+  for (const auto& loop : topo.boundary_loops) {
+    const int n = static_cast<int>(loop.size());
+    for (int i = 0; i < n; ++i) {
+      const int v = loop[i], a = loop[(i + n - 1) % n], b = loop[(i + 1) % n];
+      const double turn = angle_sum[v] - M_PI;  // > 0: the boundary bends towards the surface
+      if (std::abs(turn) > corner || turn <= 0) continue;
+      turning += turn;
+      length += 0.5 * ((mesh.V.row(v) - mesh.V.row(a)).norm() + (mesh.V.row(v) - mesh.V.row(b)).norm());
+    }
+  }
+  const double diag = bbox_diagonal(mesh.V);
+  if (!(turning > 0) || !(length > 0)) return max_ratio * diag;
+  return std::clamp(length / turning, min_ratio * diag, max_ratio * diag);
+}
+
+double design_cable_ratio(const PreparedSurface& s, const DesignParams& params) {
+  if (params.edges != EdgeModel::Cable) return 0.0;
+  if (params.cable_tension > 0) return params.cable_tension / params.prestress / s.diag;
+  return fit_cable_ratio(s.work, s.topo);
 }
 
 DevelopOptions develop_options(const DesignParams& p) {

@@ -44,8 +44,24 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
 /// no candidate is left or params.max_paths is reached.
 int insert_paths(PathSystem& ps, int extra, const DesignParams& params);
 
-/// Membrane options of a design at the given delta (fraction) and ground height (normalized).
-MembraneOptions membrane_options(const DesignParams& params, double delta, double ground_height_n);
+/// Membrane options of a design at the given delta (fraction), ground height
+/// and cable tension over prestress (both normalized: diagonal 1).
+MembraneOptions membrane_options(const DesignParams& params, double delta, double ground_height_n,
+                                 double cable_ratio_n = 0);
+
+/// The cable tension over prestress (a length, mesh units) whose circular
+/// arcs match the mean geodesic curvature of the free boundary: 1 / kappa
+/// with kappa = sum of the turning (face angles at the vertex minus pi) over
+/// the boundary vertices that bend towards the surface, divided by their
+/// length (corners turning more than corner_deg excluded). Clamped to
+/// [min_ratio, max_ratio] x the bbox diagonal; max_ratio (a nearly straight
+/// cable) when the boundary does not bend inwards. 0 for a closed mesh.
+double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, double corner_deg = 30.0, double min_ratio = 0.02,
+                       double max_ratio = 1.0);
+
+/// The cable ratio a design uses on the prepared surface (normalized units):
+/// params.cable_tension / params.prestress / diag, or the fit when 0.
+double design_cable_ratio(const PreparedSurface& s, const DesignParams& params);
 /// Developability options of a design.
 DevelopOptions develop_options(const DesignParams& params);
 

@@ -37,6 +37,9 @@ json params_json(const DesignParams& p) {
       {"anchor_spacing", p.anchor_spacing},
       {"ground", ground_name(p.ground)},
       {"ground_height", p.ground_height},
+      {"edges", p.edges == EdgeModel::Cable ? "cable" : "free"},
+      {"cable_tension", p.cable_tension},
+      {"prestress", p.prestress},
       {"anchor_solver", p.anchor_solver == AnchorSolver::Exact ? "exact" : "fast"},
       {"field_alignment", p.field_alignment},
       {"num_seeds", p.num_seeds},
@@ -97,6 +100,7 @@ json summary_json(const DesignSummary& s) {
       {"paths_inserted", s.paths_inserted},
       {"paths_final", s.paths_final},
       {"working_mesh_distance_pct", s.working_mesh_distance_pct},
+      {"cable_tension", s.cable_tension},
       {"time_s", s.time_s},
   };
 }
@@ -121,6 +125,17 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
                        {"kind", anchor_kind_name(a.kind)},
                        {"force", vec_json(a.force)},
                        {"force_norm", a.force.norm()}});
+  json cables = json::array();
+  for (const auto& c : r.cables)
+    cables.push_back({{"loop", c.loop},
+                      {"start_anchor_vertex", c.start_anchor},
+                      {"end_anchor_vertex", c.end_anchor},
+                      {"vertices", c.vertices.size()},
+                      {"length", c.length},
+                      {"chord", c.chord},
+                      {"sag", c.sag},
+                      {"tension", c.nominal_tension},
+                      {"max_tension", c.max_tension}});
   json history = json::array();
   for (const auto& s : r.history)
     history.push_back({{"stage", s.stage},
@@ -159,6 +174,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
       {"summary", summary_json(r.summary)},
       {"patches", patches},
       {"anchors", anchors},
+      {"cables", cables},
       {"history", history},
       {"timings_s", timings},
   };
@@ -222,16 +238,30 @@ void write_design_files(const std::string& dir, const DesignResult& r, const jso
     TriMesh points{r.target.V, Eigen::MatrixX3i(0, 3)};
     write_obj(dir + "/seams.obj", points, so);
   }
-  // anchors.csv
+  // edges.obj: the edge cables, one polyline per span between anchors, on the membrane.
+  if (!r.cables.empty()) {
+    std::vector<std::vector<int>> lines;
+    for (const auto& c : r.cables) lines.push_back(c.vertices);
+    ObjWriteOptions eo;
+    eo.lines = &lines;
+    write_obj(dir + "/edges.obj", TriMesh{r.membrane.V, Eigen::MatrixX3i(0, 3)}, eo);
+  }
+  // anchors.csv; cable_tension: the largest tension of the edge cables ending at the anchor (empty: none).
   {
+    std::map<int, double> cable_at;
+    for (const auto& c : r.cables)
+      for (const int v : {c.start_anchor, c.end_anchor})
+        if (v >= 0) cable_at[v] = std::max(cable_at[v], c.max_tension);
     const std::string path = dir + "/anchors.csv";
     std::ofstream out(path);
-    out << "id,vertex,x,y,z,kind,fx,fy,fz,force\n" << std::setprecision(10);
+    out << "id,vertex,x,y,z,kind,fx,fy,fz,force,cable_tension\n" << std::setprecision(10);
     for (size_t i = 0; i < r.anchors.size(); ++i) {
       const Anchor& a = r.anchors[i];
       out << i << "," << a.vertex << "," << a.position.x() << "," << a.position.y() << "," << a.position.z() << ","
           << anchor_kind_name(a.kind) << "," << a.force.x() << "," << a.force.y() << "," << a.force.z() << ","
-          << a.force.norm() << "\n";
+          << a.force.norm() << ",";
+      if (const auto it = cable_at.find(a.vertex); it != cable_at.end()) out << it->second;
+      out << "\n";
     }
     check(out, path);
   }
