@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <span>
 
 #include "membrane/layout_helpers.hpp"
 #include "velum/core/errors.hpp"
@@ -20,6 +21,14 @@ namespace {
 double max_dev(const TriMesh& target, const Eigen::MatrixX3d& P) {
   return (P - target.V).rowwise().norm().maxCoeff() / bbox_diagonal(target.V);
 }
+
+/// The two boundary models: free edges (the paper's) and edge cables with
+/// T/p = 0.3 bbox diagonals (moderate). The bars of the membrane hold in both.
+std::vector<MembraneModelOptions> both_models(const TriMesh& m) {
+  return {MembraneModelOptions{},
+          MembraneModelOptions{.edges = EdgeModel::Cable, .cable_tension = 0.3 * bbox_diagonal(m.V)}};
+}
+const char* model_name(const MembraneModelOptions& mo) { return mo.edges == EdgeModel::Cable ? "cable" : "free"; }
 
 std::vector<int> boundary_vertices(const Topology& t) {
   std::vector<int> out;
@@ -60,14 +69,15 @@ TEST(Equilibrium, FlatDiskAnchoredOnItsBoundaryStaysFlat) {
   const TriMesh m = make_disk(10, 3.0);
   const Topology t = build_topology(m);
   const std::vector<int> b = boundary_vertices(t);
-  for (bool fixed : {false, true}) {
-    const EquilibriumResult r = equilibrium(m, t, b, std::vector<char>(b.size(), fixed));
-    EXPECT_LT(r.positions.col(2).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT(r.residual, 1e-9);
-    // Linear functions are harmonic for the cotangent Laplacian of a flat mesh; the
-    // clamped obtuse weights of the ring mesh break that a little: small in-plane motion.
-    EXPECT_LT(r.max_deviation, 1e-2);
-  }
+  for (bool fixed : {false, true})
+    for (const auto& mo : both_models(m)) {
+      const EquilibriumResult r = equilibrium(m, t, b, std::vector<char>(b.size(), fixed), mo);
+      EXPECT_LT(r.positions.col(2).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT(r.residual, 1e-9);
+      // Linear functions are harmonic for the cotangent Laplacian of a flat mesh; the
+      // clamped obtuse weights of the ring mesh break that a little: small in-plane motion.
+      EXPECT_LT(r.max_deviation, 1e-2);
+    }
 }
 
 TEST(Equilibrium, CatenoidAnchoredOnItsCirclesBarelyMoves) {
@@ -169,6 +179,13 @@ const Instance kSmall[] = {
     {"hypar", 6, 0.1, 0.03}, {"sail4", 6, 0.1, 0.03}, {"wave", 8, 0.1, 0.03},
     {"vault", 6, 0.1, 0.03}, {"hypar", 10, 0.15, 0.05},
 };
+// With edge cables the MILP's bound is much harder to prove (fewer anchors,
+// weaker big-M relaxation: the same instances take CBC 1-30 s or more), so
+// the cable runs use sparser candidates.
+const Instance kSmallCable[] = {
+    {"hypar", 6, 0.2, 0.03}, {"sail4", 6, 0.2, 0.03}, {"wave", 8, 0.2, 0.04},
+    {"vault", 6, 0.2, 0.03}, {"hypar", 10, 0.25, 0.05},
+};
 
 }  // namespace
 
@@ -178,45 +195,52 @@ TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
     const TriMesh m = make_example(name, 12);
     const Topology t = build_topology(m);
     const Layout L = quadrant_layout(m, t);
-    const MembraneSolver solver(m, t, L);
-    for (double delta : {0.01, 0.02, 0.04}) {
-      const MembraneResult r = solver.solve({.delta_max = delta});
-      ++total;
-      ASSERT_EQ(r.positions.rows(), m.num_vertices());
-      EXPECT_LT(r.residual, 1e-9) << name;
-      EXPECT_EQ(r.patch_max_deviation.size(), 4u);
-      EXPECT_NEAR(*std::max_element(r.patch_max_deviation.begin(), r.patch_max_deviation.end()), r.max_deviation, 1e-15);
-      EXPECT_EQ(r.feasible, max_dev(m, r.positions) <= delta) << name << " " << delta;
-      if (!r.feasible) continue;
-      ++feasible;
-      EXPECT_LE(max_dev(m, r.positions), delta) << name << " " << delta;
-      EXPECT_LT(r.num_anchors(), r.num_candidates) << name << " " << delta;
+    for (const auto& mo : both_models(m)) {
+      const MembraneSolver solver(m, t, L, {.model = mo});
+      for (double delta : {0.01, 0.02, 0.04}) {
+        const MembraneResult r = solver.solve({.delta_max = delta, .model = mo});
+        ++total;
+        ASSERT_EQ(r.positions.rows(), m.num_vertices());
+        EXPECT_LT(r.residual, 1e-9) << name << " " << model_name(mo);
+        EXPECT_EQ(r.patch_max_deviation.size(), 4u);
+        EXPECT_NEAR(*std::max_element(r.patch_max_deviation.begin(), r.patch_max_deviation.end()), r.max_deviation,
+                    1e-15);
+        EXPECT_EQ(r.feasible, max_dev(m, r.positions) <= delta) << name << " " << delta << " " << model_name(mo);
+        if (!r.feasible) continue;
+        ++feasible;
+        EXPECT_LE(max_dev(m, r.positions), delta) << name << " " << delta << " " << model_name(mo);
+        EXPECT_LT(r.num_anchors(), r.num_candidates) << name << " " << delta << " " << model_name(mo);
+      }
     }
   }
   EXPECT_GE(feasible, total / 2);
 }
 
 TEST(SolveMembrane, FastIsCloseToExact) {
-  for (const Instance& in : kSmall) {
-    const TriMesh m = make_example(in.name, in.resolution);
-    const Topology t = build_topology(m);
-    const Layout L = quadrant_layout(m, t);
-    MembraneOptions o{.delta_max = in.delta, .anchor_spacing = in.spacing, .time_limit_s = 30};
-    const MembraneSolver solver(m, t, L, o);
-    const MembraneResult fast = solver.solve(o);
-    o.solver = AnchorSolver::Exact;
-    const MembraneResult exact = solver.solve(o);
-    ASSERT_TRUE(fast.feasible) << in.name;
-    ASSERT_TRUE(exact.feasible) << in.name;
-    EXPECT_TRUE(exact.stats.milp_optimal) << in.name;
-    EXPECT_LE(max_dev(m, fast.positions), in.delta) << in.name;
-    EXPECT_LE(max_dev(m, exact.positions), in.delta) << in.name;
-    EXPECT_LT(exact.residual, 1e-8) << in.name;
-    EXPECT_LE(fast.num_anchors(), 1.25 * exact.num_anchors() + 1) << in.name;
-    EXPECT_LT(fast.num_anchors(), fast.num_candidates) << in.name;
-    std::printf("%-7s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d (%.3fs, %d rounds)\n", in.name,
-                m.num_vertices(), fast.num_candidates, fast.num_anchors(), fast.stats.time_s, fast.stats.evaluations,
-                exact.num_anchors(), exact.stats.time_s, exact.stats.iterations);
+  for (int model = 0; model < 2; ++model) {
+    const std::span<const Instance> instances = model == 0 ? std::span<const Instance>(kSmall) : kSmallCable;
+    for (const Instance& in : instances) {
+      const TriMesh m = make_example(in.name, in.resolution);
+      const Topology t = build_topology(m);
+      const Layout L = quadrant_layout(m, t);
+      const MembraneModelOptions mo = both_models(m)[model];
+      MembraneOptions o{.delta_max = in.delta, .anchor_spacing = in.spacing, .model = mo, .time_limit_s = 30};
+      const MembraneSolver solver(m, t, L, o);
+      const MembraneResult fast = solver.solve(o);
+      o.solver = AnchorSolver::Exact;
+      const MembraneResult exact = solver.solve(o);
+      ASSERT_TRUE(fast.feasible) << in.name << " " << model_name(mo);
+      ASSERT_TRUE(exact.feasible) << in.name << " " << model_name(mo);
+      EXPECT_TRUE(exact.stats.milp_optimal) << in.name << " " << model_name(mo);
+      EXPECT_LE(max_dev(m, fast.positions), in.delta) << in.name << " " << model_name(mo);
+      EXPECT_LE(max_dev(m, exact.positions), in.delta) << in.name << " " << model_name(mo);
+      EXPECT_LT(exact.residual, 1e-8) << in.name << " " << model_name(mo);
+      EXPECT_LE(fast.num_anchors(), 1.25 * exact.num_anchors() + 1) << in.name << " " << model_name(mo);
+      EXPECT_LT(fast.num_anchors(), fast.num_candidates) << in.name << " " << model_name(mo);
+      std::printf("%-7s %-5s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d (%.3fs, %d rounds)\n",
+                  in.name, model_name(mo), m.num_vertices(), fast.num_candidates, fast.num_anchors(), fast.stats.time_s,
+                  fast.stats.evaluations, exact.num_anchors(), exact.stats.time_s, exact.stats.iterations);
+    }
   }
 }
 
@@ -224,10 +248,12 @@ TEST(SolveMembrane, Deterministic) {
   const TriMesh m = make_example("canopy", 14);
   const Topology t = build_topology(m);
   const Layout L = quadrant_layout(m, t);
-  const MembraneResult a = solve_membrane(m, t, L), b = solve_membrane(m, t, L);
-  ASSERT_EQ(a.num_anchors(), b.num_anchors());
-  for (int k = 0; k < a.num_anchors(); ++k) EXPECT_EQ(a.anchors[k].vertex, b.anchors[k].vertex);
-  EXPECT_EQ((a.positions - b.positions).cwiseAbs().maxCoeff(), 0.0);
+  for (const auto& mo : both_models(m)) {
+    const MembraneResult a = solve_membrane(m, t, L, {.model = mo}), b = solve_membrane(m, t, L, {.model = mo});
+    ASSERT_EQ(a.num_anchors(), b.num_anchors());
+    for (int k = 0; k < a.num_anchors(); ++k) EXPECT_EQ(a.anchors[k].vertex, b.anchors[k].vertex);
+    EXPECT_EQ((a.positions - b.positions).cwiseAbs().maxCoeff(), 0.0);
+  }
 }
 
 TEST(SolveMembrane, DoesNotDependOnUnitsOrPlacement) {
@@ -235,48 +261,60 @@ TEST(SolveMembrane, DoesNotDependOnUnitsOrPlacement) {
   const TriMesh s = map_vertices(m, [](const Vec3& p) { return Vec3(1000 * p + Vec3(5e4, -3e4, 200)); });
   const Topology t = build_topology(m);
   const Layout L = quadrant_layout(m, t);
-  const MembraneResult a = solve_membrane(m, t, L), b = solve_membrane(s, t, L);
-  ASSERT_EQ(a.num_anchors(), b.num_anchors());
-  for (int k = 0; k < a.num_anchors(); ++k) EXPECT_EQ(a.anchors[k].vertex, b.anchors[k].vertex);
-  EXPECT_NEAR(a.max_deviation, b.max_deviation, 1e-9);
+  for (const auto& mo : both_models(m)) {
+    // T/p is a length: it scales with the mesh.
+    MembraneModelOptions scaled = mo;
+    scaled.cable_tension *= 1000;
+    const MembraneResult a = solve_membrane(m, t, L, {.model = mo}), b = solve_membrane(s, t, L, {.model = scaled});
+    ASSERT_EQ(a.num_anchors(), b.num_anchors()) << model_name(mo);
+    for (int k = 0; k < a.num_anchors(); ++k) EXPECT_EQ(a.anchors[k].vertex, b.anchors[k].vertex);
+    EXPECT_NEAR(a.max_deviation, b.max_deviation, 1e-9);
+  }
 }
 
 TEST(SolveMembrane, SynclasticDomeWithBoundaryCandidatesOnlyIsInfeasible) {
   const TriMesh m = make_example("dome", 10);
   const Topology t = build_topology(m);
   const Layout L = single_patch_layout(m, t);
-  for (AnchorSolver s : {AnchorSolver::Fast, AnchorSolver::Exact}) {
-    const MembraneResult r = solve_membrane(m, t, L, {.delta_max = 0.01, .solver = s, .anchor_spacing = 0.1});
-    EXPECT_FALSE(r.feasible);
-    ASSERT_EQ(r.patch_max_deviation.size(), 1u);
-    EXPECT_GT(r.patch_max_deviation[0], 0.01);
-    EXPECT_GT(max_dev(m, r.positions), 0.01);
-  }
+  // Edge cables do not change that: they hold the boundary, the interior still sags.
+  for (const auto& mo : both_models(m))
+    for (AnchorSolver s : {AnchorSolver::Fast, AnchorSolver::Exact}) {
+      const MembraneResult r =
+          solve_membrane(m, t, L, {.delta_max = 0.01, .solver = s, .anchor_spacing = 0.1, .model = mo});
+      EXPECT_FALSE(r.feasible);
+      ASSERT_EQ(r.patch_max_deviation.size(), 1u);
+      EXPECT_GT(r.patch_max_deviation[0], 0.01);
+      EXPECT_GT(max_dev(m, r.positions), 0.01);
+    }
 }
 
 TEST(SolveMembrane, GroundAnchorsStayAtTheirTargets) {
   const TriMesh m = make_example("vault", 16);
   const Topology t = build_topology(m);
   const Layout L = quadrant_layout(m, t);
-  MembraneOptions o;
-  o.delta_max = 0.03;
-  o.ground = GroundMode::Auto;
-  const MembraneResult r = solve_membrane(m, t, L, o);
-  const std::vector<int> g = ground_vertices(m, t, o);
-  int fixed = 0;
-  for (const Anchor& a : r.anchors)
-    if (a.kind == AnchorKind::Fixed) {
-      ++fixed;
-      EXPECT_EQ((a.position - m.vertex(a.vertex)).norm(), 0.0);
+  for (const auto& mo : both_models(m)) {
+    MembraneOptions o;
+    o.delta_max = 0.03;
+    o.ground = GroundMode::Auto;
+    o.model = mo;
+    const MembraneResult r = solve_membrane(m, t, L, o);
+    EXPECT_LT(r.residual, 1e-9) << model_name(mo);
+    const std::vector<int> g = ground_vertices(m, t, o);
+    int fixed = 0;
+    for (const Anchor& a : r.anchors)
+      if (a.kind == AnchorKind::Fixed) {
+        ++fixed;
+        EXPECT_EQ((a.position - m.vertex(a.vertex)).norm(), 0.0);
+      }
+    EXPECT_EQ(fixed, static_cast<int>(g.size()));
+    if (r.feasible) {
+      EXPECT_LE(max_dev(m, r.positions), 0.03);
     }
-  EXPECT_EQ(fixed, static_cast<int>(g.size()));
-  if (r.feasible) {
-    EXPECT_LE(max_dev(m, r.positions), 0.03);
+    // Anchor forces are the membrane's pull: they balance the membrane vertices (sum of all forces is zero).
+    Vec3 total = Vec3::Zero();
+    for (const Anchor& a : r.anchors) total += a.force;
+    EXPECT_LT(total.norm(), 1e-9 * bbox_diagonal(m.V));
   }
-  // Anchor forces are the membrane's pull: they balance the membrane vertices (sum of all forces is zero).
-  Vec3 total = Vec3::Zero();
-  for (const Anchor& a : r.anchors) total += a.force;
-  EXPECT_LT(total.norm(), 1e-9 * bbox_diagonal(m.V));
 }
 
 TEST(MembraneSolver, ResolvingWithAnotherDeltaReusesTheReduction) {
