@@ -181,6 +181,7 @@ public:
     int worst = -1;      ///< vertex id of the max deviation
     double energy = 0;   ///< sum of squared deviations (full evaluations only)
     bool full = false;
+    Eigen::VectorXd dev;  ///< per-vertex deviations (full evaluations only)
     bool feasible() const { return max_dev <= delta; }
     double delta = 0;
   };
@@ -239,6 +240,7 @@ private:
     ev.max_dev = rp_.nv > 0 ? dev_.maxCoeff() : 0.0;
     ev.worst = worst_of(dev_, ev.max_dev);
     ev.energy = dev_.squaredNorm();
+    ev.dev = dev_;
     // Watch the violated N vertices (largest first, a few per evaluation;
     // rounded keys so that symmetric ties break by index, not round-off).
     std::vector<std::pair<double, int>> viol;
@@ -445,7 +447,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   auto add_target = [&](const Search::Eval& ev) {
     const int w = ev.worst;
     if (w < 0 || cand_index[w] < 0 || !sel[cand_index[w]]) return w;
-    Eigen::VectorXd dev = all_deviations(rp, ev.xC);
+    Eigen::VectorXd dev = ev.full ? ev.dev : all_deviations(rp, ev.xC);
     for (int c = 0; c < nc; ++c)
       if (sel[c]) dev[rp.cand[c]] = -1;
     const double m = rp.nv > 0 ? dev.maxCoeff() : -1.0;
