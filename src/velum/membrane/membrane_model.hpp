@@ -23,7 +23,9 @@
 // equilibrium_residual take the cables into account unchanged. T / p is a
 // length (the radius of the circular arc a cable takes between two anchors
 // in a uniform isotropic prestress field): the effect depends on the ratio
-// of that length to the spans, not on the mesh resolution.
+// of that length to the spans, not on the mesh resolution (measured: a
+// 10 m square held at its corners sags 0.941 / 0.942 m at 16 / 32 cells with
+// T/p = 10 m; with free edges 3.93 / 4.09 m, still growing with resolution).
 #include <Eigen/SparseCore>
 #include <vector>
 
