@@ -116,7 +116,20 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   pbd.iterations = opt.pbd_iterations;
   pbd.distance_stiffness = opt.distance_stiffness;
   pbd.bending_stiffness = opt.bending_stiffness;
+  pbd.bending_interval = opt.bending_interval;
   pbd.pull_stiffness = opt.pull_stiffness;
+
+  // How far the patches still are from the limits (0 when all are within).
+  auto excess = [&]() {
+    double e = 0;
+    for (int p = 0; p < np; ++p) {
+      if (!flat[p].disk || flat[p].uv.rows() == 0) continue;
+      e += std::max(0.0, flat[p].distortion.avg_d / (100.0 * opt.max_avg_stretch) - 1) +
+           std::max(0.0, flat[p].distortion.max_d / (100.0 * opt.max_max_stretch) - 1);
+    }
+    return e;
+  };
+  std::vector<double> excess_history{excess()};
 
   std::vector<DistanceConstraint> distance;
   for (int round = 1; round <= opt.max_iterations; ++round) {
@@ -147,6 +160,13 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     if (progress)
       progress("develop", double(round) / opt.max_iterations,
                "round " + std::to_string(round) + ": max D " + std::to_string(worst) + "%");
+    excess_history.push_back(excess());
+    const int k = opt.stall_rounds;
+    if (k > 0 && round >= k && excess_history[round] > 0 &&
+        excess_history[round] > (1 - opt.stall_improvement) * excess_history[round - k]) {
+      res.stalled = true;
+      break;
+    }
   }
 
   // Final statistics.

@@ -24,6 +24,11 @@ struct DevelopOptions {
   double max_max_stretch = 0.03;
   /// Cap on the rounds of (PBD relaxation + re-flatten). 0 = flatten only.
   int max_iterations = 20;
+  /// Stop early when the patches beyond the limits got closer to them by
+  /// less than stall_improvement (relative, summed excess over the limits)
+  /// in the last stall_rounds rounds: they will not make it (0 = never).
+  int stall_rounds = 4;
+  double stall_improvement = 0.05;
   /// ARAP iterations of the first flattening of each patch (from Tutte).
   int arap_iterations = 300;
   /// ARAP iterations of each warm-started re-flattening.
@@ -37,6 +42,8 @@ struct DevelopOptions {
   /// PBD stiffness of the dihedral-angle constraints (targets = the input
   /// membrane's angles), per round, in [0,1].
   double bending_stiffness = 0.05;
+  /// Bending is projected on every bending_interval-th PBD sweep (PbdOptions).
+  int bending_interval = 4;
   /// Soft pull of free vertices towards their membrane positions, per round,
   /// in [0,1]; limits drift. 0 = off.
   double pull_stiffness = 0.0;
@@ -73,6 +80,7 @@ struct DevelopResult {
   std::vector<PatchMap> patches;     ///< ordered by patch id
   int iterations = 0;                ///< rounds done
   bool converged = false;            ///< every patch bijective and within the limit
+  bool stalled = false;              ///< stopped early: no progress towards the limits (DevelopOptions::stall_rounds)
   double avg_d_initial = 0, max_d_initial = 0;  ///< over all triangles, percent
   double avg_d = 0, max_d = 0;                  ///< over all triangles, percent
   double max_displacement = 0, mean_displacement = 0;  ///< over all vertices, % of diagonal

@@ -83,7 +83,8 @@ void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& w, const std::v
     throw InvalidInputError("pbd_project: pull_stiffness > 0 needs a pull target with one row per vertex");
   const int n = std::max(1, opt.iterations);
   const double kd = per_sweep(opt.distance_stiffness, n);
-  const double kb = per_sweep(opt.bending_stiffness, n);
+  const int bend_every = std::max(1, opt.bending_interval);
+  const double kb = per_sweep(opt.bending_stiffness, (n + bend_every - 1) / bend_every);
   const double kp = per_sweep(opt.pull_stiffness, n);
   // Work on a packed copy: X is column-major, so its rows are strided.
   std::vector<Eigen::Vector3d> P(nv);
@@ -106,7 +107,7 @@ void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& w, const std::v
         P[c.a] -= w[c.a] * corr;
         P[c.b] += w[c.b] * corr;
       }
-    if (kb > 0)
+    if (kb > 0 && it % bend_every == 0)
       for (const auto& c : bending) {
         const int id[4] = {c.a, c.b, c.c, c.d};
         double angle = 0;

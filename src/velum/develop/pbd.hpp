@@ -30,6 +30,11 @@ struct PbdOptions {
   /// little on the iteration count).
   double distance_stiffness = 1.0;
   double bending_stiffness = 0.05;
+  /// The bending constraints are projected on every bending_interval-th
+  /// sweep only (with the stiffness converted for that many fewer
+  /// projections). Their angle (atan2) dominates the cost of a sweep, and a
+  /// weak bending stiffness gains little from being projected every sweep.
+  int bending_interval = 1;
   /// After each sweep, free vertices move this fraction (per solve, same
   /// conversion) towards pull_target; 0 disables the pull.
   double pull_stiffness = 0.0;

@@ -111,6 +111,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     return ev;
   }
   ev.developed = true;
+  ev.membrane_time_s = seconds_since(t0);
 
   std::vector<int> fixed;
   fixed.reserve(ev.membrane.anchors.size());
@@ -187,7 +188,9 @@ void log_step(Context& ctx, const char* stage, const PathSystem& ps, const Evalu
           std::to_string(s.paths) + " paths, " + std::to_string(s.patches) + " patches, " + std::to_string(s.solved) +
               "/" + std::to_string(s.patches) + " solved, " + std::to_string(s.anchors) + " anchors" +
               (ev ? ", membrane max " + fixed_pct(ev->membrane.max_deviation) + "%" +
-                        (ev->developed ? ", " + std::to_string(ev->develop.iterations) + " develop rounds"
+                        (ev->developed ? ", " + std::to_string(ev->develop.iterations) + " develop rounds" +
+                                             (ev->develop.stalled ? " (stalled)" : "") + ", membrane " +
+                                             fixed_pct(ev->membrane_time_s / 100.0) + " s"
                                        : " (not developed)") +
                         ", " + fixed_pct(ev->time_s / 100.0) + " s"
                   : std::string()) +
@@ -347,8 +350,10 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     if (solved && params.finalize && params.finalize_steps > 0) {
       const MembraneSolver solver(ps.smoothed_mesh(), ctx.topo, ps.layout(),
                                   membrane_options(params, params.delta_max, ground_height_n, ctx.cable_ratio_n));
-      // The smallest delta any anchor set can reach is that of all candidates.
-      double lo = 0.0, hi = params.delta_max;
+      // Bisection on [delta_max / 2, delta_max]: a layout refined for
+      // delta_max rarely holds at much less, and every step that holds costs
+      // a developability loop.
+      double lo = 0.5 * params.delta_max, hi = params.delta_max;
       for (int step = 0; step < params.finalize_steps && !ctx.out_of_time(); ++step) {
         const double mid = 0.5 * (lo + hi);
         Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);

@@ -97,6 +97,7 @@ struct Evaluation {
   bool developed = false; ///< the developability loop ran (not when the membrane alone already fails)
   double delta = 0;       ///< the delta_max it was evaluated with (fraction)
   double time_s = 0;
+  double membrane_time_s = 0;  ///< of time_s: the anchor problem
   int num_unsolved() const;
 };
 
