@@ -68,6 +68,10 @@ struct MembraneOptions {
   /// error at equal count and rarely remove an anchor; each round costs about
   /// #anchors x greedy_trials evaluations, so they are off by default.
   int swap_rounds = 0;
+  /// Warm start: vertex ids of anchors to start the greedy from (those that
+  /// are free candidates; others are ignored), e.g. the anchors of the
+  /// previous layout during refinement. The prune step may remove them.
+  std::vector<int> initial_anchors;
   /// Cap on subset evaluations (deterministic stop).
   int max_evaluations = 20000;
   /// When the least-squares positions of a subset exceed delta_max by at most

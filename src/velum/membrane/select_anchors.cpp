@@ -439,6 +439,8 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   // Greedy addition where the worst violation is.
   std::vector<int> cand_index(rp.nv, -1);
   for (int c = 0; c < nc; ++c) cand_index[rp.cand[c]] = c;
+  for (const int v : opt.initial_anchors)
+    if (v >= 0 && v < rp.nv && cand_index[v] >= 0 && !sel[cand_index[v]]) add(cand_index[v]);
   // Where to add: the worst vertex, unless it is a selected anchor (pulled
   // off its target by the least-squares placement; its unselected
   // neighbours would help little and the greedy would crawl along the side

@@ -59,6 +59,16 @@ struct Context {
   Topology topo;
   std::vector<DesignStep> history;
   double cable_ratio_n = 0;  // cable tension / prestress, normalized units (EdgeModel::Cable)
+  // Warm start of the anchor selection: the anchors of the last evaluation
+  // whose anchor problem was feasible (successive layouts share most of them).
+  std::vector<int> warm_anchors;
+
+  void remember(const Evaluation& ev) {
+    if (!ev.membrane_feasible) return;
+    warm_anchors.clear();
+    for (const auto& a : ev.membrane.anchors)
+      if (a.kind == AnchorKind::Free) warm_anchors.push_back(a.vertex);
+  }
 
   void say(std::string_view stage, double fraction, const std::string& message) const {
     if (progress) progress(stage, fraction, message);
@@ -94,7 +104,8 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  const MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n);
+  MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n);
+  mo.initial_anchors = ctx.warm_anchors;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(target, ctx.topo, layout, mo);
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -141,6 +152,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     if (!map_of[i]) throw SolverError("evaluate_layout: no flat map for patch " + std::to_string(v.id));
     const PatchMap& map = *map_of[i];
     v.bijective = map.bijective;
+    v.message = map.message;
     v.avg_d = map.avg_d;
     v.max_d = map.max_d;
     v.max_error = patch_err[i];
@@ -156,6 +168,25 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
                            double ground_height_n, bool develop_if_infeasible = false) {
   return evaluate_layout(ctx, ps.smoothed_mesh(), ps.layout(), solver_in, delta, ground_height_n,
                          develop_if_infeasible);
+}
+
+// Why the unsolved patches of a developed evaluation fail, for the progress line.
+std::string unsolved_reasons(const Evaluation& ev) {
+  int topology = 0, flips = 0, error = 0, stretch = 0;
+  for (const auto& v : ev.patches) {
+    if (v.solved) continue;
+    if (!v.topology_ok) ++topology;
+    else if (!v.bijective) ++flips;
+    else if (v.max_error > 0.97 * ev.delta) ++error;
+    else ++stretch;
+  }
+  if (topology + flips + error + stretch == 0) return "";
+  std::string s = "; unsolved:";
+  if (error) s += " " + std::to_string(error) + " beyond delta";
+  if (stretch) s += " " + std::to_string(stretch) + " stretch";
+  if (flips) s += " " + std::to_string(flips) + " not bijective";
+  if (topology) s += " " + std::to_string(topology) + " not disks";
+  return s;
 }
 
 // 100 x f with two decimals.
@@ -194,7 +225,7 @@ void log_step(Context& ctx, const char* stage, const PathSystem& ps, const Evalu
                                        : " (not developed)") +
                         ", " + fixed_pct(ev->time_s / 100.0) + " s"
                   : std::string()) +
-              (accepted ? "" : " (rejected)"));
+              (ev && ev->developed ? unsolved_reasons(*ev) : std::string()) + (accepted ? "" : " (rejected)"));
 }
 
 }  // namespace
@@ -279,6 +310,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
       for (;;) {
         Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
         log_step(ctx, "refine", ps, &ev, true);
+        ctx.remember(ev);
         const bool solved = ev.all_solved;
         const std::vector<char> mask = unsolved_mask(ev);
         best = std::move(ev);
@@ -334,7 +366,10 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
           Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
           keep_removed = ev.all_solved;
           log_step(ctx, "simplify", ps, &ev, keep_removed);
-          if (keep_removed) best = std::move(ev);
+          if (keep_removed) {
+            ctx.remember(ev);
+            best = std::move(ev);
+          }
         } else {
           log_step(ctx, "simplify", ps, nullptr, false);
         }
@@ -361,6 +396,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
         log_step(ctx, "finalize", ps, &ev, ok);
         if (ok) {
           hi = mid;
+          ctx.remember(ev);
           best = std::move(ev);
         } else {
           lo = mid;

@@ -84,6 +84,7 @@ struct PatchVerdict {
   double avg_d = 0, max_d = 0;   ///< percent
   double max_error = 0;          ///< max vertex deviation after developability, fraction of the diagonal
   bool solved = false;
+  std::string message;           ///< why the flat map is not bijective (empty when it is)
 };
 
 /// One evaluation of a layout (membrane + developability + verdict).

@@ -1,11 +1,14 @@
 #include "velum/pipeline/stages.hpp"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+
+#include <Eigen/Geometry>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/topology.hpp"
 #include "velum/mesh/surface.hpp"
 
 namespace velum {
@@ -15,6 +18,51 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 }  // namespace
+
+int flip_ears(TriMesh& m) {
+  const Topology t = build_topology(m);
+  const int nv = m.num_vertices();
+  std::vector<int> faces_at(nv, 0);
+  for (int v = 0; v < nv; ++v) faces_at[v] = static_cast<int>(t.vertex_faces(v).size());
+  std::vector<char> touched(m.num_faces(), 0);
+  auto normal = [&](int a, int b, int c) -> Vec3 {
+    return (m.V.row(b) - m.V.row(a)).cross(m.V.row(c) - m.V.row(a)).transpose();
+  };
+  int flipped = 0;
+  for (const auto& loop : t.boundary_loops)
+    for (const int v : loop) {
+      if (faces_at[v] != 1) continue;
+      const int f = t.vertex_faces(v)[0];
+      if (touched[f]) continue;
+      int k = 0;
+      while (m.F(f, k) != v) ++k;
+      const int a = m.F(f, (k + 1) % 3), b = m.F(f, (k + 2) % 3);
+      // The interior edge a-b and the face g on its other side (b, a, c).
+      int e = -1;
+      for (const int x : t.vertex_edges(a))
+        if (t.edges(x, 0) + t.edges(x, 1) - a == b) e = x;
+      if (e < 0) continue;
+      const int g = t.edge_faces(e, 0) == f ? t.edge_faces(e, 1) : t.edge_faces(e, 0);
+      if (g < 0 || touched[g] || faces_at[a] < 3 || faces_at[b] < 3) continue;
+      const int c = m.F(g, 0) + m.F(g, 1) + m.F(g, 2) - a - b;
+      bool connected = false;
+      for (const int x : t.neighbors(c)) connected = connected || x == v;
+      if (connected) continue;
+      // The new diagonal v-c must keep both triangles on the side of the old pair.
+      const Vec3 ref = normal(v, a, b).normalized() + normal(b, a, c).normalized();
+      const Vec3 n1 = normal(v, a, c), n2 = normal(v, c, b);
+      if (!(n1.dot(ref) > 1e-3 * n1.norm() * ref.norm()) || !(n2.dot(ref) > 1e-3 * n2.norm() * ref.norm())) continue;
+      m.F.row(f) << v, a, c;
+      m.F.row(g) << v, c, b;
+      touched[f] = touched[g] = 1;
+      --faces_at[a];
+      --faces_at[b];
+      ++faces_at[v];
+      ++faces_at[c];
+      ++flipped;
+    }
+  return flipped;
+}
 
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
@@ -29,7 +77,8 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   if (progress) progress("working", -1, "checking the mesh resolution");
   WorkingMeshOptions wo = params.working;
   wo.distance.threads = params.threads;
-  const WorkingMeshResult wm = working_mesh(s.input_n, wo);
+  WorkingMeshResult wm = working_mesh(s.input_n, wo);
+  s.ears_flipped = flip_ears(wm.mesh);
   Surface surf = make_surface(wm.mesh, "working mesh");
   s.work = std::move(surf.mesh);
   s.topo = std::move(surf.topology);
@@ -38,7 +87,9 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   s.working_distance = wm.distance_to_input.hausdorff;
   s.time_working_s = seconds_since(t);
   if (progress)
-    progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices)");
+    progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
+                                (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
+                                ")");
 
   t = std::chrono::steady_clock::now();
   if (progress) progress("field", -1, "curvature-aligned cross field");

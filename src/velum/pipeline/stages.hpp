@@ -23,6 +23,7 @@ struct PreparedSurface {
   bool remeshed = false;
   std::string working_reason;
   double working_distance = 0;   ///< Hausdorff(work, input_n), normalized units
+  int ears_flipped = 0;          ///< flip_ears on the working mesh
   double time_working_s = 0, time_field_s = 0;
 
   /// Normalized positions back to input units.
@@ -30,6 +31,16 @@ struct PreparedSurface {
   /// A height in input units (z) to normalized units.
   double height_to_normalized(double z) const { return (z - centre.z()) / diag; }
 };
+
+/// Ears: triangles whose boundary vertex belongs to no other face. Any
+/// membrane model puts such a vertex, unless it is an anchor, on the chord
+/// of its two neighbours (its only edges are the two boundary edges), so the
+/// triangle collapses and the patch cannot be flattened. Flips the interior
+/// edge of each ear (tip v, edge a-b, face b-a-c beyond it -> v-a-c, v-c-b)
+/// when a and b keep two faces, v-c is not an edge yet and both new
+/// triangles face the same way as the old pair. The vertex positions do not
+/// change. Returns the number of flips.
+int flip_ears(TriMesh& mesh);
 
 /// Normalizes, picks the working mesh (params.working) and computes the cross
 /// field (params.field_alignment). Throws InvalidInputError for an empty or

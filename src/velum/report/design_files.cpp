@@ -117,7 +117,8 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
                        {"bijective", p.bijective},
                        {"avg_distortion_pct", p.avg_d},
                        {"max_distortion_pct", p.max_d},
-                       {"max_error_pct", 100.0 * p.max_error}});
+                       {"max_error_pct", 100.0 * p.max_error},
+                       {"message", p.message}});
   json anchors = json::array();
   for (const auto& a : r.anchors)
     anchors.push_back({{"vertex", a.vertex},
