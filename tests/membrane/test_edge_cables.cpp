@@ -216,7 +216,9 @@ TEST(EdgeCableAnchors, HyparWithBoundaryCandidatesNeedsFewerAnchorsWithCables) {
   const std::vector<int> cand = boundary_vertices(t);
   const double diag = bbox_diagonal(m.V);
   auto count = [&](const MembraneModelOptions& mo) {
-    const MembraneOptions o{.delta_max = 0.02, .model = mo};
+    MembraneOptions o;
+    o.delta_max = 0.02;
+    o.model = mo;
     const MembraneResult r = MembraneSolver(m, t, L, cand, o).solve(o);
     EXPECT_TRUE(r.feasible);
     EXPECT_LE(r.max_deviation, 0.02);
@@ -245,7 +247,9 @@ TEST(EdgeCableAnchors, RealCanopyNeedsFewerAnchorsWithCables) {
   const Topology t = build_topology(m);
   const Layout L = quadrant_layout(m, t);
   const double diag = bbox_diagonal(m.V);
-  MembraneOptions o{.delta_max = 0.03, .anchor_spacing = 0.03};
+  MembraneOptions o;
+  o.delta_max = 0.03;
+  o.anchor_spacing = 0.03;
   const MembraneResult free = MembraneSolver(m, t, L, o).solve(o);
   o.model = cable(0.5 * diag);
   const MembraneResult cab = MembraneSolver(m, t, L, o).solve(o);

@@ -224,7 +224,11 @@ TEST(SolveMembrane, FastIsCloseToExact) {
       const Topology t = build_topology(m);
       const Layout L = quadrant_layout(m, t);
       const MembraneModelOptions mo = both_models(m)[model];
-      MembraneOptions o{.delta_max = in.delta, .anchor_spacing = in.spacing, .model = mo, .time_limit_s = 30};
+      MembraneOptions o;
+      o.delta_max = in.delta;
+      o.anchor_spacing = in.spacing;
+      o.model = mo;
+      o.time_limit_s = 30;
       const MembraneSolver solver(m, t, L, o);
       const MembraneResult fast = solver.solve(o);
       o.solver = AnchorSolver::Exact;

@@ -114,6 +114,10 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
     colub[bcol(c)] = 1;
     obj[bcol(c)] = 1;
   }
+  for (const int v : opt.required_anchors) {  // always anchors
+    const auto it = std::lower_bound(rp.cand.begin(), rp.cand.end(), v);
+    if (it != rp.cand.end() && *it == v) collb[bcol(static_cast<int>(it - rp.cand.begin()))] = 1;
+  }
   const Eigen::MatrixX3d St_g = rp.S * rp.TC + rp.g;
   const Eigen::VectorXd S_abs_rows = rp.S.cwiseAbs().rowwise().sum();
 

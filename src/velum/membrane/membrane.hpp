@@ -71,7 +71,11 @@ struct MembraneOptions {
   /// Warm start: vertex ids of anchors to start the greedy from (those that
   /// are free candidates; others are ignored), e.g. the anchors of the
   /// previous layout during refinement. The prune step may remove them.
-  std::vector<int> initial_anchors;
+  std::vector<int> initial_anchors = {};
+  /// Vertex ids that are always anchors (e.g. the tips of ear triangles,
+  /// which any membrane model collapses onto their chord otherwise); those
+  /// that are not free candidates are ignored. Never pruned or swapped.
+  std::vector<int> required_anchors = {};
   /// Cap on subset evaluations (deterministic stop).
   int max_evaluations = 20000;
   /// When the least-squares positions of a subset exceed delta_max by at most

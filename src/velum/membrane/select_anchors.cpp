@@ -388,8 +388,10 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
     order.erase(std::find(order.begin(), order.end(), c));
     --comp_count[rp.component[rp.cand[c]]];
   };
+  std::vector<char> required(nc, 0);
   // Removing c must leave an anchor in its component (else it collapses).
   auto removable = [&](int c) {
+    if (required[c]) return false;
     const int k = rp.component[rp.cand[c]];
     return rp.comp_has_ground[k] || comp_count[k] > 1;
   };
@@ -439,6 +441,11 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   // Greedy addition where the worst violation is.
   std::vector<int> cand_index(rp.nv, -1);
   for (int c = 0; c < nc; ++c) cand_index[rp.cand[c]] = c;
+  for (const int v : opt.required_anchors)
+    if (v >= 0 && v < rp.nv && cand_index[v] >= 0) {
+      required[cand_index[v]] = 1;
+      if (!sel[cand_index[v]]) add(cand_index[v]);
+    }
   for (const int v : opt.initial_anchors)
     if (v >= 0 && v < rp.nv && cand_index[v] >= 0 && !sel[cand_index[v]]) add(cand_index[v]);
   // Where to add: the worst vertex, unless it is a selected anchor (pulled
@@ -508,7 +515,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
       bool changed = false;
       const std::vector<int> snapshot = order;
       for (int a : snapshot) {
-        if (!sel[a] || search.out_of_budget()) continue;
+        if (!sel[a] || required[a] || search.out_of_budget()) continue;
         sel[a] = 0;
         const Search::Eval gone = search.full_repaired(sel);
         if (gone.feasible() && removable(a)) {

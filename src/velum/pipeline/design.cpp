@@ -61,7 +61,18 @@ struct Context {
   double cable_ratio_n = 0;  // cable tension / prestress, normalized units (EdgeModel::Cable)
   // Warm start of the anchor selection: the anchors of the last evaluation
   // whose anchor problem was feasible (successive layouts share most of them).
-  std::vector<int> warm_anchors;
+  std::vector<int> warm_anchors = {};
+  // Tips of the ear triangles flip_ears could not remove: always anchors.
+  std::vector<int> ear_tips = {};
+
+  // The anchor problem of a layout: the usual candidates plus the ear tips.
+  MembraneSolver solver(const TriMesh& target, const Layout& layout, const MembraneOptions& mo) const {
+    std::vector<int> cand = anchor_candidates(target, topo, layout, mo);
+    cand.insert(cand.end(), ear_tips.begin(), ear_tips.end());
+    std::sort(cand.begin(), cand.end());
+    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+    return MembraneSolver(target, topo, layout, std::move(cand), mo);
+  }
 
   void remember(const Evaluation& ev) {
     if (!ev.membrane_feasible) return;
@@ -106,8 +117,9 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   }
   MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n);
   mo.initial_anchors = ctx.warm_anchors;
+  mo.required_anchors = ctx.ear_tips;
   std::optional<MembraneSolver> own;
-  if (!solver_in) own.emplace(target, ctx.topo, layout, mo);
+  if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
   ev.membrane = solver.solve(mo);
   ev.membrane_feasible = ev.membrane.feasible;
@@ -245,6 +257,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   ctx.work = prep.work;
   ctx.topo = prep.topo;
   ctx.cable_ratio_n = design_cable_ratio(prep, params);
+  ctx.ear_tips = ear_tips(ctx.work, ctx.topo);
   result.summary.cable_tension = ctx.cable_ratio_n * diag * params.prestress;
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
@@ -383,8 +396,9 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     // --- finalization: shrink delta_max by bisection while the design stays valid
     t = Clock::now();
     if (solved && params.finalize && params.finalize_steps > 0) {
-      const MembraneSolver solver(ps.smoothed_mesh(), ctx.topo, ps.layout(),
-                                  membrane_options(params, params.delta_max, ground_height_n, ctx.cable_ratio_n));
+      const MembraneSolver solver = ctx.solver(
+          ps.smoothed_mesh(), ps.layout(),
+          membrane_options(params, params.delta_max, ground_height_n, ctx.cable_ratio_n));
       // Bisection on [delta_max / 2, delta_max]: a layout refined for
       // delta_max rarely holds at much less, and every step that holds costs
       // a developability loop.

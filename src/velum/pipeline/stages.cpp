@@ -64,6 +64,13 @@ int flip_ears(TriMesh& m) {
   return flipped;
 }
 
+std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo) {
+  std::vector<int> tips;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (topo.boundary_vertex[v] && topo.vertex_faces(v).size() == 1) tips.push_back(v);
+  return tips;
+}
+
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
   PreparedSurface s;

@@ -42,6 +42,9 @@ struct PreparedSurface {
 /// change. Returns the number of flips.
 int flip_ears(TriMesh& mesh);
 
+/// Boundary vertices that belong to one face only (ear tips), sorted.
+std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo);
+
 /// Normalizes, picks the working mesh (params.working) and computes the cross
 /// field (params.field_alignment). Throws InvalidInputError for an empty or
 /// degenerate input.
