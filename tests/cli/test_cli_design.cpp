@@ -182,11 +182,16 @@ TEST_P(DesignRealMesh, ValidAndWithinDelta) {
   check_design(velum_test::shell_quote(file), s.mesh, fs::path(GetParam()).stem().string());
 }
 
-// The architectural meshes of the data folder (tent, station, xochimilco, ...)
-// do not all reach a valid design within the limits yet (see the issue
-// notes): the suite runs the small real mesh that does, and the larger ones
-// belong in bench/ until they pass.
-INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh, ::testing::Values("hypar_quad.obj"));
+// Architectural meshes of the data folder at the default delta (2%) with edge
+// cables: several boundary loops (tent, british_museum_roof, bubble_shell),
+// scalloped edges with ear tips (station), a developable synclastic vault that
+// needs seams for its interior anchors (barrel_vault, 16k faces), a
+// triangulated quad mesh (inspired_quads_conjugate). bench/table1.sh prints
+// the whole table, xochimilco and the others that do not pass yet included.
+INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
+                         ::testing::Values("hypar_quad.obj", "tent.ply", "station.ply", "british_museum_roof.ply",
+                                           "inspired_mesh.obj", "barrel_vault.ply", "bubble_shell.ply",
+                                           "inspired_quads_conjugate.off"));
 
 TEST(Design, DeterministicApartFromTimings) {
   auto run = [](const std::string& name) {
@@ -201,6 +206,68 @@ TEST(Design, DeterministicApartFromTimings) {
     return j.dump();
   };
   EXPECT_EQ(run("det_a"), run("det_b"));
+}
+
+// Edge cables (the default) against the paper's free edges on the same
+// saddle: both valid; the cables need fewer anchors, are written as
+// edges.obj spans that cover the whole boundary, and carry the tension that
+// design.json reports in anchors.csv; free edges write no cables.
+TEST(Design, EdgeCablesNeedFewerAnchorsThanFreeEdges) {
+  const TriMesh input = make_example("hypar", 16);
+  auto run = [&](const std::string& name, const std::string& extra) {
+    const fs::path dir = scratch() / name;
+    const auto r = run_velum("design --example hypar --resolution 16 --quiet --force --no-patterns -o " +
+                                 velum_test::shell_quote(dir.string()) + " " + extra,
+                             scratch());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return dir;
+  };
+  const fs::path cable = run("edges_cable", "--edges cable --cable-tension 5 --prestress 2");
+  const fs::path free = run("edges_free", "--edges free");
+  const nlohmann::json jc = read_json(cable / "design.json"), jf = read_json(free / "design.json");
+  EXPECT_EQ(jc["params"]["edges"], "cable");
+  EXPECT_EQ(jf["params"]["edges"], "free");
+  const int ac = jc["summary"]["anchors"].get<int>(), af = jf["summary"]["anchors"].get<int>();
+  EXPECT_LT(ac, af) << "cable " << ac << " anchors, free " << af;
+  std::cerr << "[ design ] hypar 16: " << ac << " anchors with cables, " << af << " with free edges\n";
+  EXPECT_NEAR(jc["summary"]["cable_tension"].get<double>(), 5.0, 1e-12);
+  EXPECT_FALSE(fs::exists(free / "edges.obj"));
+  EXPECT_TRUE(jf["cables"].empty());
+  // Every boundary edge of the target in exactly one cable span.
+  ASSERT_TRUE(fs::exists(cable / "edges.obj"));
+  std::ifstream in(cable / "edges.obj");
+  std::string line;
+  std::set<std::pair<int, int>> seen;
+  int segments = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("l ", 0) != 0) continue;
+    std::istringstream ls(line.substr(2));
+    std::vector<int> ids;
+    for (int v; ls >> v;) ids.push_back(v - 1);
+    for (size_t k = 0; k + 1 < ids.size(); ++k) {
+      seen.insert({std::min(ids[k], ids[k + 1]), std::max(ids[k], ids[k + 1])});
+      ++segments;
+    }
+  }
+  const Topology t = build_topology(input);
+  int boundary_edges = 0;
+  for (const auto& loop : t.boundary_loops) boundary_edges += static_cast<int>(loop.size());
+  EXPECT_EQ(segments, boundary_edges);
+  EXPECT_EQ(static_cast<int>(seen.size()), boundary_edges);
+  // Force density model: a segment's tension is T x (its length / its target
+  // length), so about T where the membrane keeps the target's edge lengths.
+  for (const auto& c : jc["cables"]) {
+    EXPECT_EQ(c["tension"].get<double>(), 5.0) << c.dump();
+    EXPECT_NEAR(c["max_tension"].get<double>(), 5.0, 1.25) << c.dump();
+    EXPECT_LE(c["chord"].get<double>(), c["length"].get<double>() + 1e-12) << c.dump();
+  }
+  std::ifstream csv(cable / "anchors.csv");
+  std::getline(csv, line);
+  EXPECT_NE(line.find(",cable_tension"), std::string::npos) << line;
+  int with_tension = 0;
+  while (std::getline(csv, line))
+    if (line.back() != ',') ++with_tension;
+  EXPECT_GT(with_tension, 0);
 }
 
 TEST(Design, RefusesExistingFolderWithoutForce) {
