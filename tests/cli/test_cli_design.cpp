@@ -193,6 +193,27 @@ INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
                                            "inspired_mesh.obj", "barrel_vault.ply", "bubble_shell.ply",
                                            "inspired_quads_conjugate.off"));
 
+// Xochimilco (Candela's groined hypar shell, 1480 faces): its sharp valleys
+// are far from any tensioned form. At the default 2% the design stops with
+// exit 4, the best layout written and marked invalid, and the reason says
+// what delta the membrane reached and suggests a larger one; at 6% it is a
+// valid design like the others (the paper's own Max E reach 4-12%).
+TEST(Design, XochimilcoNeedsALargerDeltaAndSaysSo) {
+  const std::string file = std::string(VELUM_DATA_DIR) + "/xochimilco.ply";
+  const fs::path dir = scratch() / "xochimilco_default.velum";
+  const auto r = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(dir.string()) +
+                               " --quiet --force --no-patterns",
+                           scratch());
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.err.find("a larger delta, e.g. --delta 0."), std::string::npos) << r.err;
+  const nlohmann::json j = read_json(dir / "design.json");
+  EXPECT_FALSE(j["valid"].get<bool>());
+  EXPECT_NE(j["reason"].get<std::string>().find("--delta"), std::string::npos);
+
+  const Surface s = load_surface(file);
+  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco_6pct", "--delta 0.06");
+}
+
 TEST(Design, DeterministicApartFromTimings) {
   auto run = [](const std::string& name) {
     const fs::path dir = scratch() / name;

@@ -354,6 +354,16 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
         }
       }
     }
+    if (!failure.empty() && best && best->topology_valid && !best->membrane_feasible) {
+      // Say what the membrane alone reached, and what delta may work.
+      const double reach = best->membrane.max_deviation, share = params.membrane_share;
+      const double suggest = std::ceil(100.0 * 1.5 * reach / share) / 100.0;
+      failure += "; with these candidates the anchors hold the membrane within " + fixed_pct(reach) +
+                 "% of the diagonal at best, beyond the " + fixed_pct(share * params.delta_max) +
+                 "% it may use (delta x membrane share): the surface is far from a tensioned form there (sharp "
+                 "valleys, domes); a larger delta, e.g. --delta " + fixed_pct(suggest / 100.0) +
+                 ", may give a valid design";
+    }
     if (!failure.empty() && best) {
       // Give back the layout of the best evaluation (paths inserted after it,
       // e.g. to repair the topology, are the last ones), developed, so the
