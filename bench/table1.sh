@@ -6,9 +6,11 @@
 # Usage: bench/table1.sh [VELUM (default build/velum)] [OUT_DIR (default a temp dir)]
 #   MESHES="tent station"   only these (example names or mesh file stems)
 #   VELUM_ARGS="--delta 0.03" extra `velum design` options for every row
-#   VARIANTS="default"        rows per mesh: a space-separated list of
-#                             name=options pairs, e.g.
-#                             VARIANTS="field= voronoi=--voronoi-auto"
+#   VARIANTS="default="       rows per mesh: a space-separated list of
+#                             name=options pairs, e.g. VARIANTS="cable= free=--edges%free"
+#                             (% stands for a space inside the options)
+#   VORONOI=1                 after each mesh's first row, the paper's Figure 9
+#                             baseline: --voronoi K with K = that row's #P
 # Exit code 0 even when some meshes have no valid design (their row says so).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -37,7 +39,8 @@ for name in $names; do
   fi
   for v in $variants; do
     vname=${v%%=*}
-    read -r -a vopts <<< "${v#*=}"
+    vo=${v#*=}
+    read -r -a vopts <<< "${vo//%/ }"
     dir="$out/$name-$vname.velum"
     set +e
     "$velum" design "${input[@]}" -o "$dir" --force --quiet --no-patterns "${extra[@]}" "${vopts[@]}" \
@@ -46,6 +49,17 @@ for name in $names; do
     set -e
     rows+=("$name|$vname|$code|$dir")
   done
+  first="$out/$name-${variants%%=*}.velum/design.json"
+  if [[ "${VORONOI:-0}" == 1 && -f "$first" ]]; then
+    k=$(python3 -c "import json,sys; print(max(1, json.load(open(sys.argv[1]))['summary']['patches']))" "$first")
+    dir="$out/$name-voronoi.velum"
+    set +e
+    "$velum" design "${input[@]}" -o "$dir" --force --quiet --no-patterns "${extra[@]}" --voronoi "$k" \
+      > "$out/$name-voronoi.json" 2> "$out/$name-voronoi.err"
+    code=$?
+    set -e
+    rows+=("$name|voronoi|$code|$dir")
+  fi
 done
 
 python3 - "${rows[@]}" <<'EOF'
