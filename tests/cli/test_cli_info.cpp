@@ -14,47 +14,22 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cli/run_velum.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using CliRun = velum_test::Run;
+using velum_test::shell_quote;
+using velum_test::slurp;
 
 fs::path temp_dir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("velum_test_cli_info_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
+  static const fs::path dir = velum_test::temp_dir("cli_info");
   return dir;
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-/// Runs `velum ARGS`, capturing stdout, stderr and the exit code.
-CliRun velum(const std::string& args) {
-  const fs::path out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
-  const std::string cmd = shell_quote(VELUM_CLI) + " " + args + " >" + shell_quote(out.string()) + " 2>" +
-                          shell_quote(err.string());
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+CliRun velum(const std::string& args) { return velum_test::run_velum(args, temp_dir()); }
 
 std::string write_text(const std::string& name, const std::string& text) {
   const fs::path p = temp_dir() / name;

@@ -29,21 +29,6 @@ std::map<std::uint32_t, long> histogram(const DecodedPng& img, const PixelRect& 
   return h;
 }
 
-DecodedPng decode_bytes(const std::vector<unsigned char>& png) {
-  struct Reader {
-    const std::vector<unsigned char>* bytes;
-    size_t pos = 0;
-  } reader{&png};
-  auto read = [](void* closure, unsigned char* data, unsigned int length) -> cairo_status_t {
-    auto* r = static_cast<Reader*>(closure);
-    if (r->pos + length > r->bytes->size()) return CAIRO_STATUS_READ_ERROR;
-    std::copy_n(r->bytes->data() + r->pos, length, data);
-    r->pos += length;
-    return CAIRO_STATUS_SUCCESS;
-  };
-  return decode_surface(cairo_image_surface_create_from_png_stream(read, &reader));
-}
-
 /// A flat 2 x 1 grid in two patches (x < 0: patch 0, x > 0: patch 1) with the
 /// membrane equal to the target; the caller changes what it tests.
 DesignResult two_patch_grid() {
@@ -199,7 +184,7 @@ TEST(Preview, NestedRollShowsEveryPiece) {
   PreviewOptions o;
   o.width = 800;
   o.height = 400;
-  const DecodedPng img = decode_bytes(encode_png(render_patterns_preview(r, o, &roll)));
+  const DecodedPng img = decode_png_bytes(encode_png(render_patterns_preview(r, o, &roll)));
   ASSERT_TRUE(img.ok);
   EXPECT_EQ(img.width, 800);
   const auto h = histogram(img, preview_frame(o).single);
@@ -220,7 +205,7 @@ TEST(Preview, ErrorMapIsWhiteWhereTheMembraneFitsAndRedBeyondTheLimit) {
   PreviewOptions o;
   o.width = 800;
   o.height = 400;
-  const DecodedPng img = decode_bytes(encode_png(render_error_preview(r, o)));
+  const DecodedPng img = decode_png_bytes(encode_png(render_error_preview(r, o)));
   ASSERT_TRUE(img.ok);
   const auto h = histogram(img, preview_frame(o).top);
   const long white = h.count(kWhite) ? h.at(kWhite) : 0, red = h.count(kRed) ? h.at(kRed) : 0;
@@ -240,7 +225,7 @@ TEST(Preview, DistortionMapAndStretchValues) {
   PreviewOptions o;
   o.width = 800;
   o.height = 400;
-  const DecodedPng img = decode_bytes(encode_png(render_distortion_preview(r, o)));
+  const DecodedPng img = decode_png_bytes(encode_png(render_distortion_preview(r, o)));
   ASSERT_TRUE(img.ok);
   const auto h = histogram(img, preview_frame(o).top);
   const long white = h.count(kWhite) ? h.at(kWhite) : 0, red = h.count(kRed) ? h.at(kRed) : 0;
@@ -289,7 +274,7 @@ TEST(Preview, PngRoundTripIsExact) {
   img.height = 31;
   img.pixels.resize(67 * 31);
   for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<std::uint32_t>((i * 2654435761u) & 0xFFFFFF);
-  const DecodedPng back = decode_bytes(encode_png(img));
+  const DecodedPng back = decode_png_bytes(encode_png(img));
   ASSERT_TRUE(back.ok);
   ASSERT_EQ(back.width, 67);
   ASSERT_EQ(back.height, 31);
