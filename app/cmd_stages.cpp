@@ -171,7 +171,7 @@ void write_anchors_csv(const std::string& path, const std::vector<Anchor>& ancho
     const Vec3 p = prep.to_input(an.position.transpose()).row(0).transpose();
     const Vec3 f = an.force * (prestress * prep.diag);
     out << i << "," << an.vertex << "," << p.x() << "," << p.y() << "," << p.z() << ","
-        << (an.kind == AnchorKind::Fixed ? "ground" : "pillar") << "," << f.x() << "," << f.y() << "," << f.z() << ","
+        << (an.kind == AnchorKind::Fixed ? "ground" : "free") << "," << f.x() << "," << f.y() << "," << f.z() << ","
         << f.norm();
     if (!cable_tension.empty()) out << "," << cable_tension[i];
     out << "\n";

@@ -25,7 +25,7 @@ const char* ground_name(GroundMode g) {
   return "none";
 }
 
-const char* anchor_kind_name(AnchorKind k) { return k == AnchorKind::Fixed ? "ground" : "pillar"; }
+const char* anchor_kind_name(AnchorKind k) { return k == AnchorKind::Fixed ? "ground" : "free"; }
 
 json params_json(const DesignParams& p) {
   return {
