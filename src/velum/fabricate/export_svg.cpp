@@ -4,6 +4,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "velum/core/text.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/fabricate/export.hpp"
 
@@ -16,19 +17,7 @@ std::string num(double v) {
   return buf;
 }
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string escape(const std::string& s) { return xml_escape(s); }
 
 }  // namespace
 

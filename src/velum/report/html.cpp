@@ -1,3 +1,4 @@
+#include "velum/core/text.hpp"
 #include "velum/report/html.hpp"
 
 #include <cmath>
@@ -16,21 +17,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string escape_html(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string escape_html(const std::string& s) { return xml_escape(s); }
 
 /// JSON text safe inside <script>: "</" never appears (it only occurs inside
 /// JSON strings, where "<\/" is the same string).
