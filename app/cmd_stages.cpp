@@ -1,6 +1,7 @@
 // Per-stage commands: velum membrane and velum flatten run the pipeline's
 // first stages with a fixed number of greedy paths, so each stage can be
 // inspected on its own.
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -115,7 +116,10 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   if (progress) progress("membrane", -1, "selecting anchors");
   MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height));
   mo.model = model_options(a, run.prep.diag);
-  run.membrane = solve_membrane(run.target, run.prep.topo, run.ps->layout(), mo);
+  // As in `velum design`: the tips of ear triangles are always anchors (an
+  // unanchored tip collapses onto its chord and its patch cannot be flattened).
+  mo.required_anchors = ear_tips(run.prep.work, run.prep.topo);
+  run.membrane = layout_membrane_solver(run.target, run.prep.topo, run.ps->layout(), mo).solve(mo);
   run.model = mo.model;
   return run;
 }

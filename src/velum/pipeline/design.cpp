@@ -65,13 +65,10 @@ struct Context {
   // Tips of the ear triangles flip_ears could not remove: always anchors.
   std::vector<int> ear_tips = {};
 
-  // The anchor problem of a layout: the usual candidates plus the ear tips.
-  MembraneSolver solver(const TriMesh& target, const Layout& layout, const MembraneOptions& mo) const {
-    std::vector<int> cand = anchor_candidates(target, topo, layout, mo);
-    cand.insert(cand.end(), ear_tips.begin(), ear_tips.end());
-    std::sort(cand.begin(), cand.end());
-    cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
-    return MembraneSolver(target, topo, layout, std::move(cand), mo);
+  // The anchor problem of a layout, the ear tips required.
+  MembraneSolver solver(const TriMesh& target, const Layout& layout, MembraneOptions mo) const {
+    mo.required_anchors = ear_tips;
+    return layout_membrane_solver(target, topo, layout, mo);
   }
 
   void remember(const Evaluation& ev) {

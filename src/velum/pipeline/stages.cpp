@@ -71,6 +71,15 @@ std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo) {
   return tips;
 }
 
+MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
+                                      const MembraneOptions& options) {
+  std::vector<int> cand = anchor_candidates(target, topo, layout, options);
+  cand.insert(cand.end(), options.required_anchors.begin(), options.required_anchors.end());
+  std::sort(cand.begin(), cand.end());
+  cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+  return MembraneSolver(target, topo, layout, std::move(cand), options);
+}
+
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
   PreparedSurface s;

@@ -45,6 +45,11 @@ int flip_ears(TriMesh& mesh);
 /// Boundary vertices that belong to one face only (ear tips), sorted.
 std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo);
 
+/// The anchor problem of a layout with the usual candidates (anchor_candidates)
+/// plus options.required_anchors, so that those can always be anchors.
+MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
+                                      const MembraneOptions& options);
+
 /// Normalizes, picks the working mesh (params.working) and computes the cross
 /// field (params.field_alignment). Throws InvalidInputError for an empty or
 /// degenerate input.
