@@ -68,5 +68,6 @@ TEST(FuzzCorpus, FuzzerFindingsNoLongerCrash) {
     } catch (const velum::Error&) {
     }
   }
-  if (n == 0) GTEST_SKIP() << "no fuzzer findings in the corpus";
+  // The corpus holds the crash_* inputs of every fuzzer finding so far.
+  EXPECT_GT(n, 0) << "no crash_* file in tests/faults/corpus: the regression inputs are missing";
 }

@@ -848,19 +848,25 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   });
 }
 
-RgbImage render_error_preview(const DesignResult& r, const PreviewOptions& o) {
-  check_options(o, "render_error_preview");
-  check_result(r, "render_error_preview");
+// The membrane with thin grey seams and boundary, for the heat-map previews.
+Scene heat_scene(const DesignResult& r) {
   const Topology t = build_topology(r.target);
-  const Eigen::VectorXd e = vertex_deviation_pct(r);
   Scene s;
   s.mesh = &r.membrane;
-  s.vertex_colors.resize(e.size());
-  for (int v = 0; v < e.size(); ++v) s.vertex_colors[v] = heat_color(e[v] / o.error_red_pct);
   s.seams = seam_pairs(r, t);
   s.boundary = boundary_pairs(t);
   s.seam_width = 1.2;
   s.seam_color = 0x404448;
+  return s;
+}
+
+RgbImage render_error_preview(const DesignResult& r, const PreviewOptions& o) {
+  check_options(o, "render_error_preview");
+  check_result(r, "render_error_preview");
+  const Eigen::VectorXd e = vertex_deviation_pct(r);
+  Scene s = heat_scene(r);
+  s.vertex_colors.resize(e.size());
+  for (int v = 0; v < e.size(); ++v) s.vertex_colors[v] = heat_color(e[v] / o.error_red_pct);
   const double mx = e.size() ? e.maxCoeff() : 0, mean = e.size() ? e.mean() : 0;
   return render_scene(s, o, "deviation from the target |membrane - target| per vertex",
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
@@ -875,10 +881,8 @@ RgbImage render_error_preview(const DesignResult& r, const PreviewOptions& o) {
 RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& o) {
   check_options(o, "render_distortion_preview");
   check_result(r, "render_distortion_preview");
-  const Topology t = build_topology(r.target);
   const Eigen::VectorXd d = face_stretch_pct(r);
-  Scene s;
-  s.mesh = &r.membrane;
+  Scene s = heat_scene(r);
   s.face_colors.resize(d.size());
   double mx = 0, sum = 0;
   int n = 0;
@@ -886,10 +890,6 @@ RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& 
     s.face_colors[f] = heat_color(d[f] / o.distortion_red_pct);
     if (d[f] == d[f]) mx = std::max(mx, d[f]), sum += d[f], ++n;
   }
-  s.seams = seam_pairs(r, t);
-  s.boundary = boundary_pairs(t);
-  s.seam_width = 1.2;
-  s.seam_color = 0x404448;
   const int unmapped = static_cast<int>(d.size()) - n;
   return render_scene(s, o, "distortion of the flat patterns: edge stretch max |l3D/l2D - 1| per triangle",
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
