@@ -207,5 +207,62 @@ TEST(Develop, PullLimitsDrift) {
   EXPECT_LT(pulled.mean_displacement, free.mean_displacement);
 }
 
+// The tether is a hard bound: with radius r around the input, no free vertex
+// ends farther than r from its input position, though without it the loop
+// moves them farther; anchors stay.
+TEST(Develop, TetherBoundsTheDisplacement) {
+  const TriMesh m = make_example("dome", 16);
+  const Topology t = build_topology(m);
+  const Eigen::VectorXi fp = Eigen::VectorXi::Zero(m.num_faces());
+  const std::vector<int> anchors = boundary_anchors(t, 4);
+  DevelopOptions o;
+  o.max_avg_stretch = 0.004;
+  o.max_max_stretch = 0.012;
+  const DevelopResult free = develop(m, t, fp, anchors, o);
+  const double diag = bbox_diagonal(m.V);
+  const double r = 0.5 * (free.max_displacement / 100.0) * diag;  // half of what the free loop needs
+  o.tether_centres = m.V;
+  o.tether_radius = r;
+  const DevelopResult tied = develop(m, t, fp, anchors, o);
+  const double moved = (tied.V - m.V).rowwise().norm().maxCoeff();
+  EXPECT_LE(moved, r * (1 + 1e-12));
+  EXPECT_GT(moved, 0.9 * r);  // the bound is active
+  EXPECT_GT(free.max_displacement / 100.0 * diag, 1.9 * r);
+  for (int v : anchors) EXPECT_EQ(tied.V.row(v), m.V.row(v)) << "anchor " << v;
+  // Still lowers the distortion, within what the bound allows.
+  EXPECT_LT(tied.patches[0].max_d, 0.5 * tied.patches[0].max_d_initial);
+  o.tether_centres = Eigen::MatrixX3d::Zero(3, 3);
+  EXPECT_THROW(develop(m, t, fp, anchors, o), InvalidInputError);
+}
+
+// A loop started from its own result needs no round (the patches start
+// within the limits) and returns that state with the anchors in place;
+// the displacement is still measured from the membrane.
+TEST(Develop, WarmStartFromADevelopedStateNeedsNoRound) {
+  const TriMesh m = make_example("dome", 16);
+  const Topology t = build_topology(m);
+  const Eigen::VectorXi fp = quadrants(m);
+  const std::vector<int> anchors = boundary_anchors(t, 4);
+  DevelopOptions o;
+  o.max_avg_stretch = 0.004;
+  o.max_max_stretch = 0.012;
+  const DevelopResult cold = develop(m, t, fp, anchors, o);
+  ASSERT_TRUE(cold.converged);
+  ASSERT_GT(cold.iterations, 0);
+  o.initial_positions = cold.V;
+  const DevelopResult warm = develop(m, t, fp, anchors, o);
+  EXPECT_TRUE(warm.converged);
+  EXPECT_EQ(warm.iterations, 0);
+  EXPECT_LT((warm.V - cold.V).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(warm.max_displacement, cold.max_displacement, 1e-9);
+  // A start with the anchors elsewhere: they are put back on the membrane.
+  o.initial_positions = cold.V;
+  for (int v : anchors) o.initial_positions(v, 2) += 0.1;
+  const DevelopResult moved = develop(m, t, fp, anchors, o);
+  for (int v : anchors) EXPECT_EQ(moved.V.row(v), m.V.row(v)) << "anchor " << v;
+  o.initial_positions = Eigen::MatrixX3d::Zero(2, 3);
+  EXPECT_THROW(develop(m, t, fp, anchors, o), InvalidInputError);
+}
+
 }  // namespace
 }  // namespace velum

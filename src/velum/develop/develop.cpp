@@ -51,12 +51,21 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     if (v < 0 || v >= nv) throw InvalidInputError("develop: fixed vertex " + std::to_string(v) + " is out of range");
     inv_mass[v] = 0.0;
   }
+  const bool tethered = opt.tether_radius > 0 && opt.tether_centres.rows() > 0;
+  if (!(opt.tether_radius >= 0)) throw InvalidInputError("develop: tether_radius must be >= 0");
+  if (tethered && opt.tether_centres.rows() != nv)
+    throw InvalidInputError("develop: tether_centres has " + std::to_string(opt.tether_centres.rows()) +
+                            " rows for " + std::to_string(nv) + " vertices");
   const std::vector<PatchSubmesh> subs = extract_patches(membrane.F, nv, face_patch);
   const int np = static_cast<int>(subs.size());
 
   DevelopResult res;
   res.diagonal = bbox_diagonal(membrane.V);
-  Eigen::MatrixX3d X = membrane.V;
+  if (opt.initial_positions.rows() > 0 && opt.initial_positions.rows() != nv)
+    throw InvalidInputError("develop: initial_positions has " + std::to_string(opt.initial_positions.rows()) +
+                            " rows for " + std::to_string(nv) + " vertices");
+  Eigen::MatrixX3d X = opt.initial_positions.rows() > 0 ? opt.initial_positions : membrane.V;
+  for (int v : fixed_vertices) X.row(v) = membrane.V.row(v);
 
   FlattenOptions first;
   first.arap_iterations = opt.arap_iterations;
@@ -106,7 +115,8 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     c.c = third_vertex(membrane.F, topo.edge_faces(e, 0), c.a, c.b);
     c.d = third_vertex(membrane.F, topo.edge_faces(e, 1), c.a, c.b);
     if (c.c < 0 || c.d < 0) continue;
-    c.rest_angle = dihedral_angle(X.row(c.a), X.row(c.b), X.row(c.c), X.row(c.d));
+    const Eigen::MatrixX3d& M = membrane.V;
+    c.rest_angle = dihedral_angle(M.row(c.a), M.row(c.b), M.row(c.c), M.row(c.d));
     bending.push_back(c);
   }
   std::vector<std::vector<std::pair<int, int>>> pedges(np);
@@ -118,6 +128,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   pbd.bending_stiffness = opt.bending_stiffness;
   pbd.bending_interval = opt.bending_interval;
   pbd.pull_stiffness = opt.pull_stiffness;
+  pbd.tether_radius = tethered ? opt.tether_radius : 0.0;
 
   // How far the patches still are from the limits (0 when all are within).
   auto excess = [&]() {
@@ -149,7 +160,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
         distance.push_back(c);
       }
     }
-    pbd_project(X, inv_mass, distance, bending, &membrane.V, pbd);
+    pbd_project(X, inv_mass, distance, bending, &membrane.V, pbd, tethered ? &opt.tether_centres : nullptr);
     flatten_all(true);
     res.iterations = round;
     double worst = 0;
@@ -162,10 +173,14 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
                "round " + std::to_string(round) + ": max D " + std::to_string(worst) + "%");
     excess_history.push_back(excess());
     const int k = opt.stall_rounds;
-    if (k > 0 && round >= k && excess_history[round] > 0 &&
-        excess_history[round] > (1 - opt.stall_improvement) * excess_history[round - k]) {
-      res.stalled = true;
-      break;
+    if (k > 0 && round >= k && excess_history[round] > 0) {
+      const double now = excess_history[round], before = excess_history[round - k];
+      const double rate = (before - now) / k;  // per round
+      const int left = opt.max_iterations - round;
+      if (now > (1 - opt.stall_improvement) * before || (opt.stall_reach > 0 && now > opt.stall_reach * rate * left)) {
+        res.stalled = true;
+        break;
+      }
     }
   }
 

@@ -29,6 +29,10 @@ struct DevelopOptions {
   /// in the last stall_rounds rounds: they will not make it (0 = never).
   int stall_rounds = 4;
   double stall_improvement = 0.05;
+  /// Also stop when, at stall_reach times the progress rate of the last
+  /// stall_rounds rounds, the rounds left before max_iterations would not
+  /// bring the patches within the limits (0 = never).
+  double stall_reach = 2.0;
   /// ARAP iterations of the first flattening of each patch (from Tutte).
   int arap_iterations = 300;
   /// ARAP iterations of each warm-started re-flattening.
@@ -47,6 +51,16 @@ struct DevelopOptions {
   /// Soft pull of free vertices towards their membrane positions, per round,
   /// in [0,1]; limits drift. 0 = off.
   double pull_stiffness = 0.0;
+  /// Hard bound on where the relaxation may take a free vertex: within
+  /// tether_radius of its row in tether_centres (#V by 3, e.g. the target
+  /// surface the membrane approximates). Empty centres or radius 0 = off.
+  Eigen::MatrixX3d tether_centres;
+  double tether_radius = 0.0;
+  /// Where the free vertices start (#V by 3, e.g. the relaxed membrane of a
+  /// similar layout); empty = the membrane itself. Anchors always start, and
+  /// stay, at their membrane positions; the bending targets, displacements
+  /// and tether are measured from the membrane whatever the start.
+  Eigen::MatrixX3d initial_positions;
   /// Threads for the per-patch flattening; 0 = all hardware threads. The
   /// result does not depend on it.
   int threads = 0;

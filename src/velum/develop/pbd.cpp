@@ -74,13 +74,16 @@ double wrap_angle(double x) {
 
 void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& w, const std::vector<DistanceConstraint>& distance,
                  const std::vector<BendingConstraint>& bending, const Eigen::MatrixX3d* pull_target,
-                 const PbdOptions& opt) {
+                 const PbdOptions& opt, const Eigen::MatrixX3d* tether_centres) {
   const int nv = static_cast<int>(X.rows());
   if (static_cast<int>(w.size()) != nv)
     throw InvalidInputError("pbd_project: inv_mass has " + std::to_string(w.size()) + " entries for " +
                             std::to_string(nv) + " vertices");
   if (opt.pull_stiffness > 0 && (!pull_target || pull_target->rows() != nv))
     throw InvalidInputError("pbd_project: pull_stiffness > 0 needs a pull target with one row per vertex");
+  if (!(opt.tether_radius >= 0)) throw InvalidInputError("pbd_project: tether_radius must be >= 0");
+  if (opt.tether_radius > 0 && (!tether_centres || tether_centres->rows() != nv))
+    throw InvalidInputError("pbd_project: tether_radius > 0 needs tether centres with one row per vertex");
   const int n = std::max(1, opt.iterations);
   const double kd = per_sweep(opt.distance_stiffness, n);
   const int bend_every = std::max(1, opt.bending_interval);
@@ -93,6 +96,12 @@ void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& w, const std::v
   if (kp > 0) {
     T.resize(nv);
     for (int v = 0; v < nv; ++v) T[v] = pull_target->row(v).transpose();
+  }
+  const double r = opt.tether_radius;
+  std::vector<Eigen::Vector3d> C;
+  if (r > 0) {
+    C.resize(nv);
+    for (int v = 0; v < nv; ++v) C[v] = tether_centres->row(v).transpose();
   }
   Eigen::Vector3d g[4];
   for (int it = 0; it < opt.iterations; ++it) {
@@ -122,6 +131,13 @@ void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& w, const std::v
     if (kp > 0)
       for (int v = 0; v < nv; ++v)
         if (w[v] > 0) P[v] += kp * (T[v] - P[v]);
+    if (r > 0)
+      for (int v = 0; v < nv; ++v) {
+        if (w[v] <= 0) continue;
+        const Eigen::Vector3d d = P[v] - C[v];
+        const double len = d.norm();
+        if (len > r) P[v] = C[v] + (r / len) * d;
+      }
   }
   for (int v = 0; v < nv; ++v) X.row(v) = P[v].transpose();
 }

@@ -38,6 +38,10 @@ struct PbdOptions {
   /// After each sweep, free vertices move this fraction (per solve, same
   /// conversion) towards pull_target; 0 disables the pull.
   double pull_stiffness = 0.0;
+  /// After each sweep, every free vertex farther than tether_radius from its
+  /// tether centre is put back on the sphere of that radius around it (a hard
+  /// bound on how far the relaxation may move it); 0 disables the tether.
+  double tether_radius = 0.0;
 };
 
 /// Signed dihedral (bending) angle of the hinge a-b with wings c (face a,b,c)
@@ -53,9 +57,11 @@ bool dihedral_angle_gradient(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
 
 /// Projects the constraints onto X (#V by 3) in place, in the given order
 /// (deterministic). inv_mass is #V (0 = fixed anchor). pull_target (#V by 3)
-/// may be null when options.pull_stiffness == 0.
+/// may be null when options.pull_stiffness == 0, tether_centres (#V by 3)
+/// when options.tether_radius == 0.
 void pbd_project(Eigen::MatrixX3d& X, const std::vector<double>& inv_mass,
                  const std::vector<DistanceConstraint>& distance, const std::vector<BendingConstraint>& bending,
-                 const Eigen::MatrixX3d* pull_target, const PbdOptions& options);
+                 const Eigen::MatrixX3d* pull_target, const PbdOptions& options,
+                 const Eigen::MatrixX3d* tether_centres = nullptr);
 
 }  // namespace velum
