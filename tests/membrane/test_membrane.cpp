@@ -292,6 +292,30 @@ TEST(SolveMembrane, SynclasticDomeWithBoundaryCandidatesOnlyIsInfeasible) {
     }
 }
 
+// When every candidate as an anchor is still beyond delta, the fast solver
+// says so at once (a few evaluations, not one per candidate) and returns
+// that best case: every candidate an anchor, its deviation per patch.
+TEST(MembraneSolver, HopelessDeltaEndsAtOnceWithEveryCandidate) {
+  const TriMesh m = make_example("dome", 16);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  for (const auto& mo : both_models(m)) {
+    MembraneOptions o{.delta_max = 0.002, .model = mo};
+    const MembraneSolver solver(m, t, L, o);
+    const int nc = static_cast<int>(solver.candidates().size());
+    ASSERT_GT(nc, 20);
+    const MembraneResult every = solver.evaluate(solver.candidates(), o);
+    ASSERT_GT(every.max_deviation, 0.002) << model_name(mo);
+    const MembraneResult r = solver.solve(o);
+    EXPECT_FALSE(r.feasible);
+    EXPECT_EQ(r.num_anchors(), nc);
+    EXPECT_LT(r.stats.evaluations, nc / 4) << model_name(mo);
+    EXPECT_NEAR(r.max_deviation, max_dev(m, r.positions), 1e-12);
+    EXPECT_LE(r.max_deviation, every.max_deviation * (1 + 1e-9));  // the repair may only lower it
+    for (double d : r.patch_max_deviation) EXPECT_LE(d, r.max_deviation * (1 + 1e-12));
+  }
+}
+
 TEST(SolveMembrane, GroundAnchorsStayAtTheirTargets) {
   const TriMesh m = make_example("vault", 16);
   const Topology t = build_topology(m);

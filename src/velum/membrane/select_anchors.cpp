@@ -466,6 +466,22 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
     return w;
   };
 
+  auto finish = [&](const std::vector<char>& chosen, const Search::Eval& ev) {
+    MembraneResult res = make_result(rp, chosen, ev.xC, opt);
+    res.stats = search.stats;
+    res.stats.setup_time_s = rp.setup_time_s;
+    res.stats.time_s = seconds_since(t0);
+    return res;
+  };
+  // When even every candidate as an anchor cannot hold the membrane within
+  // delta, the greedy would end there after adding them one at a time (a
+  // full evaluation each): say so at once, with that best case's deviations.
+  if (std::find(sel.begin(), sel.end(), 0) != sel.end()) {
+    const std::vector<char> every(nc, 1);
+    const Search::Eval all = search.full_repaired(every);
+    if (!all.feasible()) return finish(every, all);
+  }
+
   Search::Eval cur = search.full_repaired(sel);
   while (!cur.feasible() && !search.out_of_budget()) {
     const std::vector<int> near =
@@ -556,11 +572,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   }
 
   // Final positions of the chosen set (cur matches sel).
-  MembraneResult res = make_result(rp, sel, cur.xC, opt);
-  res.stats = search.stats;
-  res.stats.setup_time_s = rp.setup_time_s;
-  res.stats.time_s = seconds_since(t0);
-  return res;
+  return finish(sel, cur);
 }
 
 }  // namespace detail
