@@ -48,6 +48,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A vertex is within the bound when it is within vertex_share x delta of its
+// target (the rest is room for the distance between vertices); the
+// developability loop keeps every vertex within tether_share x delta.
+constexpr double vertex_share = 0.97;
+constexpr double tether_share = 0.965;
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Everything the evaluations of one design share.
@@ -71,11 +77,21 @@ struct Context {
     return layout_membrane_solver(target, topo, layout, mo);
   }
 
+  // Warm start of the developability loop: the membrane and the relaxed
+  // membrane of the last evaluation that was developed. The next loop
+  // starts from the relaxed one moved by the change of the membrane, so the
+  // patches a layout change did not touch start developed.
+  Eigen::MatrixX3d warm_membrane = {}, warm_developed = {};
+
   void remember(const Evaluation& ev) {
     if (!ev.membrane_feasible) return;
     warm_anchors.clear();
     for (const auto& a : ev.membrane.anchors)
       if (a.kind == AnchorKind::Free) warm_anchors.push_back(a.vertex);
+    if (ev.developed && params.warm_develop) {
+      warm_membrane = ev.membrane.positions;
+      warm_developed = ev.develop.V;
+    }
   }
 
   void say(std::string_view stage, double fraction, const std::string& message) const {
@@ -137,7 +153,15 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   fixed.reserve(ev.membrane.anchors.size());
   for (const auto& a : ev.membrane.anchors) fixed.push_back(a.vertex);
   const TriMesh membrane{ev.membrane.positions, target.F};
-  ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, develop_options(p));
+  DevelopOptions dop = develop_options(p);
+  // The relaxation may not take a vertex beyond the vertex bound: a patch
+  // then fails on stretch, never on deviation, and the bound holds by
+  // construction.
+  dop.tether_centres = target.V;
+  dop.tether_radius = tether_share * delta * bbox_diagonal(target.V);
+  if (ctx.warm_developed.rows() == membrane.num_vertices())
+    dop.initial_positions = ctx.warm_developed + (membrane.V - ctx.warm_membrane);
+  ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, dop);
 
   // Per-vertex deviation after developability, against the target positions.
   const double diag = bbox_diagonal(target.V);
@@ -149,7 +173,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
       e = std::max(e, dev[target.F(f, k)]);
     }
   // The vertex bound leaves a little room for the distance between vertices.
-  const double vertex_delta = 0.97 * delta;
+  const double vertex_delta = vertex_share * delta;
   // develop() orders its maps by patch id; find each layout patch's map by id.
   std::vector<const PatchMap*> map_of(ev.patches.size(), nullptr);
   for (const PatchMap& m : ev.develop.patches)
@@ -186,7 +210,7 @@ std::string unsolved_reasons(const Evaluation& ev) {
     if (v.solved) continue;
     if (!v.topology_ok) ++topology;
     else if (!v.bijective) ++flips;
-    else if (v.max_error > 0.97 * ev.delta) ++error;
+    else if (v.max_error > vertex_share * ev.delta) ++error;
     else ++stretch;
   }
   if (topology + flips + error + stretch == 0) return "";

@@ -63,6 +63,11 @@ struct DesignParams {
   /// Caps of the refinement.
   int max_paths = 40;
   double time_limit_s = 120.0;
+  /// Each developability loop starts from the relaxed membrane of the last
+  /// accepted evaluation (moved by the change of the membrane) instead of
+  /// the membrane itself: patches a layout change did not touch start
+  /// developed. The verdict is measured on the final state either way.
+  bool warm_develop = true;
   /// Stages that can be switched off.
   bool simplify = true;
   bool finalize = true;
