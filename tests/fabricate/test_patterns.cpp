@@ -321,9 +321,20 @@ TEST(Patterns, TooWidePatternTurnsOrThrows) {
   ASSERT_EQ(r.warnings.size(), 1u);
   const Vec2 s = bbox_size(r.patterns[0].cut);
   EXPECT_LE(s.y(), o.nesting.roll_width_mm);
+  EXPECT_EQ(r.num_panels, 0) << "turned, not split";
   const TriMesh big = make_grid(4, 4, 2.0, 2.0);
   const TestPieces tb = test::cut_into_pieces(big, std::vector<int>(big.num_faces(), 0), big.V.leftCols(2));
-  EXPECT_THROW(make_patterns(tb.pieces, o), InvalidInputError);
+  o.panels = false;
+  try {
+    make_patterns(tb.pieces, o);
+    ADD_FAILURE() << "a 2 m square does not fit a 1.5 m roll";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit across the roll"), std::string::npos) << e.what();
+  }
+  o.panels = true;  // the default: two panels of 1 m
+  const PatternsResult split = make_patterns(tb.pieces, o);
+  EXPECT_EQ(split.num_split, 1);
+  EXPECT_EQ(split.num_panels, 2);
 }
 
 TEST(Patterns, Deterministic) {

@@ -19,6 +19,14 @@ std::string num(double v) {
 
 std::string escape(const std::string& s) { return xml_escape(s); }
 
+/// "P<id>" or "P<id>.<panel>": unique over the parts.
+std::string part_name(const Pattern& p) {
+  if (!p.name.empty()) return escape(p.name);
+  std::string s = "P";
+  s += std::to_string(p.id);
+  return s;
+}
+
 }  // namespace
 
 std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
@@ -39,7 +47,8 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
        "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" version=\"1.1\" width=\"" +
        num(L) + "mm\" height=\"" + num(W) + "mm\" viewBox=\"0 0 " + num(L) + " " + num(W) + "\">\n";
   s += "<title>Velum patterns</title>\n";
-  s += "<desc>" + std::to_string(r.patterns.size()) + " patterns on a roll " + num(W) + " mm wide, " + num(L) +
+  s += "<desc>" + std::to_string(r.patterns.size()) + " parts (" + std::to_string(r.num_panels) +
+       " of them cloth panels) on a roll " + num(W) + " mm wide, " + num(L) +
        " mm used, utilization " + num(100 * r.utilization) + "%, nesting " + escape(r.nesting_method) +
        "; 1 user unit = 1 mm</desc>\n";
   const std::string stroke = num(o.stroke_mm);
@@ -51,12 +60,12 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
   s += "<g id=\"cut\" inkscape:groupmode=\"layer\" inkscape:label=\"cut\" fill=\"none\" stroke=\"#d00000\" "
        "stroke-width=\"" + stroke + "\">\n";
   for (const Pattern& p : r.patterns)
-    s += "<path id=\"cut-P" + std::to_string(p.id) + "\" d=\"" + path_d(p.cut) + "\"/>\n";
+    s += "<path id=\"cut-" + part_name(p) + "\" d=\"" + path_d(p.cut) + "\"/>\n";
   s += "</g>\n";
   s += "<g id=\"sew\" inkscape:groupmode=\"layer\" inkscape:label=\"sew\" fill=\"none\" stroke=\"#0040c0\" "
        "stroke-width=\"" + stroke + "\" stroke-dasharray=\"4,2\">\n";
   for (const Pattern& p : r.patterns)
-    s += "<path id=\"sew-P" + std::to_string(p.id) + "\" d=\"" + path_d(p.sew) + "\"/>\n";
+    s += "<path id=\"sew-" + part_name(p) + "\" d=\"" + path_d(p.sew) + "\"/>\n";
   s += "</g>\n";
   s += "<g id=\"marks\" inkscape:groupmode=\"layer\" inkscape:label=\"marks\" fill=\"none\" stroke=\"#008000\" "
        "stroke-width=\"" + stroke + "\">\n";
@@ -69,7 +78,7 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
       d.append("M").append(X(m.a.x())).append(",").append(Y(m.a.y()));
       d.append(" L").append(X(m.b.x())).append(",").append(Y(m.b.y()));
     }
-    s += "<path id=\"marks-P" + std::to_string(p.id) + "\" d=\"" + d + "\"/>\n";
+    s += "<path id=\"marks-" + part_name(p) + "\" d=\"" + d + "\"/>\n";
   }
   s += "</g>\n";
   s += "<g id=\"labels\" inkscape:groupmode=\"layer\" inkscape:label=\"labels\" fill=\"#000000\" stroke=\"none\" "

@@ -138,6 +138,10 @@ std::string verify(const std::vector<std::vector<Vec2>>& outlines, const std::ve
 
 Vec2 RollPlacement::apply(const Vec2& p) const { return rotate(p, rotation) + translation; }
 
+bool fits_across_roll(const std::vector<Vec2>& outline, const NestOptions& o) {
+  return outline.size() >= 3 && !std::isnan(fitting_rotation(convex_hull(outline), o));
+}
+
 NestResult shelf_pack(const std::vector<std::vector<Vec2>>& outlines, const NestOptions& o) {
   check_inputs(outlines, o);
   const std::size_t n = outlines.size();

@@ -45,6 +45,11 @@ struct NestResult {
 /// any allowed rotation, and for bad options. Deterministic.
 NestResult nest_on_roll(const std::vector<std::vector<Vec2>>& outlines, const NestOptions& options = {});
 
+/// True when the outline fits across the roll (its extent across plus the
+/// spacing within the roll width) at one of the allowed rotations: the test
+/// nest_on_roll applies before it throws.
+bool fits_across_roll(const std::vector<Vec2>& outline, const NestOptions& options = {});
+
 /// Shelf packer alone (columns across the roll, first fit by decreasing
 /// length along the roll, the first allowed rotation that fits across): the
 /// fallback of nest_on_roll, exposed for tests.

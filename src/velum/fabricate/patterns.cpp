@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "velum/core/errors.hpp"
+#include "velum/fabricate/panels.hpp"
 
 namespace velum {
 namespace {
@@ -155,77 +156,12 @@ double edge_allowance(const PatternPiece& piece, int edge, double allowance, dou
   return piece.edge_seam[edge] >= 0 ? allowance : hem;
 }
 
-/// Cut line: the sewing line grown by the per-edge allowance.
+/// Cut line: the sewing line grown by the per-edge allowance (seam or hem).
 std::vector<Vec2> offset_outline(const std::vector<Vec2>& sew, const PatternPiece& piece, double allowance,
                                  double hem, AllowanceJoin join) {
-  const int b = static_cast<int>(sew.size());
-  const ClipperLib::Path poly = to_path(sew);
-  double amax = 0;
-  bool uniform = true;
-  for (int i = 0; i < b; ++i) {
-    const double a = edge_allowance(piece, i, allowance, hem);
-    amax = std::max(amax, a);
-    uniform &= a == edge_allowance(piece, 0, allowance, hem);
-  }
-  if (amax <= 0) return sew;
-  ClipperLib::Paths out;
-  if (uniform) {
-    ClipperLib::ClipperOffset off;
-    off.ArcTolerance = 0.001 * kScale;
-    off.MiterLimit = 3.0;
-    off.AddPath(poly, join_type(join), ClipperLib::etClosedPolygon);
-    off.Execute(out, amax * kScale);
-    return largest_outer(out);
-  }
-  // Per edge class: union of the polygon, one rectangle per edge (pushed out
-  // by its own allowance) and a join polygon at each convex vertex.
-  ClipperLib::Paths parts{poly};
-  auto add = [&](const std::vector<Vec2>& q) {
-    if (q.size() >= 3) {
-      ClipperLib::Path path = to_path(q);
-      if (!ClipperLib::Orientation(path)) ClipperLib::ReversePath(path);
-      parts.push_back(std::move(path));
-    }
-  };
-  auto normal = [&](int e) {
-    const Vec2 t = (sew[(e + 1) % b] - sew[e]).normalized();
-    return Vec2(t.y(), -t.x());  // outward for a counter-clockwise loop
-  };
-  for (int e = 0; e < b; ++e) {
-    const double a = edge_allowance(piece, e, allowance, hem);
-    const Vec2 p = sew[e], q = sew[(e + 1) % b];
-    if (a <= 0 || (q - p).norm() <= 0) continue;
-    const Vec2 n = normal(e);
-    add({p, q, q + a * n, p + a * n});
-  }
-  for (int i = 0; i < b; ++i) {
-    const int e0 = (i + b - 1) % b, e1 = i;
-    const double a0 = edge_allowance(piece, e0, allowance, hem), a1 = edge_allowance(piece, e1, allowance, hem);
-    const Vec2 v = sew[i];
-    if ((sew[i] - sew[e0]).norm() <= 0 || (sew[(i + 1) % b] - v).norm() <= 0) continue;
-    const Vec2 n0 = normal(e0), n1 = normal(e1);
-    const double turn = n0.x() * n1.y() - n0.y() * n1.x();  // > 0: convex vertex
-    if (turn <= 1e-12 || std::max(a0, a1) <= 0) continue;
-    if (a0 == a1 && join == AllowanceJoin::round) {
-      // Sector from n0 to n1; chord error below 1 um.
-      const double phi = std::atan2(turn, n0.dot(n1));
-      const int steps = std::max(1, static_cast<int>(std::ceil(phi / (2 * std::acos(std::max(0.0, 1 - 0.001 / a0))))));
-      std::vector<Vec2> fan{v};
-      for (int s = 0; s <= steps; ++s) fan.push_back(v + a0 * rotation(phi * s / steps) * n0);
-      add(fan);
-      continue;
-    }
-    // Mitre: (x - v).n0 = a0 and (x - v).n1 = a1.
-    Eigen::Matrix2d m;
-    m << n0.x(), n0.y(), n1.x(), n1.y();
-    const Vec2 x = v + m.inverse() * Vec2(a0, a1);
-    if ((x - v).norm() <= 3 * std::max(a0, a1)) add({v, v + a0 * n0, x, v + a1 * n1});
-    else add({v, v + a0 * n0, v + a1 * n1});
-  }
-  ClipperLib::Clipper uni;
-  uni.AddPaths(parts, ClipperLib::ptSubject, true);
-  uni.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
-  return largest_outer(out);
+  std::vector<double> a(sew.size());
+  for (std::size_t i = 0; i < sew.size(); ++i) a[i] = edge_allowance(piece, static_cast<int>(i), allowance, hem);
+  return grow_by_allowance(sew, a, join);
 }
 
 void validate(const std::vector<PatternPiece>& pieces, const PatternOptions& o) {
@@ -234,6 +170,11 @@ void validate(const std::vector<PatternPiece>& pieces, const PatternOptions& o) 
   if (!(o.allowance_mm >= 0) || !std::isfinite(o.allowance_mm))
     bad("allowance must be >= 0 mm, got " + std::to_string(o.allowance_mm));
   if (!std::isfinite(o.hem_mm)) bad("hem allowance must be finite");
+  if (!std::isfinite(o.panel_overlap_mm)) bad("panel overlap must be finite");
+  if (o.nest && (!(o.nesting.roll_width_mm > 0) || !std::isfinite(o.nesting.roll_width_mm)))
+    bad("roll width must be positive, got " + std::to_string(o.nesting.roll_width_mm));
+  if (o.nest && (!(o.nesting.spacing_mm >= 0) || !std::isfinite(o.nesting.spacing_mm)))
+    bad("spacing must be >= 0, got " + std::to_string(o.nesting.spacing_mm));
   for (double s : {o.warp_shrink_percent, o.weft_shrink_percent})
     if (!(s >= 0 && s < 50)) bad("shrink percentages must be in [0, 50), got " + std::to_string(s));
   if (!(o.mark_spacing_mm > 0)) bad("mark spacing must be positive, got " + std::to_string(o.mark_spacing_mm));
@@ -291,6 +232,82 @@ LengthUnit parse_length_unit(std::string_view text) {
   throw InvalidInputError("parse_length_unit: unknown unit '" + std::string(text) + "' (use mm, cm, m or in)");
 }
 
+std::vector<Vec2> grow_by_allowance(const std::vector<Vec2>& sew, const std::vector<double>& edge_allowance,
+                                    AllowanceJoin join) {
+  if (edge_allowance.size() != sew.size())
+    throw InvalidInputError("grow_by_allowance: " + std::to_string(edge_allowance.size()) + " allowances for " +
+                            std::to_string(sew.size()) + " edges");
+  const int b = static_cast<int>(sew.size());
+  const ClipperLib::Path poly = to_path(sew);
+  double amax = 0;
+  bool uniform = true;
+  for (int i = 0; i < b; ++i) {
+    const double a = edge_allowance[i];
+    amax = std::max(amax, a);
+    uniform &= a == edge_allowance[0];
+  }
+  if (amax <= 0) return sew;
+  ClipperLib::Paths out;
+  if (uniform) {
+    ClipperLib::ClipperOffset off;
+    off.ArcTolerance = 0.001 * kScale;
+    off.MiterLimit = 3.0;
+    off.AddPath(poly, join_type(join), ClipperLib::etClosedPolygon);
+    off.Execute(out, amax * kScale);
+    return largest_outer(out);
+  }
+  // Per edge class: union of the polygon, one rectangle per edge (pushed out
+  // by its own allowance) and a join polygon at each convex vertex.
+  ClipperLib::Paths parts{poly};
+  auto add = [&](const std::vector<Vec2>& q) {
+    if (q.size() >= 3) {
+      ClipperLib::Path path = to_path(q);
+      if (!ClipperLib::Orientation(path)) ClipperLib::ReversePath(path);
+      parts.push_back(std::move(path));
+    }
+  };
+  auto normal = [&](int e) {
+    const Vec2 t = (sew[(e + 1) % b] - sew[e]).normalized();
+    return Vec2(t.y(), -t.x());  // outward for a counter-clockwise loop
+  };
+  for (int e = 0; e < b; ++e) {
+    const double a = edge_allowance[e];
+    const Vec2 p = sew[e], q = sew[(e + 1) % b];
+    if (a <= 0 || (q - p).norm() <= 0) continue;
+    const Vec2 n = normal(e);
+    add({p, q, q + a * n, p + a * n});
+  }
+  for (int i = 0; i < b; ++i) {
+    const int e0 = (i + b - 1) % b, e1 = i;
+    const double a0 = edge_allowance[e0], a1 = edge_allowance[e1];
+    const Vec2 v = sew[i];
+    if ((sew[i] - sew[e0]).norm() <= 0 || (sew[(i + 1) % b] - v).norm() <= 0) continue;
+    const Vec2 n0 = normal(e0), n1 = normal(e1);
+    const double turn = n0.x() * n1.y() - n0.y() * n1.x();  // > 0: convex vertex
+    if (turn <= 1e-12 || std::max(a0, a1) <= 0) continue;
+    if (a0 == a1 && join == AllowanceJoin::round) {
+      // Sector from n0 to n1; chord error below 1 um.
+      const double phi = std::atan2(turn, n0.dot(n1));
+      const int steps = std::max(1, static_cast<int>(std::ceil(phi / (2 * std::acos(std::max(0.0, 1 - 0.001 / a0))))));
+      std::vector<Vec2> fan{v};
+      for (int s = 0; s <= steps; ++s) fan.push_back(v + a0 * rotation(phi * s / steps) * n0);
+      add(fan);
+      continue;
+    }
+    // Mitre: (x - v).n0 = a0 and (x - v).n1 = a1.
+    Eigen::Matrix2d m;
+    m << n0.x(), n0.y(), n1.x(), n1.y();
+    const Vec2 x = v + m.inverse() * Vec2(a0, a1);
+    if ((x - v).norm() <= 3 * std::max(a0, a1)) add({v, v + a0 * n0, x, v + a1 * n1});
+    else add({v, v + a0 * n0, v + a1 * n1});
+  }
+  ClipperLib::Clipper uni;
+  uni.AddPaths(parts, ClipperLib::ptSubject, true);
+  uni.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
+  return largest_outer(out);
+}
+
+
 PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& o) {
   validate(pieces, o);
   PatternsResult result;
@@ -308,6 +325,7 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     Pattern& pat = result.patterns[k];
     pat.id = piece.id;
     pat.piece = static_cast<int>(k);
+    pat.name = "P" + std::to_string(piece.id);
     const int b = static_cast<int>(piece.boundary.size());
     std::vector<Vec2> raw(b);
     for (int i = 0; i < b; ++i) raw[i] = to_mm * piece.uv.row(piece.boundary[i]).transpose();
@@ -481,13 +499,33 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     PatternLabel label;
     label.position = pole;
     label.height_mm = o.patch_label_height_mm > 0 ? o.patch_label_height_mm : std::clamp(0.6 * clearance, 5.0, 100.0);
-    label.text = "P" + std::to_string(piece.id);
+    label.text = pat.name;
     pat.labels.insert(pat.labels.begin(), label);
   }
 
-  // 4. Nesting on the roll, then move everything into the roll frame.
-  std::vector<RollPlacement> placements(np);
-  if (o.nest && np > 0) {
+  // 4. Cloth panels of the patterns that do not fit across the roll.
+  result.num_patterns = static_cast<int>(np);
+  result.panel_overlap_mm = o.panel_overlap_mm < 0 ? o.allowance_mm : o.panel_overlap_mm;
+  if (o.nest && o.panels) {
+    std::vector<Pattern> parts;
+    for (std::size_t k = 0; k < np; ++k) {
+      Pattern& pat = result.patterns[k];
+      if (fits_across_roll(pat.cut, o.nesting)) {
+        parts.push_back(std::move(pat));
+        continue;
+      }
+      std::vector<Pattern> panels = split_into_panels(pat, pieces[k], o, hem, result.panel_overlap_mm, result);
+      ++result.num_split;
+      result.num_panels += static_cast<int>(panels.size());
+      for (Pattern& q : panels) parts.push_back(std::move(q));
+    }
+    result.patterns = std::move(parts);
+  }
+
+  // 5. Nesting on the roll, then move everything into the roll frame.
+  const std::size_t nparts = result.patterns.size();
+  std::vector<RollPlacement> placements(nparts);
+  if (o.nest && nparts > 0) {
     std::vector<std::vector<Vec2>> cuts;
     for (const Pattern& p : result.patterns) cuts.push_back(p.cut);
     NestResult nr = nest_on_roll(cuts, o.nesting);
@@ -500,7 +538,7 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
   } else {
     // Side by side along x, bottoms on y = 0.
     double x = 0, area = 0, ymax = 0;
-    for (std::size_t k = 0; k < np; ++k) {
+    for (std::size_t k = 0; k < nparts; ++k) {
       Vec2 lo, hi;
       polygon_bounds(result.patterns[k].cut, lo, hi);
       placements[k].translation = Vec2(x - lo.x(), -lo.y());
@@ -509,11 +547,11 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
       area += result.patterns[k].cut_area_mm2;
     }
     result.nesting_method = "none";
-    result.roll_length_mm = np > 0 ? x - o.nesting.spacing_mm : 0;
+    result.roll_length_mm = nparts > 0 ? x - o.nesting.spacing_mm : 0;
     result.roll_width_mm = std::max(o.nesting.roll_width_mm, ymax);
     result.utilization = result.roll_length_mm > 0 ? area / (result.roll_width_mm * result.roll_length_mm) : 0;
   }
-  for (std::size_t k = 0; k < np; ++k) {
+  for (std::size_t k = 0; k < nparts; ++k) {
     Pattern& pat = result.patterns[k];
     const RollPlacement& pl = placements[k];
     for (Vec2& p : pat.sew) p = pl.apply(p);

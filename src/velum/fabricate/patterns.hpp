@@ -84,11 +84,19 @@ struct PatternOptions {
   double patch_label_height_mm = 0;  ///< 0 = from the pattern size (60% of the label's clearance, 5..100 mm)
   bool nest = true;                  ///< false: leave patterns at their local origin, side by side along x
   NestOptions nesting;               ///< roll width, spacing between parts, rotations
+  /// Split a pattern that does not fit across the roll (with its allowance,
+  /// at any allowed rotation) into cloth panels along the warp (see
+  /// make_patterns). false: keep whole patterns (such a pattern then throws).
+  /// Only with `nest`.
+  bool panels = true;
+  double panel_overlap_mm = -1.0;    ///< weld overlap added at panel seams, mm; negative = allowance_mm
 };
 
 /// A short segment drawn on a pattern: a matching notch across a seam or a corner mark.
 struct MarkSegment {
-  enum class Kind { notch, corner };
+  /// notch: matching mark across a seam between patches; corner: corner mark;
+  /// panel: matching mark across a panel seam (seam = its PatternsResult::panel_seams index).
+  enum class Kind { notch, corner, panel };
   Vec2 a = Vec2::Zero();  ///< on the sewing line
   Vec2 b = Vec2::Zero();  ///< into the allowance (inwards when the allowance is 0)
   Kind kind = Kind::notch;
@@ -104,10 +112,17 @@ struct PatternLabel {
   double angle = 0;
   double height_mm = 10;
   std::string text;
-  int seam = -1;                 ///< -1 for the patch label
+  int seam = -1;                 ///< -1 for the patch label (and for a panel seam label)
+  int panel_seam = -1;           ///< index in PatternsResult::panel_seams for a panel seam label, else -1
 };
 
-/// One side of a seam on a pattern.
+/// One side of a seam on a pattern. On a panel (Pattern::panel > 0) a seam
+/// side is one contiguous piece of the seam run that lies on this panel: a
+/// run crossed by panel seams has one side per piece, each with the notches
+/// that fall on it (so the notches of a seam still add up to the same number
+/// on both patterns). A panel seam side (Pattern::panel_seams) has seam = its
+/// index in PatternsResult::panel_seams, partner = the same patch id and
+/// partner_panel = the panel on the other side.
 struct SeamSide {
   int seam = -1;             ///< seam id
   int run = 0;               ///< which run of that seam id (0 unless the seam id has several curves)
@@ -119,17 +134,33 @@ struct SeamSide {
   double length_mm = 0;      ///< length of the sewing line along this side (after compensation)
   double matched_length_mm = 0;  ///< mean length of the two sides: marks are spaced on it
   int num_marks = 0;         ///< matching notches on this side (the same on the other side)
+  int partner_panel = 0;     ///< panel number of the partner for a panel seam, else 0
 };
 
-/// One finished pattern. All geometry in mm, roll frame.
+/// A panel seam: a straight weld along the warp (roll x) between two panels
+/// of one pattern, where the pattern was cut at y = const.
+struct PanelSeam {
+  std::string name;          ///< "W<index+1>"
+  int patch = -1;            ///< the pattern's (piece's) id
+  int lower = 0, upper = 0;  ///< panel numbers below (smaller y) and above the seam
+  double length_mm = 0;      ///< length of the weld line, the same on both panels
+  int num_marks = 0;         ///< matching notches on each side
+};
+
+/// One finished pattern, or one cloth panel of a pattern: a part cut from
+/// the roll. All geometry in mm, roll frame.
 struct Pattern {
-  int id = -1;                 ///< the piece id
+  int id = -1;                 ///< the piece id (the same on all panels of a pattern)
   int piece = -1;              ///< index in the input vector
+  std::string name;            ///< "P<id>", or "P<id>.<panel>" for a panel (the patch label's text)
+  int panel = 0;               ///< 0: the whole pattern; k >= 1: panel k (numbered by y, then x, before nesting)
+  int num_panels = 1;          ///< how many panels the pattern was split into (1: not split)
   std::vector<Vec2> sew;       ///< sewing (weld) line: the compensated flattening, closed, counter-clockwise
   std::vector<Vec2> cut;       ///< cut line: sew grown by the allowance, closed, counter-clockwise
   std::vector<MarkSegment> marks;
   std::vector<PatternLabel> labels;  ///< labels[0] is the patch label
   std::vector<SeamSide> seams;
+  std::vector<SeamSide> panel_seams;  ///< the panel seam sides of a panel (overlap edges), else empty
   double sew_area_mm2 = 0, cut_area_mm2 = 0, sew_perimeter_mm = 0;
   /// Affine map from the piece's uv (model units) to the roll: x = linear * uv + offset.
   Eigen::Matrix2d linear = Eigen::Matrix2d::Identity();
@@ -139,7 +170,9 @@ struct Pattern {
 };
 
 struct PatternsResult {
-  std::vector<Pattern> patterns;  ///< in input order
+  /// The parts on the roll: in input order, a split pattern replaced by its
+  /// panels (consecutive, panel 1 first).
+  std::vector<Pattern> patterns;
   LengthUnit units = LengthUnit::m;
   double scale = 1.0;
   double roll_width_mm = 0;
@@ -150,7 +183,13 @@ struct PatternsResult {
   std::string nesting_message;    ///< why, when it fell back
   std::vector<std::string> warnings;
   int num_seams = 0;              ///< seam curves (each with two sides)
-  int num_marks = 0;              ///< matching notches over all patterns
+  int num_marks = 0;              ///< matching notches over all patterns (seams between patches)
+  int num_patterns = 0;           ///< input pieces (= patterns.size() when nothing was split)
+  int num_split = 0;              ///< patterns split into panels
+  int num_panels = 0;             ///< parts that are panels (0 when nothing was split)
+  double panel_overlap_mm = 0;    ///< weld overlap used at panel seams
+  std::vector<PanelSeam> panel_seams;
+  int num_panel_marks = 0;        ///< matching notches on panel seams, both sides counted
 };
 
 /// Builds the patterns of the flattened pieces and nests them on the roll.
@@ -158,8 +197,23 @@ struct PatternsResult {
 /// boundary counter-clockwise and simple; each seam curve on exactly two
 /// different pieces. Throws InvalidInputError naming the piece (and seam) for
 /// a violation, or a pattern that cannot fit across the roll in any allowed
-/// orientation. A pattern whose warp orientation is too wide for the roll is
-/// turned by 90 degrees, with a warning.
+/// orientation (with `panels` off, or when it cannot be panelled). A pattern
+/// whose warp orientation is too wide for the roll is turned by 90 degrees,
+/// with a warning.
+///
+/// Cloth panels (`panels`, with `nest`): after compensation, allowance, marks
+/// and labels, a pattern whose cut line still does not fit across the roll at
+/// any allowed rotation is cut by straight panel seams y = const (parallel to
+/// the warp) into panels that each fit with their allowances, welded with
+/// `panel_overlap_mm` of overlap on each side of a panel seam (other edges
+/// keep their seam or hem allowance). The panels replace the pattern in
+/// `patterns` (parts "P<id>.1", "P<id>.2", ...), with matching notches
+/// (Kind::panel) along each panel seam and the seam drawn on the sewing line;
+/// see split_into_panels (panels.hpp) for the band height and the details.
+/// When the roll is narrower than 2 x max(overlap, allowance, hem) + spacing
+/// no panel fits: InvalidInputError naming the pattern (not the "does not fit
+/// across the roll" of the nesting, so a caller cannot mistake it for a case
+/// a wider sheet would solve).
 ///
 /// Matching marks: each seam is directed from its end with the lower global
 /// vertex id (a closed seam starts at its lowest id, towards the lower of its
@@ -178,5 +232,12 @@ struct PatternsResult {
 /// So where a seam meets a hem of allowance 0, the seam allowance ends flush
 /// with the hem line, as cut by hand.
 PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& options = {});
+
+/// The cut line of a closed counter-clockwise sewing line (mm) grown by a
+/// per-edge allowance (edge i: sew[i] -> sew[i+1]), as described above for
+/// make_patterns; the sewing line itself when every allowance is 0. Throws
+/// InvalidInputError when the sizes differ.
+std::vector<Vec2> grow_by_allowance(const std::vector<Vec2>& sew, const std::vector<double>& edge_allowance,
+                                    AllowanceJoin join = AllowanceJoin::round);
 
 }  // namespace velum
