@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <limits>
+#include <numbers>
 
 #include <algorithm>
 #include <cmath>
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/membrane/membrane.hpp"
@@ -114,16 +116,35 @@ void expect_consistent(const SupportResult& r, const TriMesh& membrane, const Su
     const SupportPole& p = r.poles.at(rope.pole);
     const auto ivs = rope_height_intervals(q, rope.start, p.foot.head<2>(), r.ground_z, r.max_height,
                                            o.height_samples, trim);
+    // (its top cut at the pole's clear height)
     bool found = false;
     for (const auto& iv : ivs)
-      found = found || (std::abs(iv.low - rope.interval.low) < 1e-12 && std::abs(iv.high - rope.interval.high) < 1e-12);
+      found = found || (std::abs(iv.low - rope.interval.low) < 1e-12 && rope.interval.high <= iv.high + 1e-12);
     EXPECT_TRUE(found);
+    if (!p.centre) {
+      EXPECT_LE(rope.interval.high, p.clear_height + 1e-12);
+    }
     // the rope clears the membrane (trimmed at the anchor only)
     const Vec3 d = (rope.end - rope.start).normalized();
     EXPECT_FALSE(q.segment_intersects(rope.start + trim * d, rope.end));
     EXPECT_NEAR((rope.end - p.foot).head<2>().norm(), 0, 1e-12);
     EXPECT_NEAR(rope.end.z() - r.ground_z, rope.height, 1e-9);
     EXPECT_LE(rope.height, p.height + 1e-12);
+  }
+  // No boundary pole pierces the membrane: its vertical segment from the
+  // ground to its top, away from its own vertex, is clear.
+  for (const auto& p : r.poles) {
+    if (p.centre || p.height <= 0) continue;
+    EXPECT_LE(p.height, p.clear_height + 1e-12);
+    const Vec3 own = membrane.vertex(p.vertex), top = p.foot + Vec3(0, 0, p.height);
+    const double below = own.z() - trim, above = own.z() + trim;
+    if (below > p.foot.z()) {
+      EXPECT_FALSE(q.segment_intersects(p.foot, Vec3(p.foot.x(), p.foot.y(), std::min(below, top.z()))))
+          << "pole at vertex " << p.vertex;
+    }
+    if (top.z() > above) {
+      EXPECT_FALSE(q.segment_intersects(Vec3(p.foot.x(), p.foot.y(), above), top)) << "pole at vertex " << p.vertex;
+    }
   }
   int rope_anchors = 0, ground = 0, pillars = 0;
   for (size_t i = 0; i < r.anchors.size(); ++i) {
@@ -561,6 +582,55 @@ TEST(Supports, RejectsBadInput) {
   std::vector<Anchor> bad = s.anchors;
   bad[0].vertex = -3;
   EXPECT_THROW(design_supports(s.membrane, bad, o), InvalidInputError);
+}
+
+// A horseshoe vault (a 240 degree arc, springing lines on the ground): the
+// arc overhangs its springing lines, so a pole there would pierce it at
+// about the radius above the ground. pole_clear_height finds that height,
+// and no pole of the support design goes higher.
+TEST(Supports, BoundaryPolesStopBelowAnOverhang) {
+  const double R = 1.0, half = 120.0 * std::numbers::pi / 180.0;
+  const TriMesh m = map_vertices(make_grid(48, 16, 2 * half, 3.0), [&](const Vec3& p) {
+    return Vec3(R * std::sin(p.x()), p.y(), R * (std::cos(p.x()) - std::cos(half)));
+  });
+  const Topology t = build_topology(m);
+  std::vector<int> springing, crown;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Vec3 p = m.vertex(v);
+    if (std::abs(p.z()) < 1e-9) springing.push_back(v);
+    else if (t.boundary_vertex[v] && std::abs(p.x()) < 1e-9) crown.push_back(v);  // crown ends on the arcs
+    else if (!t.boundary_vertex[v] && std::abs(p.x()) < 1e-9 && std::abs(p.y()) < 1.0) crown.push_back(v);
+  }
+  ASSERT_GT(springing.size(), 10u);
+  const DistanceQuery q(m);
+  const double diag = bbox_diagonal(m.V), trim = 1e-3 * diag;
+  // Above a springing vertex (x = R sin 120) the arc passes again at 60 degrees: z = R (cos 60 - cos 120) = R.
+  int tested = 0;
+  for (int v : springing) {
+    if (t.boundary_vertex[v] && std::abs(m.V(v, 1)) > 1.49) continue;  // the corners: the end arcs meet there
+    const Vec3 at = m.vertex(v);
+    const double h = pole_clear_height(q, at.head<2>(), 0.0, 5.0, &at, trim);
+    EXPECT_NEAR(h, R, 0.01) << "vertex " << v;
+    ++tested;
+  }
+  EXPECT_GT(tested, 10);
+  // Without the overhang (far from the vault) the cap holds.
+  EXPECT_EQ(pole_clear_height(q, Vec2(5.0, 0.0), 0.0, 5.0, nullptr, trim), 5.0);
+  // Supports: crown anchors, springing lines fixed, poles on the boundary.
+  const Scene s = make_scene(m, crown, springing);
+  SupportOptions o;
+  o.max_poles = 4;
+  o.max_height = 3.0;
+  const SupportResult r = design_supports(s.membrane, s.anchors, o);
+  expect_consistent(r, s.membrane, o, "horseshoe");
+  int springing_poles = 0;
+  for (const auto& p : r.poles)
+    if (!p.centre && std::abs(s.membrane.V(p.vertex, 2)) < 1e-9) {
+      ++springing_poles;
+      EXPECT_LT(p.clear_height, 1.01 * R);
+    }
+  std::printf("horseshoe: %zu poles (%d on the springing lines), %zu ropes\n", r.poles.size(), springing_poles,
+              r.ropes.size());
 }
 
 TEST(Supports, RealTentMesh) {

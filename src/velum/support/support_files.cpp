@@ -90,6 +90,7 @@ nlohmann::json supports_json(const SupportResult& r, const SupportOptions& o) {
   nlohmann::json poles = nlohmann::json::array();
   for (const auto& p : r.poles)
     poles.push_back({{"vertex", p.vertex}, {"centre", p.centre}, {"foot", vec(p.foot)}, {"height", p.height},
+                     {"clear_height", p.clear_height},
                      {"ropes", p.num_ropes}});
   j["poles"] = poles;
   nlohmann::json ropes = nlohmann::json::array();

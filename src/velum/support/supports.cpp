@@ -65,6 +65,24 @@ std::vector<HeightInterval> rope_height_intervals(const DistanceQuery& membrane,
   return out;
 }
 
+double pole_clear_height(const DistanceQuery& membrane, const Vec2& foot_xy, double ground_z, double max_height,
+                         const Vec3* own_vertex, double trim) {
+  const Vec3 origin(foot_xy.x(), foot_xy.y(), ground_z), up(0, 0, 1);
+  double t_min = 0;
+  // Each skipped hit lies within trim of own_vertex, and t_min moves on by
+  // at least trim / 4 per step: a bounded number of steps.
+  for (int step = 0; step < 64; ++step) {
+    const std::optional<RayHit> hit = membrane.first_ray_hit(origin, up, t_min);
+    if (!hit || hit->t >= max_height) return max_height;
+    if (own_vertex && (hit->point - *own_vertex).norm() <= trim) {
+      t_min = hit->t + 0.25 * trim;
+      continue;
+    }
+    return std::clamp(hit->t - trim, 0.0, max_height);
+  }
+  return std::clamp(t_min, 0.0, max_height);
+}
+
 double nnls3(const Eigen::Matrix3Xd& A, const Vec3& b, Eigen::VectorXd& x) {
   const int n = static_cast<int>(A.cols());
   x = Eigen::VectorXd::Zero(n);
@@ -121,6 +139,7 @@ struct PoleSpec {
   int vertex = -1;
   Vec2 xy = Vec2::Zero();
   bool centre = false;
+  double cap = 0;  ///< highest attachment (pole_clear_height, or the height cap for the centre pole)
 };
 
 struct RopeOption {
@@ -362,6 +381,13 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   }
 
   // --- poles
+  const DistanceQuery query(membrane);
+  // A pole at boundary vertex v: its ropes attach no higher than it clears the membrane.
+  auto boundary_pole = [&](int v) {
+    const Vec3 at = membrane.V.row(v).transpose();
+    const Vec2 xy = at.head<2>();
+    return PoleSpec{v, xy, false, pole_clear_height(query, xy, ground, res.max_height, &at, trim)};
+  };
   std::vector<PoleSpec> poles;
   if (o.centre_pole) {
     Vec2 c = Vec2::Zero();
@@ -377,14 +403,14 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
         ++cnt;
       }
     if (cnt > 0) c /= cnt;
-    poles.push_back({-1, c, true});
+    poles.push_back({-1, c, true, res.max_height});
   }
   int boundary_poles = 0;
   for (int v : o.poles) {
     bool dup = false;
     for (const auto& p : poles) dup = dup || p.vertex == v;
     if (dup) continue;
-    poles.push_back({v, membrane.V.row(v).head<2>().transpose(), false});
+    poles.push_back(boundary_pole(v));
     ++boundary_poles;
   }
   if (boundary_poles > o.max_poles) bad("more given poles than max_poles");
@@ -392,14 +418,16 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   const std::vector<int> cand_all = pole_candidates(membrane, topo, o.max_candidates);
   res.num_candidates = static_cast<int>(cand_all.size());
 
-  const DistanceQuery query(membrane);
   auto pair_options = [&](int i, const PoleSpec& p, int pole_index) {
     const std::vector<HeightInterval> ivs = rope_height_intervals(
         query, res.anchors[i].position, p.xy, ground, res.max_height, o.height_samples, trim);
     std::vector<RopeOption> out;
     const double step = res.max_height / o.height_samples;
+    const int k_cap = static_cast<int>(std::floor(p.cap / step + 1e-9));
     for (const auto& iv : ivs) {
-      const int ka = static_cast<int>(std::lround(iv.low / step)), kb = static_cast<int>(std::lround(iv.high / step));
+      const int ka = static_cast<int>(std::lround(iv.low / step));
+      const int kb = std::min(static_cast<int>(std::lround(iv.high / step)), k_cap);
+      if (kb < ka) continue;
       const int m = kb - ka + 1, H = o.heights_per_interval;
       std::vector<int> ks;
       if (m <= H) {
@@ -416,7 +444,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
         RopeOption r;
         r.pole = pole_index;
         r.height = res.max_height * k / o.height_samples;
-        r.interval = iv;
+        r.interval = {iv.low, res.max_height * kb / o.height_samples};
         r.end = Vec3(p.xy.x(), p.xy.y(), ground + r.height);
         r.dir = (r.end - res.anchors[i].position).normalized();
         out.push_back(r);
@@ -436,7 +464,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   std::atomic<long> cache_tests{0};
   auto candidate_options = [&](int i, int v) {
     const int c = cand_index[v];
-    const PoleSpec p{v, membrane.V.row(v).head<2>().transpose(), false};
+    const PoleSpec p = boundary_pole(v);
     if (c < 0) {  // a given pole outside the candidate sample
       cache_tests += o.height_samples;
       return pair_options(i, p, -1);
@@ -521,7 +549,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       }
     }
     if (best < 0) break;  // no candidate helps
-    poles.push_back({cands[best], membrane.V.row(cands[best]).head<2>().transpose(), false});
+    poles.push_back(boundary_pole(cands[best]));
     ++boundary_poles;
     add_pole_options(static_cast<int>(poles.size()) - 1, need_list);
     for (int i : need_list) ratio[i] = best_ratio(pruned(options[i], i), g[i], o.max_ropes);
@@ -541,6 +569,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     sp.vertex = p.vertex;
     sp.centre = p.centre;
     sp.foot = Vec3(p.xy.x(), p.xy.y(), ground);
+    sp.clear_height = p.cap;
     res.poles.push_back(sp);
   }
   const double cos_pillar = std::cos(o.pillar_angle_deg * 3.14159265358979323846 / 180.0);

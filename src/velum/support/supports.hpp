@@ -108,6 +108,10 @@ struct SupportPole {
   int vertex = -1;            ///< boundary vertex of the membrane, -1 for the centre pole
   Vec3 foot = Vec3::Zero();   ///< on the ground plane
   double height = 0;          ///< top above the foot: the highest rope attachment (0 when unused)
+  /// Highest attachment that keeps a boundary pole clear of the membrane
+  /// (pole_clear_height); the centre pole is a mast through the membrane
+  /// (a ring at its top, as in tents) and gets the height cap.
+  double clear_height = 0;
   bool centre = false;
   int num_ropes = 0;
 };
@@ -182,6 +186,15 @@ void validate(const SupportOptions& options);
 std::vector<HeightInterval> rope_height_intervals(const DistanceQuery& membrane, const Vec3& anchor,
                                                   const Vec2& foot_xy, double ground_z, double max_height,
                                                   int samples, double trim);
+
+/// Height above the ground up to which the vertical pole standing at
+/// foot_xy clears the membrane: the first hit of the upward ray from
+/// (foot_xy, ground_z), ignoring hits within trim of own_vertex (the
+/// boundary vertex a boundary pole stands at; null for none), less trim,
+/// capped at max_height. A boundary pole's ropes attach at most this high,
+/// so no pole pierces the membrane above (or below) its vertex.
+double pole_clear_height(const DistanceQuery& membrane, const Vec2& foot_xy, double ground_z, double max_height,
+                         const Vec3* own_vertex, double trim);
 
 /// Non-negative least squares min |A x - b|, x >= 0, for a 3 by n matrix A
 /// (Lawson-Hanson active set). Returns the residual |A x - b|; x gets n entries.
