@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 
+#include "fabricate/layout_check.hpp"
 #include "fabricate/pieces.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/fabricate/export.hpp"
@@ -104,4 +105,55 @@ TEST(RealMeshes, RoofsBecomeNestedPatternsWithMatchingSeams) {
     EXPECT_EQ(write_patterns_pdf(r, (dir / "patterns.pdf").string()), pdf_page_count(r));
     EXPECT_GT(std::filesystem::file_size(dir / "patterns.pdf"), 1000u);
   }
+}
+
+TEST(RealMeshes, StationAtRealSizeIsCutIntoPanelsOnTheRoll) {
+  // station.ply is in metres (a ~20 m canopy): its quadrants are far wider
+  // than the 1.5 m roll, so each is split into cloth panels.
+  const Projected pr = project("station.ply");
+  const test::TestPieces tp = test::cut_into_pieces(pr.mesh, pr.quadrant, pr.uv);
+  ASSERT_EQ(tp.pieces.size(), 4u);
+  PatternOptions o;
+  o.units = LengthUnit::m;
+  o.scale = 1.0;
+  o.allowance_mm = 15;
+  o.hem_mm = 30;
+  o.warp_shrink_percent = 1.0;
+  o.weft_shrink_percent = 0.5;
+  const PatternsResult r = make_patterns(tp.pieces, o);
+  EXPECT_EQ(r.num_patterns, 4);
+  EXPECT_EQ(r.num_split, 4);
+  EXPECT_GE(r.num_panels, 4 * 3);
+  EXPECT_EQ(r.patterns.size(), static_cast<std::size_t>(r.num_panels));
+  EXPECT_EQ(r.roll_width_mm, 1500.0);
+  std::vector<std::vector<Vec2>> cuts;
+  double area = 0;
+  std::map<int, double> sew_area;
+  for (const Pattern& p : r.patterns) {
+    Vec2 lo, hi;
+    polygon_bounds(p.cut, lo, hi);
+    EXPECT_GE(lo.y(), 0) << p.name;
+    EXPECT_LE(hi.y(), r.roll_width_mm) << p.name;
+    cuts.push_back(p.cut);
+    area += p.cut_area_mm2;
+    sew_area[p.piece] += p.sew_area_mm2;
+  }
+  test::expect_valid_layout(cuts, r.roll_width_mm, o.nesting.spacing_mm, r.roll_length_mm);
+  EXPECT_NEAR(r.utilization, area / (r.roll_width_mm * r.roll_length_mm), 1e-9);
+  // The panels of a quadrant add up to its compensated flat area.
+  const double shrink = (1 - 0.01) * (1 - 0.005) * 1e6;
+  for (std::size_t k = 0; k < tp.pieces.size(); ++k)
+    EXPECT_NEAR(sew_area[static_cast<int>(k)], tp.uv_area[k] * shrink, 1e-6 * tp.uv_area[k] * shrink);
+  // Seams between quadrants: the same number of notches on both patterns.
+  std::map<int, std::map<int, int>> notches;
+  for (const Pattern& p : r.patterns)
+    for (const MarkSegment& m : p.marks)
+      if (m.kind == MarkSegment::Kind::notch) ++notches[m.seam][p.id];
+  EXPECT_EQ(static_cast<int>(notches.size()), tp.num_seams);
+  for (const auto& [seam, per] : notches) {
+    ASSERT_EQ(per.size(), 2u);
+    EXPECT_EQ(per.begin()->second, std::next(per.begin())->second);
+  }
+  RecordProperty("panels", r.num_panels);
+  RecordProperty("roll_length_mm", static_cast<int>(r.roll_length_mm));
 }
