@@ -8,6 +8,7 @@
 
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/membrane/edge_cables.hpp"
 #include "velum/pipeline/stages.hpp"
 #include "velum/report/design_files.hpp"
@@ -23,13 +24,11 @@ struct StageArgs {
   int paths = 0;
   bool json = false, force = false, quiet = false, exact = false;
   DesignParams params;
-  // Boundary model (velum membrane only; flatten keeps free edges).
+  // Boundary model (velum membrane and velum flatten).
   std::string edges = "free";
-  double cable_tension = -1;  ///< kN; < 0: not given (kDefaultCableTension)
+  double cable_tension = -1;  ///< kN; < 0: not given (fitted, as in velum design)
   double prestress = 1.0;     ///< kN/m
 };
-
-constexpr double kDefaultCableTension = 20.0;  // kN: with 1 kN/m, arcs of radius 20 m between anchors
 
 void add_edge_options(CLI::App* sub, StageArgs& a) {
   sub->add_option("--edges", a.edges,
@@ -39,7 +38,8 @@ void add_edge_options(CLI::App* sub, StageArgs& a) {
       ->capture_default_str();
   sub->add_option("--cable-tension", a.cable_tension,
                   "Edge cable tension, force units of the prestress times the input's length units "
-                  "(kN with kN/m and metres; default 20); needs --edges cable")
+                  "(kN with kN/m and metres; default: fitted to the boundary's curvature, as in velum design); "
+                  "needs --edges cable")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--prestress", a.prestress, "Membrane prestress, force per length (kN/m)")
       ->check(CLI::PositiveNumber)
@@ -71,14 +71,17 @@ struct StageRun {
   MembraneModelOptions model;  // on the normalized target
 };
 
-double cable_tension_kN(const StageArgs& a) { return a.cable_tension < 0 ? kDefaultCableTension : a.cable_tension; }
-
-// The boundary model on the diagonal-1 copy: T/p is a length, divided by the diagonal.
-MembraneModelOptions model_options(const StageArgs& a, double diag) {
+// The boundary model on the diagonal-1 copy: T/p is a length, divided by
+// the diagonal; without --cable-tension, fitted to the boundary as in
+// `velum design`.
+MembraneModelOptions model_options(const StageArgs& a, const PreparedSurface& prep) {
   MembraneModelOptions m;
   if (a.edges == "cable") {
     m.edges = EdgeModel::Cable;
-    m.cable_tension = cable_tension_kN(a) / a.prestress / diag;
+    DesignParams p;
+    p.cable_tension = a.cable_tension < 0 ? 0.0 : a.cable_tension;
+    p.prestress = a.prestress;
+    m.cable_tension = design_cable_ratio(prep, p);
   } else if (a.edges == "free") {
     if (a.cable_tension >= 0) throw InvalidInputError("--cable-tension needs --edges cable");
   } else {
@@ -115,7 +118,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   run.target = run.ps->smoothed_mesh();
   if (progress) progress("membrane", -1, "selecting anchors");
   MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height));
-  mo.model = model_options(a, run.prep.diag);
+  mo.model = model_options(a, run.prep);
   // As in `velum design`: the tips of ear triangles are always anchors (an
   // unanchored tip collapses onto its chord and its patch cannot be flattened).
   mo.required_anchors = ear_tips(run.prep.work, run.prep.topo);
@@ -220,9 +223,9 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       }
       nlohmann::json edges = {{"model", cable ? "cable" : "free"}};
       if (cable)
-        edges.update({{"cable_tension_kN", cable_tension_kN(*a)},
+        edges.update({{"cable_tension_kN", to_kN * run.model.cable_tension},
                       {"prestress_kN_per_m", a->prestress},
-                      {"cable_tension_over_prestress", cable_tension_kN(*a) / a->prestress},
+                      {"cable_tension_over_prestress", run.prep.diag * run.model.cable_tension},
                       {"spans", static_cast<int>(spans.size())},
                       {"max_span_tension_kN", to_kN * max_tension},
                       {"max_sag_pct", 100.0 * max_sag}});
@@ -258,6 +261,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
     auto a = std::make_shared<StageArgs>();
     auto* sub = app.add_subcommand("flatten", "Layout, membrane, then the developability loop and flat patterns");
     add_stage_options(sub, *a);
+    add_edge_options(sub, *a);
     registry.add(sub, [a]() {
       const auto t0 = std::chrono::steady_clock::now();
       DesignParams params = a->params;
@@ -267,8 +271,13 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       std::vector<int> fixed;
       for (const auto& an : run.membrane.anchors) fixed.push_back(an.vertex);
       if (progress) progress("develop", -1, "flattening and developability loop");
+      // As in `velum design`: the loop keeps every vertex within delta of its target.
+      DevelopOptions dop = develop_options(params);
+      dop.tether_centres = run.target.V;
+      dop.tether_radius = params.delta_max * bbox_diagonal(run.target.V);
       DevelopResult dev = develop(TriMesh{run.membrane.positions, run.target.F}, run.prep.topo,
-                                  run.ps->layout().face_patch, fixed, develop_options(params));
+                                  run.ps->layout().face_patch, fixed, dop);
+      const double max_dev = (dev.V - run.target.V).rowwise().norm().maxCoeff() / bbox_diagonal(run.target.V);
       // Reuse the design-folder uv layout for patterns.obj.
       DesignResult r;
       r.bbox_diagonal = run.prep.diag;
@@ -298,6 +307,9 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
                           {"avg_distortion_initial_pct", dev.avg_d_initial},
                           {"max_distortion_initial_pct", dev.max_d_initial},
                           {"max_displacement_pct", dev.max_displacement},
+                          {"max_deviation_pct", 100.0 * max_dev},
+                          {"delta_pct", 100.0 * params.delta_max},
+                          {"edges", run.model.edges == EdgeModel::Cable ? "cable" : "free"},
                           {"anchors", run.membrane.num_anchors()},
                           {"membrane_feasible", run.membrane.feasible},
                           {"time_s", t}};
