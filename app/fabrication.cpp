@@ -23,6 +23,10 @@ void add_fabrication_options(CLI::App* sub, FabricationArgs& a) {
   sub->add_option("--roll-width", a.roll_width_mm, "Fabric roll width in mm")->capture_default_str();
   sub->add_flag("--free-rotation", a.free_rotation, "Let the nesting rotate patterns freely (warp not along the roll)");
   sub->add_option("--page-length", a.page_length_mm, "Roll length per PDF page in mm")->capture_default_str();
+  sub->add_flag("--no-panels", a.no_panels,
+                "Keep patterns wider than the roll whole (nested on a wider sheet) instead of cloth panels");
+  sub->add_option("--panel-overlap", a.panel_overlap_mm,
+                  "Weld overlap in mm at the panel seams of a pattern split into cloth panels (default: --allowance)");
 }
 
 PatternOptions pattern_options(const FabricationArgs& a) {
@@ -47,6 +51,10 @@ PatternOptions pattern_options(const FabricationArgs& a) {
   o.nesting.roll_width_mm = a.roll_width_mm;
   o.nesting.free_rotation = a.free_rotation;
   if (!(a.page_length_mm > 0)) throw InvalidInputError("--page-length must be > 0");
+  o.panels = !a.no_panels;
+  if (a.panel_overlap_mm != -1.0 && !(a.panel_overlap_mm >= 0))
+    throw InvalidInputError("--panel-overlap must be >= 0 mm");
+  o.panel_overlap_mm = a.panel_overlap_mm;
   return o;
 }
 
@@ -90,12 +98,20 @@ std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::s
   return pieces;
 }
 
+namespace {
+std::string mm_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+}  // namespace
+
 nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
                                  const FabricationArgs& args, PatternsResult* made) {
   PatternOptions po = pattern_options(args);
-  // A patch wider than the roll cannot be cut in one piece (a workshop would
-  // split it into cloth panels, which Velum does not do yet): widen the sheet
-  // until every pattern fits, and say so.
+  // A patch wider than the roll is split into cloth panels (make_patterns).
+  // With --no-panels it cannot be cut in one piece: widen the sheet until
+  // every pattern fits, and say so.
   PatternsResult pr;
   std::vector<std::string> notes;
   for (int attempt = 0;; ++attempt) {
@@ -103,14 +119,19 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
       pr = make_patterns(pieces, po);
       break;
     } catch (const InvalidInputError& e) {
-      if (attempt >= 12 || std::string(e.what()).find("does not fit across the roll") == std::string::npos) throw;
+      if (po.panels || attempt >= 12 || std::string(e.what()).find("does not fit across the roll") == std::string::npos)
+        throw;
       po.nesting.roll_width_mm *= 1.5;
     }
   }
   if (po.nesting.roll_width_mm > args.roll_width_mm)
     notes.push_back("some patterns are wider than the " + std::to_string(args.roll_width_mm) +
                     " mm roll: nested on a " + std::to_string(po.nesting.roll_width_mm) +
-                    " mm wide sheet instead; split those patches into cloth panels or check --scale/--units");
+                    " mm wide sheet instead (--no-panels); without it they are split into cloth panels");
+  if (pr.num_split > 0)
+    notes.push_back(std::to_string(pr.num_split) + " pattern(s) wider than the roll split into " +
+                    std::to_string(pr.num_panels) + " cloth panels, welded with " +
+                    mm_text(pr.panel_overlap_mm) + " mm overlap");
   write_patterns_svg(pr, dir + "/patterns.svg");
   write_patterns_dxf(pr, dir + "/patterns.dxf");
   PdfOptions pdf;
@@ -118,7 +139,22 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
   const int pages = write_patterns_pdf(pr, dir + "/patterns.pdf", pdf);
   write_json(dir + "/pieces.json", pieces_json(pieces));
   if (made) *made = pr;
-  return {{"patterns", static_cast<int>(pr.patterns.size())},
+  nlohmann::json panels = nlohmann::json::array();  // patch -> its panels
+  for (const Pattern& p : pr.patterns)
+    if (p.panel == 1) {
+      std::vector<std::string> names;
+      for (const Pattern& q : pr.patterns)
+        if (q.piece == p.piece) names.push_back(q.name);
+      panels.push_back({{"patch", p.id}, {"panels", names}});
+    }
+  return {{"patterns", pr.num_patterns},
+          {"parts", static_cast<int>(pr.patterns.size())},
+          {"split_patterns", pr.num_split},
+          {"panels", pr.num_panels},
+          {"panel_seams", static_cast<int>(pr.panel_seams.size())},
+          {"panel_marks", pr.num_panel_marks},
+          {"panel_overlap_mm", pr.panel_overlap_mm},
+          {"panels_of", panels},
           {"units", std::string(to_string(pr.units))},
           {"scale", pr.scale},
           {"roll_width_mm", pr.roll_width_mm},

@@ -21,6 +21,8 @@ struct FabricationArgs {
   double roll_width_mm = 1500.0;
   bool free_rotation = false;
   double page_length_mm = 2000.0;
+  bool no_panels = false;          ///< keep whole patterns (one wider than the roll goes on a wider sheet, with a note)
+  double panel_overlap_mm = -1.0;  ///< weld overlap at panel seams; negative = the seam allowance
 };
 
 void add_fabrication_options(CLI::App* sub, FabricationArgs& args);
