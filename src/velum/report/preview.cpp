@@ -698,7 +698,7 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
     if (!p.sew.empty()) cen /= double(p.sew.size());
     if (!p.labels.empty()) cen = p.labels[0].position;
     const Eigen::Vector2d at = pix(cen);
-    const std::string label = patch_label(p.id);
+    const std::string label = p.name.empty() ? patch_label(p.id) : p.name;  // "P3.2" for a cloth panel
     text(cr, at.x() - 0.5 * text_width(cr, 13 * unit, label), at.y() + 5 * unit, 13 * unit, label);
   }
   draw_header(cr, fr, unit,
