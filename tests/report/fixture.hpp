@@ -1,6 +1,6 @@
 #pragma once
-// Shared by the report tests: one small design (hypar, resolution 8, two
-// paths at most, no finalization; about a second) and one design folder with
+// Shared by the report tests: one small design (dome, resolution 6: four
+// patches, no finalization; a fraction of a second) and one design folder with
 // the previews and report.html written once per test program.
 #include <cairo.h>
 
@@ -23,7 +23,7 @@ namespace velum::test {
 inline const DesignParams& small_params() {
   static const DesignParams p = [] {
     DesignParams q;
-    q.max_paths = 2;
+    q.max_paths = 6;
     q.finalize = false;
     q.threads = 1;
     return q;
@@ -32,13 +32,13 @@ inline const DesignParams& small_params() {
 }
 
 inline const DesignResult& small_design() {
-  static const DesignResult r = design(make_example("hypar", 8), small_params());
+  static const DesignResult r = design(make_example("dome", 6), small_params());
   return r;
 }
 
 inline nlohmann::json small_doc() {
   DesignInput in;
-  in.path = "example:hypar";
+  in.path = "example:dome";
   in.vertices = small_design().target.num_vertices();
   in.faces = small_design().target.num_faces();
   in.bbox_diagonal = small_design().bbox_diagonal;

@@ -86,8 +86,8 @@ TEST(ReportHtml, ContainsTheTableOneRow) {
                    s.seam_length})
     EXPECT_NE(row.find("<td>" + fmt2(v) + "</td>"), std::string::npos) << v;
   // Parameters and input are listed.
-  EXPECT_NE(html().find("<td class=\"l\">max_paths</td><td class=\"l\">2</td>"), std::string::npos);
-  EXPECT_NE(html().find("example:hypar"), std::string::npos);
+  EXPECT_NE(html().find("<td class=\"l\">max_paths</td><td class=\"l\">6</td>"), std::string::npos);
+  EXPECT_NE(html().find("example:dome"), std::string::npos);
   EXPECT_EQ(count(html(), "id=\"velum-valid\""), 1u);
 }
 

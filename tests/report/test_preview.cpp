@@ -178,7 +178,7 @@ TEST(Preview, PatternsShowEachPieceInProportionToItsFlatArea) {
 TEST(Preview, NestedRollShowsEveryPiece) {
   const DesignResult& r = small_design();
   PatternOptions po;
-  po.scale = 0.1;  // a 1:10 model: the hypar's pieces (~11 m) fit across the 1.5 m roll
+  po.scale = 0.1;  // a 1:10 model: the dome's pieces fit across the 1.5 m roll
   const PatternsResult roll = make_patterns(pattern_pieces(r), po);
   ASSERT_FALSE(roll.patterns.empty());
   PreviewOptions o;
