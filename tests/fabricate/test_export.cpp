@@ -212,3 +212,39 @@ TEST(Export, UnwritablePathThrowsIOError) {
   EXPECT_THROW(write_patterns_pdf(r, bad + ".pdf"), IOError);
   EXPECT_THROW(write_patterns_dxf(r, bad + ".dxf"), IOError);
 }
+
+TEST(Export, PanelsArePartsInEveryFormat) {
+  // A 4 m x 3 m piece on the 1.5 m roll: three panels, each its own part.
+  const TriMesh m = make_grid(8, 6, 4.0, 3.0);
+  const test::TestPieces tp = test::cut_into_pieces(m, std::vector<int>(m.num_faces(), 0), m.V.leftCols(2));
+  const PatternsResult r = make_patterns(tp.pieces, PatternOptions{});
+  ASSERT_EQ(r.num_panels, 3);
+  ASSERT_EQ(r.patterns.size(), 3u);
+  const std::string svg = patterns_svg(r);
+  std::string error;
+  const auto names = xml_elements(svg, error);
+  ASSERT_TRUE(error.empty()) << error;
+  for (const Pattern& p : r.patterns) {
+    for (const char* layer : {"cut-", "sew-", "marks-"})
+      EXPECT_EQ(count(svg, "id=\"" + std::string(layer) + p.name + "\""), 1) << layer << p.name;
+    EXPECT_EQ(count(svg, ">" + p.name + "</text>"), 1) << p.name;
+  }
+  int panel_labels = 0;
+  for (const Pattern& p : r.patterns)
+    for (const PatternLabel& l : p.labels) panel_labels += l.panel_seam >= 0;
+  EXPECT_EQ(panel_labels, 2 * static_cast<int>(r.panel_seams.size()));
+  EXPECT_EQ(count(svg, ">W1 ("), 2);  // one label on each side of the first panel seam
+  const fs::path path = temp_dir() / "panels.dxf";
+  write_patterns_dxf(r, path.string());
+  DxfReader reader;
+  DL_Dxf dxf;
+  ASSERT_TRUE(dxf.in(path.string(), &reader));
+  std::map<std::string, int> closed;
+  for (const auto& p : reader.polylines) closed[p.layer] += (p.flags & 1) ? 1 : 0;
+  EXPECT_EQ(closed["CUT"], 3);
+  EXPECT_EQ(closed["SEW"], 3);
+  int marks = 0;
+  for (const Pattern& p : r.patterns) marks += static_cast<int>(p.marks.size());
+  EXPECT_EQ(reader.lines["MARKS"], marks);
+  EXPECT_GE(write_patterns_pdf(r, (temp_dir() / "panels.pdf").string()), 1);
+}

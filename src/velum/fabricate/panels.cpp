@@ -264,7 +264,7 @@ std::vector<Pattern> split_into_panels(const Pattern& pat, const PatternPiece& p
                             " mm spacing across the roll");
   const double need = std::ceil(H / h_max - 1e-9);
   if (need > kMaxPanels)
-    throw InvalidInputError(what + " would need " + mm(need).substr(0, mm(need).size() - 2) + " panels of " +
+    throw InvalidInputError(what + " would need " + std::to_string(static_cast<long long>(need)) + " panels of " +
                             mm(h_max) + " mm on the " + mm(W) + " mm roll, more than " + std::to_string(kMaxPanels) +
                             " (check the roll width, --scale and --units)");
   const int n0 = std::max(2, static_cast<int>(need));
