@@ -112,6 +112,36 @@ TEST(Nesting, RawOutlinesAndBadInput) {
   EXPECT_TRUE(nest_on_roll({}, NestOptions{}).placements.empty());
 }
 
+// Beyond libnest2d_max_parts the shelf packer places the parts (no
+// fallback: by choice), still a valid layout; at or below it libnest2d does.
+TEST(Nesting, ManyPartsGoToTheShelfPacker) {
+  std::vector<std::vector<Vec2>> parts;
+  for (int k = 0; k < 12; ++k) {
+    const double len = 3000 + 250 * k, w = 400 + 70 * (k % 5);
+    parts.push_back({{0, 0}, {len, 0}, {len, w}, {0, w}});
+  }
+  NestOptions o;
+  o.libnest2d_max_parts = 10;
+  const NestResult shelf = nest_on_roll(parts, o);
+  EXPECT_EQ(shelf.method, "shelf");
+  EXPECT_FALSE(shelf.fallback);
+  EXPECT_NE(shelf.message.find("12 parts"), std::string::npos) << shelf.message;
+  o.libnest2d_max_parts = 12;
+  const NestResult nest = nest_on_roll(parts, o);
+  EXPECT_EQ(nest.method, "libnest2d");
+  for (const NestResult* r : {&shelf, &nest}) {
+    std::vector<std::vector<Vec2>> placed;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      placed.emplace_back();
+      for (const Vec2& p : parts[i]) placed.back().push_back(r->placements[i].apply(p));
+    }
+    expect_valid_layout(placed, o.roll_width_mm, o.spacing_mm, r->roll_length_mm);
+    EXPECT_GT(r->utilization, 0.5) << r->method;
+  }
+  o.libnest2d_max_parts = -1;
+  EXPECT_THROW(nest_on_roll(parts, o), InvalidInputError);
+}
+
 TEST(Nesting, TwentyFivePartsStayInOneRollWithLibnest2d) {
   // Regression: with a weak out-of-roll penalty libnest2d opened extra bins here.
   const test::TestPieces tp = test::dome_pieces(36, 24);

@@ -68,6 +68,8 @@ void check_inputs(const std::vector<std::vector<Vec2>>& outlines, const NestOpti
                             std::to_string(o.rotation_steps));
   if (!(o.accuracy >= 0 && o.accuracy <= 1))
     throw InvalidInputError("nest_on_roll: accuracy must be in [0,1], got " + std::to_string(o.accuracy));
+  if (o.libnest2d_max_parts < 0)
+    throw InvalidInputError("nest_on_roll: libnest2d_max_parts must be >= 0, got " + std::to_string(o.libnest2d_max_parts));
   for (std::size_t i = 0; i < outlines.size(); ++i) {
     const auto& poly = outlines[i];
     if (poly.size() < 3) throw InvalidInputError("nest_on_roll: part " + std::to_string(i) + " has fewer than 3 points");
@@ -202,6 +204,12 @@ NestResult nest_on_roll(const std::vector<std::vector<Vec2>>& outlines, const Ne
     }
   }
   if (!o.use_libnest2d || n == 0) return shelf_pack(outlines, o);
+  if (o.libnest2d_max_parts > 0 && n > static_cast<std::size_t>(o.libnest2d_max_parts)) {
+    NestResult s = shelf_pack(outlines, o);
+    s.message = std::to_string(n) + " parts, more than the " + std::to_string(o.libnest2d_max_parts) +
+                " libnest2d takes: shelf packer";
+    return s;
+  }
 
   // Inflate each hull by half the spacing (mitred: it contains the round
   // offset) plus 2 um for rounding, take the hull again in integers (exactly

@@ -20,6 +20,11 @@ struct NestOptions {
   bool free_rotation = false;
   int rotation_steps = 8;
   bool use_libnest2d = true;      ///< false: shelf packer only
+  /// More parts than this go to the shelf packer: libnest2d's placement
+  /// grows faster than quadratically with the parts (172 cloth panels of a
+  /// 60 m roof: over a minute), while the shelf packer is near-instant and,
+  /// on long cloth panels, about as tight. 0 = no limit.
+  int libnest2d_max_parts = 60;
   double accuracy = 0.65;         ///< libnest2d placer accuracy in [0,1] (speed vs quality)
 };
 
