@@ -58,8 +58,8 @@ struct DevelopOptions {
   double tether_radius = 0.0;
   /// Where the free vertices start (#V by 3, e.g. the relaxed membrane of a
   /// similar layout); empty = the membrane itself. Anchors always start, and
-  /// stay, at their membrane positions; the bending targets, displacements
-  /// and tether are measured from the membrane whatever the start.
+  /// stay, at their membrane positions; the bending targets and the
+  /// displacements are measured from the membrane whatever the start.
   Eigen::MatrixX3d initial_positions;
   /// Threads for the per-patch flattening; 0 = all hardware threads. The
   /// result does not depend on it.
