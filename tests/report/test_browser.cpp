@@ -150,6 +150,10 @@ TEST(ReportHtmlBrowser, RendersOfflineWithoutErrorsAndEveryToggleRedraws) {
     report.settle();
     EXPECT_TRUE(page.errors().empty()) << joined(page.errors());
     EXPECT_GE(report.frames(), 1) << "the viewer drew";
+    // The page fits a 1280 px window: wide tables scroll inside their card.
+    const int page_width = page.eval("document.documentElement.scrollWidth").get<int>();
+    const int window_width = page.eval("window.innerWidth").get<int>();
+    EXPECT_LE(page_width, window_width) << "the page is wider than the window";
 
     // The canvas renders: many colours, the membrane covers a good part of it.
     const DecodedPng s0 = report.canvas_shot();

@@ -15,7 +15,7 @@ header { padding: 18px 28px 8px; }
 header h1 { margin: 0 0 4px; font-size: 22px; }
 header .sub { color: var(--muted); }
 main { padding: 0 28px 28px; }
-section { background: var(--card); border: 1px solid var(--line); border-radius: 6px; padding: 14px 18px; margin: 14px 0; }
+section { background: var(--card); border: 1px solid var(--line); border-radius: 6px; padding: 14px 18px; margin: 14px 0; overflow-x: auto; }
 section h2 { margin: 0 0 10px; font-size: 16px; }
 table { border-collapse: collapse; }
 th, td { padding: 3px 10px; border-bottom: 1px solid var(--line); text-align: right; white-space: nowrap; }
