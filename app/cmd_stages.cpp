@@ -271,10 +271,8 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       std::vector<int> fixed;
       for (const auto& an : run.membrane.anchors) fixed.push_back(an.vertex);
       if (progress) progress("develop", -1, "flattening and developability loop");
-      // As in `velum design`: the loop keeps every vertex within delta of its target.
-      DevelopOptions dop = develop_options(params);
-      dop.tether_centres = run.target.V;
-      dop.tether_radius = params.delta_max * bbox_diagonal(run.target.V);
+      // As in `velum design`: the loop is tethered to the target.
+      const DevelopOptions dop = develop_options(params, run.target, params.delta_max);
       DevelopResult dev = develop(TriMesh{run.membrane.positions, run.target.F}, run.prep.topo,
                                   run.ps->layout().face_patch, fixed, dop);
       const double max_dev = (dev.V - run.target.V).rowwise().norm().maxCoeff() / bbox_diagonal(run.target.V);

@@ -89,12 +89,7 @@ DesignObj read_design_obj(const fs::path& p) {
   return d;
 }
 
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  nlohmann::json j;
-  in >> j;
-  return j;
-}
+using velum_test::read_json;
 
 struct Measured {
   double max_error_pct = 0, avg_d_pct = 0, max_d_pct = 0;

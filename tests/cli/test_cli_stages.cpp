@@ -28,7 +28,7 @@ const fs::path& scratch() {
   return d;
 }
 
-nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(velum_test::slurp(p)); }
+using velum_test::read_json;
 
 // Lines of a text file that start with the given prefix.
 int count_lines(const fs::path& p, const std::string& prefix) {

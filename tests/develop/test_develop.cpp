@@ -33,6 +33,20 @@ Eigen::VectorXi quadrants(const TriMesh& m) {
   return fp;
 }
 
+// The dome (resolution 16) with every 4th boundary vertex anchored, and the
+// tight stretch limits its loop is tested with.
+struct DomeCase {
+  TriMesh m = make_example("dome", 16);
+  Topology t = build_topology(m);
+  std::vector<int> anchors = boundary_anchors(t, 4);
+};
+DevelopOptions tight_limits() {
+  DevelopOptions o;
+  o.max_avg_stretch = 0.004;
+  o.max_max_stretch = 0.012;
+  return o;
+}
+
 TEST(Pbd, DihedralGradientMatchesFiniteDifferences) {
   const Vec3 a(0, 0, 0), b(1, 0.1, 0), c(0.4, 0.9, 0.2), d(0.6, -0.8, 0.5);
   Vec3 g[4];
@@ -94,13 +108,12 @@ TEST(Develop, DevelopableInputNeedsNoRound) {
 // the loop must cut Max D at least 5x, end within the limit and keep the
 // vertices within delta_max = 2% of the diagonal.
 TEST(Develop, DomePatchBecomesNearlyDevelopable) {
-  const TriMesh m = make_example("dome", 16);
-  const Topology t = build_topology(m);
+  const DomeCase dome;
+  const TriMesh& m = dome.m;
+  const Topology& t = dome.t;
+  const std::vector<int>& anchors = dome.anchors;
   const Eigen::VectorXi fp = Eigen::VectorXi::Zero(m.num_faces());
-  const std::vector<int> anchors = boundary_anchors(t, 4);
-  DevelopOptions o;
-  o.max_avg_stretch = 0.004;
-  o.max_max_stretch = 0.012;
+  DevelopOptions o = tight_limits();
   const DevelopResult r = develop(m, t, fp, anchors, o);
   ASSERT_EQ(r.patches.size(), 1u);
   const PatchMap& p = r.patches[0];
@@ -211,13 +224,12 @@ TEST(Develop, PullLimitsDrift) {
 // ends farther than r from its input position, though without it the loop
 // moves them farther; anchors stay.
 TEST(Develop, TetherBoundsTheDisplacement) {
-  const TriMesh m = make_example("dome", 16);
-  const Topology t = build_topology(m);
+  const DomeCase dome;
+  const TriMesh& m = dome.m;
+  const Topology& t = dome.t;
+  const std::vector<int>& anchors = dome.anchors;
   const Eigen::VectorXi fp = Eigen::VectorXi::Zero(m.num_faces());
-  const std::vector<int> anchors = boundary_anchors(t, 4);
-  DevelopOptions o;
-  o.max_avg_stretch = 0.004;
-  o.max_max_stretch = 0.012;
+  DevelopOptions o = tight_limits();
   const DevelopResult free = develop(m, t, fp, anchors, o);
   const double diag = bbox_diagonal(m.V);
   const double r = 0.5 * (free.max_displacement / 100.0) * diag;  // half of what the free loop needs
@@ -239,13 +251,12 @@ TEST(Develop, TetherBoundsTheDisplacement) {
 // within the limits) and returns that state with the anchors in place;
 // the displacement is still measured from the membrane.
 TEST(Develop, WarmStartFromADevelopedStateNeedsNoRound) {
-  const TriMesh m = make_example("dome", 16);
-  const Topology t = build_topology(m);
+  const DomeCase dome;
+  const TriMesh& m = dome.m;
+  const Topology& t = dome.t;
+  const std::vector<int>& anchors = dome.anchors;
   const Eigen::VectorXi fp = quadrants(m);
-  const std::vector<int> anchors = boundary_anchors(t, 4);
-  DevelopOptions o;
-  o.max_avg_stretch = 0.004;
-  o.max_max_stretch = 0.012;
+  DevelopOptions o = tight_limits();
   const DevelopResult cold = develop(m, t, fp, anchors, o);
   ASSERT_TRUE(cold.converged);
   ASSERT_GT(cold.iterations, 0);

@@ -50,9 +50,9 @@ using Clock = std::chrono::steady_clock;
 
 // A vertex is within the bound when it is within vertex_share x delta of its
 // target (the rest is room for the distance between vertices); the
-// developability loop keeps every vertex within tether_share x delta.
+// developability loop keeps it within tether_share x delta (stages.hpp).
 constexpr double vertex_share = 0.97;
-constexpr double tether_share = 0.965;
+static_assert(tether_share < vertex_share);
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -77,21 +77,18 @@ struct Context {
     return layout_membrane_solver(target, topo, layout, mo);
   }
 
-  // Warm start of the developability loop: the membrane and the relaxed
-  // membrane of the last evaluation that was developed. The next loop
-  // starts from the relaxed one moved by the change of the membrane, so the
-  // patches a layout change did not touch start developed.
-  Eigen::MatrixX3d warm_membrane = {}, warm_developed = {};
+  // Warm start of the developability loop: how far the last developed
+  // evaluation's loop moved each vertex off its membrane. The next loop
+  // starts from its own membrane moved as much, so the patches a layout
+  // change did not touch start developed.
+  Eigen::MatrixX3d warm_relaxation = {};
 
   void remember(const Evaluation& ev) {
     if (!ev.membrane_feasible) return;
     warm_anchors.clear();
     for (const auto& a : ev.membrane.anchors)
       if (a.kind == AnchorKind::Free) warm_anchors.push_back(a.vertex);
-    if (ev.developed && params.warm_develop) {
-      warm_membrane = ev.membrane.positions;
-      warm_developed = ev.develop.V;
-    }
+    if (ev.developed && params.warm_develop) warm_relaxation = ev.develop.V - ev.membrane.positions;
   }
 
   void say(std::string_view stage, double fraction, const std::string& message) const {
@@ -153,14 +150,9 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   fixed.reserve(ev.membrane.anchors.size());
   for (const auto& a : ev.membrane.anchors) fixed.push_back(a.vertex);
   const TriMesh membrane{ev.membrane.positions, target.F};
-  DevelopOptions dop = develop_options(p);
-  // The relaxation may not take a vertex beyond the vertex bound: a patch
-  // then fails on stretch, never on deviation, and the bound holds by
-  // construction.
-  dop.tether_centres = target.V;
-  dop.tether_radius = tether_share * delta * bbox_diagonal(target.V);
-  if (ctx.warm_developed.rows() == membrane.num_vertices())
-    dop.initial_positions = ctx.warm_developed + (membrane.V - ctx.warm_membrane);
+  // Tethered to the target: a patch fails on stretch, never on deviation.
+  DevelopOptions dop = develop_options(p, target, delta);
+  if (ctx.warm_relaxation.rows() == membrane.num_vertices()) dop.initial_positions = membrane.V + ctx.warm_relaxation;
   ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, dop);
 
   // Per-vertex deviation after developability, against the target positions.

@@ -187,11 +187,13 @@ double design_cable_ratio(const PreparedSurface& s, const DesignParams& params) 
   return fit_cable_ratio(s.work, s.topo);
 }
 
-DevelopOptions develop_options(const DesignParams& p) {
+DevelopOptions develop_options(const DesignParams& p, const TriMesh& target, double delta) {
   DevelopOptions o;
   o.max_avg_stretch = p.max_avg_stretch;
   o.max_max_stretch = p.max_max_stretch;
   o.threads = p.threads;
+  o.tether_centres = target.V;
+  o.tether_radius = tether_share * delta * bbox_diagonal(target.V);
   return o;
 }
 

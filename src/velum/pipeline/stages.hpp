@@ -81,7 +81,13 @@ double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, double corner_
 /// The cable ratio a design uses on the prepared surface (normalized units):
 /// params.cable_tension / params.prestress / diag, or the fit when 0.
 double design_cable_ratio(const PreparedSurface& s, const DesignParams& params);
-/// Developability options of a design.
-DevelopOptions develop_options(const DesignParams& params);
+/// The developability loop keeps every free vertex within tether_share x
+/// delta of its target (a hard tether), so the design's vertex bound holds
+/// by construction.
+inline constexpr double tether_share = 0.965;
+/// Developability options of a design whose membrane approximates target
+/// within delta (a fraction of target's bbox diagonal): the stretch limits,
+/// the threads, and the tether to target.
+DevelopOptions develop_options(const DesignParams& params, const TriMesh& target, double delta);
 
 }  // namespace velum
