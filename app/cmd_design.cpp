@@ -71,6 +71,11 @@ void register_design(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   sub->add_option("--max-stretch-peak", p.max_max_stretch, "Allowed max edge stretch of the patterns (fraction)")
       ->capture_default_str();
+  sub->add_option("--bending-length", p.bending_length,
+                  "Bending length of the developability loop (fraction of the diagonal): larger keeps the membrane "
+                  "smoother and leaves more stretch; 0 lets it pleat")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
   sub->add_option("--w-anchor", p.w_anchor, "Cost of one anchor (paper eq. 3)")->capture_default_str();
   sub->add_option("--anchor-spacing", p.anchor_spacing, "Spacing of anchor candidates along patch sides (fraction)")
       ->capture_default_str();

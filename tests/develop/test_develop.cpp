@@ -1,4 +1,4 @@
-// The developability loop (paper section 4.2, Fig. 4) and its PBD projection.
+// The developability loop (paper section 4.2, Fig. 4) and its smoothness.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +8,6 @@
 #include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/develop/develop.hpp"
-#include "velum/develop/pbd.hpp"
 #include "velum/examples/shapes.hpp"
 
 namespace velum {
@@ -47,44 +46,13 @@ DevelopOptions tight_limits() {
   return o;
 }
 
-TEST(Pbd, DihedralGradientMatchesFiniteDifferences) {
-  const Vec3 a(0, 0, 0), b(1, 0.1, 0), c(0.4, 0.9, 0.2), d(0.6, -0.8, 0.5);
-  Vec3 g[4];
-  ASSERT_TRUE(dihedral_angle_gradient(a, b, c, d, g));
-  Vec3 p[4] = {a, b, c, d};
-  const double h = 1e-6;
-  for (int k = 0; k < 4; ++k)
-    for (int i = 0; i < 3; ++i) {
-      Vec3 q[4] = {p[0], p[1], p[2], p[3]}, r[4] = {p[0], p[1], p[2], p[3]};
-      q[k](i) += h;
-      r[k](i) -= h;
-      const double fd = (dihedral_angle(q[0], q[1], q[2], q[3]) - dihedral_angle(r[0], r[1], r[2], r[3])) / (2 * h);
-      EXPECT_NEAR(g[k](i), fd, 1e-6) << "vertex " << k << " coordinate " << i;
-    }
+TEST(Smoothness, DihedralAngleSignAndSize) {
   // Flat hinge: angle 0. Face (a,b,c) has normal +z; folding the wing d down
   // (a ridge) is positive, up (a valley) negative, by atan(0.3 / 1).
+  const Vec3 a(0, 0, 0);
   EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0)), 0.0, 1e-15);
   EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, -0.3)), std::atan(0.3), 1e-12);
   EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0.3)), -std::atan(0.3), 1e-12);
-}
-
-TEST(Pbd, DistanceConstraintsReachRestLengthsAndAnchorsStay) {
-  TriMesh m = make_grid(6, 6);
-  const Topology t = build_topology(m);
-  std::vector<DistanceConstraint> dc;
-  for (int e = 0; e < t.num_edges(); ++e)
-    dc.push_back({t.edges(e, 0), t.edges(e, 1), 0.97 * (m.V.row(t.edges(e, 0)) - m.V.row(t.edges(e, 1))).norm()});
-  std::vector<double> w(m.num_vertices(), 1.0);
-  w[0] = 0;
-  Eigen::MatrixX3d X = m.V;
-  PbdOptions o;
-  o.iterations = 300;
-  o.bending_stiffness = 0;
-  pbd_project(X, w, dc, {}, nullptr, o);
-  double worst = 0;
-  for (const auto& c : dc) worst = std::max(worst, std::abs((X.row(c.a) - X.row(c.b)).norm() / c.rest - 1));
-  EXPECT_LT(worst, 1e-3);
-  EXPECT_EQ(X.row(0), m.V.row(0));
 }
 
 TEST(Develop, DevelopableInputNeedsNoRound) {
@@ -104,9 +72,11 @@ TEST(Develop, DevelopableInputNeedsNoRound) {
   }
 }
 
-// Dome as one patch: ~6.5% Max D initially. With a tight limit (0.4% / 1.2%)
-// the loop must cut Max D at least 5x, end within the limit and keep the
-// vertices within delta_max = 2% of the diagonal.
+// Dome as one patch, untethered: ~6.5% Max D initially. With a tight limit
+// (0.4% / 1.2%) a smooth surface cannot get there (the first version's PBD
+// did, by pleating), but the loop must still cut Max D at least 2x and Avg D
+// at least 2x, and say honestly whether the result is smooth: converged is
+// false unless the patch is both within the limits and smooth.
 TEST(Develop, DomePatchBecomesNearlyDevelopable) {
   const DomeCase dome;
   const TriMesh& m = dome.m;
@@ -118,13 +88,12 @@ TEST(Develop, DomePatchBecomesNearlyDevelopable) {
   ASSERT_EQ(r.patches.size(), 1u);
   const PatchMap& p = r.patches[0];
   EXPECT_TRUE(p.bijective) << p.message;
-  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(r.converged, p.within_limit && p.smoothness.smooth);
   EXPECT_GT(p.max_d_initial, 3.0);
-  EXPECT_GE(p.max_d_initial / p.max_d, 5.0) << p.max_d_initial << " -> " << p.max_d;
-  EXPECT_LE(p.avg_d, 0.4);
-  EXPECT_LE(p.max_d, 1.2);
+  EXPECT_GE(p.max_d_initial / p.max_d, 2.0) << p.max_d_initial << " -> " << p.max_d;
+  EXPECT_GE(p.avg_d_initial / p.avg_d, 2.0) << p.avg_d_initial << " -> " << p.avg_d;
   EXPECT_GT(r.iterations, 0);
-  EXPECT_LT(r.max_displacement, 2.0);
+  EXPECT_LT(r.max_displacement, 10.0);
   EXPECT_GT(r.max_displacement, 0.0);
   EXPECT_LE(r.mean_displacement, r.max_displacement);
   for (int v : anchors) EXPECT_EQ(r.V.row(v), m.V.row(v)) << "anchor " << v;
@@ -203,21 +172,6 @@ TEST(Develop, NonDiskPatchIsReported) {
   EXPECT_EQ(r.iterations, 0);
   EXPECT_THROW(develop(m, t, Eigen::VectorXi::Zero(3), {}), InvalidInputError);
   EXPECT_THROW(develop(m, t, Eigen::VectorXi::Zero(m.num_faces()), {m.num_vertices()}), InvalidInputError);
-}
-
-TEST(Develop, PullLimitsDrift) {
-  const TriMesh m = make_example("dome", 12);
-  const Topology t = build_topology(m);
-  const Eigen::VectorXi fp = Eigen::VectorXi::Zero(m.num_faces());
-  DevelopOptions o;
-  o.max_iterations = 3;
-  o.max_avg_stretch = 0.001;
-  o.max_max_stretch = 0.003;
-  const DevelopResult free = develop(m, t, fp, boundary_anchors(t, 4), o);
-  o.pull_stiffness = 0.5;
-  const DevelopResult pulled = develop(m, t, fp, boundary_anchors(t, 4), o);
-  EXPECT_LT(pulled.max_displacement, free.max_displacement);
-  EXPECT_LT(pulled.mean_displacement, free.mean_displacement);
 }
 
 // The tether is a hard bound: with radius r around the input, no free vertex

@@ -12,29 +12,28 @@
 #include "velum/core/geometry.hpp"
 #include "velum/develop/distortion.hpp"
 #include "velum/develop/patches.hpp"
+#include "velum/physics/shell.hpp"
 
 namespace velum {
 
 namespace {
 
-// Unique local edges (i < j) of a patch.
-std::vector<std::pair<int, int>> local_edges(const Eigen::MatrixX3i& F) {
-  std::vector<std::pair<int, int>> e;
-  e.reserve(3 * F.rows());
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = F(f, k), b = F(f, (k + 1) % 3);
-      e.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  std::sort(e.begin(), e.end());
-  e.erase(std::unique(e.begin(), e.end()), e.end());
-  return e;
-}
-
-int third_vertex(const Eigen::MatrixX3i& F, int f, int a, int b) {
-  for (int k = 0; k < 3; ++k)
-    if (F(f, k) != a && F(f, k) != b) return F(f, k);
-  return -1;
+// #F by 6 rest corners of every face: its corners in its patch's flat map,
+// or the face laid flat as it is in X when the patch has no usable map (it
+// then keeps its shape in the relaxation).
+Eigen::MatrixXd flat_rest(const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F, const std::vector<PatchSubmesh>& subs,
+                          const std::vector<FlattenResult>& flat) {
+  Eigen::MatrixXd rest = isometric_rest(X, F);
+  for (size_t p = 0; p < subs.size(); ++p) {
+    const FlattenResult& fr = flat[p];
+    if (!fr.disk || !fr.locally_injective || fr.uv.rows() != static_cast<int>(subs[p].vertices.size())) continue;
+    for (int lf = 0; lf < subs[p].F.rows(); ++lf)
+      for (int k = 0; k < 3; ++k) {
+        rest(subs[p].faces[lf], 2 * k) = fr.uv(subs[p].F(lf, k), 0);
+        rest(subs[p].faces[lf], 2 * k + 1) = fr.uv(subs[p].F(lf, k), 1);
+      }
+  }
+  return rest;
 }
 
 }  // namespace
@@ -46,11 +45,12 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     throw InvalidInputError("develop: the topology (" + std::to_string(topo.num_vertices) + " vertices, " +
                             std::to_string(topo.num_faces) + " faces) does not match the membrane (" +
                             std::to_string(nv) + ", " + std::to_string(nf) + ")");
-  std::vector<double> inv_mass(nv, 1.0);
-  for (int v : fixed_vertices) {
+  for (int v : fixed_vertices)
     if (v < 0 || v >= nv) throw InvalidInputError("develop: fixed vertex " + std::to_string(v) + " is out of range");
-    inv_mass[v] = 0.0;
-  }
+  if (opt.smoothness_target.rows() > 0 && opt.smoothness_target.rows() != nv)
+    throw InvalidInputError("develop: smoothness_target has " + std::to_string(opt.smoothness_target.rows()) +
+                            " rows for " + std::to_string(nv) + " vertices");
+  if (!(opt.bending_length >= 0)) throw InvalidInputError("develop: bending_length must be >= 0");
   const bool tethered = opt.tether_radius > 0 && opt.tether_centres.rows() > 0;
   if (!(opt.tether_radius >= 0)) throw InvalidInputError("develop: tether_radius must be >= 0");
   if (tethered && opt.tether_centres.rows() != nv)
@@ -103,32 +103,32 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     res.patches[p].max_d_initial = flat[p].distortion.max_d;
   }
 
-  // Constraints that do not change: bending on every interior edge of the
-  // welded mesh, target = the membrane's dihedral angle.
-  std::vector<BendingConstraint> bending;
-  bending.reserve(topo.num_edges());
-  for (int e = 0; e < topo.num_edges(); ++e) {
-    if (topo.edge_faces(e, 1) < 0) continue;
-    BendingConstraint c;
-    c.a = topo.edges(e, 0);
-    c.b = topo.edges(e, 1);
-    c.c = third_vertex(membrane.F, topo.edge_faces(e, 0), c.a, c.b);
-    c.d = third_vertex(membrane.F, topo.edge_faces(e, 1), c.a, c.b);
-    if (c.c < 0 || c.d < 0) continue;
-    const Eigen::MatrixX3d& M = membrane.V;
-    c.rest_angle = dihedral_angle(M.row(c.a), M.row(c.b), M.row(c.c), M.row(c.d));
-    bending.push_back(c);
+  // The shell that relaxes the welded membrane: anchors fixed, bending
+  // measured from the membrane, tethered (physics/shell.hpp).
+  ShellModel shell;
+  shell.F = membrane.F;
+  shell.fixed = fixed_vertices;
+  ShellOptions so;
+  so.max_iterations = opt.shell_iterations;
+  so.bending_weight = std::pow(opt.bending_length * res.diagonal, 2);
+  if (so.bending_weight > 0) {
+    shell.bending = bending_operator(membrane.V, membrane.F);
+    shell.bending_reference = membrane.V;
   }
-  std::vector<std::vector<std::pair<int, int>>> pedges(np);
-  for (int p = 0; p < np; ++p) pedges[p] = local_edges(subs[p].F);
-
-  PbdOptions pbd;
-  pbd.iterations = opt.pbd_iterations;
-  pbd.distance_stiffness = opt.distance_stiffness;
-  pbd.bending_stiffness = opt.bending_stiffness;
-  pbd.bending_interval = opt.bending_interval;
-  pbd.pull_stiffness = opt.pull_stiffness;
-  pbd.tether_radius = tethered ? opt.tether_radius : 0.0;
+  SpdSolver smoother(SolverBackend::Cholmod);
+  Eigen::VectorXd mass;
+  const bool follow = so.bending_weight > 0 && opt.bending_smoothing > 0;
+  if (follow) {
+    const Eigen::SparseMatrix<double> L = cotan_laplacian(membrane.V, membrane.F, &mass);
+    const double t2 = std::pow(opt.bending_smoothing * res.diagonal, 2);
+    Eigen::SparseMatrix<double> A = -t2 * L;
+    A += Eigen::SparseMatrix<double>(mass.asDiagonal());
+    smoother.compute(A);
+  }
+  if (tethered) {
+    shell.tether_centres = opt.tether_centres;
+    shell.tether_radius = opt.tether_radius;
+  }
 
   // How far the patches still are from the limits (0 when all are within).
   auto excess = [&]() {
@@ -142,25 +142,17 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   };
   std::vector<double> excess_history{excess()};
 
-  std::vector<DistanceConstraint> distance;
   for (int round = 1; round <= opt.max_iterations; ++round) {
     bool pending = false;
     for (int p = 0; p < np; ++p) pending = pending || (flat[p].disk && flat[p].uv.rows() > 0 && !within(p));
     if (!pending) break;
-    // Rest lengths: one constraint per patch edge (a seam edge gets one per
-    // side). Patches without a usable map keep their current lengths.
-    distance.clear();
-    for (int p = 0; p < np; ++p) {
-      const bool usable = flat[p].disk && flat[p].locally_injective;
-      for (const auto& [i, j] : pedges[p]) {
-        DistanceConstraint c;
-        c.a = subs[p].vertices[i];
-        c.b = subs[p].vertices[j];
-        c.rest = usable ? (flat[p].uv.row(i) - flat[p].uv.row(j)).norm() : (X.row(c.a) - X.row(c.b)).norm();
-        distance.push_back(c);
-      }
-    }
-    pbd_project(X, inv_mass, distance, bending, &membrane.V, pbd, tethered ? &opt.tether_centres : nullptr);
+    shell.rest = flat_rest(X, membrane.F, subs, flat);
+    if (follow)
+      shell.bending_reference =
+          membrane.V + Eigen::MatrixX3d(smoother.solve(mass.asDiagonal() * (X - membrane.V)));
+    const ShellResult sr = solve_shell(shell, X, so);
+    X = sr.X;
+    res.shell_iterations += sr.iterations;
     flatten_all(true);
     res.iterations = round;
     double worst = 0;
@@ -186,6 +178,8 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
 
   // Final statistics.
   res.V = X;
+  res.smoothness = measure_smoothness(X, opt.smoothness_target.rows() > 0 ? opt.smoothness_target : membrane.V,
+                                      membrane.F, topo, face_patch, opt.smoothness, membrane.V);
   const double diag = res.diagonal > 0 ? res.diagonal : 1.0;
   Eigen::VectorXd disp = (X - membrane.V).rowwise().norm() * (100.0 / diag);
   res.max_displacement = nv > 0 ? disp.maxCoeff() : 0;
@@ -207,6 +201,8 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     pm.boundary_crossings = fr.boundary_crossings;
     pm.message = fr.message;
     pm.within_limit = within(p);
+    if (pm.id >= 0 && pm.id < static_cast<int>(res.smoothness.patches.size()))
+      pm.smoothness = res.smoothness.patches[pm.id];
     pm.iterations = met[p] >= 0 ? met[p] : res.iterations;
     const Eigen::MatrixX3d P = subs[p].positions(X);
     for (int f = 0; f < pm.F.rows(); ++f)
@@ -229,7 +225,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
       pm.mean_displacement += disp(g);
     }
     if (!pm.vertices.empty()) pm.mean_displacement /= static_cast<double>(pm.vertices.size());
-    res.converged = res.converged && pm.bijective && pm.within_limit;
+    res.converged = res.converged && pm.bijective && pm.within_limit && pm.smoothness.smooth;
   }
   if (counted > 0) {
     res.avg_d_initial = s0 / counted;

@@ -1,10 +1,14 @@
 #pragma once
 // The developability loop (paper section 4.2 and Fig. 4; DESIGN.md
-// "Flattening"): flatten every patch (Tutte + flip-free ARAP), take the 2D
-// edge lengths as rest lengths, relax the welded 3D membrane with
-// position-based dynamics (distance + bending constraints, anchors fixed),
-// re-flatten warm-started, repeat until every patch's edge stretch is within
-// the limit or an iteration cap.
+// "Flattening"): flatten every patch (Tutte + flip-free ARAP), take each flat
+// triangle as the rest shape of its 3D triangle, relax the welded 3D
+// membrane to the minimum of stretch against those rest shapes + a
+// thin-shell bending energy measured from the smooth membrane (anchors
+// fixed, tethered to the target; physics/shell.hpp), re-flatten
+// warm-started, repeat until every patch's edge stretch is within the limit
+// or an iteration cap. The bending term keeps the surface smooth: a patch
+// that cannot be made nearly developable without pleats stays beyond the
+// stretch limit (and refinement gives it a seam) instead of crumpling.
 #include <string>
 #include <vector>
 
@@ -13,7 +17,7 @@
 #include "velum/core/mesh.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/develop/flatten.hpp"
-#include "velum/develop/pbd.hpp"
+#include "velum/physics/smoothness.hpp"
 
 namespace velum {
 
@@ -22,7 +26,7 @@ struct DevelopOptions {
   double max_avg_stretch = 0.01;
   /// Limit on the max edge stretch of a patch (fraction; default 3%).
   double max_max_stretch = 0.03;
-  /// Cap on the rounds of (PBD relaxation + re-flatten). 0 = flatten only.
+  /// Cap on the rounds of (shell relaxation + re-flatten). 0 = flatten only.
   int max_iterations = 20;
   /// Stop early when the patches beyond the limits got closer to them by
   /// less than stall_improvement (relative, summed excess over the limits)
@@ -39,18 +43,20 @@ struct DevelopOptions {
   int rearap_iterations = 60;
   /// Relative energy decrease below which ARAP stops.
   double arap_tolerance = 1e-7;
-  /// Gauss-Seidel sweeps of the PBD relaxation per round.
-  int pbd_iterations = 100;
-  /// PBD stiffness of the rest-length constraints, per round, in [0,1].
-  double distance_stiffness = 1.0;
-  /// PBD stiffness of the dihedral-angle constraints (targets = the input
-  /// membrane's angles), per round, in [0,1].
-  double bending_stiffness = 0.05;
-  /// Bending is projected on every bending_interval-th PBD sweep (PbdOptions).
-  int bending_interval = 4;
-  /// Soft pull of free vertices towards their membrane positions, per round,
-  /// in [0,1]; limits drift. 0 = off.
-  double pull_stiffness = 0.0;
+  /// Local/global iterations of the shell relaxation per round.
+  int shell_iterations = 30;
+  /// Bending length of the shell relaxation, a fraction of the membrane's
+  /// bbox diagonal: the bending weight is its square (physics/shell.hpp).
+  /// Larger keeps the surface closer to the membrane's smooth shape and
+  /// leaves more stretch; 0 turns bending off (the surface may pleat).
+  double bending_length = 0.001;
+  /// > 0: the bending reference follows the relaxed surface at scales above
+  /// this length (a fraction of the diagonal): each round it is the
+  /// membrane plus the displacement so far, diffused over this length. Only
+  /// the ripples finer than it then cost bending, and the patch-wide change
+  /// of shape that developability needs is free. 0 = the reference is the
+  /// membrane.
+  double bending_smoothing = 0.02;
   /// Hard bound on where the relaxation may take a free vertex: within
   /// tether_radius of its row in tether_centres (#V by 3, e.g. the target
   /// surface the membrane approximates). Empty centres or radius 0 = off.
@@ -61,6 +67,11 @@ struct DevelopOptions {
   /// stay, at their membrane positions; the bending targets and the
   /// displacements are measured from the membrane whatever the start.
   Eigen::MatrixX3d initial_positions;
+  /// Smoothness of the result is measured against this shape (#V by 3, e.g.
+  /// the target) and the membrane (develop/smoothness.hpp); empty = the
+  /// membrane alone.
+  Eigen::MatrixX3d smoothness_target;
+  SmoothnessOptions smoothness;
   /// Threads for the per-patch flattening; 0 = all hardware threads. The
   /// result does not depend on it.
   int threads = 0;
@@ -78,6 +89,7 @@ struct PatchMap {
   bool disk = false;
   bool bijective = false;      ///< disk, no flipped triangle, boundary not self-overlapping
   bool within_limit = false;   ///< final avg_d / max_d within the stretch limits
+  SmoothnessStats smoothness;  ///< bends of the final surface vs the target and the membrane
   int flipped = 0;
   int boundary_crossings = 0;
   int iterations = 0;          ///< rounds until within the limit (the cap when never)
@@ -93,12 +105,14 @@ struct DevelopResult {
   Eigen::MatrixX3d V;                ///< #V by 3 membrane after the loop
   std::vector<PatchMap> patches;     ///< ordered by patch id
   int iterations = 0;                ///< rounds done
-  bool converged = false;            ///< every patch bijective and within the limit
+  bool converged = false;            ///< every patch bijective, within the limit and smooth
   bool stalled = false;              ///< stopped early: no progress towards the limits (DevelopOptions::stall_rounds)
   double avg_d_initial = 0, max_d_initial = 0;  ///< over all triangles, percent
   double avg_d = 0, max_d = 0;                  ///< over all triangles, percent
   double max_displacement = 0, mean_displacement = 0;  ///< over all vertices, % of diagonal
   double diagonal = 0;               ///< bbox diagonal of the input membrane
+  SmoothnessResult smoothness;       ///< of V against DevelopOptions::smoothness_target and the membrane
+  int shell_iterations = 0;          ///< local/global iterations over all rounds
 };
 
 /// Runs the developability loop on membrane (V #V by 3, F #F by 3) with its

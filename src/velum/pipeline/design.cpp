@@ -32,6 +32,8 @@ void validate(const DesignParams& p) {
   if (!(p.max_max_stretch >= p.max_avg_stretch && p.max_max_stretch < 1))
     bad("max_max_stretch must be in [max_avg_stretch, 1)");
   if (!(p.w_anchor >= 0)) bad("w_anchor must be >= 0");
+  if (!(p.bending_length >= 0 && p.bending_length < 1)) bad("bending_length must be in [0, 1)");
+  if (!(p.bending_smoothing >= 0 && p.bending_smoothing < 1)) bad("bending_smoothing must be in [0, 1)");
   if (!(p.anchor_spacing > 0 && p.anchor_spacing < 1)) bad("anchor_spacing must be in (0, 1)");
   if (p.num_seeds < 1 || p.num_seeds > 100000) bad("num_seeds must be in [1, 100000]");
   if (p.max_paths < 0) bad("max_paths must be >= 0");
@@ -181,7 +183,8 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     v.avg_d = map.avg_d;
     v.max_d = map.max_d;
     v.max_error = patch_err[i];
-    v.solved = v.topology_ok && v.bijective && v.max_error <= vertex_delta && map.within_limit;
+    v.smoothness = map.smoothness;
+    v.solved = v.topology_ok && v.bijective && v.max_error <= vertex_delta && map.within_limit && v.smoothness.smooth;
     ev.all_solved = ev.all_solved && v.solved;
   }
   ev.time_s = seconds_since(t0);
@@ -197,18 +200,20 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
 
 // Why the unsolved patches of a developed evaluation fail, for the progress line.
 std::string unsolved_reasons(const Evaluation& ev) {
-  int topology = 0, flips = 0, error = 0, stretch = 0;
+  int topology = 0, flips = 0, error = 0, stretch = 0, creased = 0;
   for (const auto& v : ev.patches) {
     if (v.solved) continue;
     if (!v.topology_ok) ++topology;
     else if (!v.bijective) ++flips;
     else if (v.max_error > vertex_share * ev.delta) ++error;
+    else if (!v.smoothness.smooth) ++creased;
     else ++stretch;
   }
-  if (topology + flips + error + stretch == 0) return "";
+  if (topology + flips + error + stretch + creased == 0) return "";
   std::string s = "; unsolved:";
   if (error) s += " " + std::to_string(error) + " beyond delta";
   if (stretch) s += " " + std::to_string(stretch) + " stretch";
+  if (creased) s += " " + std::to_string(creased) + " creased";
   if (flips) s += " " + std::to_string(flips) + " not bijective";
   if (topology) s += " " + std::to_string(topology) + " not disks";
   return s;
@@ -480,6 +485,8 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     }
     result.summary.delta_pct = 100.0 * ev.delta;
     result.summary.equilibrium_residual = ev.membrane.residual;
+    result.summary.smoothness = ev.develop.smoothness.surface;
+    result.summary.crease_threshold_deg = ev.develop.smoothness.crease_threshold_deg;
     result.summary.max_displacement_pct = ev.develop.max_displacement;
     result.summary.avg_distortion_pct = ev.develop.avg_d;
     result.summary.max_distortion_pct = ev.develop.max_d;

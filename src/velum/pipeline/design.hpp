@@ -34,6 +34,11 @@ struct DesignParams {
   /// Edge-stretch limits of the flat patterns (fractions): mean and max over triangles.
   double max_avg_stretch = 0.01;
   double max_max_stretch = 0.03;
+  /// Smoothness of the developability loop (DevelopOptions): the bending
+  /// length and the scale above which the bending reference follows the
+  /// surface, fractions of the bbox diagonal.
+  double bending_length = 0.001;
+  double bending_smoothing = 0.02;
   /// Anchor problem (paper eq. 3-5).
   double w_anchor = 10.0;
   double anchor_spacing = 0.05;
@@ -88,7 +93,8 @@ struct PatchVerdict {
   bool bijective = false;
   double avg_d = 0, max_d = 0;   ///< percent
   double max_error = 0;          ///< max vertex deviation after developability, fraction of the diagonal
-  bool solved = false;
+  SmoothnessStats smoothness;    ///< bends of the developed surface vs the target (develop/smoothness.hpp)
+  bool solved = false;           ///< topology_ok, bijective, within delta, within the stretch limits and smooth
   std::string message;           ///< why the flat map is not bijective (empty when it is)
 };
 
@@ -130,6 +136,8 @@ struct DesignSummary {
   double seam_length = 0;                              ///< bbox diagonals
   bool all_patches_valid = false;
   double equilibrium_residual = 0;
+  SmoothnessStats smoothness;                          ///< of the final membrane vs the target (all interior edges)
+  double crease_threshold_deg = 0;                     ///< bend above which an edge counts as creased
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)

@@ -194,6 +194,9 @@ DevelopOptions develop_options(const DesignParams& p, const TriMesh& target, dou
   o.threads = p.threads;
   o.tether_centres = target.V;
   o.tether_radius = tether_share * delta * bbox_diagonal(target.V);
+  o.smoothness_target = target.V;
+  o.bending_length = p.bending_length;
+  o.bending_smoothing = p.bending_smoothing;
   return o;
 }
 

@@ -33,6 +33,8 @@ json params_json(const DesignParams& p) {
       {"membrane_share", p.membrane_share},
       {"max_avg_stretch", p.max_avg_stretch},
       {"max_max_stretch", p.max_max_stretch},
+      {"bending_length", p.bending_length},
+      {"bending_smoothing", p.bending_smoothing},
       {"w_anchor", p.w_anchor},
       {"anchor_spacing", p.anchor_spacing},
       {"ground", ground_name(p.ground)},
@@ -84,6 +86,19 @@ Eigen::Vector3i patch_color(int i) {
   return {int(std::lround(255 * (r + m))), int(std::lround(255 * (g + m))), int(std::lround(255 * (b + m)))};
 }
 
+json smoothness_json(const SmoothnessStats& s) {
+  return {{"smooth", s.smooth},
+          {"mean_bend_deg", s.mean_deg},
+          {"p99_bend_deg", s.p99_deg},
+          {"max_bend_deg", s.max_deg},
+          {"reference_mean_bend_deg", s.reference_mean_deg},
+          {"reference_p99_bend_deg", s.reference_p99_deg},
+          {"mean_limit_deg", s.mean_limit_deg},
+          {"creased_edges", s.creased},
+          {"interior_edges", s.edges},
+          {"creased_share", s.crease_share}};
+}
+
 json summary_json(const DesignSummary& s) {
   return {
       {"patches", s.patches},
@@ -96,6 +111,8 @@ json summary_json(const DesignSummary& s) {
       {"seam_length", s.seam_length},
       {"all_patches_valid", s.all_patches_valid},
       {"equilibrium_residual", s.equilibrium_residual},
+      {"smoothness", smoothness_json(s.smoothness)},
+      {"crease_threshold_deg", s.crease_threshold_deg},
       {"max_displacement_pct", s.max_displacement_pct},
       {"paths_inserted", s.paths_inserted},
       {"paths_final", s.paths_final},
@@ -118,6 +135,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
                        {"avg_distortion_pct", p.avg_d},
                        {"max_distortion_pct", p.max_d},
                        {"max_error_pct", 100.0 * p.max_error},
+                       {"smoothness", smoothness_json(p.smoothness)},
                        {"message", p.message}});
   json anchors = json::array();
   for (const auto& a : r.anchors)

@@ -25,6 +25,8 @@ nlohmann::json design_json(const DesignResult& r, const DesignInput& input, cons
 
 /// The "summary" object of design.json.
 nlohmann::json summary_json(const DesignSummary& s);
+/// The smoothness block of design.json (summary.smoothness, patches[].smoothness).
+nlohmann::json smoothness_json(const SmoothnessStats& s);
 
 /// Deterministic distinct colour of patch i (RGB 0..255).
 Eigen::Vector3i patch_color(int i);

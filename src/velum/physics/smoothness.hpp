@@ -1,0 +1,76 @@
+#pragma once
+// Smoothness of a surface against its target (DESIGN.md "Metrics":
+// Smoothness; the gate of a solved patch in "Verdict and refinement").
+// A tensioned fabric is smooth: pleats and folds that let a patch reach a
+// low stretch within delta would be pulled out by the prestress, so the
+// flat pattern would not take the reported shape.
+//
+// The measure is the bend of every interior edge: the angle between the
+// normals of its two faces, in degrees (0 = flat hinge), compared with the
+// edge's reference bend: its bend in the target or, when larger, in the
+// membrane in equilibrium (the shape the prestressed fabric takes between
+// its anchors, pointed at each anchor as every tent is: physics, not a
+// pleat). The rule, with the defaults below: an edge is creased when it
+// bends more than
+//   max(crease_min_deg, crease_p99_factor x the 99th percentile reference bend)
+// and more than its own reference bend plus crease_allowance_deg (a crease
+// the target already has, such as a groin, is not one the relaxation made).
+// A set of edges (a patch: its interior edges and its seam edges; the whole
+// surface: all interior edges) is smooth when
+//   creased share <= max_crease_share   and
+//   mean bend <= mean_factor x the mean reference bend of the same edges + mean_slack_deg.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "velum/core/mesh.hpp"
+#include "velum/core/topology.hpp"
+
+namespace velum {
+
+struct SmoothnessOptions {
+  double crease_min_deg = 20.0;
+  double crease_p99_factor = 2.0;
+  double crease_allowance_deg = 5.0;
+  double max_crease_share = 0.005;
+  double mean_factor = 1.5;
+  double mean_slack_deg = 0.5;
+};
+
+/// Bend statistics of one set of edges, in degrees.
+struct SmoothnessStats {
+  int edges = 0;                ///< interior edges measured
+  int creased = 0;              ///< of them, creased by the rule
+  double crease_share = 0;      ///< creased / edges
+  double mean_deg = 0, p99_deg = 0, max_deg = 0;   ///< of the surface
+  double reference_mean_deg = 0, reference_p99_deg = 0;  ///< reference bends, same edges
+  double mean_limit_deg = 0;    ///< mean_factor x reference_mean_deg + mean_slack_deg
+  bool smooth = true;
+};
+
+struct SmoothnessResult {
+  SmoothnessStats surface;              ///< all interior edges
+  std::vector<SmoothnessStats> patches; ///< by patch id (0 .. max id); empty without face_patch
+  double crease_threshold_deg = 0;      ///< max(crease_min_deg, crease_p99_factor x reference p99)
+  Eigen::VectorXd bend_deg;             ///< #E bend of each edge of V (0 on boundary edges)
+  Eigen::VectorXd reference_bend_deg;   ///< #E reference bend of each edge
+};
+
+/// Angle between the normals of faces (a, b, c) and (b, a, d) on the hinge
+/// a-b, signed (positive when d lies below the plane of a, b, c), radians.
+double dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
+/// #E bend of each interior edge of (V, topology's faces F), degrees; 0 on
+/// boundary edges and at degenerate faces.
+Eigen::VectorXd edge_bends_deg(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, const Topology& topology);
+
+/// Measures V (#V by 3) against target_V and, when given, the membrane
+/// (#V by 3, or empty: the target alone), all with connectivity F and
+/// topology; face_patch (#F, or empty) gives the per-patch statistics.
+/// Throws InvalidInputError for mismatched sizes.
+SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::MatrixX3d& target_V,
+                                    const Eigen::MatrixX3i& F, const Topology& topology,
+                                    const Eigen::VectorXi& face_patch = {}, const SmoothnessOptions& options = {},
+                                    const Eigen::MatrixX3d& membrane_V = {});
+
+}  // namespace velum
