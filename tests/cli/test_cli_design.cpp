@@ -15,6 +15,7 @@
 #include "velum/examples/shapes.hpp"
 #include "velum/mesh/distance.hpp"
 #include "velum/mesh/surface.hpp"
+#include "velum/physics/smoothness.hpp"
 
 namespace fs = std::filesystem;
 using namespace velum;
@@ -152,9 +153,28 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   EXPECT_LE(s.at("paths_final").get<int>(), s.at("paths_inserted").get<int>()) << name;
   for (const char* f : {"layout.ply", "seams.obj", "anchors.csv", "patterns.svg", "patterns.dxf", "patterns.pdf"})
     EXPECT_TRUE(fs::exists(dir / f)) << name << " " << f;
+  // Smooth (no pleats): the summary and every patch pass the rule, and the
+  // mean bend re-measured on membrane.obj is the one reported.
+  const auto& sm = s.at("smoothness");
+  EXPECT_TRUE(sm.at("smooth").get<bool>()) << name;
+  EXPECT_LE(sm.at("creased_share").get<double>(), 0.005) << name;
+  EXPECT_LE(sm.at("mean_bend_deg").get<double>(), sm.at("mean_limit_deg").get<double>()) << name;
+  for (const auto& p : j.at("patches")) EXPECT_TRUE(p.at("smoothness").at("smooth").get<bool>()) << name;
+  const DesignObj obj = read_design_obj(dir / "membrane.obj");
+  const Topology topo = build_topology(obj.mesh);
+  const Eigen::VectorXd bends = edge_bends_deg(obj.mesh.V, obj.mesh.F, topo);
+  double sum = 0;
+  int interior = 0;
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (topo.edge_faces(e, 1) >= 0) {
+      sum += bends(e);
+      ++interior;
+    }
+  EXPECT_NEAR(sum / std::max(1, interior), sm.at("mean_bend_deg").get<double>(), 1e-3) << name;
   std::cerr << "[ design ] " << name << ": #P " << s["patches"] << " #A " << s["anchors"] << " MaxE "
             << m.max_error_pct << "% (delta " << delta_pct << "%) AvgD " << m.avg_d_pct << "% MaxD " << m.max_d_pct
-            << "% time " << s["time_s"] << " s\n";
+            << "% bend " << sm["mean_bend_deg"] << " deg (reference " << sm["reference_mean_bend_deg"] << ") time "
+            << s["time_s"] << " s\n";
 }
 
 }  // namespace

@@ -103,6 +103,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     res.patches[p].max_d_initial = flat[p].distortion.max_d;
   }
 
+  const Eigen::MatrixX3d& smooth_ref = opt.smoothness_target.rows() > 0 ? opt.smoothness_target : membrane.V;
   // The shell that relaxes the welded membrane: anchors fixed, bending
   // measured from the membrane, tethered (physics/shell.hpp).
   ShellModel shell;
@@ -111,8 +112,22 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   ShellOptions so;
   so.max_iterations = opt.shell_iterations;
   so.bending_weight = std::pow(opt.bending_length * res.diagonal, 2);
+  // Bending per vertex: L^T diag(scale / A) L with L, A of the membrane; the
+  // scale of a patch's vertices grows (x bending_growth per round, up to
+  // max_bending_scale) while that patch creases, so a patch stiffens only
+  // where it needs to.
+  Eigen::SparseMatrix<double> lap;
+  Eigen::VectorXd area;
+  Eigen::VectorXd patch_scale = Eigen::VectorXd::Ones(np);
+  auto assemble_bending = [&]() {
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(nv);
+    for (int p = 0; p < np; ++p)
+      for (int g : subs[p].vertices) w(g) = std::max(w(g), patch_scale(p));
+    shell.bending = lap.transpose() * w.cwiseQuotient(area).asDiagonal() * lap;
+  };
   if (so.bending_weight > 0) {
-    shell.bending = bending_operator(membrane.V, membrane.F);
+    lap = cotan_laplacian(membrane.V, membrane.F, &area);
+    assemble_bending();
     shell.bending_reference = membrane.V;
   }
   SpdSolver smoother(SolverBackend::Cholmod);
@@ -143,9 +158,22 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   std::vector<double> excess_history{excess()};
 
   for (int round = 1; round <= opt.max_iterations; ++round) {
-    bool pending = false;
-    for (int p = 0; p < np; ++p) pending = pending || (flat[p].disk && flat[p].uv.rows() > 0 && !within(p));
+    // Patches beyond the stretch limits, or within them but creased, need
+    // another round; a creased patch's bending is stiffened first.
+    const SmoothnessResult sm = measure_smoothness(X, smooth_ref, membrane.F, topo, face_patch, opt.smoothness,
+                                                   membrane.V);
+    bool pending = false, stiffened = false;
+    for (int p = 0; p < np; ++p) {
+      if (!flat[p].disk || flat[p].uv.rows() == 0) continue;
+      const bool creased = subs[p].id < static_cast<int>(sm.patches.size()) && !sm.patches[subs[p].id].smooth;
+      if (creased && so.bending_weight > 0 && patch_scale(p) < opt.max_bending_scale) {
+        patch_scale(p) = std::min(opt.max_bending_scale, patch_scale(p) * opt.bending_growth);
+        stiffened = true;
+      }
+      pending = pending || !within(p) || (creased && stiffened);
+    }
     if (!pending) break;
+    if (stiffened) assemble_bending();
     shell.rest = flat_rest(X, membrane.F, subs, flat);
     if (follow)
       shell.bending_reference =
@@ -178,8 +206,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
 
   // Final statistics.
   res.V = X;
-  res.smoothness = measure_smoothness(X, opt.smoothness_target.rows() > 0 ? opt.smoothness_target : membrane.V,
-                                      membrane.F, topo, face_patch, opt.smoothness, membrane.V);
+  res.smoothness = measure_smoothness(X, smooth_ref, membrane.F, topo, face_patch, opt.smoothness, membrane.V);
   const double diag = res.diagonal > 0 ? res.diagonal : 1.0;
   Eigen::VectorXd disp = (X - membrane.V).rowwise().norm() * (100.0 / diag);
   res.max_displacement = nv > 0 ? disp.maxCoeff() : 0;

@@ -57,6 +57,11 @@ struct DevelopOptions {
   /// of shape that developability needs is free. 0 = the reference is the
   /// membrane.
   double bending_smoothing = 0.02;
+  /// A patch that creases (smoothness rule) gets its bending weight
+  /// multiplied by bending_growth for the next round, up to
+  /// max_bending_scale x the base weight.
+  double bending_growth = 4.0;
+  double max_bending_scale = 64.0;
   /// Hard bound on where the relaxation may take a free vertex: within
   /// tether_radius of its row in tether_centres (#V by 3, e.g. the target
   /// surface the membrane approximates). Empty centres or radius 0 = off.

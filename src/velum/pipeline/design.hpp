@@ -31,9 +31,12 @@ struct DesignParams {
   /// Share of delta_max the anchor problem may use; the rest is left for the
   /// developability step (which moves vertices) and for sampling between vertices.
   double membrane_share = 0.8;
-  /// Edge-stretch limits of the flat patterns (fractions): mean and max over triangles.
+  /// Edge-stretch limits of the flat patterns (fractions): mean and max over
+  /// triangles. The max is 6%, not DESIGN.md's 3%: a smooth membrane keeps a
+  /// few triangles stretched at its anchors' cone points, which the first
+  /// version pleated away (README "Smoothness").
   double max_avg_stretch = 0.01;
-  double max_max_stretch = 0.03;
+  double max_max_stretch = 0.06;
   /// Smoothness of the developability loop (DevelopOptions): the bending
   /// length and the scale above which the bending reference follows the
   /// surface, fractions of the bbox diagonal.
