@@ -85,6 +85,14 @@ TEST(ReportHtml, ContainsTheTableOneRow) {
   for (double v : {s.avg_error_pct, s.max_error_pct, s.avg_distortion_pct, s.max_distortion_pct, s.delta_pct,
                    s.seam_length})
     EXPECT_NE(row.find("<td>" + fmt2(v) + "</td>"), std::string::npos) << v;
+  // The smoothness line gives the mean bend, its limit and the creased edges.
+  const std::string smooth = between(row, "<p id=\"velum-smoothness\">", "</p>");
+  ASSERT_FALSE(smooth.empty());
+  EXPECT_NE(smooth.find(s.smoothness.smooth ? "smooth" : "creased"), std::string::npos);
+  EXPECT_NE(smooth.find("mean bend " + fmt2(s.smoothness.mean_deg)), std::string::npos);
+  EXPECT_NE(smooth.find(std::to_string(s.smoothness.creased) + " of " + std::to_string(s.smoothness.edges)),
+            std::string::npos);
+  EXPECT_GT(s.smoothness.edges, 0);
   // Parameters and input are listed.
   EXPECT_NE(html().find("<td class=\"l\">max_paths</td><td class=\"l\">6</td>"), std::string::npos);
   EXPECT_NE(html().find("example:dome"), std::string::npos);

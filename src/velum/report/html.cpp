@@ -205,6 +205,14 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
     << fmt("%.3g", s.equilibrium_residual) << ", developability displacement max "
     << fmt("%.2f", s.max_displacement_pct) << "%, paths inserted " << s.paths_inserted << ", kept "
     << s.paths_final << ", working mesh vs input " << fmt("%.3f", s.working_mesh_distance_pct) << "%.</p>\n"
+    << "<p id=\"velum-smoothness\">Smoothness: " << (s.smoothness.smooth ? "smooth" : "<strong>creased</strong>")
+    << " &mdash; mean bend " << fmt("%.2f", s.smoothness.mean_deg) << "&deg; (reference "
+    << fmt("%.2f", s.smoothness.reference_mean_deg) << "&deg;, limit " << fmt("%.2f", s.smoothness.mean_limit_deg)
+    << "&deg;), p99 " << fmt("%.1f", s.smoothness.p99_deg) << "&deg;, max " << fmt("%.1f", s.smoothness.max_deg)
+    << "&deg;; " << s.smoothness.creased << " of " << s.smoothness.edges << " interior edges creased (bend over "
+    << fmt("%.1f", s.crease_threshold_deg)
+    << "&deg; and 5&deg; over the reference). The bend of an edge is the angle between its faces' normals; the "
+       "reference is the target's or, where larger, the equilibrium membrane's.</p>\n"
     << "</section>\n";
 
   // 3D view.
@@ -242,13 +250,16 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
   // Patches.
   o << "<section id=\"velum-patches\"><h2>Patches</h2>\n<div class=\"scroll\"><table>\n"
     << "<tr><th>patch</th><th>faces</th><th>corners</th><th>disk</th><th>bijective</th><th>Avg D %</th>"
-    << "<th>Max D %</th><th>max deviation %</th><th>solved</th></tr>\n";
+    << "<th>Max D %</th><th>max deviation %</th><th>mean bend &deg; (limit)</th><th>creased edges</th>"
+    << "<th>solved</th></tr>\n";
   for (const PatchVerdict& p : r.patch_verdicts)
     o << "<tr><td class=\"l\"><span style=\"display:inline-block;width:12px;height:12px;background:"
       << hex_color(p.id) << ";border:1px solid #666;margin-right:6px\"></span>P" << p.id << "</td><td>" << p.faces
       << "</td><td>" << p.corners << "</td><td>" << (p.topology_ok ? "yes" : "no") << "</td><td>"
       << (p.bijective ? "yes" : "no") << "</td><td>" << fmt("%.2f", p.avg_d) << "</td><td>" << fmt("%.2f", p.max_d)
-      << "</td><td>" << fmt("%.2f", 100.0 * p.max_error) << "</td><td>" << (p.solved ? "yes" : "no")
+      << "</td><td>" << fmt("%.2f", 100.0 * p.max_error) << "</td><td>" << fmt("%.2f", p.smoothness.mean_deg) << " ("
+      << fmt("%.2f", p.smoothness.mean_limit_deg) << ")</td><td>" << p.smoothness.creased << "</td><td>"
+      << (p.solved ? "yes" : "no")
       << "</td></tr>\n";
   o << "</table></div></section>\n";
 
