@@ -129,8 +129,9 @@ TEST(ReportHtml, MarkupIsBalanced) {
 
 TEST(ReportHtml, PicturesAreEmbeddedByteForByte) {
   const std::string& h = html();
-  EXPECT_EQ(count(h, "src=\"data:image/png;base64,"), 4u);
-  for (const char* name : {"preview-layout.png", "preview-error.png", "preview-distortion.png", "preview-patterns.png"}) {
+  EXPECT_EQ(count(h, "src=\"data:image/png;base64,"), 5u);
+  for (const char* name : {"preview-layout.png", "preview-error.png", "preview-distortion.png", "preview-smoothness.png",
+                           "preview-patterns.png"}) {
     const std::string marker = std::string("<img alt=\"") + name + "\" src=\"data:image/png;base64,";
     const size_t at = h.find(marker);
     ASSERT_NE(at, std::string::npos) << name;

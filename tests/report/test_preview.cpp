@@ -10,6 +10,8 @@
 
 #include "fixture.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
+#include "velum/core/topology.hpp"
 #include "velum/fabricate/patterns.hpp"
 #include "velum/pipeline/pattern_pieces.hpp"
 
@@ -73,7 +75,8 @@ void add_patterns(DesignResult& r, const double scale[2]) {
 
 TEST(Preview, FilesDecodeWithTheExpectedSizeAndAreNotBlank) {
   const PreviewFrame fr = preview_frame();
-  for (const char* name : {"preview-layout.png", "preview-error.png", "preview-distortion.png", "preview-patterns.png"}) {
+  for (const char* name : {"preview-layout.png", "preview-error.png", "preview-distortion.png", "preview-smoothness.png",
+                           "preview-patterns.png"}) {
     SCOPED_TRACE(name);
     const DecodedPng img = decode_png_file(report_dir() / name);
     ASSERT_TRUE(img.ok);
@@ -304,3 +307,39 @@ TEST(Preview, SameInputGivesTheSameBytes) {
   o.height = 200;
   EXPECT_EQ(encode_png(render_layout_preview(r, o)), encode_png(render_layout_preview(r, o)));
 }
+
+namespace {
+
+// The smoothness map is zero where the membrane bends as the target does and
+// picks out a crumpled spot: vertex noise of a third of an edge around one vertex.
+TEST(Preview, SmoothnessMapShowsOnlyTheCrumpledSpot) {
+  DesignResult r = small_design();
+  r.membrane = r.target;
+  EXPECT_LT(face_extra_bend_deg(r).maxCoeff(), 1e-9);
+  const Topology t = build_topology(r.target);
+  const Eigen::MatrixX3d N = vertex_normals(r.target);
+  const double h = mean_edge_length(r.target, t);
+  const Eigen::RowVector3d lo = r.target.V.row(r.target.F(0, 0));
+  const double reach = 0.15 * bbox_diagonal(r.target.V);
+  int moved = 0;
+  for (int v = 0; v < r.target.num_vertices(); ++v)
+    if ((r.target.V.row(v).head<2>() - lo.head<2>()).norm() < reach) {
+      r.membrane.V.row(v) += (v % 2 ? h / 3 : -h / 3) * N.row(v);
+      ++moved;
+    }
+  ASSERT_GT(moved, 5);
+  const Eigen::VectorXd b = face_extra_bend_deg(r);
+  int hot = 0, hot_far = 0;
+  for (int f = 0; f < b.size(); ++f) {
+    if (b[f] < 10) continue;
+    ++hot;
+    const Eigen::RowVector3d c = r.target.V.row(r.target.F(f, 0));
+    hot_far += (c.head<2>() - lo.head<2>()).norm() > reach + 2 * h;
+  }
+  EXPECT_GT(hot, 5);
+  EXPECT_EQ(hot_far, 0);
+  const RgbImage img = render_smoothness_preview(r);
+  EXPECT_EQ(img.width, 1600);
+}
+
+}  // namespace

@@ -33,8 +33,8 @@ struct SmoothnessOptions {
   double crease_p99_factor = 2.0;
   double crease_allowance_deg = 5.0;
   double max_crease_share = 0.005;
-  double mean_factor = 1.5;
-  double mean_slack_deg = 0.5;
+  double mean_factor = 1.25;
+  double mean_slack_deg = 0.25;
 };
 
 /// Bend statistics of one set of edges, in degrees.

@@ -1,5 +1,7 @@
 #include "velum/report/preview.hpp"
 
+#include "velum/physics/smoothness.hpp"
+
 #include <cairo.h>
 
 #include <algorithm>
@@ -49,8 +51,8 @@ void check_options(const PreviewOptions& o, const char* fn) {
   if (o.supersample < 1 || o.supersample > 4)
     throw InvalidInputError(std::string(fn) + ": supersample " + std::to_string(o.supersample) +
                             " outside [1, 4]");
-  if (!(o.error_red_pct > 0) || !(o.distortion_red_pct > 0))
-    throw InvalidInputError(std::string(fn) + ": error_red_pct and distortion_red_pct must be > 0");
+  if (!(o.error_red_pct > 0) || !(o.distortion_red_pct > 0) || !(o.bend_red_deg > 0))
+    throw InvalidInputError(std::string(fn) + ": error_red_pct, distortion_red_pct and bend_red_deg must be > 0");
   if (!std::isfinite(o.azimuth_deg) || !(std::fabs(o.elevation_deg) < 90))
     throw InvalidInputError(std::string(fn) + ": elevation_deg must be in (-90, 90)");
 }
@@ -380,9 +382,10 @@ void draw_header(cairo_t* cr, const PreviewFrame& fr, double unit, const std::st
   }
 }
 
-/// Heat colour bar in the footer from 0 to red_value, ticks every `step`.
+/// Heat colour bar in the footer from 0 to red_value, ticks every `step`,
+/// labelled in tick_unit.
 void draw_heat_legend(cairo_t* cr, const PreviewFrame& fr, double unit, double red_value, double step,
-                      const std::string& caption, const std::string& stats) {
+                      const std::string& caption, const std::string& stats, const std::string& tick_unit = "%") {
   const double x0 = fr.footer.x0 + 24 * unit, y0 = fr.footer.y0 + 26 * unit;
   const double w = 420 * unit, h = 16 * unit;
   const int n = 200;
@@ -402,7 +405,7 @@ void draw_heat_legend(cairo_t* cr, const PreviewFrame& fr, double unit, double r
     cairo_move_to(cr, x, y0 + h);
     cairo_line_to(cr, x, y0 + h + 4 * unit);
     cairo_stroke(cr);
-    const std::string label = (step < 1 ? fmt("%.1f", v) : fmt("%.0f", v)) + (i == ticks ? "%+" : "%");
+    const std::string label = (step < 1 ? fmt("%.1f", v) : fmt("%.0f", v)) + tick_unit + (i == ticks ? "+" : "");
     text(cr, x - 0.5 * text_width(cr, 12 * unit, label), y0 + h + 17 * unit, 12 * unit, label);
   }
   text(cr, x0 + w + 40 * unit, y0 + 0.8 * h, 14 * unit, stats);
@@ -901,6 +904,38 @@ RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& 
                       });
 }
 
+Eigen::VectorXd face_extra_bend_deg(const DesignResult& r) {
+  check_result(r, "face_extra_bend_deg");
+  const Topology t = build_topology(r.target);
+  const Eigen::VectorXd extra =
+      (edge_bends_deg(r.membrane.V, r.membrane.F, t) - edge_bends_deg(r.target.V, r.target.F, t)).cwiseMax(0.0);
+  Eigen::VectorXd face = Eigen::VectorXd::Zero(r.membrane.num_faces());
+  for (int e = 0; e < t.num_edges(); ++e)
+    for (int k = 0; k < 2; ++k)
+      if (t.edge_faces(e, k) >= 0) face(t.edge_faces(e, k)) = std::max(face(t.edge_faces(e, k)), extra(e));
+  return face;
+}
+
+RgbImage render_smoothness_preview(const DesignResult& r, const PreviewOptions& o) {
+  check_options(o, "render_smoothness_preview");
+  const Eigen::VectorXd b = face_extra_bend_deg(r);
+  Scene s = heat_scene(r);
+  s.face_colors.resize(b.size());
+  for (int f = 0; f < b.size(); ++f) s.face_colors[f] = heat_color(b[f] / o.bend_red_deg);
+  const SmoothnessStats& sm = r.summary.smoothness;
+  return render_scene(s, o, "smoothness: extra bend of the membrane over the target per triangle",
+                      [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
+                        draw_heat_legend(cr, fr, unit, o.bend_red_deg, o.bend_red_deg >= 10 ? 2.0 : 1.0,
+                                         "degrees (red = " + fmt("%g", o.bend_red_deg) + ")",
+                                         std::string(sm.smooth ? "smooth" : "CREASED") + ": mean bend " +
+                                             fmt("%.2f", sm.mean_deg) + " (reference " +
+                                             fmt("%.2f", sm.reference_mean_deg) + ", limit " +
+                                             fmt("%.2f", sm.mean_limit_deg) + ")  creased edges " +
+                                             std::to_string(sm.creased) + " of " + std::to_string(sm.edges),
+                                         "\u00b0");
+                      });
+}
+
 RgbImage render_patterns_preview(const DesignResult& r, const PreviewOptions& o, const PatternsResult* roll) {
   check_options(o, "render_patterns_preview");
   if (roll && !roll->patterns.empty()) return render_roll(*roll, o);
@@ -934,6 +969,9 @@ std::vector<PreviewFile> write_previews(const std::string& dir, const DesignResu
   files.push_back({"preview-distortion.png",
                    "Edge stretch of the flat patterns (red = " + fmt("%g", o.distortion_red_pct) + "%)",
                    encode_png(render_distortion_preview(r, o))});
+  files.push_back({"preview-smoothness.png",
+                   "Extra bend of the membrane over the target (degrees, red = " + fmt("%g", o.bend_red_deg) + ")",
+                   encode_png(render_smoothness_preview(r, o))});
   files.push_back({"preview-patterns.png", roll ? "Patterns nested on the roll" : "Flat patterns",
                    encode_png(render_patterns_preview(r, o, roll))});
   for (const auto& f : files) {

@@ -13,6 +13,10 @@
 //                           diagonal, red = 5% (paper Fig. 2);
 //   preview-distortion.png  per-triangle edge stretch max |l3D/l2D - 1| of the
 //                           flat patterns, red = 1% (paper Fig. 4);
+//   preview-smoothness.png  per-triangle extra bend of the membrane over the
+//                           target (max over its edges of the bend between
+//                           two faces' normals, membrane minus target), red =
+//                           10 degrees: pleats and folds show as red speckle;
 //   preview-patterns.png    the flat patterns side by side (or the nested roll).
 #include <array>
 #include <cstdint>
@@ -43,6 +47,8 @@ struct PreviewOptions {
   double error_red_pct = 5.0;
   /// Edge stretch (percent) drawn in full red (paper Fig. 4).
   double distortion_red_pct = 1.0;
+  /// Extra bend (degrees) drawn in full red on the smoothness map.
+  double bend_red_deg = 10.0;
   /// Direction the three-quarter view looks from: azimuth around +z from +x
   /// and elevation above the xy plane, degrees. z is up.
   double azimuth_deg = -60.0, elevation_deg = 30.0;
@@ -77,6 +83,9 @@ Eigen::VectorXd vertex_deviation_pct(const DesignResult& r);
 /// face whose patch has no flat map. Throws InvalidInputError for pattern
 /// indices out of range.
 Eigen::VectorXd face_stretch_pct(const DesignResult& r);
+/// #F extra bend of each membrane triangle over the target, degrees: max over
+/// its interior edges of (bend on the membrane - bend on the target), >= 0.
+Eigen::VectorXd face_extra_bend_deg(const DesignResult& r);
 
 /// Colour (0xRRGGBB) of value t in [0, 1] on the error/distortion map: white
 /// at 0 through yellow and orange to red at 1 (clamped outside).
@@ -88,6 +97,7 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& opti
                                const PreviewSupports& supports = {});
 RgbImage render_error_preview(const DesignResult& r, const PreviewOptions& options = {});
 RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& options = {});
+RgbImage render_smoothness_preview(const DesignResult& r, const PreviewOptions& options = {});
 /// The flat patterns side by side, or, when roll is given, the patterns as
 /// nested on the fabric roll (cut lines filled, sewing lines stroked).
 RgbImage render_patterns_preview(const DesignResult& r, const PreviewOptions& options = {},
