@@ -148,6 +148,11 @@ TEST(CliFlatten, PatternsAreBijectiveAndTheGroupsArePatches) {
     if (j.at("membrane_feasible").get<bool>()) {
       EXPECT_LE(j.at("max_deviation_pct").get<double>(), 3.0 + 1e-9);
     }
+    // The loop does not crumple the canopy: no creased edge, and the mean
+    // bend stays near the target's (1.8 degrees).
+    EXPECT_TRUE(j.at("smooth").get<bool>());
+    EXPECT_EQ(j.at("creased_edges").get<int>(), 0);
+    EXPECT_LT(j.at("mean_bend_deg").get<double>(), 1.25 * j.at("reference_mean_bend_deg").get<double>() + 0.25);
     EXPECT_NE(velum_test::slurp(dir / "patterns.svg").find("<svg"), std::string::npos);
   }
 }

@@ -178,7 +178,15 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     if (follow)
       shell.bending_reference =
           membrane.V + Eigen::MatrixX3d(smoother.solve(mass.asDiagonal() * (X - membrane.V)));
-    const ShellResult sr = solve_shell(shell, X, so);
+    ShellResult sr;
+    try {
+      sr = solve_shell(shell, X, so);
+    } catch (const SolverError& e) {
+      // A numerical failure of the relaxation ends the loop on the last good
+      // state; the patches keep their verdicts, the reason is reported.
+      res.solver_failure = e.what();
+      break;
+    }
     X = sr.X;
     res.shell_iterations += sr.iterations;
     flatten_all(true);

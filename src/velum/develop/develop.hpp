@@ -118,6 +118,7 @@ struct DevelopResult {
   double diagonal = 0;               ///< bbox diagonal of the input membrane
   SmoothnessResult smoothness;       ///< of V against DevelopOptions::smoothness_target and the membrane
   int shell_iterations = 0;          ///< local/global iterations over all rounds
+  std::string solver_failure;        ///< why the relaxation stopped on a numerical failure (empty: it did not)
 };
 
 /// Runs the developability loop on membrane (V #V by 3, F #F by 3) with its

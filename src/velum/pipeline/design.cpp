@@ -184,6 +184,8 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     v.max_d = map.max_d;
     v.max_error = patch_err[i];
     v.smoothness = map.smoothness;
+    if (!ev.develop.solver_failure.empty() && v.message.empty() && !map.within_limit)
+      v.message = "the shell relaxation failed: " + ev.develop.solver_failure;
     v.solved = v.topology_ok && v.bijective && v.max_error <= vertex_delta && map.within_limit && v.smoothness.smooth;
     ev.all_solved = ev.all_solved && v.solved;
   }
