@@ -90,6 +90,10 @@ void BM_Develop(benchmark::State& state) {
   state.counters["avgD_pct"] = r.avg_d;
   state.counters["disp_max_pct"] = r.max_displacement;
   state.counters["disp_mean_pct"] = r.mean_displacement;
+  state.counters["shell_it"] = r.shell_iterations;
+  state.counters["bend_deg"] = r.smoothness.surface.mean_deg;
+  state.counters["ref_bend_deg"] = r.smoothness.surface.reference_mean_deg;
+  state.counters["creased"] = r.smoothness.surface.creased;
 }
 BENCHMARK(BM_Develop)
     ->ArgsProduct({{0, 1}, {0, 5}, {1, 2}})
@@ -97,7 +101,7 @@ BENCHMARK(BM_Develop)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-// The loop with the default limits (1% / 3%), as the pipeline runs it.
+// The loop with the default limits (1% / 6%), as the pipeline runs it.
 void BM_DevelopDefaultLimits(benchmark::State& state) {
   const Case& c = get_case(static_cast<int>(state.range(0)));
   DevelopOptions o;
@@ -113,6 +117,8 @@ void BM_DevelopDefaultLimits(benchmark::State& state) {
   state.counters["maxD_pct"] = r.max_d;
   state.counters["avgD_pct"] = r.avg_d;
   state.counters["disp_max_pct"] = r.max_displacement;
+  state.counters["smooth"] = r.smoothness.surface.smooth;
+  state.counters["creased"] = r.smoothness.surface.creased;
 }
 BENCHMARK(BM_DevelopDefaultLimits)->Arg(0)->Arg(1)->ArgName("mesh")->Unit(benchmark::kMillisecond)->Iterations(1);
 

@@ -24,8 +24,9 @@ namespace velum {
 struct DevelopOptions {
   /// Limit on the mean edge stretch of a patch (fraction; DESIGN.md default 1%).
   double max_avg_stretch = 0.01;
-  /// Limit on the max edge stretch of a patch (fraction; default 3%).
-  double max_max_stretch = 0.03;
+  /// Limit on the max edge stretch of a patch (fraction; default 6%, as
+  /// DesignParams: a smooth membrane keeps its anchors' cone points).
+  double max_max_stretch = 0.06;
   /// Cap on the rounds of (shell relaxation + re-flatten). 0 = flatten only.
   int max_iterations = 20;
   /// Stop early when the patches beyond the limits got closer to them by
