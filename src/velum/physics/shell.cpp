@@ -240,16 +240,6 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
     if (m.forces.rows() > 0) e -= (m.forces.array() * X.array()).sum();
     return e;
   };
-  auto stretch_energy = [&](const Eigen::MatrixX3d& X) {
-    double e = 0;
-    for (int f = 0; f < nf; ++f) {
-      if (ops[f].area <= 0) continue;
-      Mat32 G = Mat32::Zero();
-      for (int k = 0; k < 3; ++k) G += X.row(m.F(f, k)).transpose() * ops[f].B.row(k);
-      e += ops[f].area * (G - project_gradient(G, opt.law)).squaredNorm();
-    }
-    return e;
-  };
   auto clamp_to_tether = [&](Eigen::MatrixX3d& X) {
     int on = 0;
     if (!tether) return on;
@@ -318,7 +308,8 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   } else {
     res.converged = true;
   }
-  res.stretch_energy = stretch_energy(res.X);
+  local_step(res.X);
+  for (int f = 0; f < nf; ++f) res.stretch_energy += face_energy[f];
   if (bend) {
     const Eigen::MatrixX3d d = res.X - m.bending_reference;
     res.bending_energy = wb * (d.transpose() * (m.bending * d)).trace();
