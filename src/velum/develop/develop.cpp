@@ -130,14 +130,15 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     assemble_bending();
     shell.bending_reference = membrane.V;
   }
+  // The bending reference follows the relaxed surface above the smoothing
+  // length: reference = membrane + (M - t^2 L)^-1 M (X - membrane), an
+  // implicit diffusion of the displacement (L, M of the membrane).
   SpdSolver smoother(SolverBackend::Cholmod);
-  Eigen::VectorXd mass;
   const bool follow = so.bending_weight > 0 && opt.bending_smoothing > 0;
   if (follow) {
-    const Eigen::SparseMatrix<double> L = cotan_laplacian(membrane.V, membrane.F, &mass);
     const double t2 = std::pow(opt.bending_smoothing * res.diagonal, 2);
-    Eigen::SparseMatrix<double> A = -t2 * L;
-    A += Eigen::SparseMatrix<double>(mass.asDiagonal());
+    Eigen::SparseMatrix<double> A = -t2 * lap;
+    A += Eigen::SparseMatrix<double>(area.asDiagonal());
     smoother.compute(A);
   }
   if (tethered) {
@@ -177,7 +178,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     shell.rest = flat_rest(X, membrane.F, subs, flat);
     if (follow)
       shell.bending_reference =
-          membrane.V + Eigen::MatrixX3d(smoother.solve(mass.asDiagonal() * (X - membrane.V)));
+          membrane.V + Eigen::MatrixX3d(smoother.solve(area.asDiagonal() * (X - membrane.V)));
     ShellResult sr;
     try {
       sr = solve_shell(shell, X, so);
