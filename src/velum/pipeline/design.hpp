@@ -96,7 +96,7 @@ struct PatchVerdict {
   bool bijective = false;
   double avg_d = 0, max_d = 0;   ///< percent
   double max_error = 0;          ///< max vertex deviation after developability, fraction of the diagonal
-  SmoothnessStats smoothness;    ///< bends of the developed surface vs the target (develop/smoothness.hpp)
+  SmoothnessStats smoothness;    ///< bends of the developed surface vs the target and membrane (physics/smoothness.hpp)
   bool solved = false;           ///< topology_ok, bijective, within delta, within the stretch limits and smooth
   std::string message;           ///< why the flat map is not bijective (empty when it is)
 };
