@@ -1,4 +1,4 @@
-// The smoothness measure and gate (develop/smoothness.hpp), and the smooth
+// The smoothness measure and gate (physics/smoothness.hpp), and the smooth
 // developability loop on shapes with known answers: a developable cylinder
 // and a spherical cap.
 #include <gtest/gtest.h>

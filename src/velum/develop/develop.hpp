@@ -74,7 +74,7 @@ struct DevelopOptions {
   /// displacements are measured from the membrane whatever the start.
   Eigen::MatrixX3d initial_positions;
   /// Smoothness of the result is measured against this shape (#V by 3, e.g.
-  /// the target) and the membrane (develop/smoothness.hpp); empty = the
+  /// the target) and the membrane (physics/smoothness.hpp); empty = the
   /// membrane alone.
   Eigen::MatrixX3d smoothness_target;
   SmoothnessOptions smoothness;
