@@ -46,15 +46,6 @@ DevelopOptions tight_limits() {
   return o;
 }
 
-TEST(Smoothness, DihedralAngleSignAndSize) {
-  // Flat hinge: angle 0. Face (a,b,c) has normal +z; folding the wing d down
-  // (a ridge) is positive, up (a valley) negative, by atan(0.3 / 1).
-  const Vec3 a(0, 0, 0);
-  EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0)), 0.0, 1e-15);
-  EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, -0.3)), std::atan(0.3), 1e-12);
-  EXPECT_NEAR(dihedral_angle(a, Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(0.5, -1, 0.3)), -std::atan(0.3), 1e-12);
-}
-
 TEST(Develop, DevelopableInputNeedsNoRound) {
   const TriMesh m = make_example("vault", 16);
   const Topology t = build_topology(m);

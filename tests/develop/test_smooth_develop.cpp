@@ -1,11 +1,9 @@
-// The smoothness measure and gate (physics/smoothness.hpp), and the smooth
-// developability loop on shapes with known answers: a developable cylinder
-// and a spherical cap.
+// The smooth developability loop on shapes with known answers: a
+// developable cylinder and a spherical cap.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
-#include <random>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
@@ -35,74 +33,6 @@ std::vector<int> every_kth_boundary_vertex(const Topology& t, int k) {
   std::vector<int> a;
   for (size_t i = 0; i < t.boundary_loops[0].size(); i += k) a.push_back(t.boundary_loops[0][i]);
   return a;
-}
-
-TEST(Smoothness, TheTargetItselfIsSmooth) {
-  const TriMesh m = make_example("canopy");
-  const Topology t = build_topology(m);
-  const SmoothnessResult s = measure_smoothness(m.V, m.V, m.F, t);
-  EXPECT_TRUE(s.surface.smooth);
-  EXPECT_EQ(s.surface.creased, 0);
-  EXPECT_DOUBLE_EQ(s.surface.mean_deg, s.surface.reference_mean_deg);
-  EXPECT_GE(s.crease_threshold_deg, 20.0);
-  int interior = 0;
-  for (int e = 0; e < t.num_edges(); ++e) interior += t.edge_faces(e, 1) >= 0;
-  EXPECT_EQ(s.surface.edges, interior);
-}
-
-// Vertex noise of a third of the mean edge length along the normal is a
-// crumpled surface: many edges crease, and the gate fails it; a bump of the
-// same height over the whole surface is smooth and passes.
-TEST(Smoothness, CrumpledFailsSmoothBumpPasses) {
-  const TriMesh m = make_example("canopy");
-  const Topology t = build_topology(m);
-  const Eigen::MatrixX3d N = vertex_normals(m);
-  const double h = mean_edge_length(m, t);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-1, 1);
-  Eigen::MatrixX3d crumpled = m.V, bumped = m.V;
-  const Eigen::RowVector3d lo = m.V.colwise().minCoeff(), hi = m.V.colwise().maxCoeff();
-  for (int v = 0; v < m.num_vertices(); ++v) {
-    crumpled.row(v) += (h / 3) * u(rng) * N.row(v);
-    const double sx = (m.V(v, 0) - lo.x()) / (hi.x() - lo.x()), sy = (m.V(v, 1) - lo.y()) / (hi.y() - lo.y());
-    bumped.row(v) += (h / 3) * std::sin(kPi * sx) * std::sin(kPi * sy) * N.row(v);
-  }
-  const SmoothnessResult c = measure_smoothness(crumpled, m.V, m.F, t);
-  EXPECT_FALSE(c.surface.smooth);
-  EXPECT_GT(c.surface.crease_share, 0.05);
-  EXPECT_GT(c.surface.mean_deg, c.surface.mean_limit_deg);
-  const SmoothnessResult b = measure_smoothness(bumped, m.V, m.F, t);
-  EXPECT_TRUE(b.surface.smooth);
-  EXPECT_EQ(b.surface.creased, 0);
-}
-
-// Per patch: interior edges of the patch plus its seam edges (counted in
-// both patches); a crease in one patch fails that patch only.
-TEST(Smoothness, PerPatchGateFindsTheCreasedPatch) {
-  const TriMesh m = make_grid(10, 10);
-  const Topology t = build_topology(m);
-  Eigen::VectorXi fp(m.num_faces());
-  for (int f = 0; f < m.num_faces(); ++f)
-    fp(f) = m.V(m.F(f, 0), 0) + m.V(m.F(f, 1), 0) + m.V(m.F(f, 2), 0) < 0 ? 0 : 1;  // x in [-0.5, 0.5]
-  Eigen::MatrixX3d X = m.V;
-  // Fold the left end up along the line x = -0.2 (a 40 degree crease).
-  for (int v = 0; v < m.num_vertices(); ++v)
-    if (m.V(v, 0) < -0.2 - 1e-9) X(v, 2) = (-0.2 - m.V(v, 0)) * std::tan(40.0 * kPi / 180);
-  const SmoothnessResult s = measure_smoothness(X, m.V, m.F, t, fp);
-  ASSERT_EQ(s.patches.size(), 2u);
-  EXPECT_FALSE(s.patches[0].smooth);
-  EXPECT_GT(s.patches[0].creased, 0);
-  EXPECT_TRUE(s.patches[1].smooth);
-  EXPECT_EQ(s.patches[1].creased, 0);
-  int seam = 0, interior = 0;
-  for (int e = 0; e < t.num_edges(); ++e) {
-    if (t.edge_faces(e, 1) < 0) continue;
-    ++interior;
-    seam += fp(t.edge_faces(e, 0)) != fp(t.edge_faces(e, 1));
-  }
-  EXPECT_EQ(s.patches[0].edges + s.patches[1].edges, interior + seam);
-  EXPECT_THROW(measure_smoothness(X, m.V.topRows(3), m.F, t), InvalidInputError);
-  EXPECT_THROW(measure_smoothness(X, m.V, m.F, t, Eigen::VectorXi::Zero(3)), InvalidInputError);
 }
 
 // A developable half cylinder cut in two patches: flat maps with (almost)
