@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
@@ -13,7 +12,6 @@
 namespace velum {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // Every 4th boundary vertex of the first loop.
 std::vector<int> boundary_anchors(const Topology& t, int step) {
