@@ -1,4 +1,4 @@
-// The developability loop (paper section 4.2, Fig. 4) and its smoothness.
+// The developability loop (paper section 4.2, Fig. 4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +11,6 @@
 
 namespace velum {
 namespace {
-
 
 // Every 4th boundary vertex of the first loop.
 std::vector<int> boundary_anchors(const Topology& t, int step) {
