@@ -94,5 +94,22 @@ TEST(Smoothness, PerPatchGateFindsTheCreasedPatch) {
   EXPECT_THROW(measure_smoothness(X, m.V, m.F, t, Eigen::VectorXi::Zero(3)), InvalidInputError);
 }
 
+// The mean rule needs enough edges to mean something: a bump that doubles
+// the mean bend of a flat sheet fails it on a 12 x 12 grid (over 60 edges)
+// and leaves a 4 x 4 grid (33 edges) to the crease rule, which it passes.
+TEST(Smoothness, SmallSetsAreJudgedByTheirCreases) {
+  for (const int n : {4, 12}) {
+    const TriMesh m = make_grid(n, n);
+    const Topology t = build_topology(m);
+    Eigen::MatrixX3d X = m.V;
+    for (int v = 0; v < m.num_vertices(); ++v)
+      X(v, 2) = 0.05 * std::cos(kPi * m.V(v, 0)) * std::cos(kPi * m.V(v, 1));
+    const SmoothnessResult s = measure_smoothness(X, m.V, m.F, t);
+    EXPECT_EQ(s.surface.creased, 0);
+    EXPECT_GT(s.surface.mean_deg, s.surface.mean_limit_deg);
+    EXPECT_EQ(s.surface.smooth, s.surface.edges < SmoothnessOptions{}.min_edges_for_mean) << n;
+  }
+}
+
 }  // namespace
 }  // namespace velum

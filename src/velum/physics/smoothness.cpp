@@ -54,7 +54,7 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
   s.reference_p99_deg = quantile(std::move(t), 0.99);
   s.crease_share = double(s.creased) / s.edges;
   s.mean_limit_deg = o.mean_factor * s.reference_mean_deg + o.mean_slack_deg;
-  s.smooth = s.crease_share <= o.max_crease_share && s.mean_deg <= s.mean_limit_deg;
+  s.smooth = s.crease_share <= o.max_crease_share && (s.edges < o.min_edges_for_mean || s.mean_deg <= s.mean_limit_deg);
   return s;
 }
 

@@ -18,7 +18,9 @@
 // A set of edges (a patch: its interior edges and its seam edges; the whole
 // surface: all interior edges) is smooth when
 //   creased share <= max_crease_share   and
-//   mean bend <= mean_factor x the mean reference bend of the same edges + mean_slack_deg.
+//   mean bend <= mean_factor x the mean reference bend of the same edges + mean_slack_deg,
+// the mean rule only for sets of at least min_edges_for_mean edges (the mean
+// of a few edges says nothing: a small patch is judged by its creases).
 #include <vector>
 
 #include <Eigen/Core>
@@ -35,6 +37,7 @@ struct SmoothnessOptions {
   double max_crease_share = 0.005;
   double mean_factor = 1.25;
   double mean_slack_deg = 0.25;
+  int min_edges_for_mean = 60;
 };
 
 /// Bend statistics of one set of edges, in degrees.
