@@ -462,6 +462,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   if (best && best->membrane.positions.rows() > 0) {
     const Evaluation& ev = *best;
     result.membrane = TriMesh{prep.to_input(ev.develop.V), ctx.work.F};
+    result.equilibrium = TriMesh{prep.to_input(ev.membrane.positions), ctx.work.F};
     result.patterns = ev.develop.patches;
     for (auto& pm : result.patterns) pm.uv *= diag;
     result.anchors = ev.membrane.anchors;
@@ -488,7 +489,6 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     result.summary.delta_pct = 100.0 * ev.delta;
     result.summary.equilibrium_residual = ev.membrane.residual;
     result.summary.smoothness = ev.develop.smoothness.surface;
-    result.summary.crease_threshold_deg = ev.develop.smoothness.crease_threshold_deg;
     result.summary.max_displacement_pct = ev.develop.max_displacement;
     result.summary.avg_distortion_pct = ev.develop.avg_d;
     result.summary.max_distortion_pct = ev.develop.max_d;
@@ -506,6 +506,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     }
   } else {
     result.membrane = result.target;
+    result.equilibrium = result.target;
     result.patch_verdicts = best ? best->patches : std::vector<PatchVerdict>{};
   }
   result.timings.measure = seconds_since(t);

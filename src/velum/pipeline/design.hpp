@@ -140,7 +140,6 @@ struct DesignSummary {
   bool all_patches_valid = false;
   double equilibrium_residual = 0;
   SmoothnessStats smoothness;                          ///< of the final membrane vs the target (all interior edges)
-  double crease_threshold_deg = 0;                     ///< bend above which an edge counts as creased
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)
@@ -154,6 +153,7 @@ struct DesignResult {
   // All geometry in input units.
   TriMesh target;                     ///< working mesh (the layout lives on it)
   TriMesh membrane;                   ///< final tensile surface, same connectivity as target
+  TriMesh equilibrium;                ///< the membrane in equilibrium before the developability loop (same connectivity)
   Layout layout;
   std::vector<TracedPath> paths;
   std::vector<PatchMap> patterns;     ///< flat maps, uv in input units

@@ -907,8 +907,10 @@ RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& 
 Eigen::VectorXd face_extra_bend_deg(const DesignResult& r) {
   check_result(r, "face_extra_bend_deg");
   const Topology t = build_topology(r.target);
-  const Eigen::VectorXd extra =
-      (edge_bends_deg(r.membrane.V, r.membrane.F, t) - edge_bends_deg(r.target.V, r.target.F, t)).cwiseMax(0.0);
+  Eigen::VectorXd reference = edge_bends_deg(r.target.V, r.target.F, t);
+  if (r.equilibrium.num_vertices() == r.target.num_vertices())
+    reference = reference.cwiseMax(edge_bends_deg(r.equilibrium.V, r.equilibrium.F, t));
+  const Eigen::VectorXd extra = (edge_bends_deg(r.membrane.V, r.membrane.F, t) - reference).cwiseMax(0.0);
   Eigen::VectorXd face = Eigen::VectorXd::Zero(r.membrane.num_faces());
   for (int e = 0; e < t.num_edges(); ++e)
     for (int k = 0; k < 2; ++k)
@@ -923,7 +925,7 @@ RgbImage render_smoothness_preview(const DesignResult& r, const PreviewOptions& 
   s.face_colors.resize(b.size());
   for (int f = 0; f < b.size(); ++f) s.face_colors[f] = heat_color(b[f] / o.bend_red_deg);
   const SmoothnessStats& sm = r.summary.smoothness;
-  return render_scene(s, o, "smoothness: extra bend of the membrane over the target per triangle",
+  return render_scene(s, o, "smoothness: extra bend of the membrane over the target or the equilibrium membrane",
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
                         draw_heat_legend(cr, fr, unit, o.bend_red_deg, o.bend_red_deg >= 10 ? 2.0 : 1.0,
                                          "degrees (red = " + fmt("%g", o.bend_red_deg) + ")",
@@ -970,7 +972,8 @@ std::vector<PreviewFile> write_previews(const std::string& dir, const DesignResu
                    "Edge stretch of the flat patterns (red = " + fmt("%g", o.distortion_red_pct) + "%)",
                    encode_png(render_distortion_preview(r, o))});
   files.push_back({"preview-smoothness.png",
-                   "Extra bend of the membrane over the target (degrees, red = " + fmt("%g", o.bend_red_deg) + ")",
+                   "Extra bend of the membrane over the target or the membrane in equilibrium (degrees, red = " +
+                       fmt("%g", o.bend_red_deg) + ")",
                    encode_png(render_smoothness_preview(r, o))});
   files.push_back({"preview-patterns.png", roll ? "Patterns nested on the roll" : "Flat patterns",
                    encode_png(render_patterns_preview(r, o, roll))});

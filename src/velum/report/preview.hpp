@@ -13,10 +13,12 @@
 //                           diagonal, red = 5% (paper Fig. 2);
 //   preview-distortion.png  per-triangle edge stretch max |l3D/l2D - 1| of the
 //                           flat patterns, red = 1% (paper Fig. 4);
-//   preview-smoothness.png  per-triangle extra bend of the membrane over the
-//                           target (max over its edges of the bend between
-//                           two faces' normals, membrane minus target), red =
-//                           10 degrees: pleats and folds show as red speckle;
+//   preview-smoothness.png  per-triangle extra bend of the membrane over its
+//                           reference (max over its edges of the bend between
+//                           two faces' normals minus the larger of the
+//                           target's and the equilibrium membrane's: the
+//                           smoothness rule's reference), red = 10 degrees:
+//                           pleats and folds show as red speckle;
 //   preview-patterns.png    the flat patterns side by side (or the nested roll).
 #include <array>
 #include <cstdint>
@@ -83,8 +85,9 @@ Eigen::VectorXd vertex_deviation_pct(const DesignResult& r);
 /// face whose patch has no flat map. Throws InvalidInputError for pattern
 /// indices out of range.
 Eigen::VectorXd face_stretch_pct(const DesignResult& r);
-/// #F extra bend of each membrane triangle over the target, degrees: max over
-/// its interior edges of (bend on the membrane - bend on the target), >= 0.
+/// #F extra bend of each membrane triangle over its reference, degrees: max
+/// over its interior edges of (bend on the membrane - the larger bend on the
+/// target and on r.equilibrium when it has the target's vertices), >= 0.
 Eigen::VectorXd face_extra_bend_deg(const DesignResult& r);
 
 /// Colour (0xRRGGBB) of value t in [0, 1] on the error/distortion map: white
