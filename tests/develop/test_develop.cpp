@@ -103,13 +103,13 @@ TEST(Develop, DomeQuadrantsAreWeldedAndSolved) {
   const Topology t = build_topology(m);
   const Eigen::VectorXi fp = quadrants(m);
   DevelopOptions o;
-  o.max_avg_stretch = 0.003;
-  o.max_max_stretch = 0.009;
+  o.max_avg_stretch = 0.002;
+  o.max_max_stretch = 0.006;
   const DevelopResult r = develop(m, t, fp, boundary_anchors(t, 4), o);
   ASSERT_EQ(r.patches.size(), 4u);
   EXPECT_TRUE(r.converged);
   EXPECT_LT(r.max_displacement, 2.0);
-  EXPECT_LE(r.max_d, 0.9);
+  EXPECT_LE(r.max_d, 0.6);
   EXPECT_GE(r.max_d_initial / r.max_d, 2.0);
   int total_faces = 0;
   for (const auto& p : r.patches) {

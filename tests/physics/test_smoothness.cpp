@@ -33,6 +33,7 @@ TEST(Smoothness, TheTargetItselfIsSmooth) {
   EXPECT_TRUE(s.surface.smooth);
   EXPECT_EQ(s.surface.creased, 0);
   EXPECT_DOUBLE_EQ(s.surface.mean_deg, s.surface.reference_mean_deg);
+  EXPECT_GE(s.crease_threshold_deg, 20.0);
   int interior = 0;
   for (int e = 0; e < t.num_edges(); ++e) interior += t.edge_faces(e, 1) >= 0;
   EXPECT_EQ(s.surface.edges, interior);

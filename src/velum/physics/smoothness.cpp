@@ -30,7 +30,7 @@ double quantile(std::vector<double> values, double q) {
 }
 
 SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& bend, const Eigen::VectorXd& target,
-                         const SmoothnessOptions& o) {
+                         double threshold, const SmoothnessOptions& o) {
   SmoothnessStats s;
   s.edges = static_cast<int>(edges.size());
   if (edges.empty()) {
@@ -43,7 +43,7 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
   for (int e : edges) {
     b.push_back(bend(e));
     t.push_back(target(e));
-    if (bend(e) > target(e) + o.crease_excess_deg) ++s.creased;
+    if (bend(e) > threshold && bend(e) > target(e) + o.crease_allowance_deg) ++s.creased;
     s.mean_deg += bend(e);
     s.reference_mean_deg += target(e);
     s.max_deg = std::max(s.max_deg, bend(e));
@@ -105,7 +105,11 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
   interior.reserve(t.num_edges());
   for (int e = 0; e < t.num_edges(); ++e)
     if (t.edge_faces(e, 1) >= 0) interior.push_back(e);
-  r.surface = stats_of(interior, r.bend_deg, r.reference_bend_deg, o);
+  std::vector<double> tb;
+  tb.reserve(interior.size());
+  for (int e : interior) tb.push_back(r.reference_bend_deg(e));
+  r.crease_threshold_deg = std::max(o.crease_min_deg, o.crease_p99_factor * quantile(std::move(tb), 0.99));
+  r.surface = stats_of(interior, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, o);
   if (face_patch.size() == 0) return r;
   std::vector<std::vector<int>> of_patch(face_patch.maxCoeff() + 1);
   for (int e : interior) {
@@ -114,7 +118,7 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
     if (q != p) of_patch[q].push_back(e);  // a seam edge belongs to both patches
   }
   for (const auto& edges : of_patch)
-    r.patches.push_back(stats_of(edges, r.bend_deg, r.reference_bend_deg, o));
+    r.patches.push_back(stats_of(edges, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, o));
   return r;
 }
 

@@ -11,8 +11,10 @@
 // membrane in equilibrium (the shape the prestressed fabric takes between
 // its anchors, pointed at each anchor as every tent is: physics, not a
 // pleat). The rule, with the defaults below: an edge is creased when it
-// bends more than its reference bend plus crease_excess_deg (so a crease the
-// target already has, such as a groin, is not one the relaxation made).
+// bends more than
+//   max(crease_min_deg, crease_p99_factor x the 99th percentile reference bend)
+// and more than its own reference bend plus crease_allowance_deg (a crease
+// the target already has, such as a groin, is not one the relaxation made).
 // A set of edges (a patch: its interior edges and its seam edges; the whole
 // surface: all interior edges) is smooth when
 //   creased share <= max_crease_share   and
@@ -29,7 +31,9 @@
 namespace velum {
 
 struct SmoothnessOptions {
-  double crease_excess_deg = 10.0;
+  double crease_min_deg = 20.0;
+  double crease_p99_factor = 2.0;
+  double crease_allowance_deg = 5.0;
   double max_crease_share = 0.005;
   double mean_factor = 1.25;
   double mean_slack_deg = 0.25;
@@ -50,6 +54,7 @@ struct SmoothnessStats {
 struct SmoothnessResult {
   SmoothnessStats surface;              ///< all interior edges
   std::vector<SmoothnessStats> patches; ///< by patch id (0 .. max id); empty without face_patch
+  double crease_threshold_deg = 0;      ///< max(crease_min_deg, crease_p99_factor x reference p99)
   Eigen::VectorXd bend_deg;             ///< #E bend of each edge of V (0 on boundary edges)
   Eigen::VectorXd reference_bend_deg;   ///< #E reference bend of each edge
 };

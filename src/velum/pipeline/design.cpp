@@ -489,6 +489,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     result.summary.delta_pct = 100.0 * ev.delta;
     result.summary.equilibrium_residual = ev.membrane.residual;
     result.summary.smoothness = ev.develop.smoothness.surface;
+    result.summary.crease_threshold_deg = ev.develop.smoothness.crease_threshold_deg;
     result.summary.max_displacement_pct = ev.develop.max_displacement;
     result.summary.avg_distortion_pct = ev.develop.avg_d;
     result.summary.max_distortion_pct = ev.develop.max_d;

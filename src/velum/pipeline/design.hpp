@@ -140,6 +140,7 @@ struct DesignSummary {
   bool all_patches_valid = false;
   double equilibrium_residual = 0;
   SmoothnessStats smoothness;                          ///< of the final membrane vs the target (all interior edges)
+  double crease_threshold_deg = 0;                     ///< bend above which an edge counts as creased
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)

@@ -112,6 +112,7 @@ json summary_json(const DesignSummary& s) {
       {"all_patches_valid", s.all_patches_valid},
       {"equilibrium_residual", s.equilibrium_residual},
       {"smoothness", smoothness_json(s.smoothness)},
+      {"crease_threshold_deg", s.crease_threshold_deg},
       {"max_displacement_pct", s.max_displacement_pct},
       {"paths_inserted", s.paths_inserted},
       {"paths_final", s.paths_final},
