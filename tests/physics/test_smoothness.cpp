@@ -94,6 +94,28 @@ TEST(Smoothness, PerPatchGateFindsTheCreasedPatch) {
   EXPECT_THROW(measure_smoothness(X, m.V, m.F, t, Eigen::VectorXi::Zero(3)), InvalidInputError);
 }
 
+// A fold at an anchor is the anchor's cone point, not a crease: exempting
+// the vertices on the fold line (and so their neighbours' edges) clears it,
+// and an exempt vertex out of range is refused.
+TEST(Smoothness, EdgesAtExemptVerticesAreNotCreases) {
+  const TriMesh m = make_grid(10, 10);
+  const Topology t = build_topology(m);
+  Eigen::MatrixX3d X = m.V;
+  std::vector<int> line;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    if (m.V(v, 0) < -0.2 - 1e-9) X(v, 2) = (-0.2 - m.V(v, 0)) * std::tan(40.0 * kPi / 180);
+    if (std::abs(m.V(v, 0) + 0.2) < 1e-9) line.push_back(v);
+  }
+  ASSERT_FALSE(line.empty());
+  const SmoothnessResult s = measure_smoothness(X, m.V, m.F, t);
+  EXPECT_GT(s.surface.creased, 0);
+  SmoothnessOptions o;
+  o.exempt_vertices = line;
+  EXPECT_EQ(measure_smoothness(X, m.V, m.F, t, {}, o).surface.creased, 0);
+  o.exempt_vertices = {m.num_vertices()};
+  EXPECT_THROW(measure_smoothness(X, m.V, m.F, t, {}, o), InvalidInputError);
+}
+
 // The mean rule needs enough edges to mean something: a bump that doubles
 // the mean bend of a flat sheet fails it on a 12 x 12 grid (over 60 edges)
 // and leaves a 4 x 4 grid (33 edges) to the crease rule, which it passes.

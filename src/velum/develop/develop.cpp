@@ -104,6 +104,8 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   }
 
   const Eigen::MatrixX3d& smooth_ref = opt.smoothness_target.rows() > 0 ? opt.smoothness_target : membrane.V;
+  SmoothnessOptions smooth_opt = opt.smoothness;
+  smooth_opt.exempt_vertices.insert(smooth_opt.exempt_vertices.end(), fixed_vertices.begin(), fixed_vertices.end());
   // The shell that relaxes the welded membrane: anchors fixed, bending
   // measured from the membrane, tethered (physics/shell.hpp).
   ShellModel shell;
@@ -161,7 +163,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   for (int round = 1; round <= opt.max_iterations; ++round) {
     // Patches beyond the stretch limits, or within them but creased, need
     // another round; a creased patch's bending is stiffened first.
-    const SmoothnessResult sm = measure_smoothness(X, smooth_ref, membrane.F, topo, face_patch, opt.smoothness,
+    const SmoothnessResult sm = measure_smoothness(X, smooth_ref, membrane.F, topo, face_patch, smooth_opt,
                                                    membrane.V);
     bool pending = false, stiffened = false;
     for (int p = 0; p < np; ++p) {
@@ -215,7 +217,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
 
   // Final statistics.
   res.V = X;
-  res.smoothness = measure_smoothness(X, smooth_ref, membrane.F, topo, face_patch, opt.smoothness, membrane.V);
+  res.smoothness = measure_smoothness(X, smooth_ref, membrane.F, topo, face_patch, smooth_opt, membrane.V);
   const double diag = res.diagonal > 0 ? res.diagonal : 1.0;
   Eigen::VectorXd disp = (X - membrane.V).rowwise().norm() * (100.0 / diag);
   res.max_displacement = nv > 0 ? disp.maxCoeff() : 0;

@@ -77,6 +77,7 @@ struct DevelopOptions {
   /// the target) and the membrane (physics/smoothness.hpp); empty = the
   /// membrane alone.
   Eigen::MatrixX3d smoothness_target;
+  /// The rule; the fixed vertices (anchors) are added to its exempt vertices.
   SmoothnessOptions smoothness;
   /// Threads for the per-patch flattening; 0 = all hardware threads. The
   /// result does not depend on it.

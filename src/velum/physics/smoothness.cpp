@@ -30,7 +30,7 @@ double quantile(std::vector<double> values, double q) {
 }
 
 SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& bend, const Eigen::VectorXd& target,
-                         double threshold, const SmoothnessOptions& o) {
+                         double threshold, const std::vector<char>& exempt, const SmoothnessOptions& o) {
   SmoothnessStats s;
   s.edges = static_cast<int>(edges.size());
   if (edges.empty()) {
@@ -43,7 +43,7 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
   for (int e : edges) {
     b.push_back(bend(e));
     t.push_back(target(e));
-    if (bend(e) > threshold && bend(e) > target(e) + o.crease_allowance_deg) ++s.creased;
+    if (!exempt[e] && bend(e) > threshold && bend(e) > target(e) + o.crease_allowance_deg) ++s.creased;
     s.mean_deg += bend(e);
     s.reference_mean_deg += target(e);
     s.max_deg = std::max(s.max_deg, bend(e));
@@ -99,17 +99,28 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
     throw InvalidInputError("measure_smoothness: a patch id is negative");
   SmoothnessResult r;
   r.bend_deg = edge_bends_deg(V, F, t);
-  r.reference_bend_deg = edge_bends_deg(target_V, F, t);
+  const Eigen::VectorXd target_bend = edge_bends_deg(target_V, F, t);
+  r.reference_bend_deg = target_bend;
   if (membrane_V.rows() > 0) r.reference_bend_deg = r.reference_bend_deg.cwiseMax(edge_bends_deg(membrane_V, F, t));
   std::vector<int> interior;
   interior.reserve(t.num_edges());
   for (int e = 0; e < t.num_edges(); ++e)
     if (t.edge_faces(e, 1) >= 0) interior.push_back(e);
+  // Edges near an exempt vertex (an anchor's cone point) are not counted.
+  std::vector<char> near(V.rows(), 0), exempt(t.num_edges(), 0);
+  for (int v : o.exempt_vertices) {
+    if (v < 0 || v >= V.rows()) throw InvalidInputError("measure_smoothness: exempt vertex " + std::to_string(v) + " is out of range");
+    near[v] = 1;
+    for (int w : t.neighbors(v)) near[w] = 1;
+  }
+  for (int e = 0; e < t.num_edges(); ++e) exempt[e] = near[t.edges(e, 0)] || near[t.edges(e, 1)];
+  // The threshold from the target's bends alone: the membrane's cone points
+  // at the anchors would raise it to where only folds count.
   std::vector<double> tb;
   tb.reserve(interior.size());
-  for (int e : interior) tb.push_back(r.reference_bend_deg(e));
+  for (int e : interior) tb.push_back(target_bend(e));
   r.crease_threshold_deg = std::max(o.crease_min_deg, o.crease_p99_factor * quantile(std::move(tb), 0.99));
-  r.surface = stats_of(interior, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, o);
+  r.surface = stats_of(interior, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, exempt, o);
   if (face_patch.size() == 0) return r;
   std::vector<std::vector<int>> of_patch(face_patch.maxCoeff() + 1);
   for (int e : interior) {
@@ -118,7 +129,7 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
     if (q != p) of_patch[q].push_back(e);  // a seam edge belongs to both patches
   }
   for (const auto& edges : of_patch)
-    r.patches.push_back(stats_of(edges, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, o));
+    r.patches.push_back(stats_of(edges, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, exempt, o));
   return r;
 }
 

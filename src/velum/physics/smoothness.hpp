@@ -9,14 +9,15 @@
 // normals of its two faces, in degrees (0 = flat hinge), compared with the
 // edge's reference bend: its bend in the target or, when larger, in the
 // membrane in equilibrium (the shape the prestressed fabric takes between
-// its anchors, pointed at each anchor as every tent is: physics, not a
-// pleat). The rule, with the defaults below: an edge is creased when it
-// bends more than
-//   max(crease_min_deg, crease_p99_factor x the 99th percentile reference bend)
+// its anchors: physics, not a pleat). The rule, with the defaults below: an
+// edge is creased when it bends more than
+//   max(crease_min_deg, crease_p99_factor x the target's 99th percentile bend)
 // and more than its own reference bend plus crease_allowance_deg (a crease
-// the target already has, such as a groin, is not one the relaxation made).
-// A set of edges (a patch: its interior edges and its seam edges; the whole
-// surface: all interior edges) is smooth when
+// the target already has, such as a groin, is not one the relaxation made),
+// unless it touches an exempt vertex (an anchor: the membrane is pointed
+// there, as every tent is) or one of its neighbours. A set of edges (a
+// patch: its interior edges and its seam edges; the whole surface: all
+// interior edges) is smooth when
 //   creased share <= max_crease_share   and
 //   mean bend <= mean_factor x the mean reference bend of the same edges + mean_slack_deg,
 // the mean rule only for sets of at least min_edges_for_mean edges (the mean
@@ -38,6 +39,9 @@ struct SmoothnessOptions {
   double mean_factor = 1.25;
   double mean_slack_deg = 0.25;
   int min_edges_for_mean = 60;
+  /// Vertices (e.g. the anchors) around which no edge counts as creased:
+  /// the edges with an end at such a vertex or at one of its neighbours.
+  std::vector<int> exempt_vertices;
 };
 
 /// Bend statistics of one set of edges, in degrees.
@@ -54,7 +58,7 @@ struct SmoothnessStats {
 struct SmoothnessResult {
   SmoothnessStats surface;              ///< all interior edges
   std::vector<SmoothnessStats> patches; ///< by patch id (0 .. max id); empty without face_patch
-  double crease_threshold_deg = 0;      ///< max(crease_min_deg, crease_p99_factor x reference p99)
+  double crease_threshold_deg = 0;      ///< max(crease_min_deg, crease_p99_factor x the target's p99)
   Eigen::VectorXd bend_deg;             ///< #E bend of each edge of V (0 on boundary edges)
   Eigen::VectorXd reference_bend_deg;   ///< #E reference bend of each edge
 };
