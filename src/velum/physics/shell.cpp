@@ -138,7 +138,8 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   check_faces(m.F, nv, "solve_shell");
   if (m.rest.rows() != nf || m.rest.cols() != 6)
     throw InvalidInputError("solve_shell: rest has " + std::to_string(m.rest.rows()) + " by " +
-                            std::to_string(m.rest.cols()) + " entries for " + std::to_string(nf) + " faces (needs #F by 6)");
+                            std::to_string(m.rest.cols()) + " entries for " + std::to_string(nf) +
+                            " faces (needs #F by 6)");
   const bool bend = opt.bending_weight > 0 && m.bending.rows() > 0;
   if (bend && (m.bending.rows() != nv || m.bending.cols() != nv || m.bending_reference.rows() != nv))
     throw InvalidInputError("solve_shell: the bending operator or reference does not have " + std::to_string(nv) +
@@ -160,7 +161,8 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   for (int f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) used[m.F(f, k)] = 1;
   for (int v : m.fixed) {
-    if (v < 0 || v >= nv) throw InvalidInputError("solve_shell: fixed vertex " + std::to_string(v) + " is out of range");
+    if (v < 0 || v >= nv)
+      throw InvalidInputError("solve_shell: fixed vertex " + std::to_string(v) + " is out of range");
     used[v] = 0;
   }
   std::vector<int> free_vertices;

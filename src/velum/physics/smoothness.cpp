@@ -29,7 +29,7 @@ double quantile(std::vector<double> values, double q) {
   return values[k];
 }
 
-SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& bend, const Eigen::VectorXd& target,
+SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& bend, const Eigen::VectorXd& reference,
                          double threshold, const std::vector<char>& exempt, const SmoothnessOptions& o) {
   SmoothnessStats s;
   s.edges = static_cast<int>(edges.size());
@@ -37,21 +37,21 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
     s.mean_limit_deg = o.mean_slack_deg;
     return s;
   }
-  std::vector<double> b, t;
+  std::vector<double> b, r;
   b.reserve(edges.size());
-  t.reserve(edges.size());
+  r.reserve(edges.size());
   for (int e : edges) {
     b.push_back(bend(e));
-    t.push_back(target(e));
-    if (!exempt[e] && bend(e) > threshold && bend(e) > target(e) + o.crease_allowance_deg) ++s.creased;
+    r.push_back(reference(e));
+    if (!exempt[e] && bend(e) > threshold && bend(e) > reference(e) + o.crease_allowance_deg) ++s.creased;
     s.mean_deg += bend(e);
-    s.reference_mean_deg += target(e);
+    s.reference_mean_deg += reference(e);
     s.max_deg = std::max(s.max_deg, bend(e));
   }
   s.mean_deg /= s.edges;
   s.reference_mean_deg /= s.edges;
   s.p99_deg = quantile(std::move(b), 0.99);
-  s.reference_p99_deg = quantile(std::move(t), 0.99);
+  s.reference_p99_deg = quantile(std::move(r), 0.99);
   s.crease_share = double(s.creased) / s.edges;
   s.mean_limit_deg = o.mean_factor * s.reference_mean_deg + o.mean_slack_deg;
   s.smooth = s.crease_share <= o.max_crease_share && (s.edges < o.min_edges_for_mean || s.mean_deg <= s.mean_limit_deg);
@@ -109,7 +109,8 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
   // Edges near an exempt vertex (an anchor's cone point) are not counted.
   std::vector<char> near(V.rows(), 0), exempt(t.num_edges(), 0);
   for (int v : o.exempt_vertices) {
-    if (v < 0 || v >= V.rows()) throw InvalidInputError("measure_smoothness: exempt vertex " + std::to_string(v) + " is out of range");
+    if (v < 0 || v >= V.rows())
+      throw InvalidInputError("measure_smoothness: exempt vertex " + std::to_string(v) + " is out of range");
     near[v] = 1;
     for (int w : t.neighbors(v)) near[w] = 1;
   }

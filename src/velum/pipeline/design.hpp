@@ -154,7 +154,7 @@ struct DesignResult {
   // All geometry in input units.
   TriMesh target;                     ///< working mesh (the layout lives on it)
   TriMesh membrane;                   ///< final tensile surface, same connectivity as target
-  TriMesh equilibrium;                ///< the membrane in equilibrium before the developability loop (same connectivity)
+  TriMesh equilibrium;                ///< the membrane in equilibrium, before the developability loop
   Layout layout;
   std::vector<TracedPath> paths;
   std::vector<PatchMap> patterns;     ///< flat maps, uv in input units
