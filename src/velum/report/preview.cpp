@@ -907,10 +907,11 @@ RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& 
 Eigen::VectorXd face_extra_bend_deg(const DesignResult& r) {
   check_result(r, "face_extra_bend_deg");
   const Topology t = build_topology(r.target);
-  Eigen::VectorXd reference = edge_bends_deg(r.target.V, r.target.F, t);
-  if (r.equilibrium.num_vertices() == r.target.num_vertices())
-    reference = reference.cwiseMax(edge_bends_deg(r.equilibrium.V, r.equilibrium.F, t));
-  const Eigen::VectorXd extra = (edge_bends_deg(r.membrane.V, r.membrane.F, t) - reference).cwiseMax(0.0);
+  // The smoothness rule's own bends and reference (physics/smoothness.hpp).
+  const bool equilibrium = r.equilibrium.num_vertices() == r.target.num_vertices();
+  const SmoothnessResult sm = measure_smoothness(r.membrane.V, r.target.V, r.target.F, t, {}, {},
+                                                 equilibrium ? r.equilibrium.V : Eigen::MatrixX3d());
+  const Eigen::VectorXd extra = (sm.bend_deg - sm.reference_bend_deg).cwiseMax(0.0);
   Eigen::VectorXd face = Eigen::VectorXd::Zero(r.membrane.num_faces());
   for (int e = 0; e < t.num_edges(); ++e)
     for (int k = 0; k < 2; ++k)
