@@ -94,4 +94,13 @@ double min_angle_deg(const TriMesh& m) {
   return best;
 }
 
+double quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  q = std::clamp(q, 0.0, 1.0);
+  const std::size_t k =
+      std::min(values.size() - 1, static_cast<std::size_t>(std::floor(q * (values.size() - 1) + 0.5)));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
+}
+
 }  // namespace velum

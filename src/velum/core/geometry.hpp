@@ -4,6 +4,7 @@
 #include "velum/core/topology.hpp"
 
 #include <Eigen/SparseCore>
+#include <vector>
 
 namespace velum {
 
@@ -25,6 +26,9 @@ double mean_edge_length(const TriMesh& m, const Topology& t);
 Eigen::VectorXd cotan_weights(const TriMesh& m, const Topology& t);
 /// Interior angle of face f at its corner k, in radians.
 double corner_angle(const TriMesh& m, int f, int k);
+/// The q-quantile (q in [0, 1]) of values, by the nearest rank of
+/// q x (n - 1); 0 for none.
+double quantile(std::vector<double> values, double q);
 /// Smallest interior angle over all faces, in degrees.
 double min_angle_deg(const TriMesh& m);
 

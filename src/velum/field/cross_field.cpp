@@ -20,14 +20,6 @@ namespace {
 using cd = std::complex<double>;
 constexpr double kPi = std::numbers::pi;
 
-double quantile(std::vector<double> x, double q) {
-  if (x.empty()) return 0.0;
-  q = std::clamp(q, 0.0, 1.0);
-  const std::size_t k = std::min(x.size() - 1, static_cast<std::size_t>(std::floor(q * (x.size() - 1) + 0.5)));
-  std::nth_element(x.begin(), x.begin() + k, x.end());
-  return x[k];
-}
-
 /// Angle of the vector d in the tangent frame (a, b).
 double frame_angle(const Vec3& d, const Vec3& a, const Vec3& b) { return std::atan2(d.dot(b), d.dot(a)); }
 

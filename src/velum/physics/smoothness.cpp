@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 
 namespace velum {
 
@@ -21,13 +22,6 @@ int third_vertex(const Eigen::MatrixX3i& F, int f, int a, int b) {
   return -1;
 }
 
-// The q-quantile of values (nearest rank), 0 for none.
-double quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0;
-  const size_t k = std::min(values.size() - 1, static_cast<size_t>(std::ceil(q * values.size())) - 1);
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
-}
 
 SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& bend, const Eigen::VectorXd& reference,
                          double threshold, const std::vector<char>& exempt, const SmoothnessOptions& o) {
