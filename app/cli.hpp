@@ -10,6 +10,7 @@
 
 #include "velum/core/mesh.hpp"
 #include "velum/mesh/surface.hpp"
+#include "velum/mesh/symmetry.hpp"
 
 namespace velum::app {
 
@@ -49,6 +50,10 @@ struct InputArgs {
 };
 /// Adds FILE, --example, --resolution, --largest-component, --remesh and --max-faces to a subcommand.
 void add_input_options(CLI::App* sub, InputArgs& args);
+/// Adds --symmetry auto|none|x|y|xy|PLANE[/PLANE] (PLANE = nx,ny,nz,d in input units).
+void add_symmetry_option(CLI::App* sub, std::string& value);
+/// Parses a --symmetry value into options; throws InvalidInputError naming what is wrong.
+SymmetryOptions parse_symmetry(const std::string& value);
 /// Loads and cleans the input; throws InvalidInputError / IOError.
 Surface load_input(const InputArgs& args);
 /// The base name of the input ("canopy" for --example canopy, "roof" for roof.ply).

@@ -23,6 +23,7 @@ struct DesignArgs {
   std::string ground = "none";
   std::string working = "auto";
   std::string edges = "cable";
+  std::string symmetry = "auto";
   FabricationArgs fab;
   bool no_patterns = false;
   bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
@@ -107,6 +108,7 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_flag("--no-finalize", a->no_finalize, "Skip the finalization (shrinking delta)");
   sub->add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
   sub->add_option("--working-mesh", a->working, "Remesh the input: auto, force or skip")->capture_default_str();
+  add_symmetry_option(sub, a->symmetry);
   add_fabrication_options(sub, a->fab);
   sub->add_flag("--no-patterns", a->no_patterns, "Do not write the cutting patterns (SVG, DXF, PDF)");
   sub->add_flag("--json", a->json, "Print the summary as JSON on stdout");
@@ -130,6 +132,7 @@ void register_design(CLI::App& app, Registry& registry) {
   registry.add(sub, [a]() {
     DesignParams params = a->params;
     parse_ground(a->ground, params);
+    params.symmetry = parse_symmetry(a->symmetry);
     params.edges = a->edges == "free" ? EdgeModel::Free : EdgeModel::Cable;
     params.prestress = a->supports.prestress;
     params.anchor_solver = a->exact ? AnchorSolver::Exact : AnchorSolver::Fast;

@@ -21,6 +21,7 @@ struct StageArgs {
   InputArgs input;
   std::string output;
   std::string ground = "none";
+  std::string symmetry = "auto";
   int paths = 0;
   bool json = false, force = false, quiet = false, exact = false;
   DesignParams params;
@@ -53,6 +54,7 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
   sub->add_option("--delta", a.params.delta_max, "Allowed deviation, fraction of the bbox diagonal")
       ->capture_default_str();
   sub->add_option("--ground", a.ground, "Ground anchors: none, auto or z=VALUE")->capture_default_str();
+  add_symmetry_option(sub, a.symmetry);
   sub->add_flag("--exact", a.exact, "Exact anchor selection (MILP with CBC; small meshes)");
   sub->add_option("--seed", a.params.seed, "Seed of the candidate paths")->capture_default_str();
   sub->add_option("--threads", a.params.threads, "Threads (0 = all cores)")->capture_default_str();
@@ -104,6 +106,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
     throw InvalidInputError("--ground " + a.ground + ": expected auto, none or z=VALUE");
   }
   if (a.paths < 0) throw InvalidInputError("--paths must be >= 0");
+  params.symmetry = parse_symmetry(a.symmetry);
   params.anchor_solver = a.exact ? AnchorSolver::Exact : AnchorSolver::Fast;
   params.membrane_share = 1.0;
   validate(params);
@@ -117,7 +120,8 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
                             " paths (patches must be disks); try more --paths");
   run.target = run.ps->smoothed_mesh();
   if (progress) progress("membrane", -1, "selecting anchors");
-  MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height));
+  MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height),
+                                        0, run.prep.symmetry);
   mo.model = model_options(a, run.prep);
   // As in `velum design`: the tips of ear triangles are always anchors (an
   // unanchored tip collapses onto its chord and its patch cannot be flattened).
@@ -272,7 +276,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       for (const auto& an : run.membrane.anchors) fixed.push_back(an.vertex);
       if (progress) progress("develop", -1, "flattening and developability loop");
       // As in `velum design`: the loop is tethered to the target.
-      const DevelopOptions dop = develop_options(params, run.target, params.delta_max);
+      const DevelopOptions dop = develop_options(params, run.target, params.delta_max, run.prep.symmetry);
       DevelopResult dev = develop(TriMesh{run.membrane.positions, run.target.F}, run.prep.topo,
                                   run.ps->layout().face_patch, fixed, dop);
       const double max_dev = (dev.V - run.target.V).rowwise().norm().maxCoeff() / bbox_diagonal(run.target.V);

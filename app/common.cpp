@@ -1,4 +1,6 @@
 #include <chrono>
+#include <cmath>
+#include <sstream>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -14,6 +16,52 @@
 namespace fs = std::filesystem;
 
 namespace velum::app {
+
+void add_symmetry_option(CLI::App* sub, std::string& value) {
+  sub->add_option("--symmetry", value,
+                  "Mirror symmetry: auto (find up to two orthogonal planes of the input), none, x, y, xy, or "
+                  "planes nx,ny,nz,d (normal . p = d, input units), two joined by '/'")
+      ->capture_default_str();
+}
+
+SymmetryOptions parse_symmetry(const std::string& value) {
+  SymmetryOptions o;
+  if (value == "auto") o.mode = SymmetryMode::Auto;
+  else if (value == "none") o.mode = SymmetryMode::None;
+  else if (value == "x") o.mode = SymmetryMode::X;
+  else if (value == "y") o.mode = SymmetryMode::Y;
+  else if (value == "xy") o.mode = SymmetryMode::XY;
+  else {
+    o.mode = SymmetryMode::Planes;
+    std::stringstream planes(value);
+    std::string text;
+    while (std::getline(planes, text, '/')) {
+      double c[4];
+      int n = 0;
+      std::stringstream parts(text);
+      std::string item;
+      while (std::getline(parts, item, ',')) {
+        size_t used = 0;
+        double x = 0;
+        try {
+          x = std::stod(item, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != item.size() || !std::isfinite(x) || n >= 4)
+          throw InvalidInputError("--symmetry " + value + ": expected auto, none, x, y, xy or planes nx,ny,nz,d (two "
+                                  "joined by '/'); '" + text + "' is not four numbers");
+        c[n++] = x;
+      }
+      if (n != 4)
+        throw InvalidInputError("--symmetry " + value + ": the plane '" + text + "' needs four numbers nx,ny,nz,d");
+      o.planes.push_back({Vec3(c[0], c[1], c[2]), c[3]});
+    }
+    if (o.planes.empty() || o.planes.size() > 2)
+      throw InvalidInputError("--symmetry " + value + ": give one or two planes");
+  }
+  return o;
+}
 
 void add_input_options(CLI::App* sub, InputArgs& args) {
   sub->add_option("input", args.file, "Input mesh (OBJ, OFF, PLY, STL)");

@@ -1,8 +1,10 @@
 #include "fabrication.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
@@ -73,7 +75,9 @@ nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces) {
                    {"boundary", p.boundary},
                    {"boundary_global", p.boundary_global},
                    {"edge_seam", p.edge_seam},
-                   {"corner", corner}});
+                   {"corner", corner},
+                   {"mirror_of", p.mirror_of},
+                   {"mirrored", p.mirrored}});
   }
   return {{"schema", 1}, {"pieces", arr}};
 }
@@ -94,6 +98,9 @@ std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::s
       p.boundary_global = jp.at("boundary_global").get<std::vector<int>>();
       p.edge_seam = jp.at("edge_seam").get<std::vector<int>>();
       for (int c : jp.at("corner").get<std::vector<int>>()) p.corner.push_back(static_cast<char>(c != 0));
+      // Symmetry (absent in older design folders: every piece its own pattern).
+      p.mirror_of = jp.value("mirror_of", -1);
+      p.mirrored = jp.value("mirrored", false);
       pieces.push_back(std::move(p));
     }
   } catch (const nlohmann::json::exception& e) {
@@ -146,6 +153,14 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
   nlohmann::json warp_angles = nlohmann::json::array();  // [patch, degrees] of each pattern's warp in uv
   for (const Pattern& p : pr.patterns)
     if (p.panel <= 1) warp_angles.push_back({p.id, p.warp_angle * 180 / 3.14159265358979323846});
+  nlohmann::json mirrored_pairs = nlohmann::json::array();  // [representative, image, mirrored] by image id
+  {
+    std::vector<std::tuple<int, int, bool>> pairs;
+    for (const PatternPiece& p : pieces)
+      if (p.mirror_of >= 0) pairs.emplace_back(p.mirror_of, p.id, p.mirrored);
+    std::sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) { return std::get<1>(a) < std::get<1>(b); });
+    for (const auto& [rep, image, mirrored] : pairs) mirrored_pairs.push_back({rep, image, mirrored});
+  }
   nlohmann::json panels = nlohmann::json::array();  // patch -> its panels
   for (const Pattern& p : pr.patterns)
     if (p.panel == 1) {
@@ -155,6 +170,8 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
       panels.push_back({{"patch", p.id}, {"panels", names}});
     }
   return {{"patterns", pr.num_patterns},
+          {"distinct_patterns", pr.num_distinct},
+          {"mirrored_pairs", mirrored_pairs},
           {"parts", static_cast<int>(pr.patterns.size())},
           {"split_patterns", pr.num_split},
           {"panels", pr.num_panels},

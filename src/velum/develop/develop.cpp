@@ -1,6 +1,7 @@
 #include "velum/develop/develop.hpp"
 
 #include <algorithm>
+#include <unordered_map>
 #include <string>
 #include <utility>
 
@@ -38,6 +39,52 @@ Eigen::MatrixXd flat_rest(const Eigen::MatrixX3d& X, const Eigen::MatrixX3i& F, 
 
 }  // namespace
 
+namespace {
+
+/// Replaces the pattern of every patch that is the image of a lower-numbered
+/// patch (under some element) by that patch's pattern, reflected for a
+/// reflection (u -> -u; the image faces have reversed corners, so the
+/// orientation stays positive). Returns per patch (index of subs it copies,
+/// reflected) or (-1, false). Patches whose vertices do not map one to one
+/// (an asymmetric layout) keep their own pattern.
+std::vector<std::pair<int, bool>> mirror_patterns(const std::vector<PatchSubmesh>& subs, const Eigen::VectorXi& face_patch,
+                                                  const SymmetryGroup& group, std::vector<FlattenResult>& flat) {
+  const int np = static_cast<int>(subs.size());
+  std::vector<int> index_of_id;
+  for (int p = 0; p < np; ++p) {
+    if (subs[p].id >= static_cast<int>(index_of_id.size())) index_of_id.resize(subs[p].id + 1, -1);
+    index_of_id[subs[p].id] = p;
+  }
+  std::vector<std::pair<int, bool>> image(np, {-1, false});
+  for (int p = 0; p < np; ++p) {
+    if (image[p].first >= 0 || subs[p].faces.empty() || flat[p].uv.rows() != static_cast<int>(subs[p].vertices.size()))
+      continue;
+    std::unordered_map<int, int> local;  // global vertex of p -> local index
+    for (size_t i = 0; i < subs[p].vertices.size(); ++i) local[subs[p].vertices[i]] = static_cast<int>(i);
+    for (const auto& g : group.elements) {
+      const int id = face_patch[g.face[subs[p].faces[0]]];
+      const int q = id >= 0 && id < static_cast<int>(index_of_id.size()) ? index_of_id[id] : -1;
+      if (q <= p || image[q].first >= 0 || subs[q].vertices.size() != subs[p].vertices.size()) continue;
+      Eigen::MatrixX2d uv(subs[q].vertices.size(), 2);
+      bool ok = true;
+      for (size_t i = 0; i < subs[q].vertices.size() && ok; ++i) {
+        const auto it = local.find(g.vertex[subs[q].vertices[i]]);
+        ok = it != local.end();
+        if (ok) uv.row(i) = flat[p].uv.row(it->second);
+      }
+      if (!ok) continue;
+      if (g.reflection()) uv.col(0) = -uv.col(0);
+      FlattenResult copy = flat[p];  // same stretch, flips and verdict: the 3D patches are congruent
+      copy.uv = std::move(uv);
+      flat[q] = std::move(copy);
+      image[q] = {p, g.reflection()};
+    }
+  }
+  return image;
+}
+
+}  // namespace
+
 DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen::VectorXi& face_patch,
                       const std::vector<int>& fixed_vertices, const DevelopOptions& opt, const ProgressFn& progress) {
   const int nv = membrane.num_vertices(), nf = membrane.num_faces();
@@ -66,6 +113,13 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
                             " rows for " + std::to_string(nv) + " vertices");
   Eigen::MatrixX3d X = opt.initial_positions.rows() > 0 ? opt.initial_positions : membrane.V;
   for (int v : fixed_vertices) X.row(v) = membrane.V.row(v);
+  const bool symmetric = opt.symmetry && !opt.symmetry->empty();
+  if (symmetric) {
+    for (const auto& g : opt.symmetry->elements)
+      if (static_cast<int>(g.vertex.size()) != nv || static_cast<int>(g.face.size()) != nf)
+        throw InvalidInputError("develop: the symmetry maps do not fit the membrane");
+    X = opt.symmetry->symmetrize(X);
+  }
 
   FlattenOptions first;
   first.arap_iterations = opt.arap_iterations;
@@ -190,7 +244,7 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
       res.solver_failure = e.what();
       break;
     }
-    X = sr.X;
+    X = symmetric ? opt.symmetry->symmetrize(sr.X) : sr.X;
     res.shell_iterations += sr.iterations;
     flatten_all(true);
     res.iterations = round;
@@ -214,6 +268,9 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
       }
     }
   }
+
+  std::vector<std::pair<int, bool>> image_of(np, {-1, false});
+  if (symmetric) image_of = mirror_patterns(subs, face_patch, *opt.symmetry, flat);
 
   // Final statistics.
   res.V = X;
@@ -242,6 +299,8 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
     if (pm.id >= 0 && pm.id < static_cast<int>(res.smoothness.patches.size()))
       pm.smoothness = res.smoothness.patches[pm.id];
     pm.iterations = met[p] >= 0 ? met[p] : res.iterations;
+    pm.mirror_of = image_of[p].first >= 0 ? subs[image_of[p].first].id : -1;
+    pm.mirrored = image_of[p].second;
     const Eigen::MatrixX3d P = subs[p].positions(X);
     for (int f = 0; f < pm.F.rows(); ++f)
       pm.area_3d += 0.5 * (P.row(pm.F(f, 1)) - P.row(pm.F(f, 0))).cross(P.row(pm.F(f, 2)) - P.row(pm.F(f, 0))).norm();

@@ -9,12 +9,14 @@
 // or an iteration cap. The bending term keeps the surface smooth: a patch
 // that cannot be made nearly developable without pleats stays beyond the
 // stretch limit (and refinement gives it a seam) instead of crumpling.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "velum/core/mesh.hpp"
+#include "velum/core/symmetry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/develop/flatten.hpp"
 #include "velum/physics/smoothness.hpp"
@@ -68,6 +70,11 @@ struct DevelopOptions {
   /// surface the membrane approximates). Empty centres or radius 0 = off.
   Eigen::MatrixX3d tether_centres;
   double tether_radius = 0.0;
+  /// Mirror symmetry of the membrane (null or empty = none): the relaxed
+  /// positions are made symmetric after every round, and the pattern of a
+  /// patch that is the mirror image of a lower-numbered one is that one's
+  /// pattern, reflected (PatchMap::mirror_of), so both cloths are cut alike.
+  std::shared_ptr<const SymmetryGroup> symmetry;
   /// Where the free vertices start (#V by 3, e.g. the relaxed membrane of a
   /// similar layout); empty = the membrane itself. Anchors always start, and
   /// stay, at their membrane positions; the bending targets and the
@@ -106,6 +113,11 @@ struct PatchMap {
   double area_3d = 0, area_2d = 0;              ///< final 3D area and flat area
   double max_displacement = 0, mean_displacement = 0;  ///< of the patch's vertices, % of diagonal
   std::string message;         ///< why it is not bijective (empty when it is)
+  /// Symmetry (DevelopOptions::symmetry): >= 0 when this pattern is the exact
+  /// image of patch mirror_of's pattern (the lowest id of its orbit); mirrored
+  /// when the image is a reflection (cut it from the flipped cloth), not a half-turn.
+  int mirror_of = -1;
+  bool mirrored = false;
 };
 
 struct DevelopResult {

@@ -27,6 +27,21 @@ std::string part_name(const Pattern& p) {
   return s;
 }
 
+/// Symmetry attributes of a part's cut and sew paths: data-mirror-of="<id>"
+/// and data-mirrored="true|false" on an image (data-mirror-panel="<k>" when it
+/// repeats panel k of it), data-copies="<n>" on a
+/// representative cut more than once; nothing otherwise.
+std::string symmetry_attributes(const Pattern& p) {
+  if (p.mirror_of >= 0) {
+    std::string s = " data-mirror-of=\"" + std::to_string(p.mirror_of) + "\" data-mirrored=\"";
+    s += p.mirrored ? "true" : "false";
+    if (p.mirror_panel > 0) s += "\" data-mirror-panel=\"" + std::to_string(p.mirror_panel);
+    return s + "\"";
+  }
+  if (p.copies > 1) return " data-copies=\"" + std::to_string(p.copies) + "\"";
+  return {};
+}
+
 }  // namespace
 
 std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
@@ -60,12 +75,12 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
   s += "<g id=\"cut\" inkscape:groupmode=\"layer\" inkscape:label=\"cut\" fill=\"none\" stroke=\"#d00000\" "
        "stroke-width=\"" + stroke + "\">\n";
   for (const Pattern& p : r.patterns)
-    s += "<path id=\"cut-" + part_name(p) + "\" d=\"" + path_d(p.cut) + "\"/>\n";
+    s += "<path id=\"cut-" + part_name(p) + "\"" + symmetry_attributes(p) + " d=\"" + path_d(p.cut) + "\"/>\n";
   s += "</g>\n";
   s += "<g id=\"sew\" inkscape:groupmode=\"layer\" inkscape:label=\"sew\" fill=\"none\" stroke=\"#0040c0\" "
        "stroke-width=\"" + stroke + "\" stroke-dasharray=\"4,2\">\n";
   for (const Pattern& p : r.patterns)
-    s += "<path id=\"sew-" + part_name(p) + "\" d=\"" + path_d(p.sew) + "\"/>\n";
+    s += "<path id=\"sew-" + part_name(p) + "\"" + symmetry_attributes(p) + " d=\"" + path_d(p.sew) + "\"/>\n";
   s += "</g>\n";
   s += "<g id=\"marks\" inkscape:groupmode=\"layer\" inkscape:label=\"marks\" fill=\"none\" stroke=\"#008000\" "
        "stroke-width=\"" + stroke + "\">\n";

@@ -202,6 +202,131 @@ void validate(const std::vector<PatternPiece>& pieces, const PatternOptions& o) 
       if (!p.uv.row(v).allFinite()) bad(name + ": uv row " + std::to_string(v) + " is not finite");
     }
   }
+  // Symmetry: an image names a representative, which is not an image itself.
+  std::map<int, const PatternPiece*> by_id;
+  for (const PatternPiece& p : pieces) by_id[p.id] = &p;
+  for (const PatternPiece& p : pieces) {
+    const std::string name = piece_name(p);
+    if (p.mirror_of == -1) {
+      if (p.mirrored) bad(name + ": mirrored is set but mirror_of is -1 (no piece to be the mirror image of)");
+      continue;
+    }
+    const std::string of = "mirror_of = " + std::to_string(p.mirror_of);
+    if (p.mirror_of == p.id) bad(name + ": " + of + " names the piece itself");
+    const auto it = by_id.find(p.mirror_of);
+    if (it == by_id.end()) bad(name + ": " + of + " names no piece (-1 for a pattern of its own)");
+    if (it->second->mirror_of != -1)
+      bad(name + ": " + of + ", but P" + std::to_string(p.mirror_of) + " is itself the image of P" +
+          std::to_string(it->second->mirror_of) + " (name the representative)");
+  }
+}
+
+/// Angle in (-pi/2, pi/2], equal modulo pi.
+double canonical_angle(double a) {
+  a = std::remainder(a, std::numbers::pi);  // [-pi/2, pi/2]
+  if (a <= -std::numbers::pi / 2) a += std::numbers::pi;
+  return a;
+}
+
+/// Outline of a piece in mm (its uv boundary scaled).
+std::vector<Vec2> outline_mm(const PatternPiece& piece, double to_mm) {
+  const int b = static_cast<int>(piece.boundary.size());
+  std::vector<Vec2> raw(b);
+  for (int i = 0; i < b; ++i) raw[i] = to_mm * piece.uv.row(piece.boundary[i]).transpose();
+  return raw;
+}
+
+/// Symmetry of the parts: mirror_of / mirrored from the pieces, the part of
+/// the representative each image part repeats (mirror_panel), copies, and the
+/// patch labels ("P2 x2", "P5 = P2 mirrored"). Parts in the frame before
+/// nesting (offset zero), so a point maps to uv by linear^-1.
+void mark_symmetry(const std::vector<PatternPiece>& pieces, const PatternOptions& o, PatternsResult& result) {
+  const std::size_t np = pieces.size();
+  std::vector<Pattern>& parts = result.patterns;
+  const int nparts = static_cast<int>(parts.size());
+  std::map<int, int> index_of;
+  for (std::size_t k = 0; k < np; ++k) index_of[pieces[k].id] = static_cast<int>(k);
+  std::vector<std::vector<int>> parts_of(np);
+  for (int i = 0; i < nparts; ++i) {
+    Pattern& p = parts[i];
+    const PatternPiece& piece = pieces[p.piece];
+    p.mirror_of = piece.mirror_of;
+    p.mirrored = piece.mirror_of >= 0 && piece.mirrored;
+    p.mirror_panel = -1;
+    p.copies = 1;
+    parts_of[p.piece].push_back(i);
+  }
+  result.num_distinct = static_cast<int>(
+      std::count_if(pieces.begin(), pieces.end(), [](const PatternPiece& p) { return p.mirror_of < 0; }));
+  std::vector<int> source(nparts, -1);  // image part -> the representative's part it repeats
+  for (std::size_t k = 0; k < np; ++k) {
+    const PatternPiece& piece = pieces[k];
+    if (piece.mirror_of < 0) continue;
+    const int r = index_of.at(piece.mirror_of);
+    const std::string what = "pattern P" + std::to_string(piece.id) + " (image of P" + std::to_string(piece.mirror_of) + ")";
+    double area_k = 0, area_r = 0;
+    for (int i : parts_of[k]) area_k += parts[i].sew_area_mm2;
+    for (int j : parts_of[r]) area_r += parts[j].sew_area_mm2;
+    if (std::abs(area_k - area_r) > 1e-6 * std::max(area_k, area_r))
+      result.warnings.push_back(what + ": its area differs from P" + std::to_string(piece.mirror_of) + "'s by " +
+                                std::to_string(100 * std::abs(area_k - area_r) / std::max(area_r, 1e-300)) +
+                                "%: not an exact image");
+    const std::vector<int>& mine = parts_of[k];
+    const std::vector<int>& theirs = parts_of[r];
+    std::vector<int> match(mine.size(), -1);
+    if (mine.size() == 1 && theirs.size() == 1 && parts[mine[0]].panel == 0 && parts[theirs[0]].panel == 0) {
+      match[0] = theirs[0];  // whole patterns: the input says they are images
+    } else if (mine.size() == theirs.size()) {
+      // Panels: the centroid of an image panel, mapped through uv (u negated
+      // for a reflection) into the representative's frame, is the centroid of
+      // the panel it repeats, which has the same area.
+      std::set<int> used;
+      for (std::size_t a = 0; a < mine.size(); ++a) {
+        const Pattern& p = parts[mine[a]];
+        Vec2 uv = p.linear.inverse() * (polygon_centroid(p.sew) - p.offset);
+        if (p.mirrored) uv.x() = -uv.x();
+        for (int j : theirs) {
+          const Pattern& q = parts[j];
+          const Vec2 x = q.linear * uv + q.offset;
+          const double tol = 1e-4 * std::sqrt(std::abs(q.sew_area_mm2)) + 0.01;
+          if (!used.count(j) && (x - polygon_centroid(q.sew)).norm() <= tol &&
+              std::abs(p.sew_area_mm2 - q.sew_area_mm2) <= 1e-4 * std::abs(q.sew_area_mm2)) {
+            match[a] = j;
+            used.insert(j);
+            break;
+          }
+        }
+      }
+    }
+    if (std::find(match.begin(), match.end(), -1) != match.end()) {
+      result.warnings.push_back(what + " was split into cloth panels differently from P" +
+                                std::to_string(piece.mirror_of) + ": its panels are labelled and cut on their own");
+      continue;
+    }
+    for (std::size_t a = 0; a < mine.size(); ++a) {
+      source[mine[a]] = match[a];
+      parts[mine[a]].mirror_panel = parts[match[a]].panel;
+      ++parts[match[a]].copies;
+    }
+  }
+  for (int i = 0; i < nparts; ++i) {
+    Pattern& p = parts[i];
+    if (p.labels.empty()) continue;
+    PatternLabel& label = p.labels[0];
+    if (source[i] >= 0)
+      label.text = p.name + " = " + parts[source[i]].name + (p.mirrored ? " mirrored" : "");
+    else if (p.copies > 1)
+      label.text = p.name + " x" + std::to_string(p.copies);
+    else
+      continue;
+    if (o.patch_label_height_mm <= 0) {
+      // Keep a long label within the pattern: about 0.6 em per character,
+      // at most 1.8 x the clearance wide (what the plain "P12.3" gets).
+      const double clearance = distance_to_boundary(label.position, p.sew);
+      const double fit = 3.0 * clearance / static_cast<double>(label.text.size());
+      label.height_mm = std::min(label.height_mm, std::max(5.0, fit));
+    }
+  }
 }
 
 }  // namespace
@@ -319,16 +444,26 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
   const std::size_t np = pieces.size();
   result.patterns.resize(np);
 
+  // Symmetry: representatives first, so an image can follow its
+  // representative's warp direction (mirrored) and its quarter turn.
+  std::map<int, std::size_t> index_of;
+  for (std::size_t k = 0; k < np; ++k) index_of[pieces[k].id] = k;
+  std::vector<std::size_t> order;
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t k = 0; k < np; ++k)
+      if ((pieces[k].mirror_of < 0) == (pass == 0)) order.push_back(k);
+  std::vector<double> own_angle(np, std::numeric_limits<double>::quiet_NaN());  // before a quarter turn
+  std::vector<char> turned(np, 0);
+
   // 1. Outline in mm, warp along x, compensated; cut line.
-  for (std::size_t k = 0; k < np; ++k) {
+  for (const std::size_t k : order) {
     const PatternPiece& piece = pieces[k];
     Pattern& pat = result.patterns[k];
     pat.id = piece.id;
     pat.piece = static_cast<int>(k);
     pat.name = "P" + std::to_string(piece.id);
     const int b = static_cast<int>(piece.boundary.size());
-    std::vector<Vec2> raw(b);
-    for (int i = 0; i < b; ++i) raw[i] = to_mm * piece.uv.row(piece.boundary[i]).transpose();
+    const std::vector<Vec2> raw = outline_mm(piece, to_mm);
     const double area = polygon_area(raw);
     if (!(area > 0))
       throw InvalidInputError("make_patterns: " + piece_name(piece) + ": boundary is not counter-clockwise (signed area " +
@@ -344,7 +479,15 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
       if (simple.size() != 1 || std::abs(a - a0) > 1e-9 * std::abs(a0))
         throw InvalidInputError("make_patterns: " + piece_name(piece) + ": boundary intersects itself");
     }
-    pat.warp_angle = std::isfinite(piece.warp_angle) ? piece.warp_angle : choose_warp_angle(raw, o.orientation);
+    // A reflection u -> -u maps the direction a to pi - a: the image of the
+    // representative's warp. (A congruent copy's uv may be turned against its
+    // representative's in general, so it gets its own automatic choice.)
+    const bool follows = !std::isfinite(piece.warp_angle) && piece.mirror_of >= 0 && piece.mirrored;
+    const std::size_t rep = follows ? index_of.at(piece.mirror_of) : k;
+    if (std::isfinite(piece.warp_angle)) pat.warp_angle = piece.warp_angle;
+    else if (follows) pat.warp_angle = canonical_angle(std::numbers::pi - own_angle[rep]);
+    else pat.warp_angle = choose_warp_angle(raw, o.orientation);
+    own_angle[k] = pat.warp_angle;
     const Eigen::Matrix2d shrink =
         Vec2(1 - o.warp_shrink_percent / 100, 1 - o.weft_shrink_percent / 100).asDiagonal();
     pat.linear = shrink * rotation(-pat.warp_angle) * to_mm;
@@ -358,7 +501,13 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
         return Vec2(hi - lo) + Vec2::Constant(o.nesting.spacing_mm);
       };
       const Vec2 need = width_needed(offset_outline(pat.sew, piece, o.allowance_mm, hem, o.join));
-      if (!o.nesting.free_rotation && need.y() > o.nesting.roll_width_mm && need.x() <= o.nesting.roll_width_mm) {
+      // A mirrored image is its representative's outline reflected across
+      // the warp: the same widths, so the same decision (taken, not re-measured).
+      const bool turn = follows ? turned[rep] != 0
+                                : !o.nesting.free_rotation && need.y() > o.nesting.roll_width_mm &&
+                                      need.x() <= o.nesting.roll_width_mm;
+      if (turn) {
+        turned[k] = 1;
         const Eigen::Matrix2d quarter = rotation(std::numbers::pi / 2);
         pat.linear = quarter * pat.linear;
         for (Vec2& p : pat.sew) p = quarter * p;
@@ -503,7 +652,8 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     pat.labels.insert(pat.labels.begin(), label);
   }
 
-  // 4. Cloth panels of the patterns that do not fit across the roll.
+  // 4. Cloth panels of the patterns that do not fit across the roll; then the
+  // symmetry of the parts (copies, labels).
   result.num_patterns = static_cast<int>(np);
   result.panel_overlap_mm = o.panel_overlap_mm < 0 ? o.allowance_mm : o.panel_overlap_mm;
   if (o.nest && o.panels) {
@@ -521,6 +671,7 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     }
     result.patterns = std::move(parts);
   }
+  mark_symmetry(pieces, o, result);
 
   // 5. Nesting on the roll, then move everything into the roll frame.
   const std::size_t nparts = result.patterns.size();

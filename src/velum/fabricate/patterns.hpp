@@ -10,6 +10,15 @@
 // occupies [0, roll_length_mm] x [0, roll_width_mm]. Patterns are never
 // mirrored: the side facing the viewer is the side whose boundary is
 // counter-clockwise in the flattening.
+//
+// Symmetric designs: a piece may be marked as the exact image of another
+// (PatternPiece::mirror_of), a reflection (cut from the flipped cloth) or a
+// congruent copy. It stays a part of its own on the roll (it has other seam
+// partners), drawn as its own flattening, but its label says which pattern it
+// repeats ("P5 = P2 mirrored"), the representative's label how many are cut
+// ("P2 x2"), and an automatically chosen warp direction of a reflection is
+// the mirror of its representative's, so both cloths have the warp in
+// corresponding directions on the structure.
 #include <cmath>
 #include <limits>
 #include <string>
@@ -54,6 +63,16 @@ struct PatternPiece {
   /// Optional direction in uv (radians from +u) to lay along the warp (e.g.
   /// the main stress direction); NaN lets `PatternOptions::orientation` choose.
   double warp_angle = std::numeric_limits<double>::quiet_NaN();
+  /// Symmetry: the id of the piece whose pattern this piece is the exact
+  /// image of (PatchMap::mirror_of), or -1 for a pattern of its own. That
+  /// piece must be among the pieces and not itself an image. The uv of the
+  /// image is the representative's uv with u negated (mirrored) or unchanged
+  /// (a copy), vertex for vertex in the image's own vertex order.
+  int mirror_of = -1;
+  /// With mirror_of >= 0: true when the image is a reflection (cut from the
+  /// flipped cloth), false for a congruent copy (e.g. a half-turn). Must be
+  /// false when mirror_of is -1.
+  bool mirrored = false;
 };
 
 /// How the warp direction of a piece is chosen when the piece does not give one.
@@ -81,7 +100,10 @@ struct PatternOptions {
   double mark_spacing_mm = 500.0;    ///< at most this far between matching marks along a seam
   double notch_length_mm = 5.0;      ///< notch (matching/corner mark) length, capped at 60% of the allowance
   double seam_label_height_mm = 10.0;
-  double patch_label_height_mm = 0;  ///< 0 = from the pattern size (60% of the label's clearance, 5..100 mm)
+  /// 0 = from the pattern size (60% of the label's clearance, 5..100 mm; a
+  /// symmetry label such as "P5 = P2 mirrored" is made smaller, down to 5 mm,
+  /// so that its estimated width stays within 1.8 x the clearance).
+  double patch_label_height_mm = 0;
   bool nest = true;                  ///< false: leave patterns at their local origin, side by side along x
   NestOptions nesting;               ///< roll width, spacing between parts, rotations
   /// Split a pattern that does not fit across the roll (with its allowance,
@@ -152,7 +174,9 @@ struct PanelSeam {
 struct Pattern {
   int id = -1;                 ///< the piece id (the same on all panels of a pattern)
   int piece = -1;              ///< index in the input vector
-  std::string name;            ///< "P<id>", or "P<id>.<panel>" for a panel (the patch label's text)
+  /// "P<id>", or "P<id>.<panel>" for a panel: the patch label's text, which
+  /// goes on with " x2" / " = P2 mirrored" under symmetry (see copies).
+  std::string name;
   int panel = 0;               ///< 0: the whole pattern; k >= 1: panel k (numbered by y, then x, before nesting)
   int num_panels = 1;          ///< how many panels the pattern was split into (1: not split)
   std::vector<Vec2> sew;       ///< sewing (weld) line: the compensated flattening, closed, counter-clockwise
@@ -167,6 +191,22 @@ struct Pattern {
   Vec2 offset = Vec2::Zero();
   double warp_angle = 0;       ///< uv direction laid along the warp (radians)
   double roll_rotation = 0;    ///< rotation the nesting applied on top (0 or pi unless free rotation)
+  /// Symmetry (PatternPiece::mirror_of / mirrored, the same on all panels of
+  /// a pattern): the id of the pattern this part is the image of, -1 for a
+  /// representative (a pattern of its own); mirrored: a reflection, cut from
+  /// the flipped cloth, not a congruent copy.
+  int mirror_of = -1;
+  bool mirrored = false;
+  /// On an image: the part of pattern mirror_of this part repeats, by its
+  /// Pattern::panel (0: the whole pattern; k: panel k of the representative,
+  /// whose panels were found to be the images of the image's panels); -1 when
+  /// the two were split differently (then each panel is cut on its own, with
+  /// a warning). -1 on a representative.
+  int mirror_panel = -1;
+  /// On a representative part: how many parts are cut to this outline, itself
+  /// included (1 + the parts with mirror_of == id and mirror_panel == panel).
+  /// 1 on an image. The patch label reads "P2 x2" when > 1.
+  int copies = 1;
 };
 
 struct PatternsResult {
@@ -185,6 +225,8 @@ struct PatternsResult {
   int num_seams = 0;              ///< seam curves (each with two sides)
   int num_marks = 0;              ///< matching notches over all patterns (seams between patches)
   int num_patterns = 0;           ///< input pieces (= patterns.size() when nothing was split)
+  /// Distinct patterns: pieces with mirror_of == -1 (= num_patterns without symmetry).
+  int num_distinct = 0;
   int num_split = 0;              ///< patterns split into panels
   int num_panels = 0;             ///< parts that are panels (0 when nothing was split)
   double panel_overlap_mm = 0;    ///< weld overlap used at panel seams
@@ -195,7 +237,8 @@ struct PatternsResult {
 /// Builds the patterns of the flattened pieces and nests them on the roll.
 /// Checks: ids unique; array sizes (#b); uv rows in range and finite; the
 /// boundary counter-clockwise and simple; each seam curve on exactly two
-/// different pieces. Throws InvalidInputError naming the piece (and seam) for
+/// different pieces; mirror_of -1 or the id of another piece whose own
+/// mirror_of is -1 (and mirrored only with mirror_of). Throws InvalidInputError naming the piece (and seam) for
 /// a violation, or a pattern that cannot fit across the roll in any allowed
 /// orientation (with `panels` off, or when it cannot be panelled). A pattern
 /// whose warp orientation is too wide for the roll is turned by 90 degrees,
@@ -231,6 +274,16 @@ struct PatternsResult {
 /// mitre where the two offset lines meet (bevelled beyond 3x the allowance).
 /// So where a seam meets a hem of allowance 0, the seam allowance ends flush
 /// with the hem line, as cut by hand.
+///
+/// Symmetry: an image piece (mirror_of >= 0) without its own warp_angle gets,
+/// when mirrored, the mirror of its representative's warp angle (a -> pi - a,
+/// given or chosen), so on the roll it is the representative's outline
+/// reflected across the warp; a congruent copy gets the automatic choice.
+/// Patch labels (labels[0]; Pattern::name stays "P<id>"): the representative
+/// "P2 x2" (copies), the image "P5 = P2 mirrored" or "P5 = P2" (a copy); on
+/// panels "P2.1 x2" and "P5.3 = P2.1 mirrored" (panels matched by their
+/// position in the representative's uv). A warning when an image's outline
+/// area differs from its representative's by more than 1e-6 relative.
 PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& options = {});
 
 /// The cut line of a closed counter-clockwise sewing line (mm) grown by a

@@ -21,10 +21,13 @@
 // runs in direction k it may only use k+-1), never shares an edge with one,
 // and never touches the boundary end of an inserted path.
 #include <cstdint>
+#include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "velum/core/mesh.hpp"
+#include "velum/core/symmetry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/field/cross_field.hpp"
 #include "velum/layout/direction_graph.hpp"
@@ -44,6 +47,12 @@ struct PathSystemOptions {
   /// Smooth every inserted path (and the paths it crosses) after insertion.
   bool smooth = true;
   SmoothOptions smoothing;
+  /// Mirror symmetry of the target (its maps, core/symmetry.hpp; null or
+  /// empty = none). Then every insertion is an orbit: the chosen path made
+  /// symmetric where it meets a mirror plane, plus its distinct images; a
+  /// candidate whose orbit breaks the rules is skipped. The field should be
+  /// symmetric too (symmetrize_field).
+  std::shared_ptr<const SymmetryGroup> symmetry;
 };
 
 /// A candidate path: where it was traced from, its status and its current path.
@@ -80,13 +89,25 @@ public:
   /// allowed_patches[p] (patch ids of layout(); empty = all patches). Then
   /// smooths, re-extracts the layout and re-traces blocked candidates.
   InsertResult insert_next(const std::vector<char>& allowed_patches = {});
-  /// Inserts a given path (e.g. one removed before). Throws InvalidInputError
-  /// when it breaks the rules above (naming the vertex or edge). Returns its index.
+  /// Inserts a given path (e.g. one removed before) as an orbit of its own.
+  /// Throws InvalidInputError when it breaks the rules above (naming the
+  /// vertex or edge). Returns its index.
   int insert_path(const TracedPath& path);
   /// Removes path i (0 <= i < num_paths(), later indices shift down), restores
   /// the positions of vertices no longer on any path, re-extracts the layout
   /// and re-traces candidates that had failed.
   void remove_path(int i);
+  /// Removes path i and the other paths of its orbit (its mirror images);
+  /// returns them, for insert_orbit.
+  std::vector<TracedPath> remove_orbit(int i);
+  /// Inserts the given paths as one orbit (all rules checked first; throws
+  /// InvalidInputError and inserts nothing when one breaks them).
+  void insert_orbit(const std::vector<TracedPath>& paths);
+  /// Orbit id of path i: paths inserted together (a path and its mirror images) share it.
+  int path_orbit(int i) const { return path_orbit_.at(i); }
+  /// The image of a path under symmetry element `element` (index into
+  /// options.symmetry->elements): vertices, directions and edges mapped.
+  TracedPath mirror_path(const TracedPath& p, int element) const;
 
   const Layout& layout() const { return layout_; }
   const std::vector<char>& seam_edges() const { return seam_; }
@@ -106,11 +127,16 @@ private:
   void generate_candidates();
   void rebuild_constraints();
   void add_constraints(const TracedPath& p);
+  std::string conflict(const TracedPath& p, const TraceConstraints& c) const;
+  bool symmetric() const { return options_.symmetry && !options_.symmetry->empty(); }
+  std::vector<TracedPath> symmetric_orbit(const TracedPath& p) const;
+  bool make_symmetric_across(TracedPath& p, int plane) const;
+  void symmetrize_positions();
   void update_distance();
   void refresh_layout();
   bool path_blocked(const TracedPath& p) const;
   int retrace(bool only_failed);
-  int do_insert(const TracedPath& p, int candidate, int* retraced);
+  int do_insert(const TracedPath& p, int candidate, int orbit, bool finish, int* retraced);
 
   TriMesh target_;
   Topology topo_;
@@ -121,6 +147,9 @@ private:
   std::vector<Candidate> candidates_;
   std::vector<TracedPath> paths_;
   std::vector<int> path_candidate_;  ///< per path: candidate index or -1
+  std::vector<int> path_orbit_;      ///< per path: orbit id
+  int next_orbit_ = 0;
+  std::vector<std::vector<int>> mirror_dir_;  ///< per symmetry element: mirror_directions
   TraceConstraints constraints_;
   std::vector<char> seam_;
   std::vector<int> boundary_sources_;

@@ -219,6 +219,17 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
       }
     }
 
+    // Symmetry: an orbit is one decision (b_c = b_o for its mirror images o).
+    for (int c = 0; c < static_cast<int>(rp.orbit.size()); ++c)
+      for (const int o : rp.orbit[c])
+        if (o > c) {
+          const int cols[2] = {bcol(c), bcol(o)};
+          const double vals[2] = {1.0, -1.0};
+          A.appendRow(2, cols, vals);
+          rowlb.push_back(0.0);
+          rowub.push_back(0.0);
+        }
+
     OsiClpSolverInterface si;
     si.messageHandler()->setLogLevel(0);
     si.loadProblem(A, collb.data(), colub.data(), obj.data(), rowlb.data(), rowub.data());

@@ -12,6 +12,7 @@
 // first and the squared error breaks ties.
 #include <memory>
 #include <vector>
+#include "velum/core/symmetry.hpp"
 
 #include "velum/core/linear_solver.hpp"
 #include "velum/core/mesh.hpp"
@@ -78,6 +79,11 @@ struct MembraneOptions {
   std::vector<int> required_anchors = {};
   /// Cap on subset evaluations (deterministic stop).
   int max_evaluations = 20000;
+  /// Mirror symmetry of the target (null or empty = none): the candidates
+  /// are closed under it and both solvers decide each orbit (a candidate and
+  /// its mirror images) as one, so the anchor set maps onto itself.
+  /// Construction-level, like the candidates.
+  std::shared_ptr<const SymmetryGroup> symmetry = {};
   /// When the least-squares positions of a subset exceed delta_max by at most
   /// this factor, look for other positions of the same anchors that meet it
   /// (reweighted least squares, repair_iterations per round; 0 = off).

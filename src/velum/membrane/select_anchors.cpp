@@ -378,22 +378,40 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   std::vector<int> order;  // selected candidates in order of addition
 
   std::vector<int> comp_count(*std::max_element(rp.component.begin(), rp.component.end()) + 1, 0);
+  // Every move acts on an orbit (a candidate and its mirror images; just the
+  // candidate without symmetry), so the selection stays symmetric.
+  auto set_orbit = [&](int c, char value) {
+    for (const int o : rp.orbit_of(c)) sel[o] = value;
+  };
   auto add = [&](int c) {
-    sel[c] = 1;
-    order.push_back(c);
-    ++comp_count[rp.component[rp.cand[c]]];
+    for (const int o : rp.orbit_of(c)) {
+      if (sel[o]) continue;
+      sel[o] = 1;
+      order.push_back(o);
+      ++comp_count[rp.component[rp.cand[o]]];
+    }
   };
   auto remove = [&](int c) {
-    sel[c] = 0;
-    order.erase(std::find(order.begin(), order.end(), c));
-    --comp_count[rp.component[rp.cand[c]]];
+    for (const int o : rp.orbit_of(c)) {
+      if (!sel[o]) continue;
+      sel[o] = 0;
+      order.erase(std::find(order.begin(), order.end(), o));
+      --comp_count[rp.component[rp.cand[o]]];
+    }
   };
   std::vector<char> required(nc, 0);
-  // Removing c must leave an anchor in its component (else it collapses).
+  // Removing c's orbit must leave an anchor in each component it touches (else it collapses).
   auto removable = [&](int c) {
-    if (required[c]) return false;
-    const int k = rp.component[rp.cand[c]];
-    return rp.comp_has_ground[k] || comp_count[k] > 1;
+    std::vector<int> count = comp_count;
+    for (const int o : rp.orbit_of(c)) {
+      if (required[o]) return false;
+      --count[rp.component[rp.cand[o]]];
+    }
+    for (const int o : rp.orbit_of(c)) {
+      const int k = rp.component[rp.cand[o]];
+      if (!rp.comp_has_ground[k] && count[k] < 1) return false;
+    }
+    return true;
   };
   // Up to k unselected candidates nearest (in the target) to vertex w, same component.
   auto nearest = [&](int w, int k, int exclude) {
@@ -443,7 +461,7 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
   for (int c = 0; c < nc; ++c) cand_index[rp.cand[c]] = c;
   for (const int v : opt.required_anchors)
     if (v >= 0 && v < rp.nv && cand_index[v] >= 0) {
-      required[cand_index[v]] = 1;
+      for (const int o : rp.orbit_of(cand_index[v])) required[o] = 1;
       if (!sel[cand_index[v]]) add(cand_index[v]);
     }
   for (const int v : opt.initial_anchors)
@@ -491,9 +509,9 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
     if (near.size() > 1) {
       double best = std::numeric_limits<double>::infinity();
       for (int c : near) {
-        sel[c] = 1;
+        set_orbit(c, 1);
         const Search::Eval ev = search.watched(sel);
-        sel[c] = 0;
+        set_orbit(c, 0);
         if (ev.max_dev < best - 1e-12) {
           best = ev.max_dev;
           pick = c;
@@ -511,10 +529,10 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
       bool any = false;
       const std::vector<int> snapshot = order;
       for (auto it = snapshot.rbegin(); it != snapshot.rend(); ++it) {
-        if (!removable(*it) || search.out_of_budget()) continue;
-        sel[*it] = 0;
+        if (!sel[*it] || !removable(*it) || search.out_of_budget()) continue;
+        set_orbit(*it, 0);
         const Search::Eval ev = search.check(sel);
-        sel[*it] = 1;
+        set_orbit(*it, 1);
         if (ev.full && ev.feasible()) {
           remove(*it);
           cur = ev;
@@ -532,10 +550,10 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
       const std::vector<int> snapshot = order;
       for (int a : snapshot) {
         if (!sel[a] || required[a] || search.out_of_budget()) continue;
-        sel[a] = 0;
+        set_orbit(a, 0);
         const Search::Eval gone = search.full_repaired(sel);
         if (gone.feasible() && removable(a)) {
-          sel[a] = 1;
+          set_orbit(a, 1);
           remove(a);
           cur = gone;
           changed = true;
@@ -546,21 +564,20 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
         Search::Eval best_ev;
         for (int c : nearest(gone.worst, opt.greedy_trials, a)) {
           if (search.out_of_budget()) break;
-          sel[c] = 1;
+          set_orbit(c, 1);
           Search::Eval ev = search.check(sel);
-          sel[c] = 0;
+          set_orbit(c, 0);
           const double bar = best_c < 0 ? cur.energy : best_ev.energy;
           if (ev.full && ev.feasible() && ev.energy < bar * (1 - 1e-9)) {
             best_c = c;
             best_ev = std::move(ev);
           }
         }
-        sel[a] = 1;
+        set_orbit(a, 1);
         if (best_c >= 0) {
-          // Replace a by best_c, keeping the order slot.
-          sel[a] = 0;
-          sel[best_c] = 1;
-          *std::find(order.begin(), order.end(), a) = best_c;
+          // Replace a's orbit by best_c's.
+          remove(a);
+          add(best_c);
           cur = best_ev;
           changed = true;
           ++search.stats.iterations;
@@ -610,6 +627,24 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
   rp.ground = ground_vertices(target, topo, options);
   std::vector<char> role(nv, 0);  // 1 ground, 2 candidate
   for (int v : rp.ground) role[v] = 1;
+  const bool symmetric = options.symmetry && !options.symmetry->empty();
+  if (symmetric) {
+    for (const auto& g : options.symmetry->elements)
+      if (static_cast<int>(g.vertex.size()) != nv)
+        throw InvalidInputError("MembraneSolver: the symmetry maps have " + std::to_string(g.vertex.size()) +
+                                " vertices, the mesh " + std::to_string(nv));
+    for (int v : rp.ground)
+      for (const int w : options.symmetry->vertex_orbit(v))
+        if (!role[w])
+          throw InvalidInputError("MembraneSolver: ground vertex " + std::to_string(v) + " has a mirror image " +
+                                  std::to_string(w) + " that is not on the ground");
+    const size_t given = candidates.size();
+    for (size_t i = 0; i < given; ++i) {
+      const int v = candidates[i];
+      if (v < 0 || v >= nv) continue;  // reported below
+      for (const auto& g : options.symmetry->elements) candidates.push_back(g.vertex[v]);
+    }
+  }
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
   for (int v : candidates) {
@@ -627,6 +662,16 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
     }
   for (int v = 0; v < nv; ++v)
     if (!role[v]) rp.rest.push_back(v);
+  if (symmetric) {
+    std::vector<int> index(nv, -1);
+    for (int c = 0; c < rp.num_c(); ++c) index[rp.cand[c]] = c;
+    rp.orbit.resize(rp.num_c());
+    for (int c = 0; c < rp.num_c(); ++c) {
+      rp.orbit[c] = {c};
+      for (const int w : options.symmetry->vertex_orbit(rp.cand[c]))
+        if (w != rp.cand[c] && index[w] >= 0) rp.orbit[c].push_back(index[w]);
+    }
+  }
 
   rp.component = detail::vertex_components(target, topo);
   const int ncomp = nv > 0 ? *std::max_element(rp.component.begin(), rp.component.end()) + 1 : 0;

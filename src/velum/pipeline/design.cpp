@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -72,10 +73,14 @@ struct Context {
   std::vector<int> warm_anchors = {};
   // Tips of the ear triangles flip_ears could not remove: always anchors.
   std::vector<int> ear_tips = {};
+  // Mirror symmetry of the working mesh (null: none): orbits of paths and
+  // anchors, symmetric developability and mirrored patterns.
+  std::shared_ptr<const SymmetryGroup> symmetry = {};
 
   // The anchor problem of a layout, the ear tips required.
   MembraneSolver solver(const TriMesh& target, const Layout& layout, MembraneOptions mo) const {
     mo.required_anchors = ear_tips;
+    mo.symmetry = symmetry;
     return layout_membrane_solver(target, topo, layout, mo);
   }
 
@@ -130,6 +135,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n);
   mo.initial_anchors = ctx.warm_anchors;
   mo.required_anchors = ctx.ear_tips;
+  mo.symmetry = ctx.symmetry;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -154,6 +160,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   const TriMesh membrane{ev.membrane.positions, target.F};
   // Tethered to the target: a patch fails on stretch, never on deviation.
   DevelopOptions dop = develop_options(p, target, delta);
+  dop.symmetry = ctx.symmetry;
   if (ctx.warm_relaxation.rows() == membrane.num_vertices()) dop.initial_positions = membrane.V + ctx.warm_relaxation;
   ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, dop);
 
@@ -262,8 +269,38 @@ void log_step(Context& ctx, const char* stage, const PathSystem& ps, const Evalu
 
 }  // namespace
 
-DesignResult design(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
-  validate(params);
+// DesignSymmetry's checks of a finished design (input units).
+void measure_symmetry(DesignResult& r, const Topology& topo) {
+  const SymmetryGroup& group = r.symmetry.group;
+  std::vector<int> seam;
+  std::vector<char> on(r.membrane.num_vertices(), 0);
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (r.layout.seam_edge.size() == topo.num_edges() && r.layout.seam_edge[e])
+      for (int c = 0; c < 2; ++c) on[topo.edges(e, c)] = 1;
+  for (int v = 0; v < r.membrane.num_vertices(); ++v)
+    if (on[v]) seam.push_back(v);
+  double worst = 0;
+  for (const auto& g : group.elements)
+    for (const int v : seam) {
+      const Vec3 image = g.apply(r.membrane.vertex(v));
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const int w : seam) nearest = std::min(nearest, (r.membrane.vertex(w) - image).squaredNorm());
+      worst = std::max(worst, std::sqrt(nearest));
+    }
+  r.symmetry.seam_mismatch = r.bbox_diagonal > 0 ? worst / r.bbox_diagonal : 0;
+  std::vector<char> anchor(r.membrane.num_vertices(), 0);
+  for (const auto& a : r.anchors) anchor[a.vertex] = 1;
+  r.symmetry.unmatched_anchors = 0;
+  for (const auto& a : r.anchors) {
+    bool matched = true;
+    for (const auto& g : group.elements) matched = matched && anchor[g.vertex[a.vertex]];
+    r.symmetry.unmatched_anchors += !matched;
+  }
+}
+
+namespace {
+
+DesignResult design_once(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
   Context ctx{params, progress, Clock::now(), {}, {}, {}};
   DesignResult result;
@@ -278,12 +315,22 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   ctx.topo = prep.topo;
   ctx.cable_ratio_n = design_cable_ratio(prep, params);
   ctx.ear_tips = ear_tips(ctx.work, ctx.topo);
+  if (params.voronoi_regions <= 0) ctx.symmetry = prep.symmetry;  // a Voronoi layout is not symmetric
   result.summary.cable_tension = ctx.cable_ratio_n * diag * params.prestress;
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
   result.working_mesh_reason = prep.working_reason;
   result.summary.working_mesh_distance_pct = 100.0 * prep.working_distance;
   result.timings.working_mesh = prep.time_working_s;
+  result.symmetry.message = prep.symmetry_message;
+  if (prep.symmetry) {
+    result.symmetry.planes = planes_to_input(prep, prep.symmetry_detection.planes);
+    result.symmetry.distance = prep.symmetry_detection.distance;
+    result.symmetry.rebuilt = prep.symmetry_rebuilt;
+    result.symmetry.working_change = prep.symmetry_change;
+    result.symmetry.group = group_to_input(prep, *prep.symmetry);
+    result.summary.symmetry_planes = static_cast<int>(result.symmetry.planes.size());
+  }
   result.timings.field = prep.time_field_s;
 
   // What the layout search leaves: the best evaluation and its layout.
@@ -400,10 +447,15 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
     // --- simplification: remove paths in reverse insertion order while valid
     t = Clock::now();
     if (solved && params.simplify) {
-      for (int i = ps.num_paths() - 1; i >= 0; --i) {
+      // Orbits (a path and its mirror images) in reverse order of insertion.
+      std::vector<int> orbits;
+      for (int i = ps.num_paths() - 1; i >= 0; --i)
+        if (std::find(orbits.begin(), orbits.end(), ps.path_orbit(i)) == orbits.end()) orbits.push_back(ps.path_orbit(i));
+      for (const int orbit : orbits) {
         if (ctx.out_of_time()) break;
-        const TracedPath saved = ps.paths()[i];
-        ps.remove_path(i);
+        int i = 0;
+        while (ps.path_orbit(i) != orbit) ++i;
+        const std::vector<TracedPath> saved = ps.remove_orbit(i);
         bool keep_removed = false;
         if (ps.layout().valid) {
           Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
@@ -416,7 +468,7 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
         } else {
           log_step(ctx, "simplify", ps, nullptr, false);
         }
-        if (!keep_removed) ps.insert_path(saved);
+        if (!keep_removed) ps.insert_orbit(saved);
       }
       if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
         best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n, true);
@@ -512,6 +564,9 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   }
   result.timings.measure = seconds_since(t);
   result.summary.patches = result.layout.num_patches();
+  if (!result.symmetry.group.empty()) measure_symmetry(result, ctx.topo);
+  result.summary.distinct_patterns = 0;
+  for (const PatchMap& pm : result.patterns) result.summary.distinct_patterns += pm.mirror_of < 0;
   result.summary.anchors = static_cast<int>(result.anchors.size());
   result.summary.seam_length = result.layout.seam_length / diag;
   result.summary.paths_final = static_cast<int>(result.paths.size());
@@ -528,6 +583,25 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   result.timings.total = seconds_since(ctx.start);
   result.summary.time_s = result.timings.total;
   return result;
+}
+
+}  // namespace
+
+DesignResult design(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
+  validate(params);
+  DesignResult r = design_once(input, params, progress);
+  if (r.valid || r.symmetry.planes.empty()) return r;
+  // Symmetry restricts the paths to orbits that keep the rules; when that
+  // leaves no valid layout, an asymmetric design is better than none.
+  if (progress) progress("symmetry", -1, "the symmetric design failed (" + r.reason + "); designing without symmetry");
+  DesignParams plain = params;
+  plain.symmetry.mode = SymmetryMode::None;
+  DesignResult q = design_once(input, plain, progress);
+  if (!q.valid) return r;
+  q.symmetry.message = r.symmetry.message + "; not used: the symmetric design failed (" + r.reason + ")";
+  q.timings.total += r.timings.total;
+  q.summary.time_s = q.timings.total;
+  return q;
 }
 
 }  // namespace velum

@@ -21,6 +21,7 @@
 #include "velum/membrane/edge_cables.hpp"
 #include "velum/membrane/membrane.hpp"
 #include "velum/mesh/remesh.hpp"
+#include "velum/mesh/symmetry.hpp"
 
 namespace velum {
 
@@ -85,6 +86,11 @@ struct DesignParams {
   int threads = 0;
   /// Working mesh (remeshing of fine or sliver-ridden inputs).
   WorkingMeshOptions working;
+  /// Mirror symmetry (paper Fig. 12): Auto finds up to two orthogonal planes
+  /// of the input within symmetry.tolerance; the design is then symmetric all
+  /// the way down (working mesh, field, paths, anchors, developability,
+  /// patterns). Planes: SymmetryOptions::planes in input units.
+  SymmetryOptions symmetry;
 };
 
 /// The verdict of one patch.
@@ -145,7 +151,25 @@ struct DesignSummary {
   int paths_inserted = 0, paths_final = 0;
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)
   double cable_tension = 0;                            ///< used (EdgeModel::Cable), force units; 0 for Free
+  int symmetry_planes = 0;                             ///< mirror planes the design respects
+  int distinct_patterns = 0;                           ///< patterns that are not the mirror image of another
   double time_s = 0;
+};
+
+/// The symmetry a design used (all empty when none).
+struct DesignSymmetry {
+  std::vector<SymmetryPlane> planes;  ///< input units
+  std::vector<double> distance;       ///< per plane: distance between the input and its mirror image / diagonal
+  std::string message;                ///< what detection found, or why no symmetry is used
+  bool rebuilt = false;               ///< the working mesh was rebuilt by mirroring (else only moved)
+  double working_change = 0;          ///< how much that changed the working mesh / diagonal
+  /// Maps of target / membrane (transforms in input units); empty when none.
+  SymmetryGroup group;
+  /// Checks of the result, measured on the geometry (not on the maps): the
+  /// largest distance from the mirror image of a seam vertex to the nearest
+  /// seam vertex / diagonal, and the anchors whose mirror image is no anchor.
+  double seam_mismatch = 0;
+  int unmatched_anchors = 0;
 };
 
 struct DesignResult {
@@ -164,6 +188,7 @@ struct DesignResult {
   DesignSummary summary;
   DesignTimings timings;
   std::vector<DesignStep> history;
+  DesignSymmetry symmetry;
   bool remeshed = false;
   std::string working_mesh_reason;
   double bbox_diagonal = 0;           ///< of the input

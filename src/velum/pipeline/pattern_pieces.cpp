@@ -60,6 +60,20 @@ std::vector<PatternPiece> pattern_pieces(const DesignResult& r) {
     }
     pieces.push_back(std::move(piece));
   }
+  // Symmetry: an image keeps its representative only when both are pieces
+  // (and the representative is not an image itself); otherwise it is cut as
+  // a pattern of its own.
+  std::map<int, const PatchMap*> piece_patch;
+  for (const PatchMap& p : r.patterns)
+    if (p.uv.rows() > 0) piece_patch[p.id] = &p;
+  for (PatternPiece& piece : pieces) {
+    const PatchMap& p = *piece_patch.at(piece.id);
+    const auto rep = piece_patch.find(p.mirror_of);
+    if (p.mirror_of >= 0 && p.mirror_of != p.id && rep != piece_patch.end() && rep->second->mirror_of < 0) {
+      piece.mirror_of = p.mirror_of;
+      piece.mirrored = p.mirrored;
+    }
+  }
   return pieces;
 }
 

@@ -9,6 +9,7 @@
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
+#include "velum/field/symmetric_field.hpp"
 #include "velum/mesh/surface.hpp"
 
 namespace velum {
@@ -80,6 +81,59 @@ MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& top
   return MembraneSolver(target, topo, layout, std::move(cand), options);
 }
 
+namespace {
+
+/// Detects the mirror planes on the normalized input and makes the working
+/// mesh exactly symmetric about them; without planes, or when no symmetric
+/// manifold can be made, the mesh stays and s.symmetry stays null.
+void make_working_symmetric(PreparedSurface& s, WorkingMeshResult& wm, const DesignParams& params,
+                            const ProgressFn& progress) {
+  SymmetryOptions so = params.symmetry;
+  so.threads = params.threads;
+  if (so.mode == SymmetryMode::Planes)  // user planes are in input units
+    for (SymmetryPlane& pl : so.planes) {
+      const double len = pl.normal.norm();
+      if (!(len > 0) || !std::isfinite(len)) break;  // detect_symmetry names the bad plane
+      pl.normal /= len;
+      pl.offset = (pl.offset / len - pl.normal.dot(s.centre.transpose())) / s.diag;
+    }
+  if (progress && so.mode != SymmetryMode::None) progress("symmetry", -1, "looking for mirror planes");
+  s.symmetry_detection = detect_symmetry(s.input_n, so);
+  s.symmetry_message = s.symmetry_detection.message;
+  if (s.symmetry_detection.planes.empty()) return;
+  try {
+    SymmetricMeshOptions mo;
+    mo.threads = params.threads;
+    SymmetricMesh sm = make_symmetric(wm.mesh, s.symmetry_detection.planes, mo);
+    wm.mesh = std::move(sm.mesh);
+    s.symmetry_rebuilt = sm.rebuilt;
+    s.symmetry_change = sm.max_displacement;
+    s.symmetry = std::make_shared<const SymmetryGroup>(std::move(sm.group));
+  } catch (const std::exception& e) {
+    s.symmetry_message += "; not used: " + std::string(e.what());
+    s.symmetry_detection.planes.clear();
+    s.symmetry_detection.distance.clear();
+    return;
+  }
+  if (progress) progress("symmetry", -1, s.symmetry_message);
+}
+
+}  // namespace
+
+std::vector<SymmetryPlane> planes_to_input(const PreparedSurface& s, const std::vector<SymmetryPlane>& planes) {
+  std::vector<SymmetryPlane> out = planes;
+  for (SymmetryPlane& p : out) p.offset = p.offset * s.diag + p.normal.dot(s.centre.transpose());
+  return out;
+}
+
+SymmetryGroup group_to_input(const PreparedSurface& s, const SymmetryGroup& group) {
+  SymmetryGroup g = group;
+  g.planes = planes_to_input(s, group.planes);
+  const Vec3 c = s.centre.transpose();
+  for (SymmetryElement& e : g.elements) e.t = s.diag * e.t + c - e.R * c;
+  return g;
+}
+
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
   PreparedSurface s;
@@ -95,12 +149,17 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   wo.distance.threads = params.threads;
   WorkingMeshResult wm = working_mesh(s.input_n, wo);
   s.ears_flipped = flip_ears(wm.mesh);
+  make_working_symmetric(s, wm, params, progress);
   Surface surf = make_surface(wm.mesh, "working mesh");
   s.work = std::move(surf.mesh);
   s.topo = std::move(surf.topology);
   s.remeshed = wm.remeshed;
   s.working_reason = wm.reason;
   s.working_distance = wm.distance_to_input.hausdorff;
+  if (s.symmetry) {  // made symmetric after the working mesh was measured: measure again
+    DistanceOptions dopt = wo.distance;
+    s.working_distance = two_sided_distance(s.work, s.input_n, dopt).hausdorff;
+  }
   s.time_working_s = seconds_since(t);
   if (progress)
     progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
@@ -112,6 +171,7 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   CrossFieldOptions fo;
   fo.alignment = params.field_alignment;
   s.field = compute_cross_field(s.work, s.topo, fo);
+  if (s.symmetry) symmetrize_field(s.field, s.work, s.topo, *s.symmetry);
   s.time_field_s = seconds_since(t);
   if (progress) progress("field", -1, std::to_string(s.field.singularities.size()) + " singularities");
   return s;
@@ -121,6 +181,7 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
   PathSystemOptions po;
   po.num_seeds = params.num_seeds;
   po.seed = params.seed;
+  po.symmetry = s.symmetry;
   return std::make_unique<PathSystem>(s.work, s.topo, s.field, po);
 }
 
@@ -141,8 +202,10 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
   return inserted;
 }
 
-MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n, double cable_ratio_n) {
+MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n, double cable_ratio_n,
+                                 std::shared_ptr<const SymmetryGroup> symmetry) {
   MembraneOptions o;
+  o.symmetry = std::move(symmetry);
   o.model.edges = p.edges;
   o.model.cable_tension = p.edges == EdgeModel::Cable ? cable_ratio_n : 0.0;
   o.delta_max = delta * p.membrane_share;
@@ -187,8 +250,10 @@ double design_cable_ratio(const PreparedSurface& s, const DesignParams& params) 
   return fit_cable_ratio(s.work, s.topo);
 }
 
-DevelopOptions develop_options(const DesignParams& p, const TriMesh& target, double delta) {
+DevelopOptions develop_options(const DesignParams& p, const TriMesh& target, double delta,
+                               std::shared_ptr<const SymmetryGroup> symmetry) {
   DevelopOptions o;
+  o.symmetry = std::move(symmetry);
   o.max_avg_stretch = p.max_avg_stretch;
   o.max_max_stretch = p.max_max_stretch;
   o.threads = p.threads;

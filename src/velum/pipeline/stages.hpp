@@ -8,6 +8,7 @@
 #include "velum/field/cross_field.hpp"
 #include "velum/layout/path_system.hpp"
 #include "velum/mesh/remesh.hpp"
+#include "velum/mesh/symmetry.hpp"
 #include "velum/pipeline/design.hpp"
 
 namespace velum {
@@ -24,6 +25,14 @@ struct PreparedSurface {
   std::string working_reason;
   double working_distance = 0;   ///< Hausdorff(work, input_n), normalized units
   int ears_flipped = 0;          ///< flip_ears on the working mesh
+  /// Mirror symmetry (params.symmetry): the planes found on the input, and
+  /// the group of the working mesh, which is then exactly symmetric (null
+  /// when no plane was accepted or the symmetric mesh could not be made).
+  SymmetryDetection symmetry_detection;
+  std::shared_ptr<const SymmetryGroup> symmetry;
+  bool symmetry_rebuilt = false;     ///< the working mesh was rebuilt by mirroring (not only moved)
+  double symmetry_change = 0;        ///< how much making it symmetric changed the working mesh (normalized)
+  std::string symmetry_message;      ///< detection, and why the symmetry is not used when it is not
   double time_working_s = 0, time_field_s = 0;
 
   /// Normalized positions back to input units.
@@ -50,9 +59,10 @@ std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo);
 MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
                                       const MembraneOptions& options);
 
-/// Normalizes, picks the working mesh (params.working) and computes the cross
-/// field (params.field_alignment). Throws InvalidInputError for an empty or
-/// degenerate input.
+/// Normalizes, picks the working mesh (params.working), makes it exactly
+/// mirror-symmetric when params.symmetry finds planes, and computes the cross
+/// field (params.field_alignment; symmetrized). Throws InvalidInputError for
+/// an empty or degenerate input or bad symmetry options.
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress = {});
 
 /// Candidate paths on the prepared surface (params.num_seeds, params.seed).
@@ -66,7 +76,7 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params);
 /// Membrane options of a design at the given delta (fraction), ground height
 /// and cable tension over prestress (both normalized: diagonal 1).
 MembraneOptions membrane_options(const DesignParams& params, double delta, double ground_height_n,
-                                 double cable_ratio_n = 0);
+                                 double cable_ratio_n = 0, std::shared_ptr<const SymmetryGroup> symmetry = {});
 
 /// The cable tension over prestress (a length, mesh units) whose circular
 /// arcs match the mean geodesic curvature of the free boundary: 1 / kappa
@@ -88,6 +98,12 @@ inline constexpr double tether_share = 0.965;
 /// Developability options of a design whose membrane approximates target
 /// within delta (a fraction of target's bbox diagonal): the stretch limits,
 /// the threads, and the tether to target.
-DevelopOptions develop_options(const DesignParams& params, const TriMesh& target, double delta);
+DevelopOptions develop_options(const DesignParams& params, const TriMesh& target, double delta,
+                               std::shared_ptr<const SymmetryGroup> symmetry = {});
+
+/// The planes of a group in input units (normalized planes of `s` mapped back).
+std::vector<SymmetryPlane> planes_to_input(const PreparedSurface& s, const std::vector<SymmetryPlane>& planes);
+/// A group of the working mesh with its transforms in input units.
+SymmetryGroup group_to_input(const PreparedSurface& s, const SymmetryGroup& group);
 
 }  // namespace velum

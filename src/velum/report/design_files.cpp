@@ -27,6 +27,38 @@ const char* ground_name(GroundMode g) {
 
 const char* anchor_kind_name(AnchorKind k) { return k == AnchorKind::Fixed ? "ground" : "free"; }
 
+const char* symmetry_mode_name(SymmetryMode m) {
+  switch (m) {
+    case SymmetryMode::Auto: return "auto";
+    case SymmetryMode::None: return "none";
+    case SymmetryMode::X: return "x";
+    case SymmetryMode::Y: return "y";
+    case SymmetryMode::XY: return "xy";
+    case SymmetryMode::Planes: return "planes";
+  }
+  return "auto";
+}
+
+json symmetry_json(const DesignResult& r) {
+  const DesignSymmetry& s = r.symmetry;
+  json planes = json::array();
+  for (size_t i = 0; i < s.planes.size(); ++i)
+    planes.push_back({{"normal", vec_json(s.planes[i].normal)},
+                      {"offset", s.planes[i].offset},
+                      {"input_mirror_distance_pct", i < s.distance.size() ? 100.0 * s.distance[i] : 0.0}});
+  json pairs = json::array();  // [patch, its image, mirrored]
+  for (const auto& pm : r.patterns)
+    if (pm.mirror_of >= 0) pairs.push_back({pm.mirror_of, pm.id, pm.mirrored});
+  return {{"planes", planes},
+          {"message", s.message},
+          {"working_mesh_rebuilt", s.rebuilt},
+          {"working_mesh_change_pct", 100.0 * s.working_change},
+          {"seam_mismatch_pct", 100.0 * s.seam_mismatch},
+          {"unmatched_anchors", s.unmatched_anchors},
+          {"distinct_patterns", r.summary.distinct_patterns},
+          {"mirror_pairs", pairs}};
+}
+
 json params_json(const DesignParams& p) {
   return {
       {"delta_max", p.delta_max},
@@ -53,6 +85,7 @@ json params_json(const DesignParams& p) {
       {"finalize", p.finalize},
       {"finalize_steps", p.finalize_steps},
       {"threads", p.threads},
+      {"symmetry", symmetry_mode_name(p.symmetry.mode)},
       {"working_mesh",
        {{"mode", p.working.mode == WorkingMeshMode::force  ? "force"
                  : p.working.mode == WorkingMeshMode::skip ? "skip"
@@ -118,6 +151,8 @@ json summary_json(const DesignSummary& s) {
       {"paths_final", s.paths_final},
       {"working_mesh_distance_pct", s.working_mesh_distance_pct},
       {"cable_tension", s.cable_tension},
+      {"symmetry_planes", s.symmetry_planes},
+      {"distinct_patterns", s.distinct_patterns},
       {"time_s", s.time_s},
   };
 }
@@ -190,6 +225,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
         {"vertices", r.target.num_vertices()},
         {"faces", r.target.num_faces()},
         {"distance_to_input_pct", r.summary.working_mesh_distance_pct}}},
+      {"symmetry", symmetry_json(r)},
       {"params", params_json(params)},
       {"summary", summary_json(r.summary)},
       {"patches", patches},

@@ -214,7 +214,34 @@ struct Scene {
   std::uint32_t seam_color = 0x1E1E1E;
   const std::vector<Anchor>* anchors = nullptr;
   const PreviewSupports* supports = nullptr;
+  /// Mirror planes, each as its section with the mesh's bounding box (drawn dashed, never hidden).
+  std::vector<std::vector<Vec3>> mirror_planes;
 };
+
+/// The polygon where plane meets the bounding box of m (empty when it misses it).
+std::vector<Vec3> plane_section(const TriMesh& m, const SymmetryPlane& plane) {
+  const Vec3 lo = m.V.colwise().minCoeff().transpose(), hi = m.V.colwise().maxCoeff().transpose();
+  std::vector<Vec3> pts;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int c = 0; c < 4; ++c) {  // the 4 box edges along `axis`
+      Vec3 a = lo, b = lo;
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      a[u] = b[u] = (c & 1) ? hi[u] : lo[u];
+      a[w] = b[w] = (c & 2) ? hi[w] : lo[w];
+      b[axis] = hi[axis];
+      const double da = plane.signed_distance(a), db = plane.signed_distance(b);
+      if ((da < 0) != (db < 0) && da != db) pts.push_back(a + (da / (da - db)) * (b - a));
+    }
+  if (pts.size() < 3) return {};
+  Vec3 centre = Vec3::Zero();
+  for (const Vec3& p : pts) centre += p;
+  centre /= static_cast<double>(pts.size());
+  const Vec3 e1 = (pts[0] - centre).normalized(), e2 = plane.normal.cross(e1);
+  std::sort(pts.begin(), pts.end(), [&](const Vec3& a, const Vec3& b) {
+    return std::atan2((a - centre).dot(e2), (a - centre).dot(e1)) < std::atan2((b - centre).dot(e2), (b - centre).dot(e1));
+  });
+  return pts;
+}
 
 /// Lambert factor of a face seen through R (two-sided, light from the upper left front).
 double lambert(const Eigen::Matrix3d& R, const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -283,6 +310,21 @@ void overlay_scene(cairo_t* cr, const Raster& raster, const View& view, const Sc
     set_source(cr, 0x1F4E9A);
     cairo_set_line_width(cr, 1.5 * unit);
     cairo_stroke(cr);
+  }
+  if (!s.mirror_planes.empty()) {
+    const double dash[2] = {8.0 * unit, 5.0 * unit};
+    cairo_set_dash(cr, dash, 2, 0);
+    for (const auto& poly : s.mirror_planes) {
+      for (size_t i = 0; i < poly.size(); ++i) {
+        const Vec3 p = view.project(poly[i]);
+        i == 0 ? cairo_move_to(cr, p.x(), p.y()) : cairo_line_to(cr, p.x(), p.y());
+      }
+      cairo_close_path(cr);
+    }
+    set_source(cr, 0xC0392B);
+    cairo_set_line_width(cr, 1.5 * unit);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
   }
   if (s.anchors) {
     const double rad = 5.0 * unit;
@@ -798,10 +840,14 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   s.boundary = boundary_pairs(t);
   s.anchors = &r.anchors;
   s.supports = &supports;
+  for (const SymmetryPlane& pl : r.symmetry.planes) s.mirror_planes.push_back(plane_section(r.membrane, pl));
   const int np = count_patches(r);
   int fixed = 0;
   for (const Anchor& a : r.anchors) fixed += a.kind == AnchorKind::Fixed;
   std::string title = "layout: " + plural(np, "patch") + ", " + plural(static_cast<int>(r.anchors.size()), "anchor");
+  if (!r.symmetry.planes.empty())
+    title += ", " + plural(static_cast<int>(r.symmetry.planes.size()), "mirror plane") + " (dashed), " +
+             plural(r.summary.distinct_patterns, "distinct pattern");
   if (!supports.poles.empty() || !supports.ropes.empty())
     title += ", " + plural(static_cast<int>(supports.poles.size()), "pole") + ", " +
              plural(static_cast<int>(supports.ropes.size()), "rope");
