@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <span>
 
@@ -10,6 +12,7 @@
 #include "velum/core/topology.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/membrane/membrane.hpp"
+#include "velum/mesh/symmetry.hpp"
 
 using namespace velum;
 using velum::testing::quadrant_layout;
@@ -370,4 +373,36 @@ TEST(MembraneSolver, ResolvingWithAnotherDeltaReusesTheReduction) {
   const MembraneResult all = solver.evaluate(solver.candidates(), {});
   EXPECT_LT(all.residual, 1e-9);
   EXPECT_EQ(all.num_anchors(), static_cast<int>(solver.candidates().size()));
+}
+
+// Symmetry: the candidates are closed under the mirror maps and both solvers
+// decide each orbit at once, so the anchor set maps onto itself.
+TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
+  const TriMesh raw = make_example("vault", 6);  // small enough for CBC to prove optimality
+  const SymmetricMesh sm = make_symmetric(raw, {{Vec3::UnitX(), 0.0}, {Vec3::UnitY(), 0.0}});
+  const TriMesh& m = sm.mesh;
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  MembraneOptions o;
+  o.delta_max = 0.03;
+  o.anchor_spacing = 0.1;
+  o.symmetry = std::make_shared<const SymmetryGroup>(sm.group);
+  o.time_limit_s = 30;
+  const MembraneSolver solver(m, t, L, o);
+  for (const int c : solver.candidates())
+    for (const auto& g : sm.group.elements)
+      EXPECT_TRUE(std::binary_search(solver.candidates().begin(), solver.candidates().end(), g.vertex[c]));
+  for (AnchorSolver s : {AnchorSolver::Fast, AnchorSolver::Exact}) {
+    o.solver = s;
+    const MembraneResult r = solver.solve(o);
+    ASSERT_TRUE(r.feasible);
+    if (s == AnchorSolver::Exact) EXPECT_TRUE(r.stats.milp_optimal);
+    std::vector<char> anchor(m.num_vertices(), 0);
+    for (const Anchor& a : r.anchors) anchor[a.vertex] = 1;
+    for (const Anchor& a : r.anchors)
+      for (const auto& g : sm.group.elements) EXPECT_TRUE(anchor[g.vertex[a.vertex]]) << "anchor " << a.vertex;
+    // A symmetric problem with symmetric anchors has a symmetric equilibrium.
+    EXPECT_LT(sm.group.asymmetry(r.positions), 1e-8);
+    EXPECT_LE(max_dev(m, r.positions), o.delta_max);
+  }
 }

@@ -343,18 +343,20 @@ std::vector<int> sorted_edges(const TracedPath& p) {
 }
 }  // namespace
 
-bool PathSystem::make_symmetric_across(TracedPath& p, int plane) const {
+void PathSystem::make_symmetric_across(TracedPath& p, int plane) const {
   // The mesh is exactly symmetric, so no edge crosses a mirror plane: a path
   // changes sides at vertices on it. Keep the part on one side and close it
   // with its mirror image: one crossing (open path) or two (closed loop).
+  // Otherwise (or when neither half gives an admissible path) p stays: its
+  // mirror image is then a second path of the orbit, which may cross it
+  // orthogonally on the plane.
   const SymmetryElement& g = options_.symmetry->elements[plane];
   const std::vector<int>& dir = mirror_dir_[plane];
   const int n = p.num_vertices();
   std::vector<int> on;
   for (int i = 0; i < n; ++i)
     if (g.vertex[p.vertices[i]] == p.vertices[i]) on.push_back(i);
-  if (on.empty()) return true;                          // off the plane: its image is another path
-  if (static_cast<int>(on.size()) == n) return true;    // along the plane: its own image
+  if (on.empty() || static_cast<int>(on.size()) == n) return;  // off the plane, or along it (its own image)
   // Half paths as index sequences from a crossing.
   std::vector<std::vector<int>> halves;
   if (!p.closed && on.size() == 1 && on[0] > 0 && on[0] < n - 1) {
@@ -370,7 +372,7 @@ bool PathSystem::make_symmetric_across(TracedPath& p, int plane) const {
     b.push_back(on[1]);
     halves = {a, b};
   } else {
-    return false;
+    return;
   }
   if (halves[1].size() > halves[0].size()) std::swap(halves[0], halves[1]);  // the longer half first
   for (const auto& h : halves) {
@@ -401,17 +403,15 @@ bool PathSystem::make_symmetric_across(TracedPath& p, int plane) const {
     for (int i = 0; i < (q.closed ? nq : nq - 1); ++i) q.edges.push_back(topo_.find_edge(q.vertices[i], q.vertices[(i + 1) % nq]));
     if (conflict(q, constraints_).empty()) {
       p = std::move(q);
-      return true;
+      return;
     }
   }
-  return false;
 }
 
 std::vector<TracedPath> PathSystem::symmetric_orbit(const TracedPath& path) const {
   TracedPath p = path;
   const SymmetryGroup& s = *options_.symmetry;
-  for (int plane = 0; plane < static_cast<int>(s.planes.size()); ++plane)
-    if (!make_symmetric_across(p, plane)) return {};
+  for (int plane = 0; plane < static_cast<int>(s.planes.size()); ++plane) make_symmetric_across(p, plane);
   std::vector<TracedPath> orbit{p};
   std::vector<std::vector<int>> seen{sorted_edges(p)};
   for (int e = 0; e < static_cast<int>(s.elements.size()); ++e) {

@@ -130,7 +130,7 @@ private:
   std::string conflict(const TracedPath& p, const TraceConstraints& c) const;
   bool symmetric() const { return options_.symmetry && !options_.symmetry->empty(); }
   std::vector<TracedPath> symmetric_orbit(const TracedPath& p) const;
-  bool make_symmetric_across(TracedPath& p, int plane) const;
+  void make_symmetric_across(TracedPath& p, int plane) const;
   void symmetrize_positions();
   void update_distance();
   void refresh_layout();

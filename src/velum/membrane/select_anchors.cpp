@@ -131,6 +131,16 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
   if (rp.num_c() > 0) X(rp.cand, Eigen::all) = xC;
   res.positions = (X * rp.diag).rowwise() + rp.origin;
   for (int v : rp.ground) res.positions.row(v) = rp.V_mesh.row(v);  // exactly, not through the scaling
+  if (options.symmetry && !options.symmetry->empty() && !rp.orbit.empty()) {
+    // A symmetric anchor set: the mean of a solution and its mirror images is
+    // a solution too (the equations are linear and the same under the
+    // group, the deviation balls convex), and it is exactly symmetric. The
+    // exact solver's positions are any feasible point, the fast solver's
+    // symmetric up to round-off.
+    res.positions = options.symmetry->symmetrize(res.positions);
+    for (int v : rp.ground) res.positions.row(v) = rp.V_mesh.row(v);
+    X = (res.positions.rowwise() - rp.origin) / rp.diag;
+  }
 
   // Deviations from the returned positions, as a caller would measure them.
   Eigen::VectorXd dev(rp.nv);

@@ -823,12 +823,34 @@ SymmetricMesh make_symmetric(const TriMesh& mesh, const std::vector<SymmetryPlan
     }
     Work w;
     const double snap = std::max(options.snap * h, 1e-7 * diag);
-    for (int v = 0; v < mesh.num_vertices(); ++v) {
-      std::array<char, 2> on{0, 0};
+    std::vector<std::array<char, 2>> snapped(mesh.num_vertices(), {0, 0});
+    for (int v = 0; v < mesh.num_vertices(); ++v)
       for (size_t k = 0; k < planes.size(); ++k)
-        on[k] = static_cast<char>(std::abs(planes[k].signed_distance(row(mesh.V, v))) <= snap);
-      w.P.push_back(project(row(mesh.V, v), on, planes));
-      w.on.push_back(on);
+        snapped[v][k] = static_cast<char>(std::abs(planes[k].signed_distance(row(mesh.V, v))) <= snap);
+    // A thin face near a plane must not be snapped flat into it: leave its
+    // corner farthest from the plane where it is (unless it is on the plane already).
+    for (size_t k = 0; k < planes.size(); ++k)
+      for (bool changed = true; changed;) {
+        changed = false;
+        for (int f = 0; f < mesh.num_faces(); ++f) {
+          int far = -1;
+          double dist = 0;
+          bool all = true;
+          for (int c = 0; c < 3; ++c) {
+            const int v = mesh.F(f, c);
+            all = all && snapped[v][k];
+            const double d = std::abs(planes[k].signed_distance(row(mesh.V, v)));
+            if (d > dist) dist = d, far = v;
+          }
+          if (all && far >= 0 && dist > 1e-12 * diag) {
+            snapped[far][k] = 0;
+            changed = true;
+          }
+        }
+      }
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      w.P.push_back(project(row(mesh.V, v), snapped[v], planes));
+      w.on.push_back(snapped[v]);
     }
     for (int f = 0; f < mesh.num_faces(); ++f) {
       w.T.push_back({mesh.F(f, 0), mesh.F(f, 1), mesh.F(f, 2)});
