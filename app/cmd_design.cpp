@@ -159,62 +159,105 @@ void register_design(CLI::App& app, Registry& registry) {
     const std::string out_dir = a->output.empty() ? input_stem(a->input) + ".velum" : a->output;
     OutputDir dir(out_dir, a->force);  // fails early when the folder exists
 
-    DesignResult r = design(surface.mesh, params, stderr_progress(a->quiet));
+    // One design with its patterns and simulation, into the output folder.
+    struct Attempt {
+      DesignResult r;
+      nlohmann::json doc;
+      PatternsResult roll;           // as nested by write_fabrication, drawn in preview-patterns.png
+      std::vector<PreviewFile> extra;
+      std::vector<Vec3> sim_forces;  // kN per anchor, when simulated
+      bool valid = false;
+      std::string reason;
+    };
+    auto attempt = [&](const DesignParams& params) -> Attempt {
+      Attempt at;
+      DesignResult& r = at.r;
+      nlohmann::json& doc = at.doc;
+      PatternsResult& roll = at.roll;
+      std::vector<PreviewFile>& extra = at.extra;
+      std::vector<Vec3>& sim_forces = at.sim_forces;
+      r = design(surface.mesh, params, stderr_progress(a->quiet));
 
-    DesignInput in;
-    in.path = a->input.example.empty() ? a->input.file : "example:" + a->input.example;
-    in.vertices = surface.mesh.num_vertices();
-    in.faces = surface.mesh.num_faces();
-    in.bbox_diagonal = r.bbox_diagonal;
-    in.units = a->fab.units;
-    in.warnings = surface.report.warnings;
-    nlohmann::json doc = design_json(r, in, params, VELUM_VERSION);
-    PatternsResult roll;  // as nested by write_fabrication, drawn in preview-patterns.png
-    if (!a->no_patterns && !r.patterns.empty() && r.valid) {
-      try {
-        doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab, &roll);
-        for (const auto& note : doc["fabrication"]["notes"])
-          if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
-      } catch (const InvalidInputError& e) {
-        doc["fabrication"] = {{"error", e.what()}};
-        std::cerr << "velum design: warning: no cutting patterns: " << e.what() << "\n";
+      DesignInput in;
+      in.path = a->input.example.empty() ? a->input.file : "example:" + a->input.example;
+      in.vertices = surface.mesh.num_vertices();
+      in.faces = surface.mesh.num_faces();
+      in.bbox_diagonal = r.bbox_diagonal;
+      in.units = a->fab.units;
+      in.warnings = surface.report.warnings;
+      doc = design_json(r, in, params, VELUM_VERSION);
+      if (!a->no_patterns && !r.patterns.empty() && r.valid) {
+        try {
+          doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab, &roll);
+          for (const auto& note : doc["fabrication"]["notes"])
+            if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
+        } catch (const InvalidInputError& e) {
+          doc["fabrication"] = {{"error", e.what()}};
+          std::cerr << "velum design: warning: no cutting patterns: " << e.what() << "\n";
+        }
+      }
+      // The check: the cut patterns welded, pinned, tensioned and loaded.
+      bool valid = r.valid;
+      std::string reason = r.reason;
+      if (r.valid && !a->no_simulate && !r.anchors.empty()) {
+        const PatternOptions po = pattern_options(a->fab);
+        SimulationInput sin = simulation_input(r, roll.patterns.empty() ? nullptr : &roll, po.warp_shrink_percent,
+                                               po.weft_shrink_percent, params.prestress, mpu);
+        sin.target = surface.mesh;  // measured against the input, as the design's Max E
+        SimulateOptions so = sim_options;
+        so.prestress_reference = params.prestress;
+        so.delta = params.delta_max;  // the promise: within the requested delta (the finalization may have tightened the design's)
+        if (!a->quiet) std::cerr << "velum design: simulating the cut patterns\n";
+        const SimulationResult sr = simulate(sin, so);
+        const nlohmann::json sj = simulation_json(sr, so, sin);
+        if (sr.converged) sim_forces = sr.anchor_forces;
+        extra.push_back(simulation_preview(sr, so));
+        write_simulation_files(dir.path(), sr, sj, extra.back());
+        // design.json keeps its timings under timings_s only (deterministic otherwise).
+        doc["simulation"] = sj;
+        doc["simulation"]["solver"].erase("time_s");
+        doc["timings_s"]["simulation"] = sr.time_s;
+        doc["summary"]["simulation"] = {{"valid", sr.valid},
+                                        {"max_error_pct", sr.target_max_pct},
+                                        {"slack_pct", sr.slack_pct},
+                                        {"max_strain_pct", sr.strain_max_pct},
+                                        {"max_anchor_force_kN", sj["max_anchor_force_kN"]}};
+        if (!sr.valid) {
+          valid = r.valid = false;
+          reason = r.reason = "simulation: " + sr.reason;
+          doc["valid"] = false;
+          doc["reason"] = reason;
+        }
+      }
+      at.valid = valid;
+      at.reason = reason;
+      return at;
+    };
+    Attempt at = attempt(params);
+    if (!at.valid && !at.r.symmetry.planes.empty() && at.reason.rfind("simulation:", 0) == 0) {
+      // The symmetric anchors did not hold the simulated cloth within delta:
+      // an asymmetric design is better than none.
+      if (!a->quiet) std::cerr << "velum design: the symmetric design failed its " << at.reason
+                               << "; designing without symmetry\n";
+      DesignParams plain = params;
+      plain.symmetry.mode = SymmetryMode::None;
+      Attempt second = attempt(plain);
+      if (second.valid) {
+        second.doc["symmetry"]["message"] = at.r.symmetry.message + "; not used: the symmetric design failed (" +
+                                            at.reason + ")";
+        second.r.symmetry.message = second.doc["symmetry"]["message"];
+        at = std::move(second);
+      } else {
+        at = attempt(params);  // the symmetric one, written again
       }
     }
-    // The check: the cut patterns welded, pinned, tensioned and loaded.
-    bool valid = r.valid;
-    std::string reason = r.reason;
-    std::vector<PreviewFile> extra;
-    std::vector<Vec3> sim_forces;  // kN per anchor, when simulated
-    if (r.valid && !a->no_simulate && !r.anchors.empty()) {
-      const PatternOptions po = pattern_options(a->fab);
-      SimulationInput sin = simulation_input(r, roll.patterns.empty() ? nullptr : &roll, po.warp_shrink_percent,
-                                             po.weft_shrink_percent, params.prestress, mpu);
-      sin.target = surface.mesh;  // measured against the input, as the design's Max E
-      SimulateOptions so = sim_options;
-      so.prestress_reference = params.prestress;
-      so.delta = params.delta_max;  // the promise: within the requested delta (the finalization may have tightened the design's)
-      if (!a->quiet) std::cerr << "velum design: simulating the cut patterns\n";
-      const SimulationResult sr = simulate(sin, so);
-      const nlohmann::json sj = simulation_json(sr, so, sin);
-      if (sr.converged) sim_forces = sr.anchor_forces;
-      extra.push_back(simulation_preview(sr, so));
-      write_simulation_files(dir.path(), sr, sj, extra.back());
-      // design.json keeps its timings under timings_s only (deterministic otherwise).
-      doc["simulation"] = sj;
-      doc["simulation"]["solver"].erase("time_s");
-      doc["timings_s"]["simulation"] = sr.time_s;
-      doc["summary"]["simulation"] = {{"valid", sr.valid},
-                                      {"max_error_pct", sr.target_max_pct},
-                                      {"slack_pct", sr.slack_pct},
-                                      {"max_strain_pct", sr.strain_max_pct},
-                                      {"max_anchor_force_kN", sj["max_anchor_force_kN"]}};
-      if (!sr.valid) {
-        valid = r.valid = false;
-        reason = r.reason = "simulation: " + sr.reason;
-        doc["valid"] = false;
-        doc["reason"] = reason;
-      }
-    }
+    DesignResult& r = at.r;
+    nlohmann::json& doc = at.doc;
+    const PatternsResult& roll = at.roll;
+    std::vector<PreviewFile>& extra = at.extra;
+    const std::vector<Vec3>& sim_forces = at.sim_forces;
+    const bool valid = at.valid;
+    const std::string reason = at.reason;
     if (a->ropes && !r.anchors.empty()) {
       SupportOptions so = a->supports;
       so.threads = params.threads;

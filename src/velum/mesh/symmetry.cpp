@@ -665,8 +665,15 @@ SymmetryDetection detect_symmetry(const TriMesh& mesh, const SymmetryOptions& op
   }
 
   // Auto: candidate normals.
-  std::vector<std::pair<Vec3, std::string>> normals_tried{
-      {Vec3::UnitX(), "x"}, {Vec3::UnitY(), "y"}, {Vec3::UnitZ(), "z"}};
+  // The coordinate axes, the two horizontal diagonals (a square hypar or a
+  // four-point sail is symmetric about x = +-y, and its principal axes are
+  // degenerate), then the principal axes.
+  const double r2 = std::sqrt(0.5);
+  std::vector<std::pair<Vec3, std::string>> normals_tried{{Vec3::UnitX(), "x"},
+                                                          {Vec3::UnitY(), "y"},
+                                                          {Vec3::UnitZ(), "z"},
+                                                          {Vec3(r2, r2, 0), "x+y"},
+                                                          {Vec3(r2, -r2, 0), "x-y"}};
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mom.covariance);
   const double parallel = std::cos(3.0 * std::numbers::pi / 180.0);
   for (int i = 0; i < 3; ++i) {
