@@ -134,7 +134,7 @@ Measured measure(const fs::path& dir, const TriMesh& input) {
 // its patterns give it; see README "Simulation"): the design stage is valid,
 // the whole design is not, and says so.
 bool moves_beyond_delta(const std::string& name) {
-  for (const char* n : {"example_hypar", "example_canopy", "bubble_shell", "hypar_quad", "xochimilco_6pct"})
+  for (const char* n : {"example_hypar", "example_canopy", "bubble_shell", "hypar_quad"})
     if (name == n) return true;
   return false;
 }
@@ -171,6 +171,21 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   }
   const auto& s = j.at("summary");
   EXPECT_TRUE(s.at("all_patches_valid").get<bool>()) << name;
+  // Symmetry, when used: anchors and seams map onto their mirror images, and
+  // the fabrication counts the same distinct patterns.
+  const auto& sym = j.at("symmetry");
+  EXPECT_EQ(s.at("symmetry_planes").get<int>(), static_cast<int>(sym.at("planes").size())) << name;
+  if (!sym.at("planes").empty()) {
+    EXPECT_EQ(sym.at("unmatched_anchors").get<int>(), 0) << name;
+    EXPECT_LE(sym.at("seam_mismatch_pct").get<double>(), 0.5) << name;
+    EXPECT_LE(s.at("distinct_patterns").get<int>(), s.at("patches").get<int>()) << name;
+    EXPECT_GE(2 * s.at("distinct_patterns").get<int>(), s.at("patches").get<int>() / (sym.at("planes").size() == 2 ? 2 : 1))
+        << name << ": at most 2 (4) patches per distinct pattern with one (two) planes";
+    if (j.contains("fabrication") && j["fabrication"].contains("distinct_patterns"))
+      EXPECT_EQ(j["fabrication"]["distinct_patterns"].get<int>(), s.at("distinct_patterns").get<int>()) << name;
+  } else {
+    EXPECT_EQ(s.at("distinct_patterns").get<int>(), s.at("patches").get<int>()) << name;
+  }
   const Measured m = measure(dir, input);
   const double delta_pct = s.at("delta_pct").get<double>();
   const double delta_max_pct = 100.0 * j.at("params").at("delta_max").get<double>();
@@ -244,7 +259,9 @@ INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
 // are far from any tensioned form. At the default 2% the design stops with
 // exit 4, the best layout written and marked invalid, and the reason says
 // what delta the membrane reached and suggests a larger one; at 6% it is a
-// valid design like the others (the paper's own Max E reach 4-12%).
+// valid design like the others (the paper's own Max E reach 4-12%): its two
+// mirror planes keep the anchors symmetric, and the simulated cloth stays
+// within delta (without symmetry it moved 6.3%).
 TEST(Design, XochimilcoNeedsALargerDeltaAndSaysSo) {
   const std::string file = std::string(VELUM_DATA_DIR) + "/xochimilco.ply";
   const fs::path dir = scratch() / "xochimilco_default.velum";

@@ -370,9 +370,10 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     t = Clock::now();
     auto insert_through = [&](const std::vector<char>& mask) {
       if (ps.num_paths() >= params.max_paths) return false;
+      const int before = ps.num_paths();
       InsertResult r = ps.insert_next(mask);
       if (!r.inserted && !mask.empty()) r = ps.insert_next({});
-      if (r.inserted) ++inserted_total;
+      inserted_total += ps.num_paths() - before;  // a path and its mirror images
       return r.inserted;
     };
     while (!ps.layout().valid) {

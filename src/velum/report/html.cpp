@@ -205,6 +205,37 @@ std::string simulation_section(const json& sim, double time_s) {
   return o.str();
 }
 
+/// The "Symmetry" section: the planes, how well the input matches its
+/// mirror images, the checks of the result and the mirrored pattern pairs.
+std::string symmetry_section(const DesignResult& r) {
+  std::ostringstream o;
+  const DesignSymmetry& y = r.symmetry;
+  o << "<section id=\"velum-symmetry\"><h2>Symmetry</h2>\n<p>" << escape_html(y.message) << ".</p>\n";
+  if (!y.planes.empty()) {
+    o << "<table>\n<tr><th class=\"l\">plane</th><th>normal</th><th>offset</th><th>input vs its mirror %</th></tr>\n";
+    for (size_t i = 0; i < y.planes.size(); ++i) {
+      const SymmetryPlane& p = y.planes[i];
+      o << "<tr><td class=\"l\">M" << i + 1 << "</td><td>(" << fmt("%.4f", p.normal.x()) << ", "
+        << fmt("%.4f", p.normal.y()) << ", " << fmt("%.4f", p.normal.z()) << ")</td><td>" << fmt("%.4g", p.offset)
+        << "</td><td>" << fmt("%.3f", i < y.distance.size() ? 100.0 * y.distance[i] : 0.0) << "</td></tr>\n";
+    }
+    int pairs = 0;
+    std::ostringstream list;
+    for (const PatchMap& pm : r.patterns)
+      if (pm.mirror_of >= 0) {
+        list << (pairs++ ? ", " : "") << "P" << pm.id << " = P" << pm.mirror_of << (pm.mirrored ? " mirrored" : "");
+      }
+    o << "</table>\n<p>" << r.summary.distinct_patterns << " distinct patterns for " << r.summary.patches
+      << " patches" << (pairs ? " (" + list.str() + ")" : "") << ". Seams match their mirror images within "
+      << fmt("%.3f", 100.0 * y.seam_mismatch) << "% of the diagonal; " << y.unmatched_anchors
+      << " anchors without a mirror anchor. The working mesh was "
+      << (y.rebuilt ? "rebuilt by mirroring one side" : "kept (only its vertices moved)") << ", changing it by "
+      << fmt("%.3f", 100.0 * y.working_change) << "% of the diagonal. The planes are dashed in preview-layout.png.</p>\n";
+  }
+  o << "</section>\n";
+  return o.str();
+}
+
 }  // namespace
 
 std::string report_html(const DesignResult& r, const json& doc, const std::vector<PreviewFile>& pictures,
@@ -293,6 +324,7 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
   }
 
   // Patches.
+  if (!r.symmetry.message.empty()) o << symmetry_section(r);  // after the 3D view: it stays in the first screen
   o << "<section id=\"velum-patches\"><h2>Patches</h2>\n<div class=\"scroll\"><table>\n"
     << "<tr><th>patch</th><th>faces</th><th>corners</th><th>disk</th><th>bijective</th><th>Avg D %</th>"
     << "<th>Max D %</th><th>max deviation %</th><th>mean bend &deg; (limit)</th><th>creased edges</th>"
