@@ -146,6 +146,11 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
   json poles = json::array(), ropes = json::array();
   for (const auto& s : supports.poles) coords(s[0], poles), coords(s[1], poles);
   for (const auto& s : supports.ropes) coords(s[0], ropes), coords(s[1], ropes);
+  json planes = json::array();  // mirror planes: the edges of their sections with the bounding box
+  for (const SymmetryPlane& pl : r.symmetry.planes) {
+    const std::vector<Vec3> poly = plane_section(r.membrane, pl);
+    for (size_t i = 0; i < poly.size(); ++i) coords(poly[i], planes), coords(poly[(i + 1) % poly.size()], planes);
+  }
   return {
       {"center", {center.x(), center.y(), center.z()}},
       {"diagonal", diag},
@@ -164,6 +169,7 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
       {"distortion_red_pct", options.distortion_red_pct},
       {"poles", std::move(poles)},
       {"ropes", std::move(ropes)},
+      {"planes", std::move(planes)},
       {"summary", summary_json(r.summary)},
   };
 }

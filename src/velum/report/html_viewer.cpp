@@ -244,6 +244,8 @@ const char* const kViewerJs = R"JS(
       if (state.boundary) edgeLines(D.boundary, X, Y, Z, packRGB(80, 84, 88), Math.max(1, Math.round(dpr)), tol);
       if (state.seams) edgeLines(D.seams, X, Y, Z, packRGB(30, 30, 30), Math.max(2, Math.round(2 * dpr)), tol);
     }
+    // Mirror planes (red, never hidden).
+    if (D.planes) segments(D.planes, 6, packRGB(192, 57, 43), Math.max(1, Math.round(1.5 * dpr)), 1e9);
     if (state.supports) {
       segments(D.poles, 6, packRGB(58, 58, 58), Math.max(3, Math.round(3 * dpr)), tol);
       segments(D.ropes, 6, packRGB(31, 78, 154), Math.max(1, Math.round(1.5 * dpr)), tol);

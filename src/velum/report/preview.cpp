@@ -218,7 +218,8 @@ struct Scene {
   std::vector<std::vector<Vec3>> mirror_planes;
 };
 
-/// The polygon where plane meets the bounding box of m (empty when it misses it).
+}  // namespace
+
 std::vector<Vec3> plane_section(const TriMesh& m, const SymmetryPlane& plane) {
   const Vec3 lo = m.V.colwise().minCoeff().transpose(), hi = m.V.colwise().maxCoeff().transpose();
   std::vector<Vec3> pts;
@@ -242,6 +243,8 @@ std::vector<Vec3> plane_section(const TriMesh& m, const SymmetryPlane& plane) {
   });
   return pts;
 }
+
+namespace {
 
 /// Lambert factor of a face seen through R (two-sided, light from the upper left front).
 double lambert(const Eigen::Matrix3d& R, const Vec3& a, const Vec3& b, const Vec3& c) {

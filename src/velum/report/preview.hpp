@@ -56,6 +56,10 @@ struct PreviewOptions {
   double azimuth_deg = -60.0, elevation_deg = 30.0;
 };
 
+/// The polygon where a mirror plane meets the bounding box of m (in order
+/// around it; empty when the plane misses the box): how previews draw it.
+std::vector<Vec3> plane_section(const TriMesh& m, const SymmetryPlane& plane);
+
 /// Optional supports drawn in the layout preview and the 3D view (a later
 /// stage computes them). Segments in input units.
 struct PreviewSupports {
