@@ -11,6 +11,7 @@
 #include "velum/core/mesh.hpp"
 #include "velum/mesh/surface.hpp"
 #include "velum/mesh/symmetry.hpp"
+#include "velum/pipeline/design.hpp"
 
 namespace velum::app {
 
@@ -50,8 +51,14 @@ struct InputArgs {
 };
 /// Adds FILE, --example, --resolution, --largest-component, --remesh and --max-faces to a subcommand.
 void add_input_options(CLI::App* sub, InputArgs& args);
-/// Adds --symmetry auto|none|x|y|xy|PLANE[/PLANE] (PLANE = nx,ny,nz,d in input units).
+/// Adds --symmetry auto|none|x|y|xy|PLANE[/PLANE] (PLANE = nx,ny,nz,d in input units),
+/// checked while parsing (a bad value is a usage error, exit 2).
 void add_symmetry_option(CLI::App* sub, std::string& value);
+/// Adds --ground none|auto|z=VALUE, checked while parsing (exit 2 for a bad value).
+void add_ground_option(CLI::App* sub, std::string& value);
+/// Sets params.ground (and ground_height) from a --ground value; throws
+/// InvalidInputError naming the value when it does not parse.
+void parse_ground(const std::string& value, DesignParams& params);
 /// Parses a --symmetry value into options; throws InvalidInputError naming what is wrong.
 SymmetryOptions parse_symmetry(const std::string& value);
 /// Loads and cleans the input; throws InvalidInputError / IOError.

@@ -34,25 +34,6 @@ struct DesignArgs {
   DesignParams params;
 };
 
-void parse_ground(const std::string& s, DesignParams& p) {
-  if (s == "none") {
-    p.ground = GroundMode::None;
-  } else if (s == "auto") {
-    p.ground = GroundMode::Auto;
-  } else if (s.rfind("z=", 0) == 0) {
-    p.ground = GroundMode::Height;
-    try {
-      size_t used = 0;
-      p.ground_height = std::stod(s.substr(2), &used);
-      if (used != s.size() - 2) throw std::invalid_argument("trailing characters");
-    } catch (const std::exception&) {
-      throw InvalidInputError("--ground " + s + ": expected z=NUMBER");
-    }
-  } else {
-    throw InvalidInputError("--ground " + s + ": expected auto, none or z=VALUE");
-  }
-}
-
 }  // namespace
 
 void print_table_row(const DesignSummary& s, std::FILE* out) {
@@ -83,8 +64,7 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_option("--w-anchor", p.w_anchor, "Cost of one anchor (paper eq. 3)")->capture_default_str();
   sub->add_option("--anchor-spacing", p.anchor_spacing, "Spacing of anchor candidates along patch sides (fraction)")
       ->capture_default_str();
-  sub->add_option("--ground", a->ground, "Ground anchors: none, auto (lowest boundary) or z=VALUE")
-      ->capture_default_str();
+  add_ground_option(sub, a->ground);
   sub->add_flag("--exact", a->exact, "Select anchors with the exact MILP (CBC; small meshes only)");
   sub->add_option("--edges", a->edges,
                   "Free boundaries: cable (an edge cable in a sleeve along every boundary loop) or free (the paper's "
@@ -97,7 +77,10 @@ void register_design(CLI::App& app, Registry& registry) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--alignment", p.field_alignment, "Cross-field alignment to curvature")->capture_default_str();
-  sub->add_option("--seeds", p.num_seeds, "Candidate path seeds")->capture_default_str();
+  sub->add_option("--candidates,--seeds", p.num_seeds,
+                  "Farthest-point seed vertices for candidate paths (2 candidates each; as velum layout)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_option("--seed", p.seed, "Random seed of the candidate seeds")->capture_default_str();
   sub->add_option("--max-paths", p.max_paths, "Cap on inserted paths")->capture_default_str();
   sub->add_option("--voronoi", p.voronoi_regions,
@@ -107,7 +90,9 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_flag("--no-simplify", a->no_simplify, "Skip the simplification (path removal)");
   sub->add_flag("--no-finalize", a->no_finalize, "Skip the finalization (shrinking delta)");
   sub->add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
-  sub->add_option("--working-mesh", a->working, "Remesh the input: auto, force or skip")->capture_default_str();
+  sub->add_option("--working-mesh", a->working, "Remesh the input: auto, force or skip")
+      ->check(CLI::IsMember({"auto", "force", "skip"}))
+      ->capture_default_str();
   add_symmetry_option(sub, a->symmetry);
   add_fabrication_options(sub, a->fab);
   sub->add_flag("--no-patterns", a->no_patterns, "Do not write the cutting patterns (SVG, DXF, PDF)");

@@ -48,7 +48,7 @@ void register_layout(CLI::App& app, Registry& registry) {
   auto* voronoi_opt = sub->add_option("--voronoi", args->voronoi, "Geodesic Voronoi baseline with K regions")->check(CLI::PositiveNumber);
   paths_opt->excludes(voronoi_opt);
   voronoi_opt->excludes(paths_opt);
-  sub->add_option("--candidates", args->seeds, "Farthest-point seed vertices for candidate paths (2 candidates each)")
+  sub->add_option("--candidates,--seeds", args->seeds, "Farthest-point seed vertices for candidate paths (2 candidates each)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--seed", args->seed, "Seed of the farthest-point sampling");
   sub->add_flag("--no-smooth", args->no_smooth, "Do not smooth the inserted paths");
@@ -57,7 +57,10 @@ void register_layout(CLI::App& app, Registry& registry) {
   sub->add_flag("--force", args->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   registry.add(sub, [args]() {
-    if ((args->paths < 0) == (args->voronoi < 0)) throw InvalidInputError("give exactly one of --paths N or --voronoi K");
+    if ((args->paths < 0) == (args->voronoi < 0)) {
+      std::cerr << "velum layout: give exactly one of --paths N or --voronoi K\n";
+      return int(kUsage);
+    }
     const auto start = std::chrono::steady_clock::now();
     const ProgressFn progress = stderr_progress(args->quiet);
     const Surface surface = load_input(args->input);
@@ -143,7 +146,7 @@ void register_layout(CLI::App& app, Registry& registry) {
     else
       std::cerr << "layout: " << layout.num_patches() << " patches, " << (layout.valid ? "valid" : "not valid")
                 << ", seam length " << summary["seam_length"].get<double>() << " diagonals -> " << args->output << "\n";
-    return int(kOk);
+    return int(layout.valid ? kOk : kNoDesign);  // not all patches disks: written, marked invalid
   });
 }
 

@@ -53,7 +53,7 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
   sub->add_option("--paths", a.paths, "Paths to insert after the layout is topologically valid")->capture_default_str();
   sub->add_option("--delta", a.params.delta_max, "Allowed deviation, fraction of the bbox diagonal")
       ->capture_default_str();
-  sub->add_option("--ground", a.ground, "Ground anchors: none, auto or z=VALUE")->capture_default_str();
+  add_ground_option(sub, a.ground);
   add_symmetry_option(sub, a.symmetry);
   sub->add_flag("--exact", a.exact, "Exact anchor selection (MILP with CBC; small meshes)");
   sub->add_option("--seed", a.params.seed, "Seed of the candidate paths")->capture_default_str();
@@ -93,18 +93,7 @@ MembraneModelOptions model_options(const StageArgs& a, const PreparedSurface& pr
 }
 
 StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const ProgressFn& progress) {
-  if (a.ground == "none") params.ground = GroundMode::None;
-  else if (a.ground == "auto") params.ground = GroundMode::Auto;
-  else if (a.ground.rfind("z=", 0) == 0) {
-    params.ground = GroundMode::Height;
-    try {
-      params.ground_height = std::stod(a.ground.substr(2));
-    } catch (const std::exception&) {
-      throw InvalidInputError("--ground " + a.ground + ": expected z=NUMBER");
-    }
-  } else {
-    throw InvalidInputError("--ground " + a.ground + ": expected auto, none or z=VALUE");
-  }
+  parse_ground(a.ground, params);
   if (a.paths < 0) throw InvalidInputError("--paths must be >= 0");
   params.symmetry = parse_symmetry(a.symmetry);
   params.anchor_solver = a.exact ? AnchorSolver::Exact : AnchorSolver::Fast;
@@ -258,6 +247,11 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
         std::cout << (m.feasible ? "feasible" : "infeasible") << ": " << m.num_anchors() << " anchors, max deviation "
                   << 100.0 * m.max_deviation << "% (delta " << 100.0 * params.delta_max << "%), residual "
                   << m.residual << ", " << (cable ? "edge cables" : "free edges") << "\n";
+      if (!m.feasible) {
+        std::cerr << "velum membrane: no anchor set holds the membrane within delta (the best is written, marked "
+                     "infeasible)\n";
+        return int(kNoDesign);
+      }
       return int(kOk);
     });
   }
@@ -326,6 +320,14 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
         std::cout << dev.patches.size() << " patches, " << (bijective ? "all bijective" : "NOT all bijective")
                   << ", Avg D " << dev.avg_d << "%, Max D " << dev.max_d << "% (before: " << dev.avg_d_initial
                   << "% / " << dev.max_d_initial << "%), max displacement " << dev.max_displacement << "%\n";
+      if (!bijective || !dev.converged || !run.membrane.feasible) {
+        std::cerr << "velum flatten: "
+                  << (!run.membrane.feasible ? "the anchor problem is infeasible"
+                      : !bijective           ? "some flat maps are not bijective"
+                                             : "some patches stay beyond the stretch limits or crease")
+                  << " (written, marked in flatten.json)\n";
+        return int(kNoDesign);
+      }
       return int(kOk);
     });
   }

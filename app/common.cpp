@@ -17,10 +17,54 @@ namespace fs = std::filesystem;
 
 namespace velum::app {
 
+namespace {
+/// A CLI11 check from a parser that throws InvalidInputError.
+template <class Parse>
+CLI::Validator parsed_by(Parse parse, const std::string& name) {
+  return CLI::Validator(
+      [parse](std::string& text) -> std::string {
+        try {
+          parse(text);
+        } catch (const InvalidInputError& e) {
+          return e.what();
+        }
+        return {};
+      },
+      "", name);
+}
+}  // namespace
+
 void add_symmetry_option(CLI::App* sub, std::string& value) {
   sub->add_option("--symmetry", value,
                   "Mirror symmetry: auto (find up to two orthogonal planes of the input), none, x, y, xy, or "
                   "planes nx,ny,nz,d (normal . p = d, input units), two joined by '/'")
+      ->check(parsed_by([](const std::string& t) { parse_symmetry(t); }, "SYMMETRY"))
+      ->capture_default_str();
+}
+
+void parse_ground(const std::string& s, DesignParams& p) {
+  if (s == "none") {
+    p.ground = GroundMode::None;
+  } else if (s == "auto") {
+    p.ground = GroundMode::Auto;
+  } else if (s.rfind("z=", 0) == 0) {
+    p.ground = GroundMode::Height;
+    size_t used = 0;
+    try {
+      p.ground_height = std::stod(s.substr(2), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size() - 2 || !std::isfinite(p.ground_height))
+      throw InvalidInputError("--ground " + s + ": expected z=NUMBER");
+  } else {
+    throw InvalidInputError("--ground " + s + ": expected auto, none or z=VALUE");
+  }
+}
+
+void add_ground_option(CLI::App* sub, std::string& value) {
+  sub->add_option("--ground", value, "Ground anchors: none, auto (lowest boundary) or z=VALUE")
+      ->check(parsed_by([](const std::string& t) { DesignParams p; parse_ground(t, p); }, "GROUND"))
       ->capture_default_str();
 }
 

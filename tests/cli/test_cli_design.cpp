@@ -171,6 +171,10 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   }
   const auto& s = j.at("summary");
   EXPECT_TRUE(s.at("all_patches_valid").get<bool>()) << name;
+  // Both residuals are named: the membrane stage's equilibrium, and the same equations on membrane.obj.
+  EXPECT_LT(s.at("equilibrium_residual").get<double>(), 1e-6) << name;
+  EXPECT_TRUE(std::isfinite(s.at("exported_surface_residual").get<double>())) << name;
+  EXPECT_GE(s.at("exported_surface_residual").get<double>(), 0.0) << name;
   // Symmetry, when used: anchors and seams map onto their mirror images, and
   // the fabrication counts the same distinct patterns.
   const auto& sym = j.at("symmetry");
@@ -190,8 +194,10 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   const double delta_pct = s.at("delta_pct").get<double>();
   const double delta_max_pct = 100.0 * j.at("params").at("delta_max").get<double>();
   EXPECT_LE(delta_pct, delta_max_pct * (1 + 1e-9)) << name;
-  // The membrane really stays within the reported delta, measured two-sided.
-  EXPECT_LE(m.max_error_pct, delta_pct * (1 + 1e-3)) << name;
+  // The membrane really stays within the requested delta, measured two-sided
+  // (the final delta_pct is the finalization's bound on the vertices; the
+  // surface between them may reach a little beyond it).
+  EXPECT_LE(m.max_error_pct, delta_max_pct * (1 + 1e-3)) << name;
   EXPECT_NEAR(m.max_error_pct, s.at("max_error_pct").get<double>(), 0.05 * delta_pct) << name;
   // Patterns within the stretch limit and bijective.
   EXPECT_LE(m.avg_d_pct, 100.0 * j.at("params").at("max_avg_stretch").get<double>() + 1e-6) << name;
@@ -371,7 +377,17 @@ TEST(Design, RefusesExistingFolderWithoutForce) {
 
 TEST(Design, BadParametersAreUsageOrInputErrors) {
   EXPECT_EQ(run_velum("design --example hypar --delta -1 -o x", scratch()).code, 3);
-  EXPECT_EQ(run_velum("design --example hypar --ground sideways -o x", scratch()).code, 3);
+  // A value that does not parse is a usage error (2), as an unknown option;
+  // one that parses but is out of range is bad input (3). The same in every command.
+  EXPECT_EQ(run_velum("design --example hypar --ground sideways -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("design --example hypar --ground z=1.5abc -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("membrane --example hypar --ground z=1.5abc -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("flatten --example hypar --ground z= -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("design --example hypar --symmetry q -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("design --example hypar --symmetry 1,0,0 -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("design --example hypar --working-mesh sometimes -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("layout --example hypar -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("design --example hypar --symmetry 0,0,0,1 -o x", scratch()).code, 3);  // parses; no plane
   EXPECT_EQ(run_velum("design --example nope -o x", scratch()).code, 3);
   EXPECT_EQ(run_velum("design --no-such-flag", scratch()).code, 2);
   EXPECT_FALSE(fs::exists("x"));

@@ -38,12 +38,23 @@ int count_lines(const fs::path& p, const std::string& prefix) {
   return n;
 }
 
-// Runs `velum CMD ... -o DIR --force --quiet --json`, expects exit 0 and
-// returns the JSON it printed.
+// Runs `velum CMD ... -o DIR --force --quiet --json` and returns the JSON it
+// printed. One rule for every command (README "Exit codes"): 0 when the
+// result is valid, 4 when it is written but not valid (a layout that is not
+// all disks, an infeasible anchor problem, flat maps not bijective or beyond
+// the stretch limits).
 nlohmann::json run_stage(const std::string& cmd, const fs::path& dir) {
   const auto r = run_velum(cmd + " -o " + shell_quote(dir.string()) + " --force --quiet --json", scratch());
-  EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
-  return r.code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json::object();
+  EXPECT_TRUE(r.code == 0 || r.code == 4) << cmd << ": " << r.err;
+  if (r.code != 0 && r.code != 4) return nlohmann::json::object();
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  bool valid = true;
+  if (j.contains("valid")) valid = j["valid"].get<bool>();                    // layout
+  if (j.contains("feasible")) valid = j["feasible"].get<bool>();              // membrane
+  if (j.contains("bijective"))                                               // flatten
+    valid = j["bijective"].get<bool>() && j["converged"].get<bool>() && j["membrane_feasible"].get<bool>();
+  EXPECT_EQ(r.code, valid ? 0 : 4) << cmd << ": " << r.err;
+  return j;
 }
 
 }  // namespace

@@ -541,6 +541,16 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     }
     result.summary.delta_pct = 100.0 * ev.delta;
     result.summary.equilibrium_residual = ev.membrane.residual;
+    {
+      // The same equations on the surface we export (after developability).
+      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n);
+      const TriMesh tn{final_vertices, ctx.work.F};
+      const MembraneModel model = build_membrane_model(tn, ctx.topo, mo.model);
+      std::vector<char> is_anchor(tn.num_vertices(), 0);
+      for (const auto& a : ev.membrane.anchors) is_anchor[a.vertex] = 1;
+      result.summary.exported_residual =
+          equilibrium_residual(model, ev.develop.V, is_anchor, mean_edge_length(tn, ctx.topo));
+    }
     result.summary.smoothness = ev.develop.smoothness.surface;
     result.summary.crease_threshold_deg = ev.develop.smoothness.crease_threshold_deg;
     result.summary.max_displacement_pct = ev.develop.max_displacement;
@@ -553,11 +563,6 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.summary.avg_error_pct = 100.0 * 0.5 * (h.a_to_b.mean + h.b_to_a.mean);
     result.summary.max_error_pct = 100.0 * h.hausdorff;
     result.summary.all_patches_valid = ev.all_solved;
-    if (solved && result.summary.max_error_pct > result.summary.delta_pct) {
-      // The vertex bound did not carry over to the surface (e.g. a coarse
-      // working mesh): report the delta the membrane really meets.
-      result.summary.delta_pct = result.summary.max_error_pct;
-    }
   } else {
     result.membrane = result.target;
     result.equilibrium = result.target;

@@ -141,10 +141,16 @@ struct DesignSummary {
   int anchors = 0;
   double avg_error_pct = 0, max_error_pct = 0;        ///< two-sided, membrane vs input
   double avg_distortion_pct = 0, max_distortion_pct = 0;
-  double delta_pct = 0;                                ///< the final delta_max
+  /// The delta_max the final layout was evaluated with (the finalization may
+  /// lower it below DesignParams::delta_max); the measured figure is max_error_pct.
+  double delta_pct = 0;
   double seam_length = 0;                              ///< bbox diagonals
   bool all_patches_valid = false;
+  /// Equilibrium residual (membrane_model.hpp) of the membrane stage's
+  /// equilibrium (DesignResult::equilibrium, before the developability loop) ...
   double equilibrium_residual = 0;
+  /// ... and of the same equations on the exported surface (membrane.obj, after it).
+  double exported_residual = 0;
   SmoothnessStats smoothness;                          ///< of the final membrane vs the target (all interior edges)
   double crease_threshold_deg = 0;                     ///< bend above which an edge counts as creased
   double max_displacement_pct = 0;                     ///< developability step

@@ -144,6 +144,7 @@ json summary_json(const DesignSummary& s) {
       {"seam_length", s.seam_length},
       {"all_patches_valid", s.all_patches_valid},
       {"equilibrium_residual", s.equilibrium_residual},
+      {"exported_surface_residual", s.exported_residual},
       {"smoothness", smoothness_json(s.smoothness)},
       {"crease_threshold_deg", s.crease_threshold_deg},
       {"max_displacement_pct", s.max_displacement_pct},

@@ -278,7 +278,8 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
     << fmt("%.2f", s.seam_length) << "</td><td>" << fmt("%.2f", s.time_s) << "</td></tr>\n</table>\n"
     << "<p>E: two-sided distance membrane vs input, % of the bbox diagonal; D: edge stretch |l3D/l2D &minus; 1| of "
        "the flat patterns, %. Equilibrium residual "
-    << fmt("%.3g", s.equilibrium_residual) << ", developability displacement max "
+    << fmt("%.3g", s.equilibrium_residual) << " (membrane stage; " << fmt("%.3g", s.exported_residual)
+    << " on the exported, developed surface), developability displacement max "
     << fmt("%.2f", s.max_displacement_pct) << "%, paths inserted " << s.paths_inserted << ", kept "
     << s.paths_final << ", working mesh vs input " << fmt("%.3f", s.working_mesh_distance_pct) << "%.</p>\n"
     << "<p id=\"velum-smoothness\">Smoothness: " << (s.smoothness.smooth ? "smooth" : "<strong>creased</strong>")
