@@ -246,6 +246,7 @@ void register_design(CLI::App& app, Registry& registry) {
     if (a->ropes && !r.anchors.empty()) {
       SupportOptions so = a->supports;
       so.threads = params.threads;
+      if (!r.symmetry.group.empty()) so.symmetry = std::make_shared<const SymmetryGroup>(r.symmetry.group);
       // The ropes balance the forces the simulated cloth puts on its anchors
       // (else those of the membrane stage's equilibrium).
       std::vector<Anchor> held = r.anchors;

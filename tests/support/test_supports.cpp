@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -23,6 +24,7 @@
 #include "velum/mesh/distance.hpp"
 #include "velum/mesh/surface.hpp"
 #include "velum/support/support_files.hpp"
+#include "velum/mesh/symmetry.hpp"
 #include "velum/support/supports.hpp"
 
 using namespace velum;
@@ -659,4 +661,60 @@ TEST(Supports, RealTentMesh) {
               "max ratio %.3f, %ld clearance tests, %.2f s\n",
               m.num_vertices(), s.anchors.size(), free_v.size(), r.poles.size(), r.ropes.size(), r.num_rope_anchors,
               r.num_ground, r.num_pillars, r.max_residual_ratio, r.clearance_tests, r.time_s);
+}
+
+// Symmetry: on an exactly symmetric dome with a symmetric anchor set, the
+// poles come in orbits and every rope has its mirror rope (same tension),
+// also for the anchors on a mirror plane, which share their ropes' tension
+// with the mirror ropes.
+TEST(Supports, MirrorSymmetricPolesAndRopes) {
+  const SymmetricMesh sm = make_symmetric(make_example("dome", 8), {{Vec3::UnitX(), 0.0}, {Vec3::UnitY(), 0.0}});
+  const TriMesh& m = sm.mesh;
+  const Topology t = build_topology(m);
+  // Anchors: the rim (fixed) and a symmetric ring of free vertices at mid radius, plus the apex.
+  std::vector<int> rim, inner;
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const double r = m.V.row(v).head<2>().norm();
+    if (t.boundary_vertex[v]) rim.push_back(v);
+    else if (r < 1e-9 || std::abs(r - 2.5) < 0.3) inner.push_back(v);
+  }
+  std::vector<int> free_v;
+  for (const int v : inner)  // close under the group (the ring band is symmetric already; keep it exact)
+    for (const int w : sm.group.vertex_orbit(v))
+      if (std::find(free_v.begin(), free_v.end(), w) == free_v.end()) free_v.push_back(w);
+  ASSERT_GE(free_v.size(), 5u);
+  const Scene s = make_scene(m, free_v, rim);
+  SupportOptions o;
+  o.max_poles = 4;
+  o.max_height = 6.0;
+  o.symmetry = std::make_shared<const SymmetryGroup>(sm.group);
+  const SupportResult r = design_supports(s.membrane, s.anchors, o);
+  ASSERT_FALSE(r.poles.empty());
+  ASSERT_FALSE(r.ropes.empty());
+  // Poles: the set maps onto itself.
+  for (const auto& g : sm.group.elements)
+    for (const auto& p : r.poles) {
+      bool found = false;
+      for (const auto& q : r.poles) found = found || (g.apply(p.foot) - q.foot).norm() < 1e-9;
+      EXPECT_TRUE(found) << "pole at vertex " << p.vertex;
+    }
+  // Ropes: each has a mirror rope with the same tension.
+  for (const auto& g : sm.group.elements)
+    for (const auto& a : r.ropes) {
+      bool found = false;
+      for (const auto& b : r.ropes)
+        found = found || ((g.apply(a.start) - b.start).norm() < 1e-6 && (g.apply(a.end) - b.end).norm() < 1e-6 &&
+                          std::abs(a.tension - b.tension) <= 1e-6 * (1 + a.tension));
+      EXPECT_TRUE(found) << "rope of anchor " << a.anchor << " to pole " << a.pole;
+    }
+  // The rope forces still give each rope anchor's reported residual.
+  int rope_anchors = 0;
+  for (size_t i = 0; i < r.anchors.size(); ++i) {
+    if (r.anchors[i].kind != SupportKind::Rope) continue;
+    ++rope_anchors;
+    Vec3 sum = Vec3::Zero();
+    for (const int k : r.anchors[i].ropes) sum += r.ropes[k].tension * r.ropes[k].direction;
+    EXPECT_LT((sum + r.anchors[i].force - r.anchors[i].residual).norm(), 1e-9 * (1 + r.anchors[i].force.norm()));
+  }
+  EXPECT_GT(rope_anchors, 0);
 }

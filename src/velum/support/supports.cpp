@@ -415,7 +415,25 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   }
   if (boundary_poles > o.max_poles) bad("more given poles than max_poles");
   const int first_greedy_pole = static_cast<int>(poles.size());
-  const std::vector<int> cand_all = pole_candidates(membrane, topo, o.max_candidates);
+  const bool symmetric = o.symmetry && !o.symmetry->empty();
+  if (symmetric)
+    for (const auto& el : o.symmetry->elements)
+      if (static_cast<int>(el.vertex.size()) != nv) bad("the symmetry maps do not fit the membrane");
+  // The images of v under the group, v first (just v without symmetry).
+  auto orbit_of = [&](int v) {
+    std::vector<int> orbit{v};
+    if (symmetric)
+      for (const auto& el : o.symmetry->elements)
+        if (std::find(orbit.begin(), orbit.end(), el.vertex[v]) == orbit.end()) orbit.push_back(el.vertex[v]);
+    return orbit;
+  };
+  std::vector<int> cand_all = pole_candidates(membrane, topo, o.max_candidates);
+  if (symmetric) {
+    const size_t given = cand_all.size();
+    for (size_t k = 0; k < given; ++k)
+      for (const int w : orbit_of(cand_all[k]))
+        if (std::find(cand_all.begin(), cand_all.end(), w) == cand_all.end()) cand_all.push_back(w);
+  }
   res.num_candidates = static_cast<int>(cand_all.size());
 
   auto pair_options = [&](int i, const PoleSpec& p, int pole_index) {
@@ -518,17 +536,20 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     for (int v : cand_all) {
       bool used = false;
       for (const auto& p : poles) used = used || p.vertex == v;
-      if (!used) cands.push_back(v);
+      // With symmetry a candidate brings its images: the orbit must fit.
+      if (!used && boundary_poles + static_cast<int>(orbit_of(v).size()) <= o.max_poles) cands.push_back(v);
     }
     if (cands.empty()) break;
-    // new ratios of every failing anchor with each candidate pole added
+    // new ratios of every failing anchor with each candidate pole (and its images) added
     const int nc = static_cast<int>(cands.size()), nf = static_cast<int>(failing.size());
     std::vector<double> new_ratio(static_cast<size_t>(nc) * nf);
     parallel_for(nc * nf, o.threads, [&](int job) {
       const int c = job / nf, i = failing[job % nf];
       std::vector<RopeOption> opts = options[i];
-      const std::vector<RopeOption> more = candidate_options(i, cands[c]);
-      opts.insert(opts.end(), more.begin(), more.end());
+      for (const int v : orbit_of(cands[c])) {
+        const std::vector<RopeOption> more = candidate_options(i, v);
+        opts.insert(opts.end(), more.begin(), more.end());
+      }
       new_ratio[job] = best_ratio(pruned(std::move(opts), i), g[i], o.max_ropes);
     });
     int best = -1, best_count = nf;
@@ -549,9 +570,11 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       }
     }
     if (best < 0) break;  // no candidate helps
-    poles.push_back(boundary_pole(cands[best]));
-    ++boundary_poles;
-    add_pole_options(static_cast<int>(poles.size()) - 1, need_list);
+    for (const int v : orbit_of(cands[best])) {
+      poles.push_back(boundary_pole(v));
+      ++boundary_poles;
+      add_pole_options(static_cast<int>(poles.size()) - 1, need_list);
+    }
     for (int i : need_list) ratio[i] = best_ratio(pruned(options[i], i), g[i], o.max_ropes);
   }
 
@@ -573,8 +596,64 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     res.poles.push_back(sp);
   }
   const double cos_pillar = std::cos(o.pillar_angle_deg * 3.14159265358979323846 / 180.0);
+  // Symmetry: anchor i is the image of the lower-numbered anchor image_of[i].first
+  // under element image_of[i].second; it gets that anchor's ropes, mirrored.
+  std::vector<std::pair<int, int>> image_of(na, {-1, -1});
+  std::vector<int> pole_at(nv, -1);
+  for (size_t k = 0; k < poles.size(); ++k)
+    if (poles[k].vertex >= 0) pole_at[poles[k].vertex] = static_cast<int>(k);
+  if (symmetric) {
+    std::vector<int> anchor_at(nv, -1);
+    for (int i = 0; i < na; ++i) anchor_at[res.anchors[i].vertex] = i;
+    for (int i = 0; i < na; ++i)
+      for (int e = 0; e < static_cast<int>(o.symmetry->elements.size()); ++e) {
+        const int j = anchor_at[o.symmetry->elements[e].vertex[res.anchors[i].vertex]];
+        if (j > i && image_of[j].first < 0 && needs[i] && needs[j]) image_of[j] = {i, e};
+      }
+  }
+  auto mirrored = [&](int i) {
+    const auto [r, e] = image_of[i];
+    const SymmetryElement& el = o.symmetry->elements[e];
+    AnchorSupport& s = res.anchors[i];
+    const AnchorSupport& from = res.anchors[r];
+    s.kind = from.kind;
+    s.best_residual_ratio = from.best_residual_ratio;
+    const double fn_i = s.force.norm();
+    res.total_best_residual += fn_i * s.best_residual_ratio;
+    if (from.kind != SupportKind::Rope) {
+      s.residual = el.apply_direction(from.residual) + (s.force - el.apply_direction(from.force));
+      s.residual_ratio = fn_i > 0 ? s.residual.norm() / fn_i : 0;
+      s.ground_force = -s.force;
+      if (s.kind == SupportKind::Pillar) ++res.num_pillars;
+      else ++res.num_ground;
+      return;
+    }
+    for (const int k : from.ropes) {
+      SupportRope rope = res.ropes[k];
+      const int pv = res.poles[rope.pole].vertex;
+      rope.anchor = i;
+      rope.pole = pv >= 0 ? pole_at[el.vertex[pv]] : rope.pole;  // the centre pole is its own image
+      rope.start = s.position;
+      rope.end = el.apply(rope.end);
+      rope.direction = (rope.end - rope.start).normalized();
+      s.rope_force += rope.tension * rope.direction;
+      s.ropes.push_back(static_cast<int>(res.ropes.size()));
+      res.ropes.push_back(rope);
+    }
+    s.residual = s.rope_force + s.force;
+    s.residual_ratio = s.residual.norm() / fn_i;
+    s.objective = s.residual.squaredNorm() / (fn_i * fn_i) * weight[i] + o.lambda * s.ropes.size();
+    res.objective += s.objective;
+    res.total_residual += s.residual.norm();
+    res.max_residual_ratio = std::max(res.max_residual_ratio, s.residual_ratio);
+    ++res.num_rope_anchors;
+  };
   for (int i = 0; i < na; ++i) {
     AnchorSupport& s = res.anchors[i];
+    if (image_of[i].first >= 0) {
+      mirrored(i);
+      continue;
+    }
     if (!needs[i]) {
       if (s.kind == SupportKind::Rope) ++res.num_rope_anchors;  // zero force
       else ++res.num_ground;
@@ -586,6 +665,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     res.total_best_residual += fn_i * c.best_ratio;
     if (c.feasible) {
       s.kind = SupportKind::Rope;
+      std::vector<SupportRope> mine;
       for (size_t k = 0; k < c.options.size(); ++k) {
         const RopeOption& op = final_opts[i][c.options[k]];
         SupportRope r;
@@ -597,13 +677,44 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
         r.direction = op.dir;
         r.start = s.position;
         r.end = op.end;
+        mine.push_back(r);
+      }
+      // An anchor on a mirror plane is its own image: share each rope's
+      // tension with its mirror rope, so the set is symmetric (the residual
+      // becomes the mean of the residual and its image: no larger).
+      if (symmetric)
+        for (const auto& el : o.symmetry->elements) {
+          if (el.vertex[s.vertex] != s.vertex || !el.reflection()) continue;
+          const size_t n = mine.size();
+          for (size_t k = 0; k < n; ++k) {
+            const int pv = res.poles[mine[k].pole].vertex;
+            const int mp = pv >= 0 ? pole_at[el.vertex[pv]] : mine[k].pole;
+            if (mp < 0 || mp == mine[k].pole) continue;  // on the plane too
+            auto twin = std::find_if(mine.begin(), mine.end(), [&](const SupportRope& q) {
+              return q.pole == mp && std::abs(q.height - mine[k].height) <= 1e-9 * res.max_height;
+            });
+            if (twin == mine.end()) {
+              SupportRope m = mine[k];
+              m.pole = mp;
+              m.end = el.apply(m.end);
+              m.direction = (m.end - m.start).normalized();
+              m.tension *= 0.5;
+              mine[k].tension *= 0.5;
+              mine.push_back(m);
+            } else if (twin - mine.begin() > static_cast<long>(k)) {
+              const double t = 0.5 * (mine[k].tension + twin->tension);
+              mine[k].tension = twin->tension = t;
+            }
+          }
+        }
+      for (const SupportRope& r : mine) {
         s.rope_force += r.tension * r.direction;
         s.ropes.push_back(static_cast<int>(res.ropes.size()));
         res.ropes.push_back(r);
       }
       s.residual = s.rope_force + s.force;
       s.residual_ratio = s.residual.norm() / fn_i;
-      s.objective = s.residual.squaredNorm() / (fn_i * fn_i) * weight[i] + o.lambda * c.options.size();
+      s.objective = s.residual.squaredNorm() / (fn_i * fn_i) * weight[i] + o.lambda * s.ropes.size();
       res.objective += s.objective;
       res.total_residual += s.residual.norm();
       res.max_residual_ratio = std::max(res.max_residual_ratio, s.residual_ratio);

@@ -30,9 +30,11 @@
 // (greedy poles left without ropes by the final choice are then dropped).
 // Anchors still unbalanced are fixed to the ground (SupportKind::Ground or
 // Pillar); their force is carried there and they get no ropes.
+#include <memory>
 #include <vector>
 
 #include "velum/core/mesh.hpp"
+#include "velum/core/symmetry.hpp"
 #include "velum/membrane/membrane.hpp"
 
 namespace velum {
@@ -96,6 +98,13 @@ struct SupportOptions {
   double pillar_angle_deg = 30.0;
   /// Threads for the clearance tests (0 = all hardware threads); results do not depend on it.
   int threads = 0;
+  /// Mirror symmetry of the membrane (maps of its vertices, transforms in its
+  /// units; null or empty = none): pole candidates are closed under it, poles
+  /// are added by orbits (all images at once, within max_poles), and an anchor
+  /// that is the image of a lower-numbered one gets that one's ropes, mirrored.
+  /// An anchor on a mirror plane shares each rope's tension with the mirror
+  /// rope, so it may have up to twice max_ropes ropes.
+  std::shared_ptr<const SymmetryGroup> symmetry;
 };
 
 /// A closed interval of attachment heights above the ground, mesh units.
