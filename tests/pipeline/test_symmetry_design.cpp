@@ -130,11 +130,16 @@ TEST(SymmetryDesign, NoneTurnsItOff) {
   for (const PatchMap& pm : r.patterns) EXPECT_LT(pm.mirror_of, 0);
 }
 
-TEST(SymmetryDesign, RealMeshStationIsSymmetric) {
-  const Surface s = load_surface(std::string(VELUM_DATA_DIR) + "/station.ply");
-  const DesignResult r = design(s.mesh, fast_params());
-  ASSERT_FALSE(r.symmetry.planes.empty()) << r.symmetry.message;
-  expect_symmetric(r, static_cast<int>(r.symmetry.planes.size()));
+// Real meshes with mirror planes (mesh/symmetry tests list which qualify):
+// station (one plane, rebuilt), british_museum_roof (two planes).
+TEST(SymmetryDesign, RealMeshesAreSymmetric) {
+  for (const auto& [file, planes] : std::vector<std::pair<const char*, int>>{{"station.ply", 1}, {"british_museum_roof.ply", 2}}) {
+    SCOPED_TRACE(file);
+    const Surface s = load_surface(std::string(VELUM_DATA_DIR) + "/" + file);
+    const DesignResult r = design(s.mesh, fast_params());
+    ASSERT_TRUE(r.valid) << r.reason;
+    expect_symmetric(r, planes);
+  }
 }
 
 }  // namespace
