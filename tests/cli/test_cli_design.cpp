@@ -201,9 +201,10 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   EXPECT_NEAR(m.max_error_pct, s.at("max_error_pct").get<double>(), 0.05 * delta_pct) << name;
   // Patterns within the stretch limit and bijective.
   EXPECT_LE(m.avg_d_pct, 100.0 * j.at("params").at("max_avg_stretch").get<double>() + 1e-6) << name;
+  EXPECT_LE(m.max_d_pct, 100.0 * j.at("params").at("max_max_stretch").get<double>() + 1e-6) << name;
+  EXPECT_NEAR(m.max_d_pct, s.at("max_distortion_pct").get<double>(), 1e-3) << name;
   EXPECT_EQ(m.flipped, 0) << name;
   EXPECT_EQ(m.patches, s.at("patches").get<int>()) << name;
-  EXPECT_LE(s.at("paths_final").get<int>(), s.at("paths_inserted").get<int>()) << name;
   for (const char* f : {"layout.ply", "seams.obj", "anchors.csv", "patterns.svg", "patterns.dxf", "patterns.pdf"})
     EXPECT_TRUE(fs::exists(dir / f)) << name << " " << f;
   // Smooth (no pleats): the summary and every patch pass the rule, and the
@@ -282,6 +283,30 @@ TEST(Design, XochimilcoNeedsALargerDeltaAndSaysSo) {
 
   const Surface s = load_surface(file);
   check_design(velum_test::shell_quote(file), s.mesh, "xochimilco_6pct", "--delta 0.06");
+}
+
+// The refinement stages do something: on the dome (no symmetry) the
+// simplification removes a path the refinement inserted, and the
+// finalization lowers delta below delta_max; without them neither happens.
+TEST(Design, SimplificationRemovesAPathAndFinalizationLowersDelta) {
+  auto run = [](const std::string& name, const std::string& extra) {
+    const fs::path dir = scratch() / name;
+    const auto r = run_velum("design --example dome --symmetry none --no-simulate --no-patterns --quiet --force -o " +
+                                 velum_test::shell_quote(dir.string()) + " " + extra,
+                             scratch());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return read_json(dir / "design.json");
+  };
+  const nlohmann::json with = run("stages_on", "");
+  const auto& s = with.at("summary");
+  EXPECT_LT(s.at("paths_final").get<int>(), s.at("paths_inserted").get<int>());
+  EXPECT_LT(s.at("delta_pct").get<double>(), 100.0 * with.at("params").at("delta_max").get<double>() - 1e-6);
+  int removed = 0;
+  for (const auto& h : with.at("history")) removed += h.at("stage") == "simplify" && h.at("accepted").get<bool>();
+  EXPECT_EQ(removed, s.at("paths_inserted").get<int>() - s.at("paths_final").get<int>());
+  const nlohmann::json without = run("stages_off", "--no-simplify --no-finalize");
+  EXPECT_EQ(without.at("summary").at("paths_final").get<int>(), without.at("summary").at("paths_inserted").get<int>());
+  EXPECT_DOUBLE_EQ(without.at("summary").at("delta_pct").get<double>(), 100.0 * without.at("params").at("delta_max").get<double>());
 }
 
 TEST(Design, DeterministicApartFromTimings) {

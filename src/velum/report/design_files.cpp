@@ -170,7 +170,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
                        {"bijective", p.bijective},
                        {"avg_distortion_pct", p.avg_d},
                        {"max_distortion_pct", p.max_d},
-                       {"max_error_pct", 100.0 * p.max_error},
+                       {"max_vertex_deviation_pct", 100.0 * p.max_error},  // vs the working mesh, not two-sided
                        {"smoothness", smoothness_json(p.smoothness)},
                        {"message", p.message}});
   json anchors = json::array();

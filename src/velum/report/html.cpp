@@ -334,7 +334,7 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
   if (!r.symmetry.message.empty()) o << symmetry_section(r);  // after the 3D view: it stays in the first screen
   o << "<section id=\"velum-patches\"><h2>Patches</h2>\n<div class=\"scroll\"><table>\n"
     << "<tr><th>patch</th><th>faces</th><th>corners</th><th>disk</th><th>bijective</th><th>Avg D %</th>"
-    << "<th>Max D %</th><th>max deviation %</th><th>mean bend &deg; (limit)</th><th>creased edges</th>"
+    << "<th>Max D %</th><th>max vertex deviation %</th><th>mean bend &deg; (limit)</th><th>creased edges</th>"
     << "<th>solved</th></tr>\n";
   for (const PatchVerdict& p : r.patch_verdicts)
     o << "<tr><td class=\"l\"><span style=\"display:inline-block;width:12px;height:12px;background:"
