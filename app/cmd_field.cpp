@@ -7,6 +7,8 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "velum/field/symmetric_field.hpp"
+#include "velum/pipeline/stages.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/field/cross_field.hpp"
@@ -38,6 +40,7 @@ void register_field(CLI::App& app, Registry& registry) {
     double alignment = CrossFieldOptions{}.alignment;
     int rings = 0;
     bool json = false, force = false, quiet = false;
+    std::string symmetry = "auto";
   };
   auto args = std::make_shared<Args>();
   auto* sub = app.add_subcommand("field", "Compute the curvature-aligned cross field and its singularities");
@@ -46,6 +49,7 @@ void register_field(CLI::App& app, Registry& registry) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--rings", args->rings, "Ring neighbourhood of the curvature fit (0 = automatic)")
       ->check(CLI::NonNegativeNumber);
+  add_symmetry_option(sub, args->symmetry);
   sub->add_option("-o,--output", args->output, "Output folder")->required();
   sub->add_flag("--json", args->json, "Print the summary as JSON on stdout");
   sub->add_flag("--force", args->force, "Replace an existing output folder");
@@ -54,16 +58,24 @@ void register_field(CLI::App& app, Registry& registry) {
     const auto start = std::chrono::steady_clock::now();
     const ProgressFn progress = stderr_progress(args->quiet);
     const Surface surface = load_input(args->input);
-    const TriMesh& m = surface.mesh;
-    const Topology& t = surface.topology;
     OutputDir out(args->output, args->force);
+    // The design's working mesh (prepare_surface: remeshed when needed, made
+    // symmetric), as the other stage commands; written in input units.
+    DesignParams params;
+    params.field_alignment = args->alignment;
+    params.symmetry = parse_symmetry(args->symmetry);
+    const PreparedSurface prep = prepare_surface(surface.mesh, params, progress);
+    const TriMesh m{prep.to_input(prep.work.V), prep.work.F};
+    const Topology& t = prep.topo;
 
     if (progress) progress("field", -1, "curvature and cross field");
     CrossFieldOptions options;
     options.alignment = args->alignment;
     options.curvature.rings = args->rings;
     const auto field_start = std::chrono::steady_clock::now();
-    const CrossField field = compute_cross_field(m, t, options);
+    CrossField field = compute_cross_field(prep.work, t, options);
+    if (prep.symmetry) symmetrize_field(field, prep.work, t, *prep.symmetry);
+    for (auto& sg : field.singularities) sg.position = prep.to_input(sg.position.transpose()).row(0).transpose();
     const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - field_start).count();
     const FieldStats st = field_stats(field, t);
 

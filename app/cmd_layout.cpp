@@ -1,4 +1,5 @@
-// velum layout INPUT|--example NAME (--paths N | --voronoi K) -o DIR [--json] [--seed S] [--force]
+// velum layout INPUT|--example NAME (--paths N | --voronoi K) -o DIR [--json] [--seed S] [--symmetry S] [--force]
+// On the design's working mesh (prepare_surface), as the other stage commands.
 // Writes DIR/layout.ply (faces coloured by patch), DIR/seams.obj (seam
 // polylines as `l` elements) and DIR/layout.json.
 #include <chrono>
@@ -12,6 +13,7 @@
 #include "velum/layout/layout.hpp"
 #include "velum/layout/path_system.hpp"
 #include "velum/mesh/io.hpp"
+#include "velum/pipeline/stages.hpp"
 
 namespace velum::app {
 
@@ -38,13 +40,17 @@ void register_layout(CLI::App& app, Registry& registry) {
     InputArgs input;
     std::string output;
     int paths = -1, voronoi = -1, seeds = 40;
+    std::string symmetry = "auto";
     std::uint64_t seed = 1;
     bool json = false, force = false, quiet = false, no_smooth = false;
   };
   auto args = std::make_shared<Args>();
   auto* sub = app.add_subcommand("layout", "Cut a surface into patches along field-aligned paths (or a Voronoi baseline)");
   add_input_options(sub, args->input);
-  auto* paths_opt = sub->add_option("--paths", args->paths, "Insert N field-aligned paths greedily")->check(CLI::NonNegativeNumber);
+  auto* paths_opt = sub->add_option("--paths", args->paths,
+                                    "Field-aligned paths to insert after the layout is topologically valid (as velum "
+                                    "membrane and flatten)")
+                        ->check(CLI::NonNegativeNumber);
   auto* voronoi_opt = sub->add_option("--voronoi", args->voronoi, "Geodesic Voronoi baseline with K regions")->check(CLI::PositiveNumber);
   paths_opt->excludes(voronoi_opt);
   voronoi_opt->excludes(paths_opt);
@@ -56,6 +62,7 @@ void register_layout(CLI::App& app, Registry& registry) {
   sub->add_flag("--json", args->json, "Print the summary as JSON on stdout");
   sub->add_flag("--force", args->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+  add_symmetry_option(sub, args->symmetry);
   registry.add(sub, [args]() {
     if ((args->paths < 0) == (args->voronoi < 0)) {
       std::cerr << "velum layout: give exactly one of --paths N or --voronoi K\n";
@@ -64,9 +71,16 @@ void register_layout(CLI::App& app, Registry& registry) {
     const auto start = std::chrono::steady_clock::now();
     const ProgressFn progress = stderr_progress(args->quiet);
     const Surface surface = load_input(args->input);
-    const TriMesh& m = surface.mesh;
-    const Topology& t = surface.topology;
     OutputDir out(args->output, args->force);
+    // The mesh every stage command works on: the design's working mesh
+    // (remeshed when needed, made symmetric; prepare_surface), in input units.
+    DesignParams params;
+    params.num_seeds = args->seeds;
+    params.seed = args->seed;
+    params.symmetry = parse_symmetry(args->symmetry);
+    if (args->voronoi > 0) params.symmetry.mode = SymmetryMode::None;  // a Voronoi layout is not symmetric
+    const PreparedSurface prep = prepare_surface(surface.mesh, params, progress);
+    const TriMesh m{prep.to_input(prep.work.V), prep.work.F};
 
     Layout layout;
     TriMesh shown = m;
@@ -76,44 +90,36 @@ void register_layout(CLI::App& app, Registry& registry) {
       VoronoiOptions vo;
       vo.regions = args->voronoi;
       vo.seed = args->seed;
-      layout = voronoi_layout(m, t, vo);
-      lines = seam_polylines(t, layout.seam_edge);
+      layout = voronoi_layout(prep.work, prep.topo, vo);
+      lines = seam_polylines(prep.topo, layout.seam_edge);
       method = {{"name", "voronoi"}, {"regions", args->voronoi}};
     } else {
-      if (progress) progress("field", -1, "cross field");
-      const CrossField field = compute_cross_field(m, t);
       PathSystemOptions po;
       po.num_seeds = args->seeds;
       po.seed = args->seed;
       po.smooth = !args->no_smooth;
+      po.symmetry = prep.symmetry;
       if (progress) progress("layout", 0, "tracing candidates");
-      PathSystem ps(m, t, field, po);
-      int inserted = 0;
-      for (int i = 0; i < args->paths; ++i) {
-        const InsertResult r = ps.insert_next();
-        if (!r.inserted) break;
-        ++inserted;
-        if (progress)
-          progress("layout", double(i + 1) / args->paths,
-                   "path " + std::to_string(i + 1) + ": " + std::to_string(ps.layout().num_patches()) + " patches");
-      }
+      PathSystem ps(prep.work, prep.topo, prep.field, po);
+      // As velum membrane and flatten: paths until every patch is a disk, then --paths more.
+      const int inserted = insert_paths(ps, args->paths, params);
       int failed = 0;
       for (const auto& c : ps.candidates()) failed += c.status != TraceStatus::ok;
       layout = ps.layout();
-      shown = ps.smoothed_mesh();
+      shown = TriMesh{prep.to_input(ps.vertices()), prep.work.F};
       for (const auto& p : ps.paths()) {
         lines.push_back(p.vertices);
         if (p.closed) lines.back().push_back(p.vertices.front());
       }
       method = {{"name", "paths"},
-                {"requested", args->paths},
+                {"extra", args->paths},
                 {"inserted", inserted},
                 {"candidates", ps.candidates().size()},
                 {"failed_candidates", failed},
-                {"singularities", field.singularities.size()}};
+                {"singularities", prep.field.singularities.size()},
+                {"symmetry_planes", prep.symmetry ? prep.symmetry->planes.size() : 0}};
     }
 
-    const double diag = bbox_diagonal(m.V);
     const Eigen::MatrixX3i colors = patch_colors(layout.face_patch);
     write_ply(out.file("layout.ply"), shown, &colors);
     ObjWriteOptions wo;
@@ -136,7 +142,8 @@ void register_layout(CLI::App& app, Registry& registry) {
                                     {"seed", args->seed},
                                     {"patches", layout.num_patches()},
                                     {"valid", layout.valid},
-                                    {"seam_length", diag > 0 ? layout.seam_length / diag : 0.0},
+                                    {"seam_length", layout.seam_length},  // the working mesh has diagonal 1
+                                    {"working_mesh", prep.working_reason},
                                     {"time_s", time_s},
                                     {"patch_list", patches}};
     write_json(out.file("layout.json"), summary);

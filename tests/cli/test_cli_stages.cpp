@@ -167,3 +167,24 @@ TEST(CliFlatten, PatternsAreBijectiveAndTheGroupsArePatches) {
     EXPECT_NE(velum_test::slurp(dir / "patterns.svg").find("<svg"), std::string::npos);
   }
 }
+
+// Every stage command works on the design's working mesh: the dome's is
+// rebuilt symmetric (2440 faces, the input has 2400), and field, layout,
+// membrane and flatten all write that mesh; with --symmetry none, the input.
+TEST(CliStages, AllStagesUseTheWorkingMesh) {
+  for (const std::string sym : {"auto", "none"}) {
+    SCOPED_TRACE(sym);
+    const int expected = sym == "auto" ? 2440 : 2400;
+    const fs::path base = scratch() / ("same_mesh_" + sym);
+    const std::string common = " --example dome --symmetry " + sym;
+    const nlohmann::json f = run_stage("field" + common, base / "field");
+    EXPECT_EQ(f.at("faces").get<int>(), expected);
+    const nlohmann::json l = run_stage("layout" + common + " --paths 1", base / "layout");
+    EXPECT_EQ(velum::load_surface((base / "layout" / "layout.ply").string()).mesh.num_faces(), expected);
+    EXPECT_EQ(l.at("method").at("symmetry_planes").get<int>(), sym == "auto" ? 2 : 0);
+    run_stage("membrane" + common + " --paths 1", base / "membrane");
+    EXPECT_EQ(velum::load_surface((base / "membrane" / "membrane.obj").string()).mesh.num_faces(), expected);
+    run_stage("flatten" + common + " --paths 1", base / "flatten");
+    EXPECT_EQ(velum::load_surface((base / "flatten" / "patterns.obj").string()).mesh.num_faces(), expected);
+  }
+}
