@@ -406,3 +406,38 @@ TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
     EXPECT_LE(max_dev(m, r.positions), o.delta_max);
   }
 }
+
+// w_anchor acts (paper eq. 3): a smaller cost per anchor buys a membrane
+// closer to the target with more anchors; a larger one never gives more
+// anchors nor a smaller E_approx.
+TEST(SolveMembrane, WAnchorTradesAnchorsForDeviation) {
+  const TriMesh m = make_example("hypar", 12);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  MembraneOptions o;
+  o.delta_max = 0.04;
+  o.anchor_spacing = 0.1;
+  const MembraneSolver solver(m, t, L, o);
+  int last_anchors = -1;
+  double last_energy = -1;
+  for (const double w : {1e-6, 1e-4, 1e-2, 10.0}) {
+    o.w_anchor = w;
+    const MembraneResult r = solver.solve(o);
+    ASSERT_TRUE(r.feasible) << w;
+    const double energy = r.objective - w * r.num_anchors();  // E_approx
+    if (last_anchors >= 0) {
+      EXPECT_LE(r.num_anchors(), last_anchors) << "w_anchor " << w;
+      EXPECT_GE(energy, last_energy * (1 - 1e-9)) << "w_anchor " << w;
+    }
+    std::printf("w_anchor %-7g %2d anchors, E_approx %.3e\n", w, r.num_anchors(), energy);
+    if (last_anchors < 0) last_anchors = r.num_anchors(), last_energy = energy;
+    else last_anchors = r.num_anchors(), last_energy = energy;
+  }
+  // The extremes differ: the smallest cost adds anchors the default does not.
+  o.w_anchor = 1e-6;
+  const MembraneResult many = solver.solve(o);
+  o.w_anchor = 10.0;
+  const MembraneResult few = solver.solve(o);
+  EXPECT_GT(many.num_anchors(), few.num_anchors());
+  EXPECT_LT(many.objective - 1e-6 * many.num_anchors(), few.objective - 10.0 * few.num_anchors());
+}

@@ -44,6 +44,11 @@ struct MembraneOptions {
   /// Allowed deviation |v_i - t_i| at every vertex, fraction of the bbox diagonal (paper: 2%).
   double delta_max = 0.02;
   /// Cost of one anchor against sum |v_i - t_i|^2 in diagonal units (paper eq. 3: 10).
+  /// Fast solver: after the greedy and the pruning minimize the count, it
+  /// adds an anchor (orbit) near the worst vertex while that lowers
+  /// sum |v_i - t_i|^2 by more than w_anchor per anchor added; so a larger
+  /// w_anchor never gives more anchors nor a smaller E_approx. The exact MILP
+  /// minimizes the count alone (the limit of a large w_anchor).
   double w_anchor = 10.0;
   AnchorSolver solver = AnchorSolver::Fast;
   /// Spacing of the candidates sampled along each patch side, fraction of the diagonal.

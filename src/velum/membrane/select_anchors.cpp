@@ -596,6 +596,37 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
       if (prune()) changed = true;
       if (!changed) break;
     }
+    // The paper's objective E_approx + w_anchor |A| (eq. 3): add an anchor
+    // (orbit) near the worst vertex while one lowers the squared deviation
+    // sum by more than w_anchor per anchor it adds. With the default
+    // w_anchor = 10 (diagonal units) an anchor outweighs any E_approx, so this
+    // adds none; a small w_anchor buys a closer membrane with more anchors.
+    if (!cur.full) cur = search.full(sel);
+    // No anchor can lower the sum by more than the sum itself: skip the
+    // search when w_anchor exceeds it (always, at the default).
+    while (cur.feasible() && cur.full && opt.w_anchor < cur.energy && !search.out_of_budget()) {
+      double best_gain = 0;
+      int best_c = -1;
+      Search::Eval best_ev;
+      for (const int c : nearest(cur.worst, opt.greedy_trials, -1)) {
+        if (search.out_of_budget()) break;
+        int added = 0;
+        for (const int o : rp.orbit_of(c)) added += !sel[o];
+        set_orbit(c, 1);
+        Search::Eval ev = search.full_repaired(sel);
+        set_orbit(c, 0);
+        const double gain = cur.energy - ev.energy - opt.w_anchor * added;
+        if (ev.feasible() && gain > best_gain) {
+          best_gain = gain;
+          best_c = c;
+          best_ev = std::move(ev);
+        }
+      }
+      if (best_c < 0) break;
+      add(best_c);
+      cur = std::move(best_ev);
+      ++search.stats.iterations;
+    }
   }
 
   // Final positions of the chosen set (cur matches sel).
