@@ -77,9 +77,10 @@ TEST(CliField, SummaryFilesAndSingularities) {
   }
   EXPECT_EQ(rows, j.at("singularities").get<int>());
   EXPECT_EQ(sum, j.at("index_sum").get<int>());
-  // A cross (two segments) at every vertex.
-  const velum::TriMesh vault = velum::make_example("vault");
-  EXPECT_EQ(count_lines(dir / "field.obj", "l "), 2 * vault.num_vertices());
+  // A cross (two segments) at every vertex of the working mesh (the vault's,
+  // rebuilt symmetric, has more vertices than the example).
+  EXPECT_EQ(count_lines(dir / "field.obj", "l "), 2 * j.at("vertices").get<int>());
+  EXPECT_GE(j.at("vertices").get<int>(), velum::make_example("vault").num_vertices());
   // The vault (a cylinder) is aligned with its axis and circumference.
   EXPECT_LT(j.at("alignment_mean_deg").get<double>(), 2.0);
 }

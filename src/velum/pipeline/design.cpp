@@ -300,6 +300,156 @@ void measure_symmetry(DesignResult& r, const Topology& topo) {
 
 namespace {
 
+// 1 for the patches of a layout that are not valid disks (where topology
+// repair inserts paths), 0 for the others.
+std::vector<char> invalid_patches(const Layout& layout) {
+  std::vector<char> mask(layout.num_patches(), 0);
+  for (int i = 0; i < layout.num_patches(); ++i) mask[i] = layout.patches[i].valid() ? 0 : 1;
+  return mask;
+}
+
+// What the refinement leaves: the best evaluation, why the design failed
+// (empty when every patch ended solved) and how many paths it inserted.
+struct RefineOutcome {
+  std::optional<Evaluation> best;
+  std::string failure;
+  int inserted = 0;
+};
+
+// Paths until the layout is topologically valid, then one insertion through
+// the unsolved patches per evaluation until all are solved (or the caps).
+// On failure ps is put back to the best evaluation's layout, developed.
+RefineOutcome refine_layout(Context& ctx, PathSystem& ps, double ground_height_n) {
+  RefineOutcome out;
+  std::optional<Evaluation>& best = out.best;
+  std::string& failure = out.failure;
+  int& inserted_total = out.inserted;
+  auto insert_through = [&](const std::vector<char>& mask) {
+    if (ps.num_paths() >= ctx.params.max_paths) return false;
+    const int before = ps.num_paths();
+    InsertResult r = ps.insert_next(mask);
+    if (!r.inserted && !mask.empty()) r = ps.insert_next({});
+    inserted_total += ps.num_paths() - before;  // a path and its mirror images
+    return r.inserted;
+  };
+  while (!ps.layout().valid) {
+    const bool ok = insert_through(invalid_patches(ps.layout()));
+    log_step(ctx, "topology", ps, nullptr, ok);
+    if (!ok || ctx.out_of_time()) break;
+  }
+  int best_paths = 0;              // ps.num_paths() when best was evaluated
+  if (!ps.layout().valid) {
+    failure = "no path set cuts the surface into disk patches within " + std::to_string(ctx.params.max_paths) +
+              " paths (" + std::to_string(ps.num_paths()) + " inserted)";
+  } else {
+    for (;;) {
+      Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n);
+      log_step(ctx, "refine", ps, &ev, true);
+      ctx.remember(ev);
+      const bool solved = ev.all_solved;
+      const std::vector<char> mask = unsolved_mask(ev);
+      best = std::move(ev);
+      best_paths = ps.num_paths();
+      if (solved) break;
+      if (ctx.out_of_time()) {
+        failure = "time limit of " + std::to_string(ctx.params.time_limit_s) + " s reached during refinement";
+        break;
+      }
+      if (!insert_through(mask)) {
+        failure = ps.num_paths() >= ctx.params.max_paths
+                      ? "the path cap (" + std::to_string(ctx.params.max_paths) + ") was reached with " +
+                            std::to_string(best->num_unsolved()) + " patches unsolved"
+                      : "no candidate path is left to refine " + std::to_string(best->num_unsolved()) +
+                            " unsolved patches";
+        break;
+      }
+      // Topology may break (e.g. a path ending inside a patch): keep inserting.
+      while (!ps.layout().valid && !ctx.out_of_time()) {
+        if (!insert_through(invalid_patches(ps.layout()))) break;
+        log_step(ctx, "topology", ps, nullptr, true);
+      }
+      if (!ps.layout().valid) {
+        failure = "the layout could not be made topologically valid again";
+        break;
+      }
+    }
+  }
+  if (!failure.empty() && best && best->topology_valid && !best->membrane_feasible) {
+    // Say what the membrane alone reached, and what delta may work.
+    const double reach = best->membrane.max_deviation, share = ctx.params.membrane_share;
+    const double suggest = std::ceil(100.0 * 1.5 * reach / share) / 100.0;
+    failure += "; with these candidates the anchors hold the membrane within " + fixed_pct(reach) +
+               "% of the diagonal at best, beyond the " + fixed_pct(share * ctx.params.delta_max) +
+               "% it may use (delta x membrane share): the surface is far from a tensioned form there (sharp "
+               "valleys, domes); a larger delta, e.g. --delta " + fixed_pct(suggest / 100.0) +
+               ", may give a valid design";
+  }
+  if (!failure.empty() && best) {
+    // Give back the layout of the best evaluation (paths inserted after it,
+    // e.g. to repair the topology, are the last ones), developed, so the
+    // invalid design still shows its patterns.
+    while (ps.num_paths() > best_paths) ps.remove_path(ps.num_paths() - 1);
+    if (!best->developed && ps.layout().valid)
+      best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n, true);
+  }
+  return out;
+}
+
+// Removes paths (with their mirror images) in reverse order of insertion
+// while the design stays valid; best follows the accepted removals.
+void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best, double ground_height_n) {
+    // Orbits (a path and its mirror images) in reverse order of insertion.
+    std::vector<int> orbits;
+    for (int i = ps.num_paths() - 1; i >= 0; --i)
+      if (std::find(orbits.begin(), orbits.end(), ps.path_orbit(i)) == orbits.end()) orbits.push_back(ps.path_orbit(i));
+    for (const int orbit : orbits) {
+      if (ctx.out_of_time()) break;
+      int i = 0;
+      while (ps.path_orbit(i) != orbit) ++i;
+      const std::vector<TracedPath> saved = ps.remove_orbit(i);
+      bool keep_removed = false;
+      if (ps.layout().valid) {
+        Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n);
+        keep_removed = ev.all_solved;
+        log_step(ctx, "simplify", ps, &ev, keep_removed);
+        if (keep_removed) {
+          ctx.remember(ev);
+          best = std::move(ev);
+        }
+      } else {
+        log_step(ctx, "simplify", ps, nullptr, false);
+      }
+      if (!keep_removed) ps.insert_orbit(saved);
+    }
+    if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
+      best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n, true);
+}
+
+// Shrinks delta_max by bisection on [delta_max / 2, delta_max] while the
+// design stays valid; best follows the accepted steps.
+void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best, double ground_height_n) {
+    const MembraneSolver solver = ctx.solver(
+        ps.smoothed_mesh(), ps.layout(),
+        membrane_options(ctx.params, ctx.params.delta_max, ground_height_n, ctx.cable_ratio_n));
+    // Bisection on [delta_max / 2, delta_max]: a layout refined for
+    // delta_max rarely holds at much less, and every step that holds costs
+    // a developability loop.
+    double lo = 0.5 * ctx.params.delta_max, hi = ctx.params.delta_max;
+    for (int step = 0; step < ctx.params.finalize_steps && !ctx.out_of_time(); ++step) {
+      const double mid = 0.5 * (lo + hi);
+      Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);
+      const bool ok = ev.all_solved;
+      log_step(ctx, "finalize", ps, &ev, ok);
+      if (ok) {
+        hi = mid;
+        ctx.remember(ev);
+        best = std::move(ev);
+      } else {
+        lo = mid;
+      }
+    }
+}
+
 DesignResult design_once(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
   Context ctx{params, progress, Clock::now(), {}, {}, {}};
@@ -315,7 +465,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   ctx.topo = prep.topo;
   ctx.cable_ratio_n = design_cable_ratio(prep, params);
   ctx.ear_tips = ear_tips(ctx.work, ctx.topo);
-  if (params.voronoi_regions <= 0) ctx.symmetry = prep.symmetry;  // a Voronoi layout is not symmetric
+  ctx.symmetry = prep.symmetry;
   result.summary.cable_tension = ctx.cable_ratio_n * diag * params.prestress;
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
@@ -368,78 +518,10 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
     // --- refinement: topology first, then the geometric verdict
     t = Clock::now();
-    auto insert_through = [&](const std::vector<char>& mask) {
-      if (ps.num_paths() >= params.max_paths) return false;
-      const int before = ps.num_paths();
-      InsertResult r = ps.insert_next(mask);
-      if (!r.inserted && !mask.empty()) r = ps.insert_next({});
-      inserted_total += ps.num_paths() - before;  // a path and its mirror images
-      return r.inserted;
-    };
-    while (!ps.layout().valid) {
-      std::vector<char> mask(ps.layout().num_patches(), 0);
-      for (int i = 0; i < ps.layout().num_patches(); ++i) mask[i] = ps.layout().patches[i].valid() ? 0 : 1;
-      const bool ok = insert_through(mask);
-      log_step(ctx, "topology", ps, nullptr, ok);
-      if (!ok || ctx.out_of_time()) break;
-    }
-    int best_paths = 0;              // ps.num_paths() when best was evaluated
-    if (!ps.layout().valid) {
-      failure = "no path set cuts the surface into disk patches within " + std::to_string(params.max_paths) +
-                " paths (" + std::to_string(ps.num_paths()) + " inserted)";
-    } else {
-      for (;;) {
-        Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
-        log_step(ctx, "refine", ps, &ev, true);
-        ctx.remember(ev);
-        const bool solved = ev.all_solved;
-        const std::vector<char> mask = unsolved_mask(ev);
-        best = std::move(ev);
-        best_paths = ps.num_paths();
-        if (solved) break;
-        if (ctx.out_of_time()) {
-          failure = "time limit of " + std::to_string(params.time_limit_s) + " s reached during refinement";
-          break;
-        }
-        if (!insert_through(mask)) {
-          failure = ps.num_paths() >= params.max_paths
-                        ? "the path cap (" + std::to_string(params.max_paths) + ") was reached with " +
-                              std::to_string(best->num_unsolved()) + " patches unsolved"
-                        : "no candidate path is left to refine " + std::to_string(best->num_unsolved()) +
-                              " unsolved patches";
-          break;
-        }
-        // Topology may break (e.g. a path ending inside a patch): keep inserting.
-        while (!ps.layout().valid && !ctx.out_of_time()) {
-          std::vector<char> tmask(ps.layout().num_patches(), 0);
-          for (int i = 0; i < ps.layout().num_patches(); ++i) tmask[i] = ps.layout().patches[i].valid() ? 0 : 1;
-          if (!insert_through(tmask)) break;
-          log_step(ctx, "topology", ps, nullptr, true);
-        }
-        if (!ps.layout().valid) {
-          failure = "the layout could not be made topologically valid again";
-          break;
-        }
-      }
-    }
-    if (!failure.empty() && best && best->topology_valid && !best->membrane_feasible) {
-      // Say what the membrane alone reached, and what delta may work.
-      const double reach = best->membrane.max_deviation, share = params.membrane_share;
-      const double suggest = std::ceil(100.0 * 1.5 * reach / share) / 100.0;
-      failure += "; with these candidates the anchors hold the membrane within " + fixed_pct(reach) +
-                 "% of the diagonal at best, beyond the " + fixed_pct(share * params.delta_max) +
-                 "% it may use (delta x membrane share): the surface is far from a tensioned form there (sharp "
-                 "valleys, domes); a larger delta, e.g. --delta " + fixed_pct(suggest / 100.0) +
-                 ", may give a valid design";
-    }
-    if (!failure.empty() && best) {
-      // Give back the layout of the best evaluation (paths inserted after it,
-      // e.g. to repair the topology, are the last ones), developed, so the
-      // invalid design still shows its patterns.
-      while (ps.num_paths() > best_paths) ps.remove_path(ps.num_paths() - 1);
-      if (!best->developed && ps.layout().valid)
-        best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n, true);
-    }
+    RefineOutcome refined = refine_layout(ctx, ps, ground_height_n);
+    best = std::move(refined.best);
+    failure = std::move(refined.failure);
+    inserted_total = refined.inserted;
     result.timings.refine = seconds_since(t);
     result.summary.paths_inserted = inserted_total;
 
@@ -447,59 +529,12 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
     // --- simplification: remove paths in reverse insertion order while valid
     t = Clock::now();
-    if (solved && params.simplify) {
-      // Orbits (a path and its mirror images) in reverse order of insertion.
-      std::vector<int> orbits;
-      for (int i = ps.num_paths() - 1; i >= 0; --i)
-        if (std::find(orbits.begin(), orbits.end(), ps.path_orbit(i)) == orbits.end()) orbits.push_back(ps.path_orbit(i));
-      for (const int orbit : orbits) {
-        if (ctx.out_of_time()) break;
-        int i = 0;
-        while (ps.path_orbit(i) != orbit) ++i;
-        const std::vector<TracedPath> saved = ps.remove_orbit(i);
-        bool keep_removed = false;
-        if (ps.layout().valid) {
-          Evaluation ev = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n);
-          keep_removed = ev.all_solved;
-          log_step(ctx, "simplify", ps, &ev, keep_removed);
-          if (keep_removed) {
-            ctx.remember(ev);
-            best = std::move(ev);
-          }
-        } else {
-          log_step(ctx, "simplify", ps, nullptr, false);
-        }
-        if (!keep_removed) ps.insert_orbit(saved);
-      }
-      if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
-        best = evaluate_layout(ctx, ps, nullptr, params.delta_max, ground_height_n, true);
-    }
+    if (solved && params.simplify) simplify_layout(ctx, ps, best, ground_height_n);
     result.timings.simplify = seconds_since(t);
 
     // --- finalization: shrink delta_max by bisection while the design stays valid
     t = Clock::now();
-    if (solved && params.finalize && params.finalize_steps > 0) {
-      const MembraneSolver solver = ctx.solver(
-          ps.smoothed_mesh(), ps.layout(),
-          membrane_options(params, params.delta_max, ground_height_n, ctx.cable_ratio_n));
-      // Bisection on [delta_max / 2, delta_max]: a layout refined for
-      // delta_max rarely holds at much less, and every step that holds costs
-      // a developability loop.
-      double lo = 0.5 * params.delta_max, hi = params.delta_max;
-      for (int step = 0; step < params.finalize_steps && !ctx.out_of_time(); ++step) {
-        const double mid = 0.5 * (lo + hi);
-        Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);
-        const bool ok = ev.all_solved;
-        log_step(ctx, "finalize", ps, &ev, ok);
-        if (ok) {
-          hi = mid;
-          ctx.remember(ev);
-          best = std::move(ev);
-        } else {
-          lo = mid;
-        }
-      }
-    }
+    if (solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, best, ground_height_n);
     result.timings.finalize = seconds_since(t);
     final_vertices = ps.vertices();
     final_layout = ps.layout();
@@ -595,6 +630,13 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
 DesignResult design(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   validate(params);
+  if (params.voronoi_regions > 0) {  // the baseline's Voronoi layout is not symmetric
+    DesignParams plain = params;
+    plain.symmetry.mode = SymmetryMode::None;
+    DesignResult r = design_once(input, plain, progress);
+    r.symmetry.message = "not used: a Voronoi layout is not symmetric";
+    return r;
+  }
   DesignResult r = design_once(input, params, progress);
   if (r.valid || r.symmetry.planes.empty()) return r;
   // Symmetry restricts the paths to orbits that keep the rules; when that
