@@ -611,6 +611,23 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
         if (j > i && image_of[j].first < 0 && needs[i] && needs[j]) image_of[j] = {i, e};
       }
   }
+  // Gives rope anchor i these ropes and books its residual and objective.
+  auto attach = [&](int i, const std::vector<SupportRope>& ropes) {
+    AnchorSupport& s = res.anchors[i];
+    const double fn_i = s.force.norm();
+    for (const SupportRope& r : ropes) {
+      s.rope_force += r.tension * r.direction;
+      s.ropes.push_back(static_cast<int>(res.ropes.size()));
+      res.ropes.push_back(r);
+    }
+    s.residual = s.rope_force + s.force;
+    s.residual_ratio = s.residual.norm() / fn_i;
+    s.objective = s.residual.squaredNorm() / (fn_i * fn_i) * weight[i] + o.lambda * s.ropes.size();
+    res.objective += s.objective;
+    res.total_residual += s.residual.norm();
+    res.max_residual_ratio = std::max(res.max_residual_ratio, s.residual_ratio);
+    ++res.num_rope_anchors;
+  };
   auto mirrored = [&](int i) {
     const auto [r, e] = image_of[i];
     const SymmetryElement& el = o.symmetry->elements[e];
@@ -628,6 +645,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       else ++res.num_ground;
       return;
     }
+    std::vector<SupportRope> ropes;
     for (const int k : from.ropes) {
       SupportRope rope = res.ropes[k];
       const int pv = res.poles[rope.pole].vertex;
@@ -636,17 +654,9 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       rope.start = s.position;
       rope.end = el.apply(rope.end);
       rope.direction = (rope.end - rope.start).normalized();
-      s.rope_force += rope.tension * rope.direction;
-      s.ropes.push_back(static_cast<int>(res.ropes.size()));
-      res.ropes.push_back(rope);
+      ropes.push_back(rope);
     }
-    s.residual = s.rope_force + s.force;
-    s.residual_ratio = s.residual.norm() / fn_i;
-    s.objective = s.residual.squaredNorm() / (fn_i * fn_i) * weight[i] + o.lambda * s.ropes.size();
-    res.objective += s.objective;
-    res.total_residual += s.residual.norm();
-    res.max_residual_ratio = std::max(res.max_residual_ratio, s.residual_ratio);
-    ++res.num_rope_anchors;
+    attach(i, ropes);
   };
   for (int i = 0; i < na; ++i) {
     AnchorSupport& s = res.anchors[i];
@@ -707,18 +717,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
             }
           }
         }
-      for (const SupportRope& r : mine) {
-        s.rope_force += r.tension * r.direction;
-        s.ropes.push_back(static_cast<int>(res.ropes.size()));
-        res.ropes.push_back(r);
-      }
-      s.residual = s.rope_force + s.force;
-      s.residual_ratio = s.residual.norm() / fn_i;
-      s.objective = s.residual.squaredNorm() / (fn_i * fn_i) * weight[i] + o.lambda * s.ropes.size();
-      res.objective += s.objective;
-      res.total_residual += s.residual.norm();
-      res.max_residual_ratio = std::max(res.max_residual_ratio, s.residual_ratio);
-      ++res.num_rope_anchors;
+      attach(i, mine);
     } else {
       Vec3 best_force = Vec3::Zero();
       for (size_t k = 0; k < c.best_options.size(); ++k)
