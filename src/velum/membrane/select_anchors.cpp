@@ -131,7 +131,10 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
   if (rp.num_c() > 0) X(rp.cand, Eigen::all) = xC;
   res.positions = (X * rp.diag).rowwise() + rp.origin;
   for (int v : rp.ground) res.positions.row(v) = rp.V_mesh.row(v);  // exactly, not through the scaling
-  if (options.symmetry && !options.symmetry->empty() && !rp.orbit.empty()) {
+  bool symmetric_set = options.symmetry && !options.symmetry->empty() && !rp.orbit.empty();
+  for (int c = 0; c < rp.num_c() && symmetric_set; ++c)
+    for (const int o : rp.orbit[c]) symmetric_set = symmetric_set && sel[o] == sel[c];
+  if (symmetric_set) {
     // A symmetric anchor set: the mean of a solution and its mirror images is
     // a solution too (the equations are linear and the same under the
     // group, the deviation balls convex), and it is exactly symmetric. The
