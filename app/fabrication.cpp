@@ -1,5 +1,6 @@
 #include "fabrication.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -152,7 +153,7 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
   if (made) *made = pr;
   nlohmann::json warp_angles = nlohmann::json::array();  // [patch, degrees] of each pattern's warp in uv
   for (const Pattern& p : pr.patterns)
-    if (p.panel <= 1) warp_angles.push_back({p.id, p.warp_angle * 180 / 3.14159265358979323846});
+    if (p.panel <= 1) warp_angles.push_back({p.id, p.warp_angle * 180 / std::numbers::pi});
   nlohmann::json mirrored_pairs = nlohmann::json::array();  // [representative, image, mirrored] by image id
   {
     std::vector<std::tuple<int, int, bool>> pairs;

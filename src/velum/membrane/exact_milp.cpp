@@ -41,6 +41,7 @@
 #include <Eigen/Cholesky>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/membrane/reduced_problem.hpp"
 
 namespace velum::detail {
@@ -151,7 +152,7 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
   const double inf = OsiClpSolverInterface().getInfinity();
 
   for (int round = 0; round < opt.milp_max_rounds; ++round) {
-    const double left = opt.time_limit_s > 0 ? opt.time_limit_s - std::chrono::duration<double>(Clock::now() - t0).count() : 1e9;
+    const double left = opt.time_limit_s > 0 ? opt.time_limit_s - seconds_since(t0) : 1e9;
     if (left <= 0) {
       stats.hit_limit = true;
       break;
@@ -286,7 +287,7 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
     // No verified MILP answer within the limits: fall back to the fast path.
     MembraneResult res = select_fast(rp, opt);
     res.stats.hit_limit = true;
-    res.stats.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    res.stats.time_s = seconds_since(t0);
     return res;
   }
   if (infeasible) std::fill(sel.begin(), sel.end(), 1);
@@ -300,7 +301,7 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
   MembraneResult res = make_result(rp, sel, xC, opt);
   res.stats = stats;
   res.stats.setup_time_s = rp.setup_time_s;
-  res.stats.time_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  res.stats.time_s = seconds_since(t0);
   return res;
 }
 

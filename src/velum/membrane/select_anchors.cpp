@@ -49,6 +49,7 @@
 #include <string>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/membrane/reduced_problem.hpp"
 
@@ -60,7 +61,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::vector<int> vertex_components(const TriMesh& m, const Topology& topo) {
   std::vector<int> comp(m.num_vertices(), -1);
@@ -789,7 +789,7 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
   rp.Q = rp.Q.selfadjointView<Eigen::Lower>();
   rp.q = rp.TC;
   if (nn > 0) rp.q += rp.B.transpose() * (rp.TN - rp.X0);
-  rp.setup_time_s = detail::seconds_since(t0);
+  rp.setup_time_s = seconds_since(t0);
 }
 
 void check_options(const MembraneOptions& o) {
@@ -833,7 +833,7 @@ MembraneResult MembraneSolver::evaluate(const std::vector<int>& free_anchors, co
   MembraneResult res = detail::make_result(rp, sel, detail::solve_subset(rp, sel), options);
   res.stats.evaluations = res.stats.full_evaluations = 1;
   res.stats.setup_time_s = rp.setup_time_s;
-  res.stats.time_s = detail::seconds_since(t0);
+  res.stats.time_s = seconds_since(t0);
   return res;
 }
 

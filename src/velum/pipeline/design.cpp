@@ -11,6 +11,7 @@
 #include <string>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/field/cross_field.hpp"
@@ -49,15 +50,12 @@ void validate(const DesignParams& p) {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
 // A vertex is within the bound when it is within vertex_share x delta of its
 // target (the rest is room for the distance between vertices); the
 // developability loop keeps it within tether_share x delta (stages.hpp).
 constexpr double vertex_share = 0.97;
 static_assert(tether_share < vertex_share);
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Everything the evaluations of one design share.
 struct Context {

@@ -8,17 +8,13 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/field/symmetric_field.hpp"
 #include "velum/mesh/surface.hpp"
 
 namespace velum {
 
-namespace {
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
 
 int flip_ears(TriMesh& m) {
   const Topology t = build_topology(m);
@@ -143,7 +139,7 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   s.centre = 0.5 * (input.V.colwise().maxCoeff() + input.V.colwise().minCoeff());
   s.input_n = TriMesh{(input.V.rowwise() - s.centre) / s.diag, input.F};
 
-  auto t = std::chrono::steady_clock::now();
+  auto t = Clock::now();
   if (progress) progress("working", -1, "checking the mesh resolution");
   WorkingMeshOptions wo = params.working;
   wo.distance.threads = params.threads;
@@ -166,7 +162,7 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
                                 (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
                                 ")");
 
-  t = std::chrono::steady_clock::now();
+  t = Clock::now();
   if (progress) progress("field", -1, "curvature-aligned cross field");
   CrossFieldOptions fo;
   fo.alignment = params.field_alignment;

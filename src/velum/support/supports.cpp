@@ -10,6 +10,7 @@
 // over all options per anchor (the same optimum residual, by Caratheodory).
 #include "velum/support/supports.hpp"
 
+#include <numbers>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -595,7 +596,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     sp.clear_height = p.cap;
     res.poles.push_back(sp);
   }
-  const double cos_pillar = std::cos(o.pillar_angle_deg * 3.14159265358979323846 / 180.0);
+  const double cos_pillar = std::cos(o.pillar_angle_deg * std::numbers::pi / 180.0);
   // Symmetry: anchor i is the image of the lower-numbered anchor image_of[i].first
   // under element image_of[i].second; it gets that anchor's ropes, mirrored.
   std::vector<std::pair<int, int>> image_of(na, {-1, -1});
