@@ -41,5 +41,10 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN
 supp="$root/scripts/lsan.supp"
 [[ -f "$supp" ]] && export LSAN_OPTIONS="suppressions=$supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 cd "$dir"
-echo "velum sanitize: running the tests labelled $labels" >&2
-ctest --output-on-failure -j"$jobs" -L "$labels"
+# The designs of whole real meshes (tests named *Real*) run in the normal
+# build only: under the sanitizers they took 5-10x longer, several minutes of
+# CI, and the same code paths run here on the small generated meshes (the
+# mesh readers also under the fuzzers). VELUM_SANITIZE_EXCLUDE='' keeps them.
+exclude=${VELUM_SANITIZE_EXCLUDE-Real}
+echo "velum sanitize: running the tests labelled $labels${exclude:+ except those matching $exclude}" >&2
+ctest --output-on-failure -j"$jobs" -L "$labels" ${exclude:+-E "$exclude"}
