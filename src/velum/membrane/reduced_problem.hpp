@@ -27,7 +27,7 @@ struct ReducedProblem {
   std::vector<int> component;      ///< #V connected component
   std::vector<char> comp_has_ground;
   /// Per candidate: the candidate indices of its orbit under the symmetry
-  /// (itself first); empty without symmetry.
+  /// (itself first; just itself without symmetry).
   std::vector<std::vector<int>> orbit;
 
   Eigen::MatrixXd B;               ///< #N by #C: x_N = B x_C + X0
@@ -42,7 +42,7 @@ struct ReducedProblem {
   int num_c() const { return static_cast<int>(cand.size()); }
   int num_n() const { return static_cast<int>(rest.size()); }
   /// Candidate c and its mirror images (just c without symmetry).
-  std::vector<int> orbit_of(int c) const { return orbit.empty() ? std::vector<int>{c} : orbit[c]; }
+  const std::vector<int>& orbit_of(int c) const { return orbit[c]; }
 };
 
 /// Least-squares candidate positions (#C by 3) with candidates sel[c] != 0

@@ -131,7 +131,7 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
   if (rp.num_c() > 0) X(rp.cand, Eigen::all) = xC;
   res.positions = (X * rp.diag).rowwise() + rp.origin;
   for (int v : rp.ground) res.positions.row(v) = rp.V_mesh.row(v);  // exactly, not through the scaling
-  bool symmetric_set = options.symmetry && !options.symmetry->empty() && !rp.orbit.empty();
+  bool symmetric_set = options.symmetry && !options.symmetry->empty() && rp.orbit.size() == rp.cand.size();
   for (int c = 0; c < rp.num_c() && symmetric_set; ++c)
     for (const int o : rp.orbit[c]) symmetric_set = symmetric_set && sel[o] == sel[c];
   if (symmetric_set) {
@@ -706,15 +706,14 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
     }
   for (int v = 0; v < nv; ++v)
     if (!role[v]) rp.rest.push_back(v);
+  rp.orbit.resize(rp.num_c());
+  for (int c = 0; c < rp.num_c(); ++c) rp.orbit[c] = {c};
   if (symmetric) {
     std::vector<int> index(nv, -1);
     for (int c = 0; c < rp.num_c(); ++c) index[rp.cand[c]] = c;
-    rp.orbit.resize(rp.num_c());
-    for (int c = 0; c < rp.num_c(); ++c) {
-      rp.orbit[c] = {c};
+    for (int c = 0; c < rp.num_c(); ++c)
       for (const int w : options.symmetry->vertex_orbit(rp.cand[c]))
         if (w != rp.cand[c] && index[w] >= 0) rp.orbit[c].push_back(index[w]);
-    }
   }
 
   rp.component = detail::vertex_components(target, topo);

@@ -130,10 +130,9 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n);
+  MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
   mo.required_anchors = ctx.ear_tips;
-  mo.symmetry = ctx.symmetry;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -157,8 +156,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   for (const auto& a : ev.membrane.anchors) fixed.push_back(a.vertex);
   const TriMesh membrane{ev.membrane.positions, target.F};
   // Tethered to the target: a patch fails on stretch, never on deviation.
-  DevelopOptions dop = develop_options(p, target, delta);
-  dop.symmetry = ctx.symmetry;
+  DevelopOptions dop = develop_options(p, target, delta, ctx.symmetry);
   if (ctx.warm_relaxation.rows() == membrane.num_vertices()) dop.initial_positions = membrane.V + ctx.warm_relaxation;
   ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, dop);
 
