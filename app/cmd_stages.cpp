@@ -55,7 +55,13 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
       ->capture_default_str();
   add_ground_option(sub, a.ground);
   add_symmetry_option(sub, a.symmetry);
-  sub->add_flag("--exact", a.exact, "Exact anchor selection (MILP with CBC; small meshes)");
+  sub->add_flag("--exact", a.exact,
+                "Exact anchor selection: prove the smallest anchor count (Benders search with Clp and CBC, "
+                "from the fast answer; stops after 60 s with the best bound)");
+  sub->add_option("--bound-checks", a.params.bound_checks,
+                  "Fast solver: feasibility LPs spent on a lower bound for the anchor count (0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--seed", a.params.seed, "Seed of the candidate paths")->capture_default_str();
   sub->add_option("--threads", a.params.threads, "Threads (0 = all cores)")->capture_default_str();
   sub->add_flag("--json", a.json, "Print the summary as JSON on stdout");
@@ -112,6 +118,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height),
                                         0, run.prep.symmetry);
   mo.model = model_options(a, run.prep);
+  mo.bound_checks = params.bound_checks;
   // As in `velum design`: the tips of ear triangles are always anchors (an
   // unanchored tip collapses onto its chord and its patch cannot be flattened).
   mo.required_anchors = ear_tips(run.prep.work, run.prep.topo);
@@ -240,6 +247,15 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
                           {"selection_time_s", m.stats.time_s},
                           {"hit_limit", m.stats.hit_limit},
                           {"time_s", t}};
+      if (m.stats.lower_bound > 0 || m.stats.proven_infeasible)
+        j.update({{"lower_bound", m.stats.lower_bound},
+                  {"gap", m.feasible && m.num_anchors() > 0
+                              ? double(m.num_anchors() - m.stats.lower_bound) / m.num_anchors()
+                              : 0.0},
+                  {"proven_optimal", m.stats.proven_optimal},
+                  {"proven_infeasible", m.stats.proven_infeasible},
+                  {"bound_cuts", m.stats.bound_cuts},
+                  {"bound_time_s", m.stats.bound_time_s}});
       write_json(dir.file("membrane.json"), j);
       dir.commit();
       if (a->json) print_json(j);

@@ -100,7 +100,7 @@ void BM_Small(benchmark::State& state, AnchorSolver solver_kind) {
   state.counters["V"] = c.mesh.num_vertices();
   state.counters["C"] = r.num_candidates;
   state.counters["anchors"] = r.num_anchors();
-  state.counters["optimal"] = r.stats.milp_optimal;
+  state.counters["optimal"] = r.stats.proven_optimal;
 }
 
 void BM_SmallFast(benchmark::State& state) { BM_Small(state, AnchorSolver::Fast); }

@@ -238,16 +238,53 @@ TEST(SolveMembrane, FastIsCloseToExact) {
       const MembraneResult exact = solver.solve(o);
       ASSERT_TRUE(fast.feasible) << in.name << " " << model_name(mo);
       ASSERT_TRUE(exact.feasible) << in.name << " " << model_name(mo);
-      EXPECT_TRUE(exact.stats.milp_optimal) << in.name << " " << model_name(mo);
+      EXPECT_TRUE(exact.stats.proven_optimal) << in.name << " " << model_name(mo);
       EXPECT_LE(max_dev(m, fast.positions), in.delta) << in.name << " " << model_name(mo);
       EXPECT_LE(max_dev(m, exact.positions), in.delta) << in.name << " " << model_name(mo);
       EXPECT_LT(exact.residual, 1e-8) << in.name << " " << model_name(mo);
       EXPECT_LE(fast.num_anchors(), 1.25 * exact.num_anchors() + 1) << in.name << " " << model_name(mo);
       EXPECT_LT(fast.num_anchors(), fast.num_candidates) << in.name << " " << model_name(mo);
-      std::printf("%-7s %-5s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d (%.3fs, %d rounds)\n",
+      std::printf("%-7s %-5s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d >= %2d (%.3fs, %d masters, "
+                  "%d cuts, max dev %.5f)\n",
                   in.name, model_name(mo), m.num_vertices(), fast.num_candidates, fast.num_anchors(), fast.stats.time_s,
-                  fast.stats.evaluations, exact.num_anchors(), exact.stats.time_s, exact.stats.iterations);
+                  fast.stats.evaluations, exact.num_anchors(), exact.stats.lower_bound, exact.stats.time_s,
+                  exact.stats.iterations, exact.stats.bound_cuts, exact.max_deviation);
     }
+  }
+}
+
+// The exact solver proves its count: the lower bound equals it. The fast
+// solver's bound (bound_checks) is a valid bound: at most the proven optimum.
+TEST(SolveMembrane, LowerBoundsAreProvenAndBelowEveryFeasibleCount) {
+  const TriMesh m = make_example("sail4", 6);
+  const Topology t = build_topology(m);
+  const Layout L = quadrant_layout(m, t);
+  for (const auto& mo : both_models(m)) {
+    MembraneOptions o;
+    o.delta_max = 0.02;
+    o.anchor_spacing = 0.06;
+    o.model = mo;
+    o.time_limit_s = 60;
+    const MembraneSolver solver(m, t, L, o);
+    const MembraneResult fast = solver.solve(o);
+    EXPECT_EQ(fast.stats.lower_bound, 0) << "no bound without bound_checks";
+    o.bound_checks = 30;
+    const MembraneResult bounded = solver.solve(o);
+    o.bound_checks = 0;
+    o.solver = AnchorSolver::Exact;
+    const MembraneResult exact = solver.solve(o);
+    ASSERT_TRUE(fast.feasible && bounded.feasible && exact.feasible) << model_name(mo);
+    ASSERT_TRUE(exact.stats.proven_optimal) << model_name(mo);
+    EXPECT_EQ(exact.stats.lower_bound, exact.num_anchors()) << model_name(mo);
+    EXPECT_GE(bounded.stats.lower_bound, 1) << model_name(mo);
+    EXPECT_LE(bounded.stats.lower_bound, exact.num_anchors()) << model_name(mo);
+    EXPECT_LE(exact.num_anchors(), fast.num_anchors()) << model_name(mo);
+    EXPECT_LE(bounded.num_anchors(), fast.num_anchors()) << model_name(mo);
+    EXPECT_LE(max_dev(m, exact.positions), o.delta_max) << model_name(mo);
+    EXPECT_LT(exact.residual, 1e-8) << model_name(mo);
+    std::printf("sail4 %s: C=%d fast %d, bound after 30 checks %d, exact %d (proven, %d cuts, %.2fs)\n",
+                model_name(mo), exact.num_candidates, fast.num_anchors(), bounded.stats.lower_bound,
+                exact.num_anchors(), exact.stats.bound_cuts, exact.stats.time_s);
   }
 }
 
@@ -396,7 +433,9 @@ TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
     o.solver = s;
     const MembraneResult r = solver.solve(o);
     ASSERT_TRUE(r.feasible);
-    if (s == AnchorSolver::Exact) EXPECT_TRUE(r.stats.milp_optimal);
+    if (s == AnchorSolver::Exact) {
+      EXPECT_TRUE(r.stats.proven_optimal);
+    }
     std::vector<char> anchor(m.num_vertices(), 0);
     for (const Anchor& a : r.anchors) anchor[a.vertex] = 1;
     for (const Anchor& a : r.anchors)

@@ -31,7 +31,7 @@ enum class GroundMode {
 
 enum class AnchorSolver {
   Fast,   ///< reduced problem + greedy add / prune / swap (any size)
-  Exact,  ///< MILP on the reduced problem with COIN-OR CBC (small instances: reference)
+  Exact,  ///< Benders search (Clp + CBC) from the fast answer: proves the smallest count or stops at time_limit_s
 };
 
 /// How the greedy step picks the anchor to add near the worst vertex.
@@ -47,8 +47,10 @@ struct MembraneOptions {
   /// Fast solver: after the greedy and the pruning minimize the count, it
   /// adds an anchor (orbit) near the worst vertex while that lowers
   /// sum |v_i - t_i|^2 by more than w_anchor per anchor added; so a larger
-  /// w_anchor never gives more anchors nor a smaller E_approx. The exact MILP
-  /// minimizes the count alone (the limit of a large w_anchor).
+  /// w_anchor never gives more anchors nor a smaller E_approx. The exact
+  /// solver minimizes the count first (the paper's objective whenever
+  /// w_anchor exceeds every possible E_approx, #V delta_max^2), then runs
+  /// the same step from its smallest set.
   double w_anchor = 10.0;
   AnchorSolver solver = AnchorSolver::Fast;
   /// Spacing of the candidates sampled along each patch side, fraction of the diagonal.
@@ -100,13 +102,12 @@ struct MembraneOptions {
   /// reported in the statistics; results then depend on timing.
   double time_limit_s = 60.0;
 
-  // --- exact solver
-  /// Vertices (besides the candidates) whose deviation bound the first MILP
-  /// holds; violated ones are added each round.
-  int milp_initial_vertices = 48;
-  /// Violated vertices added per round, and the cap on rounds.
-  int milp_add_per_round = 40;
-  int milp_max_rounds = 40;
+  /// Fast solver: feasibility LPs the lower-bound search may spend after the
+  /// greedy (0 = no bound; deterministic). Each costs about one greedy
+  /// evaluation to a few; the bound is proven whatever the budget, only
+  /// less tight when it runs out. The exact solver searches until
+  /// time_limit_s instead.
+  int bound_checks = 0;
 };
 
 enum class AnchorKind { Fixed, Free };
@@ -128,8 +129,14 @@ struct MembraneStats {
   double setup_time_s = 0;    ///< per-layout factorization and reduction
   double time_s = 0;          ///< selection time
   bool hit_limit = false;     ///< stopped by time_limit_s or max_evaluations
-  double milp_lower_bound = 0;///< best bound of the last MILP (exact): a lower bound on #free anchors
-  bool milp_optimal = false;  ///< the last MILP was solved to optimality
+  /// Proven lower bound on the anchor count (ground anchors included) for
+  /// delta_max with free anchor positions (paper eq. 5), the orbits of the
+  /// symmetry and the required anchors; 0 when none was computed.
+  int lower_bound = 0;
+  bool proven_optimal = false;     ///< the count equals the lower bound
+  bool proven_infeasible = false;  ///< no set of candidates holds the membrane within delta_max
+  int bound_cuts = 0;              ///< cuts of the bound search (exact_selection.cpp)
+  double bound_time_s = 0;         ///< time of the bound search (included in time_s)
 };
 
 struct MembraneResult {

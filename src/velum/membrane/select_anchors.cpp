@@ -815,8 +815,11 @@ MembraneSolver& MembraneSolver::operator=(MembraneSolver&&) noexcept = default;
 
 MembraneResult MembraneSolver::solve(const MembraneOptions& options) const {
   check_options(options);
-  return options.solver == AnchorSolver::Exact ? detail::select_exact(impl_->rp, options)
-                                               : detail::select_fast(impl_->rp, options);
+  const auto& rp = impl_->rp;
+  if (options.solver == AnchorSolver::Exact) return detail::select_exact(rp, options, {.seconds = options.time_limit_s});
+  if (options.bound_checks > 0)
+    return detail::select_exact(rp, options, {.seconds = options.time_limit_s, .checks = options.bound_checks});
+  return detail::select_fast(rp, options);
 }
 
 MembraneResult MembraneSolver::evaluate(const std::vector<int>& free_anchors, const MembraneOptions& options) const {

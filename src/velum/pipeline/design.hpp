@@ -61,6 +61,9 @@ struct DesignParams {
   /// Membrane prestress, force per length (kN/m): only T / prestress matters for the shape.
   double prestress = 1.0;
   AnchorSolver anchor_solver = AnchorSolver::Fast;
+  /// Lower bound on the anchor count of the final layout (MembraneOptions::
+  /// bound_checks: feasibility LPs after the fast answer; 0 = none).
+  int bound_checks = 0;
   /// Cross-field alignment weight.
   double field_alignment = 1.0;
   /// Candidate paths: farthest-point seeds (two candidates each) and their seed.

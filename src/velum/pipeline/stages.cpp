@@ -207,6 +207,8 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, double gro
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;
   o.solver = p.anchor_solver;
+  // The bound is for the final layout only (design() and the stage
+  // commands set bound_checks there), not for every layout tried.
   o.anchor_spacing = p.anchor_spacing;
   o.ground = p.ground;
   o.ground_height = ground_height_n;

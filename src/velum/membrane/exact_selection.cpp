@@ -1,0 +1,706 @@
+// Exact anchor selection and the lower bound on the anchor count (paper 4.1,
+// eq. 5), by logic-based Benders decomposition on the reduced problem
+// (select_anchors.cpp has the reduction). Open solvers only: Clp for the
+// subproblem LPs, CBC for the master.
+//
+// Feasibility is monotone: if positions within delta exist for an anchor set
+// A, they exist for every superset (the extra anchors stay where they are).
+// So the problem is "the smallest set that is not infeasible", and every
+// infeasible set yields a cut that any feasible set must satisfy.
+//
+// Subproblem (AnchorLP): is there x_C with the reduced equations
+// (S x_C + g)_c = 0 at every candidate c not in A (paper eq. 1; the anchors'
+// positions are free, eq. 5) and |x_i - t_i| <= r at every vertex? An LP
+// over x_C: each equation row gets elastic slacks p, m >= 0 of cost 1, the
+// columns the box |x_c,k - t_c,k| <= r, and the balls are approximated from
+// outside by tangent planes n . (x_i - t_i) <= r, added at the vertices the
+// LP point violates (Kelley's cutting planes). Planes and box hold for every
+// anchor set and stay in the LP, which is re-solved warm for the next set.
+//   - optimum > 0: A is infeasible for the balls (the LP is a relaxation).
+//     LP duality gives the certificate: the equation rows with a zero dual
+//     can be dropped without lowering the optimum, so the non-anchors with a
+//     non-zero dual are infeasible as non-anchors whatever the others do,
+//     and every feasible set has an anchor among them: the cut
+//     sum_{c in support} b_c >= 1.
+//   - optimum 0 and no violated ball: A is feasible (the LP point).
+// A cut is shrunk to an irreducible one (deletion filter): a member whose
+// removal from the support (making it an anchor, with every candidate
+// outside the support an anchor too) leaves the set infeasible is dropped.
+// Small cuts ("one anchor among these five candidates near the sag") are
+// what make the master's bound tight.
+//
+// Master: min sum_o |o| b_o over the orbits o (a candidate and its mirror
+// images decided together; single candidates without symmetry), b binary,
+// subject to every cut, with CBC and the incumbent as cutoff. Its optimum is
+// a lower bound on the anchor count of every feasible set (every cut is
+// valid). Its solution is tested: feasible means optimal (bound = count);
+// infeasible gives the next cut. Before the loop, the incumbent (the fast
+// solver's answer) seeds cuts: each of its anchors removed in turn.
+//
+// Tolerances: r = delta (1 - 1e-5) for the box and the planes, an LP optimum
+// above 1e-6 r max_c S_cc counts as positive. A proof therefore holds for
+// delta up to a relative 1e-5, about the LP's own feasibility tolerance.
+#include <CbcModel.hpp>
+#include <CoinPackedMatrix.hpp>
+#include <CoinPackedVector.hpp>
+#include <OsiClpSolverInterface.hpp>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <Eigen/Cholesky>
+
+#include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
+#include "velum/core/timing.hpp"
+#include "velum/membrane/reduced_problem.hpp"
+
+namespace velum::detail {
+
+namespace {
+
+/// Feasibility of anchor sets with free anchor positions (see the top).
+class AnchorLP {
+public:
+  enum class Verdict { Feasible, Infeasible, Unknown };
+  struct Check {
+    Verdict verdict = Verdict::Unknown;
+    Eigen::MatrixX3d x;        ///< #C by 3 candidate positions (Feasible)
+    std::vector<int> support;  ///< candidates of the certificate (Infeasible), sorted
+    int worst = -1;            ///< vertex of the largest least-squares deviation (Infeasible)
+  };
+
+  AnchorLP(const ReducedProblem& rp, double radius) : rp_(rp), r_(radius) {
+    const int nc = rp.num_c();
+    const int ncols = 9 * nc;  // x, p, m
+    CoinPackedMatrix A(false, 0, 0);
+    A.setDimensions(0, ncols);
+    std::vector<double> collb(ncols, 0.0), colub(ncols, inf()), obj(ncols, 0.0), rowlb, rowub;
+    double s_max = 0;
+    for (int c = 0; c < nc; ++c) {
+      s_max = std::max(s_max, std::abs(rp.S(c, c)));
+      for (int k = 0; k < 3; ++k) {
+        collb[x_col(c, k)] = rp.TC(c, k) - r_;
+        colub[x_col(c, k)] = rp.TC(c, k) + r_;
+        obj[p_col(c, k)] = obj[m_col(c, k)] = 1;
+      }
+    }
+    std::vector<int> ind;
+    std::vector<double> val;
+    for (int c = 0; c < nc; ++c)
+      for (int k = 0; k < 3; ++k) {
+        ind.clear();
+        val.clear();
+        for (int j = 0; j < nc; ++j)
+          if (std::abs(rp.S(c, j)) > 1e-14) {
+            ind.push_back(x_col(j, k));
+            val.push_back(rp.S(c, j));
+          }
+        ind.push_back(p_col(c, k));
+        val.push_back(1.0);
+        ind.push_back(m_col(c, k));
+        val.push_back(-1.0);
+        A.appendRow(static_cast<int>(ind.size()), ind.data(), val.data());
+        rowlb.push_back(-rp.g(c, k));
+        rowub.push_back(-rp.g(c, k));
+      }
+    lp_.messageHandler()->setLogLevel(0);
+    lp_.loadProblem(A, collb.data(), colub.data(), obj.data(), rowlb.data(), rowub.data());
+    eps_ = 1e-6 * r_ * std::max(s_max, 1e-12);
+    normals_ = vertex_normals(TriMesh{rp.T, rp.F});
+    has_.assign(rp.nv, 0);
+    n_of_.assign(rp.nv, -1);
+    for (int i = 0; i < rp.num_n(); ++i) n_of_[rp.rest[i]] = i;
+    c_of_.assign(rp.nv, -1);
+    for (int c = 0; c < nc; ++c) c_of_[rp.cand[c]] = c;
+  }
+
+  /// Is the anchor set sel (per candidate, nonzero = anchor) feasible?
+  /// decide = false: only prove infeasibility (Unknown unless Infeasible or
+  /// least-squares feasible), as the shrinking of cuts needs.
+  Check check(const std::vector<char>& sel, bool decide = true) {
+    ++checks;
+    const int nc = rp_.num_c();
+    Check out;
+    // A witness first: the least-squares positions of the fast path.
+    if (std::find(sel.begin(), sel.end(), 1) != sel.end() || !rp_.ground.empty()) {
+      Eigen::MatrixX3d xC;
+      try {
+        xC = solve_subset(rp_, sel);
+      } catch (const SolverError&) {
+        // a component without anchor: no least-squares witness
+      }
+      if (xC.rows() == nc) {
+        const Eigen::VectorXd dev = all_deviations(rp_, xC);
+        Eigen::Index w = 0;
+        if (dev.size() > 0 && dev.maxCoeff(&w) <= r_) {
+          out.verdict = Verdict::Feasible;
+          out.x = std::move(xC);
+          return out;
+        }
+        out.worst = static_cast<int>(w);
+      }
+    }
+    ++lp_checks;
+    for (int c = 0; c < nc; ++c)
+      for (int k = 0; k < 3; ++k) {
+        const double b = -rp_.g(c, k);
+        lp_.setRowBounds(3 * c + k, sel[c] ? -inf() : b, sel[c] ? inf() : b);
+      }
+    // Outer: a polytope around each ball (radius r). Infeasible = proof.
+    set_radius(r_);
+    Verdict v = solve_polytope(sel, out);
+    if (v != Verdict::Feasible || !decide) {
+      out.verdict = v == Verdict::Infeasible ? v : Verdict::Unknown;
+      return out;
+    }
+    // Inner: the same polytope shrunk into the ball. Feasible = witness.
+    set_radius(r_ / kCircumradius);
+    v = solve_polytope(sel, out);
+    set_radius(r_);
+    if (v == Verdict::Feasible) {
+      out.verdict = v;
+      out.x = lp_point();
+      return out;
+    }
+    // In between: tangent planes of the balls the outer point leaves.
+    out.support.clear();
+    for (int round = 0; round < kPlaneRounds; ++round) {
+      v = solve_polytope(sel, out);
+      if (v != Verdict::Feasible) break;
+      if (add_planes() == 0) {
+        out.verdict = Verdict::Feasible;
+        out.x = lp_point();
+        return out;
+      }
+    }
+    out.verdict = v == Verdict::Infeasible ? Verdict::Infeasible : Verdict::Unknown;
+    return out;
+  }
+
+  int checks = 0;     ///< sets tested
+  int lp_checks = 0;  ///< of which needed the LP
+  int rows = 0;       ///< polytope rows and planes in the LP
+
+private:
+  static constexpr int kMaxRounds = 30;
+  static constexpr int kPlaneRounds = 30;
+  /// Circumradius over inradius of the polytope of the 13 directions.
+  static constexpr double kCircumradius = 1.1280928107595818;
+  static constexpr int kVerticesPerRound = 40;
+  static constexpr int kDirections = 14;  ///< 13 of the cube, then the vertex normal
+  /// Direction f at vertex v (zero for a normal that is missing; the
+  /// candidates' axes are their column bounds).
+  Eigen::RowVector3d direction(int v, int f) const {
+    if (f == 13) return normals_.row(v).squaredNorm() > 0.5 ? Eigen::RowVector3d(normals_.row(v)) : Eigen::RowVector3d::Zero();
+    const Eigen::RowVector3d& n = directions()[f];
+    if (c_of_[v] >= 0 && (n.array() != 0).count() == 1) return Eigen::RowVector3d::Zero();
+    return n;
+  }
+  struct BoundRow {
+    int row;
+    double center;  ///< the row's value at the target
+  };
+
+  static double inf() { return COIN_DBL_MAX; }
+  static int x_col(int c, int k) { return 3 * c + k; }
+  int p_col(int c, int k) const { return 3 * rp_.num_c() + 3 * c + k; }
+  int m_col(int c, int k) const { return 6 * rp_.num_c() + 3 * c + k; }
+
+  /// The 13 directions of the cube's axes, face and body diagonals (one of each +- pair).
+  static const std::vector<Eigen::RowVector3d>& directions() {
+    static const std::vector<Eigen::RowVector3d> dirs = [] {
+      std::vector<Eigen::RowVector3d> d;
+      for (int a = -1; a <= 1; ++a)
+        for (int b = -1; b <= 1; ++b)
+          for (int c = -1; c <= 1; ++c) {
+            const double first = a != 0 ? a : (b != 0 ? b : c);
+            if (first > 0) d.push_back(Eigen::RowVector3d(a, b, c).normalized());
+          }
+      return d;
+    }();
+    return dirs;
+  }
+
+  /// Box and polytope rows at radius rho (the planes stay at r).
+  void set_radius(double rho) {
+    rho_ = rho;
+    for (int c = 0; c < rp_.num_c(); ++c)
+      for (int k = 0; k < 3; ++k) lp_.setColBounds(x_col(c, k), rp_.TC(c, k) - rho, rp_.TC(c, k) + rho);
+    for (const BoundRow& b : bound_rows_) lp_.setRowBounds(b.row, b.center - rho, b.center + rho);
+  }
+
+  /// Deviations d_v = x_v - t_v of every vertex at the candidate positions x (ground: 0).
+  Eigen::MatrixX3d deviations(const Eigen::MatrixX3d& x) const {
+    Eigen::MatrixX3d D = Eigen::MatrixX3d::Zero(rp_.nv, 3);
+    if (rp_.num_n() > 0) D(rp_.rest, Eigen::all) = rp_.B * x + rp_.X0 - rp_.TN;
+    D(rp_.cand, Eigen::all) = x - rp_.TC;
+    return D;
+  }
+
+  /// Adds the row n . d_v in [center - lo, center + hi] (in terms of x).
+  void add_row(int v, const Eigen::RowVector3d& n, bool rebound, double lo, double hi) {
+    CoinPackedVector row;
+    double center;
+    if (c_of_[v] >= 0) {
+      const int c = c_of_[v];
+      for (int k = 0; k < 3; ++k)
+        if (n[k] != 0) row.insert(x_col(c, k), n[k]);
+      center = n.dot(rp_.TC.row(c));
+    } else {
+      const int i = n_of_[v];
+      for (int c = 0; c < rp_.num_c(); ++c) {
+        const double b = rp_.B(i, c);
+        if (std::abs(b) < 1e-13) continue;
+        for (int k = 0; k < 3; ++k)
+          if (n[k] != 0) row.insert(x_col(c, k), n[k] * b);
+      }
+      center = n.dot(rp_.TN.row(i) - rp_.X0.row(i));
+    }
+    if (rebound) bound_rows_.push_back({lp_.getNumRows() + static_cast<int>(pending_.size()), center});
+    pending_.push_back(std::move(row));
+    pending_lb_.push_back(lo >= inf() ? -inf() : center - lo);
+    pending_ub_.push_back(center + hi);
+    ++rows;
+  }
+
+  /// Adds the pending rows in one call (one by one is quadratic in Clp).
+  void flush_rows() {
+    if (pending_.empty()) return;
+    std::vector<const CoinPackedVectorBase*> ptr;
+    for (const auto& r : pending_) ptr.push_back(&r);
+    lp_.addRows(static_cast<int>(ptr.size()), ptr.data(), pending_lb_.data(), pending_ub_.data());
+    pending_.clear();
+    pending_lb_.clear();
+    pending_ub_.clear();
+  }
+
+  /// Solves with the polytopes at the current radius, adding the polytope
+  /// of each vertex the LP point leaves it. Feasible: the point is in every
+  /// polytope; Infeasible: out has the certificate.
+  Verdict solve_polytope(const std::vector<char>& sel, Check& out) {
+    const int nc = rp_.num_c();
+    for (int round = 0; round < kMaxRounds; ++round) {
+      lp_.initialSolve();
+      if (lp_.isProvenPrimalInfeasible()) return Verdict::Infeasible;  // for every set
+      if (!lp_.isProvenOptimal()) return Verdict::Unknown;
+      if (lp_.getObjValue() > eps_) {
+        const double* y = lp_.getRowPrice();
+        out.support.clear();
+        for (int c = 0; c < nc; ++c)
+          if (!sel[c] && std::max({std::abs(y[3 * c]), std::abs(y[3 * c + 1]), std::abs(y[3 * c + 2])}) > 1e-9)
+            out.support.push_back(c);
+        return Verdict::Infeasible;
+      }
+      const Eigen::MatrixX3d D = deviations(lp_point());
+      const double limit = rho_ * (1 + 1e-7);
+      // The directions (13 + the normal) the point violates, at the worst
+      // vertices first: rows of the membrane vertices are dense in x.
+      std::vector<std::pair<double, int>> worst;
+      for (int v = 0; v < rp_.nv; ++v) {
+        if (c_of_[v] < 0 && n_of_[v] < 0) continue;
+        double m = 0;
+        for (int f = 0; f < kDirections; ++f)
+          if (!(has_[v] & (1u << f))) m = std::max(m, std::abs(direction(v, f).dot(D.row(v))));
+        if (m > limit) worst.emplace_back(-m, v);
+      }
+      const size_t keep = std::min<size_t>(worst.size(), kVerticesPerRound);
+      std::partial_sort(worst.begin(), worst.begin() + keep, worst.end());
+      int added = 0;
+      for (size_t q = 0; q < keep; ++q) {
+        const int v = worst[q].second;
+        for (int f = 0; f < kDirections; ++f) {
+          const Eigen::RowVector3d n = direction(v, f);
+          if ((has_[v] & (1u << f)) || !(std::abs(n.dot(D.row(v))) > limit)) continue;
+          has_[v] |= 1u << f;
+          add_row(v, n, true, rho_, rho_);
+        }
+        ++added;
+      }
+      flush_rows();
+      if (added == 0) return Verdict::Feasible;
+    }
+    return Verdict::Unknown;
+  }
+
+  Eigen::MatrixX3d lp_point() const {
+    const double* sol = lp_.getColSolution();
+    Eigen::MatrixX3d x(rp_.num_c(), 3);
+    for (int c = 0; c < rp_.num_c(); ++c)
+      for (int k = 0; k < 3; ++k) x(c, k) = sol[x_col(c, k)];
+    return x;
+  }
+
+  /// Tangent planes n . d_v <= r at the balls the LP point leaves; their number.
+  int add_planes() {
+    const Eigen::MatrixX3d D = deviations(lp_point());
+    int added = 0;
+    for (int v = 0; v < rp_.nv; ++v) {
+      const double len = D.row(v).norm();
+      // r (1 + 9e-6) is still below delta: a point within it is a witness.
+      if (!(len > r_ * (1 + 9e-6))) continue;
+      add_row(v, D.row(v) / len, false, inf(), r_);
+      ++added;
+    }
+    flush_rows();
+    return added;
+  }
+
+  const ReducedProblem& rp_;
+  double r_, rho_ = 0, eps_ = 0;
+  Eigen::MatrixX3d normals_;
+  std::vector<int> n_of_, c_of_;
+  std::vector<unsigned> has_;  ///< per vertex, the directions in the LP (bits)
+  std::vector<BoundRow> bound_rows_;
+  std::vector<CoinPackedVector> pending_;
+  std::vector<double> pending_lb_, pending_ub_;
+  OsiClpSolverInterface lp_;
+};
+
+/// Candidate positions with the anchors' positions taken from x and the
+/// membrane candidates re-solved exactly (exact equilibrium).
+Eigen::MatrixX3d project(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixX3d& x) {
+  std::vector<int> P, U;
+  for (int c = 0; c < rp.num_c(); ++c) (sel[c] ? P : U).push_back(c);
+  Eigen::MatrixX3d out = x;
+  if (U.empty()) return out;
+  Eigen::MatrixX3d rhs = -rp.g(U, Eigen::all);
+  if (!P.empty()) rhs -= rp.S(U, P) * x(P, Eigen::all);
+  Eigen::LLT<Eigen::MatrixXd> suu(rp.S(U, U));
+  if (suu.info() != Eigen::Success) return out;
+  const Eigen::MatrixXd xu = suu.solve(Eigen::MatrixXd(rhs));
+  out(U, Eigen::all) = xu;
+  return out;
+}
+
+/// The orbits as the master's variables.
+struct Orbits {
+  std::vector<std::vector<int>> members;  ///< per orbit, its candidates
+  std::vector<int> of;                    ///< per candidate, its orbit
+  std::vector<char> required;             ///< per orbit
+  explicit Orbits(const ReducedProblem& rp, const std::vector<int>& required_vertices) {
+    const int nc = rp.num_c();
+    of.assign(nc, -1);
+    for (int c = 0; c < nc; ++c) {
+      if (of[c] >= 0) continue;
+      const int o = static_cast<int>(members.size());
+      members.emplace_back();
+      for (const int m : rp.orbit_of(c)) {
+        of[m] = o;
+        members.back().push_back(m);
+      }
+      std::sort(members.back().begin(), members.back().end());
+    }
+    required.assign(members.size(), 0);
+    for (const int v : required_vertices) {
+      const auto it = std::lower_bound(rp.cand.begin(), rp.cand.end(), v);
+      if (it != rp.cand.end() && *it == v) required[of[it - rp.cand.begin()]] = 1;
+    }
+  }
+  int size() const { return static_cast<int>(members.size()); }
+  int weight(int o) const { return static_cast<int>(members[o].size()); }
+  /// The orbits that touch a set of candidates, sorted.
+  std::vector<int> touching(const std::vector<int>& cands) const {
+    std::vector<int> out;
+    for (const int c : cands) out.push_back(of[c]);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+  /// Candidate selection of a set of orbits.
+  std::vector<char> selection(const std::vector<char>& chosen, int nc) const {
+    std::vector<char> sel(nc, 0);
+    for (int o = 0; o < size(); ++o)
+      if (chosen[o] || required[o])
+        for (const int c : members[o]) sel[c] = 1;
+    return sel;
+  }
+};
+
+struct MasterSolution {
+  enum class Status { Optimal, NoneBelowCutoff, Limit } status = Status::Limit;
+  std::vector<char> chosen;  ///< per orbit
+  double value = 0;          ///< objective (Optimal)
+  double bound = 0;          ///< CBC's best bound
+};
+
+/// min sum_o weight(o) b_o subject to the cuts, solutions below cutoff only.
+MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<int>>& cuts, double cutoff,
+                            double seconds) {
+  const int n = orbits.size();
+  CoinPackedMatrix A(false, 0, 0);
+  A.setDimensions(0, n);
+  std::vector<double> ones;
+  for (const auto& cut : cuts) {
+    ones.assign(cut.size(), 1.0);
+    A.appendRow(static_cast<int>(cut.size()), cut.data(), ones.data());
+  }
+  std::vector<double> collb(n, 0.0), colub(n, 1.0), obj(n), rowlb(cuts.size(), 1.0),
+      rowub(cuts.size(), COIN_DBL_MAX);
+  for (int o = 0; o < n; ++o) {
+    obj[o] = orbits.weight(o);
+    if (orbits.required[o]) collb[o] = 1;
+  }
+  OsiClpSolverInterface si;
+  si.messageHandler()->setLogLevel(0);
+  si.loadProblem(A, collb.data(), colub.data(), obj.data(), rowlb.data(), rowub.data());
+  for (int o = 0; o < n; ++o) si.setInteger(o);
+  CbcModel model(si);
+  model.setLogLevel(0);
+  model.messageHandler()->setLogLevel(0);
+  model.setUseElapsedTime(true);
+  model.setMaximumSeconds(std::max(0.01, seconds));
+  model.setCutoff(cutoff);
+  model.branchAndBound();
+  MasterSolution out;
+  out.bound = model.getBestPossibleObjValue();
+  const double* sol = model.bestSolution();
+  if (model.isProvenOptimal() && sol) {
+    out.status = MasterSolution::Status::Optimal;
+    out.value = model.getObjValue();
+    out.chosen.assign(n, 0);
+    for (int o = 0; o < n; ++o) out.chosen[o] = sol[o] > 0.5;
+  } else if (model.isProvenOptimal() || model.isProvenInfeasible()) {
+    out.status = MasterSolution::Status::NoneBelowCutoff;
+  }
+  return out;
+}
+
+}  // namespace
+
+AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, const std::vector<char>& incumbent,
+                          const BoundLimits& limits) {
+  const auto t0 = Clock::now();
+  const int nc = rp.num_c();
+  AnchorBound out;
+  const Orbits orbits(rp, opt.required_anchors);
+  AnchorLP lp(rp, opt.delta_max * (1 - 1e-5));
+  const bool have_incumbent = !incumbent.empty();
+  int best = nc + 1;  // anchors of the incumbent (free candidates)
+  if (have_incumbent) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
+
+  auto out_of_budget = [&]() {
+    return (limits.seconds > 0 && seconds_since(t0) > limits.seconds) ||
+           (limits.checks > 0 && lp.checks >= limits.checks);
+  };
+  std::vector<std::vector<int>> cuts;
+  bool valid = true;  // every cut proven (no Unknown verdict turned into a no-good)
+  auto orbit_choice = [&](const std::vector<char>& sel) {
+    std::vector<char> chosen(orbits.size(), 0);
+    for (int c = 0; c < nc; ++c)
+      if (sel[c]) chosen[orbits.of[c]] = 1;
+    return chosen;
+  };
+  // Distance of an orbit (its nearest member) to a vertex, in the target.
+  auto distance = [&](int o, int v) {
+    double d = std::numeric_limits<double>::infinity();
+    for (const int c : orbits.members[o]) d = std::min(d, (rp.TC.row(c) - rp.T.row(v)).squaredNorm());
+    return d;
+  };
+  auto infeasible_without = [&](const std::vector<int>& support) {
+    std::vector<char> chosen(orbits.size(), 1);
+    for (const int s : support) chosen[s] = 0;
+    return lp.check(orbits.selection(chosen, nc), false);
+  };
+  // Shrinks an infeasible support (orbits) to an irreducible one. The sag
+  // that makes a set infeasible is local: first the nearest 4, 8, 16, ...
+  // orbits to the worst vertex alone as non-anchors, then the deletion
+  // filter from the farthest member on.
+  auto shrink = [&](std::vector<int> support, int worst) {
+    auto by_distance = [&](std::vector<int>& list, bool nearest_first) {
+      if (worst < 0) return;
+      std::vector<std::pair<double, int>> key;
+      for (const int o : list) key.emplace_back(std::round(distance(o, worst) * 1e10) * (nearest_first ? 1 : -1), o);
+      std::sort(key.begin(), key.end());
+      for (size_t q = 0; q < list.size(); ++q) list[q] = key[q].second;
+    };
+    if (worst >= 0 && support.size() > 8) {
+      std::vector<int> near = support;
+      by_distance(near, true);
+      for (size_t k = 4; k < near.size() && !out_of_budget(); k *= 2) {
+        std::vector<int> prefix(near.begin(), near.begin() + k);
+        std::sort(prefix.begin(), prefix.end());
+        const AnchorLP::Check chk = infeasible_without(prefix);
+        if (chk.verdict == AnchorLP::Verdict::Infeasible) {
+          support = orbits.touching(chk.support);
+          break;
+        }
+      }
+    }
+    // Deletion filter in chunks, farthest first: a chunk whose members may
+    // all become anchors with the set still infeasible leaves at once; a
+    // chunk that makes it feasible is halved, down to single members.
+    std::vector<int> order = support;
+    by_distance(order, false);
+    size_t chunk = std::max<size_t>(1, order.size() / 2);
+    size_t q = 0;
+    while (q < order.size() && !out_of_budget()) {
+      std::vector<int> drop;
+      for (size_t k = q; k < order.size() && drop.size() < chunk; ++k)
+        if (std::binary_search(support.begin(), support.end(), order[k])) drop.push_back(order[k]);
+      if (drop.empty()) break;
+      std::vector<int> rest;
+      for (const int s : support)
+        if (std::find(drop.begin(), drop.end(), s) == drop.end()) rest.push_back(s);
+      const AnchorLP::Check chk = infeasible_without(rest);
+      if (chk.verdict == AnchorLP::Verdict::Infeasible) {
+        support = orbits.touching(chk.support);  // without the chunk
+      } else if (chunk > 1) {
+        chunk = std::max<size_t>(1, chunk / 2);
+        continue;
+      }
+      // Past the chunk (kept when it was a single member that is needed).
+      size_t passed = 0;
+      while (q < order.size() && passed < drop.size()) {
+        if (std::find(drop.begin(), drop.end(), order[q]) != drop.end()) ++passed;
+        ++q;
+      }
+    }
+    return support;
+  };
+  auto add_cut = [&](std::vector<int> cut) {
+    if (std::find(cuts.begin(), cuts.end(), cut) == cuts.end()) cuts.push_back(std::move(cut));
+  };
+  // Tests a set of orbits; an infeasible one adds its (shrunk) cut. True when feasible.
+  // seed: a cut when it is proven, nothing otherwise.
+  auto test = [&](const std::vector<char>& chosen, Eigen::MatrixX3d* x, bool seed = false) {
+    const std::vector<char> sel = orbits.selection(chosen, nc);
+    AnchorLP::Check chk = lp.check(sel);
+    if (chk.verdict == AnchorLP::Verdict::Feasible) {
+      if (x) *x = std::move(chk.x);
+      return true;
+    }
+    if (chk.verdict == AnchorLP::Verdict::Infeasible) {
+      add_cut(shrink(orbits.touching(chk.support), chk.worst));
+    } else if (!seed) {
+      // Undecided: exclude this set and its subsets (not a proof).
+      valid = false;
+      std::vector<int> cut;
+      for (int o = 0; o < orbits.size(); ++o)
+        if (!chosen[o] && !orbits.required[o]) cut.push_back(o);
+      add_cut(std::move(cut));
+    }
+    return false;
+  };
+
+  // Seed cuts: the incumbent without each of its anchors (orbits) in turn.
+  if (have_incumbent) {
+    const std::vector<char> inc = orbit_choice(incumbent);
+    for (int o = 0; o < orbits.size() && !out_of_budget(); ++o) {
+      if (!inc[o] || orbits.required[o]) continue;
+      std::vector<char> without = inc;
+      without[o] = 0;
+      test(without, nullptr, true);
+    }
+  }
+
+  out.lower_bound = 0;
+  for (int o = 0; o < orbits.size(); ++o)
+    if (orbits.required[o]) out.lower_bound += orbits.weight(o);
+  while (true) {
+    // Out of budget: one last master for the bound of the cuts so far.
+    const bool last = out_of_budget();
+    const double left = limits.seconds > 0 ? std::max(1.0, limits.seconds - seconds_since(t0)) : 1e9;
+    const MasterSolution ms = solve_master(orbits, cuts, best - 0.5, left);
+    ++out.master_solves;
+    if (last && ms.status == MasterSolution::Status::Optimal) {
+      out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::lround(ms.value)));
+      out.hit_limit = true;
+      break;
+    }
+    if (ms.status == MasterSolution::Status::NoneBelowCutoff) {
+      out.lower_bound = std::max(out.lower_bound, best);
+      break;
+    }
+    if (ms.status == MasterSolution::Status::Limit) {
+      out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::ceil(ms.bound - 1e-6)));
+      out.hit_limit = true;
+      break;
+    }
+    const int value = static_cast<int>(std::lround(ms.value));
+    out.lower_bound = std::max(out.lower_bound, value);
+    Eigen::MatrixX3d x;
+    if (test(ms.chosen, &x)) {
+      out.selection = orbits.selection(ms.chosen, nc);
+      out.positions = project(rp, out.selection, x);
+      best = value;
+      break;
+    }
+  }
+  if (!valid) out.lower_bound = 0;  // an unproven cut: no bound can be claimed
+  out.lower_bound = std::min(out.lower_bound, best);
+  out.proven = valid && !out.hit_limit && best <= nc;
+  out.proven_infeasible = valid && !out.hit_limit && out.lower_bound > nc;
+  out.cuts = static_cast<int>(cuts.size());
+  out.lp_checks = lp.checks;
+  out.planes = lp.rows;
+  out.time_s = seconds_since(t0);
+  return out;
+}
+
+MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt, const BoundLimits& limits) {
+  const auto t0 = Clock::now();
+  // Incumbent: the fast path (least-squares positions, feasible when it says so).
+  MembraneResult fast = select_fast(rp, opt);
+  std::vector<char> incumbent;
+  if (fast.feasible) incumbent = selection_of(rp, fast);
+  BoundLimits left = limits;
+  if (limits.seconds > 0) left.seconds = std::max(0.01, limits.seconds - seconds_since(t0));
+  const AnchorBound b = bound_anchors(rp, opt, incumbent, left);
+
+  MembraneResult res;
+  if (!b.selection.empty()) {
+    // A smaller set than the fast path's: least-squares positions when they
+    // meet delta (lower E_approx), else the LP's in exact equilibrium. Then
+    // the paper's trade-off from there: the fast path's w_anchor step, with
+    // the set as required anchors (skipped when the least squares of the set
+    // violate delta, where the fast path would first add anchors to it).
+    const double delta = opt.delta_max * (1 - 1e-9);
+    Eigen::MatrixX3d xC = solve_subset(rp, b.selection);
+    const bool ls_feasible = all_deviations(rp, xC).maxCoeff() <= delta;
+    if (!ls_feasible) xC = b.positions;
+    res = make_result(rp, b.selection, xC, opt);
+    const double energy = res.objective - opt.w_anchor * res.num_anchors();
+    if (ls_feasible && opt.w_anchor < energy) {
+      MembraneOptions from = opt;
+      from.initial_anchors.clear();
+      from.required_anchors.clear();
+      for (const Anchor& a : res.anchors)
+        if (a.kind == AnchorKind::Free) from.required_anchors.push_back(a.vertex);
+      MembraneResult traded = select_fast(rp, from);
+      if (traded.feasible) res = std::move(traded);
+    }
+  } else {
+    res = std::move(fast);
+  }
+  res.stats.evaluations += b.lp_checks;
+  res.stats.iterations += b.master_solves;
+  res.stats.setup_time_s = rp.setup_time_s;
+  res.stats.time_s = seconds_since(t0);
+  set_bound(res, rp, b);
+  // A spent check budget (the fast solver's bound) is not a limit hit; the clock is.
+  if (limits.checks <= 0) res.stats.hit_limit = res.stats.hit_limit || b.hit_limit;
+  return res;
+}
+
+std::vector<char> selection_of(const ReducedProblem& rp, const MembraneResult& res) {
+  std::vector<char> sel(rp.num_c(), 0);
+  for (const Anchor& a : res.anchors)
+    if (a.kind == AnchorKind::Free) {
+      const auto it = std::lower_bound(rp.cand.begin(), rp.cand.end(), a.vertex);
+      if (it != rp.cand.end() && *it == a.vertex) sel[it - rp.cand.begin()] = 1;
+    }
+  return sel;
+}
+
+void set_bound(MembraneResult& res, const ReducedProblem& rp, const AnchorBound& b) {
+  const int ground = static_cast<int>(rp.ground.size());
+  res.stats.lower_bound = ground + b.lower_bound;
+  res.stats.proven_infeasible = b.proven_infeasible;
+  res.stats.proven_optimal = res.feasible && b.proven && res.num_anchors() == res.stats.lower_bound;
+  res.stats.bound_cuts = b.cuts;
+  res.stats.bound_time_s = b.time_s;
+}
+
+}  // namespace velum::detail
