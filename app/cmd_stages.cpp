@@ -119,6 +119,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
                                         0, run.prep.symmetry);
   mo.model = model_options(a, run.prep);
   mo.bound_checks = params.bound_checks;
+  if (a.exact) mo.time_limit_s = 60;  // as --exact's help says
   // As in `velum design`: the tips of ear triangles are always anchors (an
   // unanchored tip collapses onto its chord and its patch cannot be flattened).
   mo.required_anchors = ear_tips(run.prep.work, run.prep.topo);

@@ -45,6 +45,7 @@
 #include <CoinPackedVector.hpp>
 #include <OsiClpSolverInterface.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -179,6 +180,9 @@ public:
     return out;
   }
 
+  /// No LP is started after this time, and none runs past it (Unknown).
+  void set_deadline(Clock::time_point t) { deadline_ = t; }
+
   int checks = 0;     ///< sets tested
   int lp_checks = 0;  ///< of which needed the LP
   int rows = 0;       ///< polytope rows and planes in the LP
@@ -282,6 +286,10 @@ private:
   Verdict solve_polytope(const std::vector<char>& sel, Check& out) {
     const int nc = rp_.num_c();
     for (int round = 0; round < kMaxRounds; ++round) {
+      // From scratch (with presolve): measured faster here than warm
+      // re-solves, whose dual simplex stalls on these degenerate LPs.
+      if (Clock::now() > deadline_) return Verdict::Unknown;
+      lp_.getModelPtr()->setMaximumSeconds(std::max(0.01, std::chrono::duration<double>(deadline_ - Clock::now()).count()));
       lp_.initialSolve();
       if (lp_.isProvenPrimalInfeasible()) return Verdict::Infeasible;  // for every set
       if (!lp_.isProvenOptimal()) return Verdict::Unknown;
@@ -356,6 +364,7 @@ private:
   std::vector<CoinPackedVector> pending_;
   std::vector<double> pending_lb_, pending_ub_;
   OsiClpSolverInterface lp_;
+  Clock::time_point deadline_ = Clock::time_point::max();
 };
 
 /// Candidate positions with the anchors' positions taken from x and the
@@ -476,6 +485,8 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
   AnchorBound out;
   const Orbits orbits(rp, opt.required_anchors);
   AnchorLP lp(rp, opt.delta_max * (1 - 1e-5));
+  if (limits.seconds > 0)
+    lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
   const bool have_incumbent = !incumbent.empty();
   int best = nc + 1;  // anchors of the incumbent (free candidates)
   if (have_incumbent) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
@@ -573,7 +584,7 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
     }
     if (chk.verdict == AnchorLP::Verdict::Infeasible) {
       add_cut(shrink(orbits.touching(chk.support), chk.worst));
-    } else if (!seed) {
+    } else if (!seed && !out_of_budget()) {
       // Undecided: exclude this set and its subsets (not a proof).
       valid = false;
       std::vector<int> cut;
