@@ -62,10 +62,15 @@ void register_design(CLI::App& app, Registry& registry) {
       ->check(CLI::Range(0.0, 0.5))
       ->capture_default_str();
   sub->add_option("--w-anchor", p.w_anchor, "Cost of one anchor (paper eq. 3)")->capture_default_str();
+  sub->add_option("--bound-checks", p.bound_checks,
+                  "Feasibility LPs spent on a proven lower bound for the final layout's anchor count (0 = none; "
+                  "design.json summary.anchor_lower_bound)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--anchor-spacing", p.anchor_spacing, "Spacing of anchor candidates along patch sides (fraction)")
       ->capture_default_str();
   add_ground_option(sub, a->ground);
-  sub->add_flag("--exact", a->exact, "Select anchors with the exact MILP (CBC; small meshes only)");
+  sub->add_flag("--exact", a->exact, "Select anchors with the exact search (proves the smallest count, Clp + CBC; small meshes)");
   sub->add_option("--edges", a->edges,
                   "Free boundaries: cable (an edge cable in a sleeve along every boundary loop) or free (the paper's "
                   "model: each boundary vertex is the average of its neighbours, so edges sag between anchors)")

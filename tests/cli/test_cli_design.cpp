@@ -312,11 +312,16 @@ TEST(Design, SimplificationRemovesAPathAndFinalizationLowersDelta) {
 TEST(Design, DeterministicApartFromTimings) {
   auto run = [](const std::string& name) {
     const fs::path dir = scratch() / name;
-    const auto r = run_velum("design --example dome --resolution 16 --seed 7 --quiet --force -o " +
+    const auto r = run_velum("design --example dome --resolution 16 --seed 7 --bound-checks 20 --quiet --force -o " +
                              velum_test::shell_quote(dir.string()),
                          scratch());
     EXPECT_EQ(r.code, 0) << r.err;
     nlohmann::json j = read_json(dir / "design.json");
+    // The bound (a deterministic budget of LPs) is proven: at most the count used.
+    const int bound = j["summary"]["anchor_lower_bound"].get<int>(), anchors = j["summary"]["anchors"].get<int>();
+    EXPECT_GE(bound, 1);
+    EXPECT_LE(bound, anchors);
+    EXPECT_EQ(j["summary"]["anchors_proven_optimal"].get<bool>(), bound == anchors);
     j.erase("timings_s");
     j["summary"].erase("time_s");
     return j.dump();

@@ -135,6 +135,22 @@ TEST(CliMembrane, FeasibleMeansWithinDeltaInBothEdgeModels) {
     ASSERT_EQ(m.num_faces(), hypar.num_faces());
     EXPECT_EQ(fs::exists(dir / "edges.obj"), edges == "cable");
   }
+  // With --bound-checks the fast answer gets a proven lower bound; --exact
+  // proves the smallest count of this small case (and needs no more anchors).
+  {
+    const nlohmann::json b = run_stage("membrane --example hypar --resolution 10 --paths 2 --delta 0.03 --edges cable "
+                                       "--bound-checks 40", scratch() / "membrane_bound");
+    const nlohmann::json e = run_stage("membrane --example hypar --resolution 10 --paths 2 --delta 0.03 --edges cable "
+                                       "--exact", scratch() / "membrane_exact");
+    ASSERT_TRUE(b.contains("lower_bound") && e.contains("lower_bound"));
+    EXPECT_GE(b.at("lower_bound").get<int>(), 1);
+    EXPECT_LE(b.at("lower_bound").get<int>(), e.at("anchors").get<int>());
+    EXPECT_GE(b.at("gap").get<double>(), 0.0);
+    EXPECT_TRUE(e.at("proven_optimal").get<bool>());
+    EXPECT_EQ(e.at("lower_bound").get<int>(), e.at("anchors").get<int>());
+    EXPECT_EQ(e.at("gap").get<double>(), 0.0);
+    EXPECT_LE(e.at("anchors").get<int>(), b.at("anchors").get<int>());
+  }
   // The cable model holds the boundary with fewer anchors.
   const int free_anchors = read_json(scratch() / "membrane_free" / "membrane.json").at("anchors").get<int>();
   const int cable_anchors = read_json(scratch() / "membrane_cable" / "membrane.json").at("anchors").get<int>();

@@ -10,24 +10,33 @@
 //
 // Subproblem (AnchorLP): is there x_C with the reduced equations
 // (S x_C + g)_c = 0 at every candidate c not in A (paper eq. 1; the anchors'
-// positions are free, eq. 5) and |x_i - t_i| <= r at every vertex? An LP
-// over x_C: each equation row gets elastic slacks p, m >= 0 of cost 1, the
-// columns the box |x_c,k - t_c,k| <= r, and the balls are approximated from
-// outside by tangent planes n . (x_i - t_i) <= r, added at the vertices the
-// LP point violates (Kelley's cutting planes). Planes and box hold for every
-// anchor set and stay in the LP, which is re-solved warm for the next set.
-//   - optimum > 0: A is infeasible for the balls (the LP is a relaxation).
-//     LP duality gives the certificate: the equation rows with a zero dual
-//     can be dropped without lowering the optimum, so the non-anchors with a
-//     non-zero dual are infeasible as non-anchors whatever the others do,
-//     and every feasible set has an anchor among them: the cut
-//     sum_{c in support} b_c >= 1.
-//   - optimum 0 and no violated ball: A is feasible (the LP point).
-// A cut is shrunk to an irreducible one (deletion filter): a member whose
-// removal from the support (making it an anchor, with every candidate
-// outside the support an anchor too) leaves the set infeasible is dropped.
-// Small cuts ("one anchor among these five candidates near the sag") are
-// what make the master's bound tight.
+// positions are free, eq. 5) and |x_i - t_i| <= r at every vertex?
+//   1. Witness: the fast path's least-squares positions of A; within r at
+//      every vertex means feasible, no LP needed.
+//   2. Outer LP over x_C (the membrane vertices are x_N = B x_C + X0): each
+//      equation row gets elastic slacks p, m >= 0 of cost 1; every ball is
+//      relaxed to the polytope of the 13 directions of the cube (axes, face
+//      and body diagonals) plus the target's normal, |n . (x_i - t_i)| <= r,
+//      rows added only where the LP point leaves them (lazily, the worst 40
+//      vertices per round). The polytope contains the ball, so:
+//      optimum > 0 proves A infeasible. LP duality gives the certificate:
+//      equation rows with a zero dual can be dropped without lowering the
+//      optimum, so the non-anchors with a non-zero dual are infeasible as
+//      non-anchors whatever the others do, and every feasible set has an
+//      anchor among them: the cut sum_{c in support} b_c >= 1.
+//   3. Inner LP: the same rows at r / 1.12809 (the polytope's inradius over
+//      circumradius), inside the ball: a feasible point is a witness.
+//   4. Between the two: tangent planes n . (x_i - t_i) <= r at the balls the
+//      outer point leaves (Kelley), a few rounds, then Unknown.
+// The rows are valid for every anchor set and stay in the LP.
+// A cut is shrunk towards an irreducible one: the 4, 8, 16, ... support
+// members nearest the worst vertex alone as non-anchors while that stays
+// infeasible, then a deletion filter in halving chunks from the farthest
+// member on (only steps 1-2 there: a chunk goes when the rest stays
+// provably infeasible). Small cuts ("one anchor among these five
+// candidates near the sag") are what make the master's bound tight.
+// An Unknown verdict on a master's solution excludes that set without a
+// proof: the search then claims no bound.
 //
 // Master: min sum_o |o| b_o over the orbits o (a candidate and its mirror
 // images decided together; single candidates without symmetry), b binary,
@@ -37,9 +46,11 @@
 // infeasible gives the next cut. Before the loop, the incumbent (the fast
 // solver's answer) seeds cuts: each of its anchors removed in turn.
 //
-// Tolerances: r = delta (1 - 1e-5) for the box and the planes, an LP optimum
+// Tolerances: r = delta (1 - 1e-5) for the rows and columns, an LP optimum
 // above 1e-6 r max_c S_cc counts as positive. A proof therefore holds for
 // delta up to a relative 1e-5, about the LP's own feasibility tolerance.
+// Each LP is solved from scratch with presolve (measured faster than warm
+// dual re-solves on these dense, degenerate LPs).
 #include <CbcModel.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <CoinPackedVector.hpp>

@@ -10,6 +10,10 @@
 // w_anchor = 10 one anchor outweighs sum |v_i - t_i|^2 unless the mesh has
 // more than ~10 / delta_max^2 vertices: in practice the count is minimized
 // first and the squared error breaks ties.
+// Two solvers: a greedy on the least-squares positions (select_anchors.cpp)
+// and a Benders search that proves the smallest count with free anchor
+// positions, as eq. 5 allows (exact_selection.cpp); the second also gives
+// the first a proven lower bound (MembraneOptions::bound_checks).
 #include <memory>
 #include <vector>
 #include "velum/core/symmetry.hpp"
@@ -122,7 +126,7 @@ struct Anchor {
 };
 
 struct MembraneStats {
-  int evaluations = 0;        ///< anchor subsets evaluated (fast) or MILPs solved (exact)
+  int evaluations = 0;        ///< anchor subsets evaluated (fast; plus the bound search's feasibility tests)
   int full_evaluations = 0;   ///< evaluations checked on every vertex (fast)
   int iterations = 0;         ///< greedy additions + prune/swap moves (fast), lazy rounds (exact)
   int repairs = 0;            ///< subsets made feasible by moving the anchors off least squares (fast)
@@ -189,6 +193,11 @@ public:
   /// of candidates()) plus the ground anchors; feasible is judged against
   /// options.delta_max.
   MembraneResult evaluate(const std::vector<int>& free_anchors, const MembraneOptions& options) const;
+
+  /// The statistics of answer (a result of this solver) with its proven
+  /// lower bound filled in: options.bound_checks feasibility LPs (at least
+  /// one master solve) and options.time_limit_s. The anchors stay.
+  MembraneStats bound(const MembraneResult& answer, const MembraneOptions& options) const;
 
   const std::vector<int>& candidates() const;  ///< free candidates, sorted
   const std::vector<int>& ground() const;      ///< fixed ground anchors, sorted

@@ -19,7 +19,7 @@
 // the cable adds the dimensionless weight
 //   c_e = (T / p) / len_e      (len_e: target length of boundary edge e)
 // to K, so K stays a symmetric weighted Laplacian with positive weights and
-// every solver built on it (equilibrium, MembraneSolver, the MILP) and
+// every solver built on it (equilibrium, MembraneSolver, the bound search) and
 // equilibrium_residual take the cables into account unchanged. T / p is a
 // length (the radius of the circular arc a cable takes between two anchors
 // in a uniform isotropic prestress field): the effect depends on the ratio

@@ -1,6 +1,6 @@
 #pragma once
 // Internal: the anchor problem reduced to the candidate set, shared by the
-// fast (select_anchors.cpp) and exact (exact_milp.cpp) solvers. The
+// fast (select_anchors.cpp) and exact (exact_selection.cpp) solvers. The
 // formulation is written out in select_anchors.cpp.
 #include <Eigen/Core>
 #include <vector>

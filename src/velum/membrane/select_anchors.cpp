@@ -30,7 +30,8 @@
 //
 // Feasibility of a subset is judged on these least-squares positions (when
 // they violate delta somewhere, other positions of the same anchors might
-// not: the fast path is conservative; the MILP of exact_milp.cpp is not).
+// not: the fast path is conservative; the LPs of exact_selection.cpp let the
+// anchors move).
 //
 // Search: seed one anchor per component without ground; greedy add at the
 // worst vertex (the worst non-anchor one when the worst is an anchor) until
@@ -837,6 +838,17 @@ MembraneResult MembraneSolver::evaluate(const std::vector<int>& free_anchors, co
   res.stats.setup_time_s = rp.setup_time_s;
   res.stats.time_s = seconds_since(t0);
   return res;
+}
+
+MembraneStats MembraneSolver::bound(const MembraneResult& answer, const MembraneOptions& options) const {
+  check_options(options);
+  const auto& rp = impl_->rp;
+  const detail::AnchorBound b =
+      detail::bound_anchors(rp, options, answer.feasible ? detail::selection_of(rp, answer) : std::vector<char>{},
+                            {.seconds = options.time_limit_s, .checks = std::max(1, options.bound_checks)});
+  MembraneResult res = answer;
+  detail::set_bound(res, rp, b);
+  return res.stats;
 }
 
 const std::vector<int>& MembraneSolver::candidates() const { return impl_->rp.cand; }

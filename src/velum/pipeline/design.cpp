@@ -537,6 +537,18 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     final_paths = ps.paths();
   }  // field layout
 
+  // --- how far the anchor count can be from the best for this layout
+  if (params.bound_checks > 0 && best && best->membrane_feasible && final_layout.valid) {
+    MembraneOptions mo = membrane_options(params, best->delta, ground_height_n, ctx.cable_ratio_n, ctx.symmetry);
+    mo.bound_checks = params.bound_checks;
+    const MembraneSolver solver = ctx.solver(TriMesh{final_vertices, ctx.work.F}, final_layout, mo);
+    const MembraneStats st = solver.bound(best->membrane, mo);
+    result.summary.anchor_lower_bound = st.lower_bound;
+    result.summary.anchors_proven_optimal = st.proven_optimal;
+    ctx.say("anchors", -1, "at least " + std::to_string(st.lower_bound) + " anchors for this layout (" +
+                               std::to_string(best->membrane.num_anchors()) + " used)");
+  }
+
   // --- the result, back in input units
   t = Clock::now();
   result.target = TriMesh{prep.to_input(final_vertices), ctx.work.F};

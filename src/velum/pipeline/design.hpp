@@ -61,8 +61,9 @@ struct DesignParams {
   /// Membrane prestress, force per length (kN/m): only T / prestress matters for the shape.
   double prestress = 1.0;
   AnchorSolver anchor_solver = AnchorSolver::Fast;
-  /// Lower bound on the anchor count of the final layout (MembraneOptions::
-  /// bound_checks: feasibility LPs after the fast answer; 0 = none).
+  /// Proven lower bound on the anchor count of the final layout
+  /// (MembraneOptions::bound_checks: feasibility LPs after the answer; 0 =
+  /// none). The stage commands give it to the fast solver.
   int bound_checks = 0;
   /// Cross-field alignment weight.
   double field_alignment = 1.0;
@@ -162,6 +163,10 @@ struct DesignSummary {
   double cable_tension = 0;                            ///< used (EdgeModel::Cable), force units; 0 for Free
   int symmetry_planes = 0;                             ///< mirror planes the design respects
   int distinct_patterns = 0;                           ///< patterns that are not the mirror image of another
+  /// Proven lower bound on the anchor count for the final layout and delta
+  /// (DesignParams::bound_checks; 0 = not computed) and whether it is met.
+  int anchor_lower_bound = 0;
+  bool anchors_proven_optimal = false;
   double time_s = 0;
 };
 

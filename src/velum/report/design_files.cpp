@@ -68,6 +68,7 @@ json params_json(const DesignParams& p) {
       {"bending_length", p.bending_length},
       {"bending_smoothing", p.bending_smoothing},
       {"w_anchor", p.w_anchor},
+      {"bound_checks", p.bound_checks},
       {"anchor_spacing", p.anchor_spacing},
       {"ground", ground_name(p.ground)},
       {"ground_height", p.ground_height},
@@ -154,6 +155,11 @@ json summary_json(const DesignSummary& s) {
       {"cable_tension", s.cable_tension},
       {"symmetry_planes", s.symmetry_planes},
       {"distinct_patterns", s.distinct_patterns},
+      {"anchor_lower_bound", s.anchor_lower_bound},
+      {"anchor_gap", s.anchor_lower_bound > 0 && s.anchors > 0
+                         ? double(s.anchors - s.anchor_lower_bound) / s.anchors
+                         : 0.0},
+      {"anchors_proven_optimal", s.anchors_proven_optimal},
       {"time_s", s.time_s},
   };
 }
