@@ -13,7 +13,9 @@
 // positions are free, eq. 5) and |x_i - t_i| <= r at every vertex?
 //   1. Witness: the fast path's least-squares positions of A; within r at
 //      every vertex means feasible, no LP needed.
-//   2. Outer LP over x_C (the membrane vertices are x_N = B x_C + X0): each
+//   2. Outer LP over x_C (a membrane vertex i used by a row gets its own
+//      columns y_i and the 3 dense rows y_i = B_i x_C + X0_i, so that its
+//      polytope rows stay sparse; measured 5x faster than dense rows): each
 //      equation row gets elastic slacks p, m >= 0 of cost 1; every ball is
 //      relaxed to the polytope of the 13 directions of the cube (axes, face
 //      and body diagonals) plus the target's normal, |n . (x_i - t_i)| <= r,
@@ -126,6 +128,7 @@ public:
     for (int i = 0; i < rp.num_n(); ++i) n_of_[rp.rest[i]] = i;
     c_of_.assign(rp.nv, -1);
     for (int c = 0; c < nc; ++c) c_of_[rp.cand[c]] = c;
+    y_col_.assign(rp.num_n(), -1);
   }
 
   /// Is the anchor set sel (per candidate, nonzero = anchor) feasible?
@@ -243,6 +246,8 @@ private:
     rho_ = rho;
     for (int c = 0; c < rp_.num_c(); ++c)
       for (int k = 0; k < 3; ++k) lp_.setColBounds(x_col(c, k), rp_.TC(c, k) - rho, rp_.TC(c, k) + rho);
+    for (const int i : with_y_)
+      for (int k = 0; k < 3; ++k) lp_.setColBounds(y_col_[i] + k, rp_.TN(i, k) - rho, rp_.TN(i, k) + rho);
     for (const BoundRow& b : bound_rows_) lp_.setRowBounds(b.row, b.center - rho, b.center + rho);
   }
 
@@ -264,20 +269,41 @@ private:
         if (n[k] != 0) row.insert(x_col(c, k), n[k]);
       center = n.dot(rp_.TC.row(c));
     } else {
+      // On the vertex's own columns y_i (sparse), defined once by y_i = B_i x + X0_i.
       const int i = n_of_[v];
-      for (int c = 0; c < rp_.num_c(); ++c) {
-        const double b = rp_.B(i, c);
-        if (std::abs(b) < 1e-13) continue;
-        for (int k = 0; k < 3; ++k)
-          if (n[k] != 0) row.insert(x_col(c, k), n[k] * b);
-      }
-      center = n.dot(rp_.TN.row(i) - rp_.X0.row(i));
+      const int y = ensure_y(i);
+      for (int k = 0; k < 3; ++k)
+        if (n[k] != 0) row.insert(y + k, n[k]);
+      center = n.dot(rp_.TN.row(i));
     }
     if (rebound) bound_rows_.push_back({lp_.getNumRows() + static_cast<int>(pending_.size()), center});
     pending_.push_back(std::move(row));
     pending_lb_.push_back(lo >= inf() ? -inf() : center - lo);
     pending_ub_.push_back(center + hi);
     ++rows;
+  }
+
+  /// The first of the 3 columns y_i of membrane vertex i (added with their
+  /// box |y - t| <= rho and the 3 dense rows y_i = B_i x + X0_i on first use).
+  int ensure_y(int i) {
+    if (y_col_[i] >= 0) return y_col_[i];
+    const int first = lp_.getNumCols();
+    const CoinPackedVector empty;
+    for (int k = 0; k < 3; ++k) lp_.addCol(empty, rp_.TN(i, k) - rho_, rp_.TN(i, k) + rho_, 0.0);
+    y_col_[i] = first;
+    with_y_.push_back(i);
+    for (int k = 0; k < 3; ++k) {
+      CoinPackedVector row;
+      for (int c = 0; c < rp_.num_c(); ++c) {
+        const double b = rp_.B(i, c);
+        if (std::abs(b) >= 1e-13) row.insert(x_col(c, k), b);
+      }
+      row.insert(first + k, -1.0);
+      pending_.push_back(std::move(row));
+      pending_lb_.push_back(-rp_.X0(i, k));
+      pending_ub_.push_back(-rp_.X0(i, k));
+    }
+    return first;
   }
 
   /// Adds the pending rows in one call (one by one is quadratic in Clp).
@@ -332,6 +358,12 @@ private:
         for (int f = 0; f < kDirections; ++f) {
           const Eigen::RowVector3d n = direction(v, f);
           if ((has_[v] & (1u << f)) || !(std::abs(n.dot(D.row(v))) > limit)) continue;
+          if (f < 13 && (directions()[f].array() != 0).count() == 1) {
+            ensure_y(n_of_[v]);  // the axes of a membrane vertex: the bounds of its y columns
+            for (int a = 0; a < 13; ++a)
+              if ((directions()[a].array() != 0).count() == 1) has_[v] |= 1u << a;
+            continue;
+          }
           has_[v] |= 1u << f;
           add_row(v, n, true, rho_, rho_);
         }
@@ -370,6 +402,8 @@ private:
   double r_, rho_ = 0, eps_ = 0;
   Eigen::MatrixX3d normals_;
   std::vector<int> n_of_, c_of_;
+  std::vector<int> y_col_;   ///< per membrane vertex, its first y column (-1: none yet)
+  std::vector<int> with_y_;  ///< membrane vertices with y columns
   std::vector<unsigned> has_;  ///< per vertex, the directions in the LP (bits)
   std::vector<BoundRow> bound_rows_;
   std::vector<CoinPackedVector> pending_;
