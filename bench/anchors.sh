@@ -68,6 +68,9 @@ for n in names:
     proven = e.get("proven_optimal", False)
     bound = e.get("lower_bound", 0)
     ratio = f"{f['anchors'] / e['anchors']:.2f}" if proven and e["anchors"] else "-"
+    if e.get("proven_infeasible", False):
+        print(f"| {n} | {f['candidates']} | infeasible | {gs:.3f} | infeasible | yes | - | {es:.1f} | - | - |")
+        continue
     print(f"| {n} | {f['candidates']} | {f['anchors']} | {gs:.3f} | {e['anchors']} | {'yes' if proven else 'no'} | "
           f"{bound} | {es:.1f} | {ratio} | {es / max(gs, 1e-3):.0f}x |")
 PY

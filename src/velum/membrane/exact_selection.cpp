@@ -658,7 +658,12 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
     // Out of budget: one last master for the bound of the cuts so far.
     const bool last = out_of_budget();
     const double left = limits.seconds > 0 ? std::max(1.0, limits.seconds - seconds_since(t0)) : 1e9;
-    const MasterSolution ms = solve_master(orbits, cuts, best - 0.5, left);
+    // Cutoff half an anchor above the incumbent: CBC may lower a cutoff by
+    // up to 1 on an integral objective, so this keeps every set of best - 1;
+    // a returned set of the incumbent's size means nothing smaller exists.
+    MasterSolution ms = solve_master(orbits, cuts, best + 0.5, left);
+    if (ms.status == MasterSolution::Status::Optimal && ms.value > best - 0.5)
+      ms.status = MasterSolution::Status::NoneBelowCutoff;
     ++out.master_solves;
     if (last && ms.status == MasterSolution::Status::Optimal) {
       out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::lround(ms.value)));
