@@ -6,13 +6,7 @@
 # Usage: bench/anchors.sh [VELUM (default build/velum)] [OUT_DIR (default a temp dir)]
 #   INSTANCES="hypar|--example%hypar%--edges%cable%--delta%0.02 ..."  name|options (% = space)
 # Exit code 0 even when an instance fails (its row says so).
-set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-velum=${1:-"$root/build/velum"}
-out=${2:-$(mktemp -d)}
-data=${VELUM_DATA_DIR:-"$root/../shared/data/meshes"}
-mkdir -p "$out"
-command -v python3 >/dev/null || { echo "anchors.sh needs python3 (Debian package python3)" >&2; exit 2; }
+source "$(dirname "$0")/common.sh" "$@"
 
 p="--paths%4"
 default_instances="

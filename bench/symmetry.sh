@@ -6,13 +6,7 @@
 # verdict and the time, read from design.json.
 # Usage: bench/symmetry.sh [VELUM (default build/velum)] [OUT_DIR (default a temp dir)]
 #   MESHES="dome station"   only these (example names or mesh file stems)
-set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-velum=${1:-"$root/build/velum"}
-out=${2:-$(mktemp -d)}
-data=${VELUM_DATA_DIR:-"$root/../shared/data/meshes"}
-mkdir -p "$out"
-command -v python3 >/dev/null || { echo "symmetry.sh needs python3 (Debian package python3)" >&2; exit 2; }
+source "$(dirname "$0")/common.sh" "$@"
 examples=(hypar sail4 cone dome vault wave)
 real=(station british_museum_roof xochimilco barrel_vault inspired_mesh hypar_quad)
 names=${MESHES:-"${examples[*]} ${real[*]}"}

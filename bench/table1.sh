@@ -16,13 +16,7 @@
 #   VORONOI=1                 after each mesh's first row, the paper's Figure 9
 #                             baseline: --voronoi K with K = that row's #P
 # Exit code 0 even when some meshes have no valid design (their row says so).
-set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
-velum=${1:-"$root/build/velum"}
-out=${2:-$(mktemp -d)}
-data=${VELUM_DATA_DIR:-"$root/../shared/data/meshes"}
-mkdir -p "$out"
-command -v python3 >/dev/null || { echo "table1.sh needs python3 (Debian package python3)" >&2; exit 2; }
+source "$(dirname "$0")/common.sh" "$@"
 
 examples=(hypar sail4 cone dome vault wave canopy)
 real=(tent station xochimilco british_museum_roof inspired_mesh barrel_vault bubble_shell aquadom
