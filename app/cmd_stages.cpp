@@ -58,6 +58,10 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
   sub->add_flag("--exact", a.exact,
                 "Exact anchor selection: prove the smallest anchor count (Benders search with Clp and CBC, "
                 "from the fast answer; stops after 60 s with the best bound)");
+  sub->add_option("--anchor-spacing", a.params.anchor_spacing,
+                  "Spacing of anchor candidates along patch sides, fraction of the bbox diagonal")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_option("--bound-checks", a.params.bound_checks,
                   "Fast solver: feasibility LPs spent on a lower bound for the anchor count (0 = none)")
       ->check(CLI::NonNegativeNumber)
