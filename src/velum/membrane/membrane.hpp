@@ -128,7 +128,7 @@ struct Anchor {
 struct MembraneStats {
   int evaluations = 0;        ///< anchor subsets evaluated (fast; plus the bound search's feasibility tests)
   int full_evaluations = 0;   ///< evaluations checked on every vertex (fast)
-  int iterations = 0;         ///< greedy additions + prune/swap moves (fast), lazy rounds (exact)
+  int iterations = 0;         ///< greedy additions + prune/swap moves (fast; plus the bound search's master solves)
   int repairs = 0;            ///< subsets made feasible by moving the anchors off least squares (fast)
   double setup_time_s = 0;    ///< per-layout factorization and reduction
   double time_s = 0;          ///< selection time
