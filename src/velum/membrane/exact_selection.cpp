@@ -157,7 +157,6 @@ public:
         out.worst = static_cast<int>(w);
       }
     }
-    ++lp_checks;
     for (int c = 0; c < nc; ++c)
       for (int k = 0; k < 3; ++k) {
         const double b = -rp_.g(c, k);
@@ -198,8 +197,6 @@ public:
   void set_deadline(Clock::time_point t) { deadline_ = t; }
 
   int checks = 0;     ///< sets tested
-  int lp_checks = 0;  ///< of which needed the LP
-  int rows = 0;       ///< polytope rows and planes in the LP
 
 private:
   static constexpr int kMaxRounds = 30;
@@ -280,7 +277,6 @@ private:
     pending_.push_back(std::move(row));
     pending_lb_.push_back(lo >= inf() ? -inf() : center - lo);
     pending_ub_.push_back(center + hi);
-    ++rows;
   }
 
   /// The first of the 3 columns y_i of membrane vertex i (added with their
@@ -341,7 +337,7 @@ private:
       const Eigen::MatrixX3d D = deviations(lp_point());
       const double limit = rho_ * (1 + 1e-7);
       // The directions (13 + the normal) the point violates, at the worst
-      // vertices first: rows of the membrane vertices are dense in x.
+      // vertices first (each membrane vertex also costs 3 dense y rows).
       std::vector<std::pair<double, int>> worst;
       for (int v = 0; v < rp_.nv; ++v) {
         if (c_of_[v] < 0 && n_of_[v] < 0) continue;
@@ -694,8 +690,7 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
   out.proven = valid && !out.hit_limit && best <= nc;
   out.proven_infeasible = valid && !out.hit_limit && out.lower_bound > nc;
   out.cuts = static_cast<int>(cuts.size());
-  out.lp_checks = lp.checks;
-  out.planes = lp.rows;
+  out.checks = lp.checks;
   out.time_s = seconds_since(t0);
   return out;
 }
@@ -735,7 +730,7 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
   } else {
     res = std::move(fast);
   }
-  res.stats.evaluations += b.lp_checks;
+  res.stats.evaluations += b.checks;
   res.stats.iterations += b.master_solves;
   res.stats.setup_time_s = rp.setup_time_s;
   res.stats.time_s = seconds_since(t0);

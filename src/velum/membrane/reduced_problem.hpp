@@ -77,7 +77,7 @@ struct AnchorBound {
   bool hit_limit = false;        ///< stopped by the budget
   std::vector<char> selection;   ///< a feasible set with lower_bound anchors when the search found one
   Eigen::MatrixX3d positions;    ///< its candidate positions, in exact equilibrium
-  int cuts = 0, master_solves = 0, lp_checks = 0, planes = 0;
+  int cuts = 0, master_solves = 0, checks = 0;  ///< checks: feasibility tests of anchor sets
   double time_s = 0;
 };
 
