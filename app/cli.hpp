@@ -59,6 +59,10 @@ void add_ground_option(CLI::App* sub, std::string& value);
 /// Sets params.ground (and ground_height) from a --ground value; throws
 /// InvalidInputError naming the value when it does not parse.
 void parse_ground(const std::string& value, DesignParams& params);
+/// Adds --boundary auto|none|LOOP=free|cable|fixed[,...], checked while parsing (exit 2 for a bad value).
+void add_boundary_option(CLI::App* sub, std::string& value);
+/// Parses a --boundary value; throws InvalidInputError naming what is wrong.
+BoundarySpec parse_boundary(const std::string& value);
 /// Parses a --symmetry value into options; throws InvalidInputError naming what is wrong.
 SymmetryOptions parse_symmetry(const std::string& value);
 /// Loads and cleans the input; throws InvalidInputError / IOError.

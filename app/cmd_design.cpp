@@ -24,6 +24,7 @@ struct DesignArgs {
   std::string working = "auto";
   std::string edges = "cable";
   std::string symmetry = "auto";
+  std::string boundary = "auto";
   FabricationArgs fab;
   bool no_patterns = false;
   bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
@@ -70,6 +71,7 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_option("--anchor-spacing", p.anchor_spacing, "Spacing of anchor candidates along patch sides (fraction)")
       ->capture_default_str();
   add_ground_option(sub, a->ground);
+  add_boundary_option(sub, a->boundary);
   sub->add_flag("--exact", a->exact, "Select anchors with the exact search (proves the smallest count, Clp + CBC; small meshes)");
   sub->add_option("--edges", a->edges,
                   "Free boundaries: cable (an edge cable in a sleeve along every boundary loop) or free (the paper's "
@@ -123,6 +125,7 @@ void register_design(CLI::App& app, Registry& registry) {
     DesignParams params = a->params;
     parse_ground(a->ground, params);
     params.symmetry = parse_symmetry(a->symmetry);
+    params.boundary = parse_boundary(a->boundary);
     params.edges = a->edges == "free" ? EdgeModel::Free : EdgeModel::Cable;
     params.prestress = a->supports.prestress;
     params.anchor_solver = a->exact ? AnchorSolver::Exact : AnchorSolver::Fast;

@@ -5,12 +5,21 @@
 
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/pipeline/boundary.hpp"
 
 namespace velum::app {
 
 namespace {
 
 nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// The loops as --boundary numbers them, with what `--boundary auto` makes of
+// them (without --ground).
+std::vector<BoundaryLoop> loops_of(const Surface& s) { return classify_loops(s.mesh, s.topology, BoundarySpec{}); }
+
+const char* auto_support_text(const BoundaryLoop& b) {
+  return b.support == LoopSupport::Fixed ? "fixed (mast ring)" : "follows --edges";
+}
 
 nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
   const CleanReport& r = s.report;
@@ -20,6 +29,16 @@ nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
   j["faces"] = st.faces;
   j["edges"] = st.edges;
   j["boundary_loops"] = st.boundary_loops;
+  nlohmann::json loops = nlohmann::json::array();
+  for (const BoundaryLoop& b : loops_of(s))
+    loops.push_back({{"loop", b.index},
+                     {"vertices", b.vertices},
+                     {"length", b.length},
+                     {"size_pct", 100.0 * b.size},
+                     {"outer", b.outer},
+                     {"auto_support", b.support == LoopSupport::Fixed ? "fixed" : "default"},
+                     {"auto_reason", b.reason}});
+  j["loops"] = loops;
   j["components"] = st.components;
   j["euler_characteristic"] = st.euler_characteristic;
   j["genus"] = st.genus >= 0 ? nlohmann::json(st.genus) : nlohmann::json(nullptr);
@@ -46,6 +65,9 @@ void print_text(const Surface& s, const SurfaceStats& st) {
   std::printf("  faces:            %d triangles\n", st.faces);
   std::printf("  edges:            %d\n", st.edges);
   std::printf("  boundary loops:   %d%s\n", st.boundary_loops, st.closed ? " (closed)" : "");
+  for (const BoundaryLoop& b : loops_of(s))
+    std::printf("    loop %d: %d vertices, length %g, %.1f%% of the diagonal across, %s; --boundary auto: %s\n",
+                b.index, b.vertices, b.length, 100.0 * b.size, b.outer ? "outer" : "inner", auto_support_text(b));
   std::printf("  components:       %d\n", st.components);
   std::printf("  Euler char.:      %d\n", st.euler_characteristic);
   if (st.genus >= 0)

@@ -22,6 +22,7 @@ struct StageArgs {
   std::string output;
   std::string ground = "none";
   std::string symmetry = "auto";
+  std::string boundary = "auto";
   int paths = 0;
   bool json = false, force = false, quiet = false, exact = false;
   DesignParams params;
@@ -54,6 +55,7 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
   sub->add_option("--delta", a.params.delta_max, "Allowed deviation, fraction of the bbox diagonal")
       ->capture_default_str();
   add_ground_option(sub, a.ground);
+  add_boundary_option(sub, a.boundary);
   add_symmetry_option(sub, a.symmetry);
   sub->add_flag("--exact", a.exact,
                 "Exact anchor selection: prove the smallest anchor count (Benders search with Clp and CBC, "
@@ -90,15 +92,17 @@ MembraneModelOptions model_options(const StageArgs& a, const PreparedSurface& pr
   MembraneModelOptions m;
   if (a.edges == "cable") {
     m.edges = EdgeModel::Cable;
-    DesignParams p;
-    p.cable_tension = a.cable_tension < 0 ? 0.0 : a.cable_tension;
-    p.prestress = a.prestress;
-    m.cable_tension = design_cable_ratio(prep, p);
   } else if (a.edges == "free") {
     if (a.cable_tension >= 0) throw InvalidInputError("--cable-tension needs --edges cable");
   } else {
     throw InvalidInputError("--edges " + a.edges + ": expected free or cable");
   }
+  m.loops = prep.loops;
+  DesignParams p;
+  p.edges = m.edges;
+  p.cable_tension = a.cable_tension < 0 ? 0.0 : a.cable_tension;
+  p.prestress = a.prestress;
+  m.cable_tension = design_cable_ratio(prep, p);
   return m;
 }
 
@@ -106,6 +110,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   parse_ground(a.ground, params);
   if (a.paths < 0) throw InvalidInputError("--paths must be >= 0");
   params.symmetry = parse_symmetry(a.symmetry);
+  params.boundary = parse_boundary(a.boundary);
   params.anchor_solver = a.exact ? AnchorSolver::Exact : AnchorSolver::Fast;
   params.membrane_share = 1.0;
   validate(params);
@@ -120,7 +125,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   run.target = run.ps->smoothed_mesh();
   if (progress) progress("membrane", -1, "selecting anchors");
   MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height),
-                                        0, run.prep.symmetry);
+                                        0, run.prep.loops, run.prep.symmetry);
   mo.model = model_options(a, run.prep);
   mo.bound_checks = params.bound_checks;
   if (a.exact) mo.time_limit_s = 60;  // as --exact's help says
@@ -183,7 +188,7 @@ void write_anchors_csv(const std::string& path, const std::vector<Anchor>& ancho
     const Vec3 p = prep.to_input(an.position.transpose()).row(0).transpose();
     const Vec3 f = an.force * (prestress * prep.diag);
     out << i << "," << an.vertex << "," << p.x() << "," << p.y() << "," << p.z() << ","
-        << (an.kind == AnchorKind::Fixed ? "ground" : "free") << "," << f.x() << "," << f.y() << "," << f.z() << ","
+        << anchor_kind_name(an.kind) << "," << f.x() << "," << f.y() << "," << f.z() << ","
         << f.norm();
     if (!cable_tension.empty()) out << "," << cable_tension[i];
     out << "\n";
@@ -215,7 +220,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       for (const Anchor& an : m.anchors) anchor_vertices.push_back(an.vertex);
       const std::vector<CableSpan> spans =
           cable_spans(run.target, run.prep.topo, run.model, anchor_vertices, m.positions);
-      const bool cable = run.model.edges == EdgeModel::Cable;
+      const bool cable = !spans.empty();
       // Tension per unit prestress is a length on the diagonal-1 copy: x diagonal x prestress = kN.
       const double to_kN = a->prestress * run.prep.diag;
       write_anchors_csv(dir.file("anchors.csv"), m.anchors, run.prep, a->prestress,
@@ -237,6 +242,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       nlohmann::json j = {{"feasible", m.feasible},
                           {"anchors", m.num_anchors()},
+                          {"edge_vertices", m.num_edge_held()},
                           {"candidates", m.num_candidates},
                           {"patches", run.ps->layout().num_patches()},
                           {"paths", run.ps->num_paths()},

@@ -68,6 +68,56 @@ void add_ground_option(CLI::App* sub, std::string& value) {
       ->capture_default_str();
 }
 
+BoundarySpec parse_boundary(const std::string& value) {
+  BoundarySpec spec;
+  std::stringstream parts(value);
+  std::string item;
+  bool any = false;
+  while (std::getline(parts, item, ',')) {
+    any = true;
+    if (item == "auto") {
+      spec.auto_rings = true;
+      continue;
+    }
+    if (item == "none") {
+      spec.auto_rings = false;
+      continue;
+    }
+    const size_t eq = item.find('=');
+    int index = -1;
+    size_t used = 0;
+    if (eq != std::string::npos && eq > 0) {
+      try {
+        index = std::stoi(item.substr(0, eq), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+    }
+    if (eq == std::string::npos || used != eq || index < 0)
+      throw InvalidInputError("--boundary " + value + ": '" + item +
+                              "' is not auto, none or LOOP=free|cable|fixed (LOOP: a number from velum info)");
+    LoopSupport support;
+    try {
+      support = parse_loop_support(item.substr(eq + 1));
+    } catch (const InvalidInputError&) {
+      throw InvalidInputError("--boundary " + value + ": '" + item.substr(eq + 1) +
+                              "' is not free, cable, fixed or default");
+    }
+    spec.loops.emplace_back(index, support);
+  }
+  if (!any) throw InvalidInputError("--boundary: empty value; expected auto, none or LOOP=free|cable|fixed,...");
+  return spec;
+}
+
+void add_boundary_option(CLI::App* sub, std::string& value) {
+  sub->add_option("--boundary", value,
+                  "How each boundary loop is held: auto (a small inner loop is a mast ring, a loop on the "
+                  "--ground is fixed; the others follow --edges), none (no rules), and LOOP=free|cable|fixed "
+                  "for loops numbered as velum info lists them, joined by commas (e.g. auto,1=fixed)")
+      ->check(parsed_by([](const std::string& t) { parse_boundary(t); }, "BOUNDARY"))
+      ->capture_default_str();
+}
+
 SymmetryOptions parse_symmetry(const std::string& value) {
   SymmetryOptions o;
   if (value == "auto") o.mode = SymmetryMode::Auto;

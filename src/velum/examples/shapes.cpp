@@ -109,6 +109,7 @@ constexpr ExampleInfo kExamples[] = {
     {"hypar", "hyperbolic paraboloid z = xy/2 over a 10 x 10 square (the classic saddle)", 32},
     {"sail4", "four-point sail: two high and two low corners, edges curved inward", 32},
     {"cone", "tent with a raised centre ring: a log-profile cone over an annulus", 16},
+    {"mast_tent", "four-point conical tent on a mast: a scalloped rim, low at the corners, around a small head ring", 16},
     {"dome", "spherical cap over a disk (synclastic: needs interior anchors)", 20},
     {"vault", "barrel vault: a half cylinder over a rectangle (developable)", 32},
     {"wave", "corrugated canopy: three waves across a rectangle", 40},
@@ -172,6 +173,26 @@ TriMesh make_example(std::string_view name, int resolution) {
       const double r = R * std::pow(r0 / R, v);
       const double t = 2 * kPi * u;
       return Vec3(5 * r * std::cos(t), 5 * r * std::sin(t), 5 * h * std::log(r / R) / std::log(r0 / R));
+    }, true);
+  }
+  if (name == "mast_tent") {
+    // A four-point conical tent: a head ring of 0.5 m radius 2.2 m up (7% of
+    // the diagonal: `--boundary auto` holds it as a mast ring), a rim low at
+    // four corners (0.3 m) and higher between them (0.6 m), its plan bowed
+    // inward between the corners by 12% as an edge cable pulls it. Rings
+    // spaced geometrically (r = r_rim^(1-v) r0^v, square cells) with height
+    // linear in v: the log profile of a cone. Shallow on purpose: an
+    // isotropic membrane (the model of membrane_model.hpp) cannot span a
+    // small ring far above its rim (a catenoid of these radii rises at most
+    // ~1.5 m); steeper cones need anisotropic prestress.
+    const double R = 5.0, r0 = 0.5, H = 2.2, bow = 0.12, z_low = 0.3, z_high = 0.6;
+    const int along = n;
+    const int around = std::max(8, 4 * static_cast<int>(std::lround(2 * kPi * along / std::log(R / r0) / 4)));
+    return param_grid(around, along, [=](double u, double v) {
+      const double t = 2 * kPi * u, s2 = std::pow(std::sin(2 * t), 2);
+      const double r_rim = R * (1 - bow * s2), z_rim = z_low + (z_high - z_low) * s2;
+      const double r = r_rim * std::pow(r0 / r_rim, v);
+      return Vec3(r * std::cos(t), r * std::sin(t), z_rim + (H - z_rim) * v);
     }, true);
   }
   if (name == "dome") {

@@ -104,6 +104,15 @@ std::vector<int> anchor_candidates(const TriMesh& mesh, const Topology& topo, co
   return out;
 }
 
+const char* anchor_kind_name(AnchorKind k) {
+  switch (k) {
+    case AnchorKind::Fixed: return "ground";
+    case AnchorKind::Edge: return "edge";
+    case AnchorKind::Free: break;
+  }
+  return "free";
+}
+
 std::vector<int> ground_vertices(const TriMesh& mesh, const Topology& topo, const MembraneOptions& options) {
   std::vector<int> out;
   if (options.ground == GroundMode::None) return out;

@@ -34,7 +34,6 @@ std::vector<CableSpan> cable_spans(const TriMesh& target, const Topology& topo, 
     is_anchor[a] = 1;
   }
   std::vector<CableSpan> spans;
-  if (options.edges == EdgeModel::Free) return spans;
   const double L = options.cable_tension;
 
   auto finish = [&](CableSpan& s) {
@@ -62,7 +61,7 @@ std::vector<CableSpan> cable_spans(const TriMesh& target, const Topology& topo, 
   for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
     const std::vector<int>& loop = topo.boundary_loops[l];
     const int n = static_cast<int>(loop.size());
-    if (n == 0) continue;
+    if (n == 0 || loop_support(options, static_cast<int>(l)) != LoopSupport::Cable) continue;
     int first = -1;  // position in the loop of the first anchor
     for (int k = 0; k < n && first < 0; ++k)
       if (is_anchor[loop[k]]) first = k;

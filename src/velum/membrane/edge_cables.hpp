@@ -39,9 +39,9 @@ struct CableSpan {
   double mean_tension = 0;       ///< length-weighted mean of tension
 };
 
-/// The cable spans of a membrane: every boundary loop of topo cut at the
-/// anchors on it (anchors not on a boundary are ignored; duplicates are
-/// allowed). Empty for EdgeModel::Free (no cables). target: the mesh the
+/// The cable spans of a membrane: every cable loop of topo (loop_support
+/// Cable) cut at the anchors on it (anchors not on a boundary are ignored;
+/// duplicates are allowed). Empty when no loop has a cable. target: the mesh the
 /// model is built on (its edge lengths give the force densities);
 /// positions: #V by 3 equilibrium positions in the same units. Throws
 /// InvalidInputError for out-of-range anchors, mismatched sizes or bad

@@ -751,7 +751,7 @@ std::vector<char> selection_of(const ReducedProblem& rp, const MembraneResult& r
 }
 
 void set_bound(MembraneResult& res, const ReducedProblem& rp, const AnchorBound& b) {
-  const int ground = static_cast<int>(rp.ground.size());
+  const int ground = rp.num_point_ground();
   res.stats.lower_bound = ground + b.lower_bound;
   res.stats.proven_infeasible = b.proven_infeasible;
   res.stats.proven_optimal = res.feasible && b.proven && res.num_anchors() == res.stats.lower_bound;

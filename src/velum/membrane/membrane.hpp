@@ -114,7 +114,14 @@ struct MembraneOptions {
   int bound_checks = 0;
 };
 
-enum class AnchorKind { Fixed, Free };
+enum class AnchorKind {
+  Fixed,  ///< on the ground (MembraneOptions::ground): held at its target
+  Free,   ///< a selected candidate: a point anchor at its equilibrium position
+  Edge,   ///< a vertex of a rigid edge or mast ring (LoopSupport::Fixed): held at its target, not counted as an anchor
+};
+
+/// "ground", "free" or "edge" (anchors.csv, design.json).
+const char* anchor_kind_name(AnchorKind k);
 
 struct Anchor {
   int vertex = -1;
@@ -145,7 +152,8 @@ struct MembraneStats {
 
 struct MembraneResult {
   Eigen::MatrixX3d positions;            ///< #V by 3 equilibrium positions, mesh units
-  std::vector<Anchor> anchors;           ///< fixed (ground) anchors first, then the selected ones
+  /// Held vertices first (ground and rigid-edge vertices, by id), then the selected ones.
+  std::vector<Anchor> anchors;
   double max_deviation = 0;              ///< max |v_i - t_i| / diagonal
   double mean_deviation = 0;             ///< mean |v_i - t_i| / diagonal
   std::vector<double> patch_max_deviation;  ///< per patch of the layout, max over its vertices
@@ -154,7 +162,14 @@ struct MembraneResult {
   bool feasible = false;                 ///< max_deviation <= delta_max
   int num_candidates = 0;                ///< free candidates (ground vertices excluded)
   MembraneStats stats;
-  int num_anchors() const { return static_cast<int>(anchors.size()); }
+  /// Point anchors: ground and selected (the vertices of rigid edges, kind Edge, are not counted).
+  int num_anchors() const {
+    int n = 0;
+    for (const Anchor& a : anchors) n += a.kind != AnchorKind::Edge;
+    return n;
+  }
+  /// Vertices held by rigid edges and mast rings (kind Edge).
+  int num_edge_held() const { return static_cast<int>(anchors.size()) - num_anchors(); }
 };
 
 /// Anchor candidates of a layout: patch corners (layout.corner_vertex and

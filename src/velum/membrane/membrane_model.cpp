@@ -16,9 +16,32 @@ void check_model_options(const MembraneModelOptions& options, const char* who) {
                             " is outside (0, 1]");
   if (options.edges != EdgeModel::Free && options.edges != EdgeModel::Cable)
     throw InvalidInputError(std::string(who) + ": unknown edge model " + std::to_string(static_cast<int>(options.edges)));
+  for (size_t l = 0; l < options.loops.size(); ++l) {
+    const int k = static_cast<int>(options.loops[l]);
+    if (k < 0 || k > static_cast<int>(LoopSupport::Fixed))
+      throw InvalidInputError(std::string(who) + ": unknown support " + std::to_string(k) + " of boundary loop " +
+                              std::to_string(l));
+  }
   if (!(options.cable_tension >= 0) || !std::isfinite(options.cable_tension))
     throw InvalidInputError(std::string(who) + ": cable_tension " + std::to_string(options.cable_tension) +
                             " must be finite and >= 0");
+}
+
+LoopSupport loop_support(const MembraneModelOptions& options, int loop) {
+  const LoopSupport s =
+      loop >= 0 && loop < static_cast<int>(options.loops.size()) ? options.loops[loop] : LoopSupport::Default;
+  if (s != LoopSupport::Default) return s;
+  return options.edges == EdgeModel::Cable ? LoopSupport::Cable : LoopSupport::Free;
+}
+
+std::vector<int> fixed_loop_vertices(const Topology& topo, const MembraneModelOptions& options) {
+  std::vector<int> out;
+  for (size_t l = 0; l < topo.boundary_loops.size(); ++l)
+    if (loop_support(options, static_cast<int>(l)) == LoopSupport::Fixed)
+      out.insert(out.end(), topo.boundary_loops[l].begin(), topo.boundary_loops[l].end());
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, const MembraneModelOptions& options) {
@@ -57,18 +80,24 @@ MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, 
     }
   }
 
-  // Edge cables: force density (T/p) / len_e on every mesh-boundary edge.
+  // Edge cables: force density (T/p) / len_e on every edge of a cable loop.
   model.cable_weight = Eigen::VectorXd::Zero(ne);
-  if (options.edges == EdgeModel::Cable && options.cable_tension > 0)
-    for (int e = 0; e < ne; ++e) {
-      if (!topo.is_boundary_edge(e)) continue;
-      const int a = topo.edges(e, 0), b = topo.edges(e, 1);
-      const double len = (target.vertex(a) - target.vertex(b)).norm();
-      if (!(len > 0))
-        throw InvalidInputError("build_membrane_model: boundary edge " + std::to_string(e) + " (" + std::to_string(a) +
-                                ", " + std::to_string(b) + ") has zero length: no cable force density");
-      model.cable_weight[e] = options.cable_tension / len;
-      ++model.num_cable_edges;
+  if (options.cable_tension > 0)
+    for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
+      if (loop_support(options, static_cast<int>(l)) != LoopSupport::Cable) continue;
+      const std::vector<int>& loop = topo.boundary_loops[l];
+      for (size_t i = 0; i < loop.size(); ++i) {
+        const int a = loop[i], b = loop[(i + 1) % loop.size()];
+        const int e = topo.find_edge(a, b);
+        if (e < 0 || !topo.is_boundary_edge(e) || model.cable_weight[e] > 0) continue;
+        const double len = (target.vertex(a) - target.vertex(b)).norm();
+        if (!(len > 0))
+          throw InvalidInputError("build_membrane_model: boundary edge " + std::to_string(e) + " (" +
+                                  std::to_string(a) + ", " + std::to_string(b) +
+                                  ") has zero length: no cable force density");
+        model.cable_weight[e] = options.cable_tension / len;
+        ++model.num_cable_edges;
+      }
     }
 
   std::vector<Eigen::Triplet<double>> trip;

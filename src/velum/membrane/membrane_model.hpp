@@ -40,6 +40,14 @@ enum class EdgeModel {
   Cable,  ///< an edge cable of tension cable_tension runs along every boundary loop
 };
 
+/// How one boundary loop is held (MembraneModelOptions::loops).
+enum class LoopSupport {
+  Default,  ///< as MembraneModelOptions::edges
+  Free,     ///< a free edge (no cable), whatever edges says
+  Cable,    ///< an edge cable, whatever edges says
+  Fixed,    ///< a rigid edge (beam, arch, wall, mast ring): every vertex held at its target, no cable
+};
+
 struct MembraneModelOptions {
   /// Cotangent weights below this fraction of the local mean |weight| are
   /// raised to it. Per edge ab the local mean is min(mean_a, mean_b), mean_v
@@ -55,7 +63,18 @@ struct MembraneModelOptions {
   /// to bbox diagonal 1, divide by the original diagonal). >= 0; 0 is the
   /// same as EdgeModel::Free. Ignored for EdgeModel::Free.
   double cable_tension = 0.0;
+  /// Per boundary loop (index in Topology::boundary_loops) how it is held;
+  /// empty or shorter than the loops = Default for the rest. Fixed loops are
+  /// held by MembraneSolver (every vertex an anchor of kind Edge); the model
+  /// itself only leaves them without a cable.
+  std::vector<LoopSupport> loops = {};
 };
+
+/// The support of boundary loop `loop` with Default resolved to Free / Cable
+/// by options.edges (Cable with cable_tension 0 stays Cable: it has no force).
+LoopSupport loop_support(const MembraneModelOptions& options, int loop);
+/// The vertices of the Fixed loops, sorted.
+std::vector<int> fixed_loop_vertices(const Topology& topo, const MembraneModelOptions& options);
 
 /// Throws InvalidInputError (naming `who`) when an option is out of range.
 void check_model_options(const MembraneModelOptions& options, const char* who);
@@ -70,8 +89,8 @@ struct MembraneModel {
 };
 
 /// Builds the membrane equations from the target's cotangent weights, plus
-/// the cable weights of the boundary edges for EdgeModel::Cable (target
-/// lengths). Throws InvalidInputError when an option is out of range or a
+/// the cable weights of the edges of the loops whose loop_support is Cable
+/// (target lengths). Throws InvalidInputError when an option is out of range or a
 /// cable edge has zero length.
 MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo,
                                    const MembraneModelOptions& options = {});

@@ -21,7 +21,14 @@ struct ReducedProblem {
   MembraneModel model;
   double mean_edge = 0;            ///< normalized units
 
-  std::vector<int> ground;         ///< G: fixed anchors, sorted
+  std::vector<int> ground;         ///< G: fixed anchors (ground, Fixed loops, isolated vertices), sorted
+  std::vector<char> on_fixed_loop; ///< #V: 1 for the vertices of Fixed loops (in G; anchors of kind Edge)
+  /// Anchors of G that count as point anchors (G minus the Fixed loops).
+  int num_point_ground() const {
+    int n = 0;
+    for (int v : ground) n += !on_fixed_loop[v];
+    return n;
+  }
   std::vector<int> cand;           ///< C: free candidates, sorted
   std::vector<int> rest;           ///< N: always-membrane vertices, sorted
   std::vector<int> component;      ///< #V connected component

@@ -161,7 +161,8 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
   std::vector<char> is_anchor(rp.nv, 0);
   for (int v : rp.ground) {
     is_anchor[v] = 1;
-    res.anchors.push_back({v, res.positions.row(v).transpose(), AnchorKind::Fixed, Vec3::Zero()});
+    res.anchors.push_back(
+        {v, res.positions.row(v).transpose(), rp.on_fixed_loop[v] ? AnchorKind::Edge : AnchorKind::Fixed, Vec3::Zero()});
   }
   for (int c = 0; c < rp.num_c(); ++c)
     if (sel[c]) {
@@ -171,7 +172,7 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
     }
   for (auto& a : res.anchors) a.force = membrane_force(rp.model, res.positions, a.vertex);
   res.residual = equilibrium_residual(rp.model, X, is_anchor, rp.mean_edge);
-  res.objective = dev.squaredNorm() + options.w_anchor * static_cast<double>(res.anchors.size());
+  res.objective = dev.squaredNorm() + options.w_anchor * static_cast<double>(res.num_anchors());
   res.feasible = res.max_deviation <= options.delta_max;
   res.num_candidates = rp.num_c();
   return res;
@@ -670,8 +671,15 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
   rp.mean_edge = mean_edge_length(TriMesh{rp.T, target.F}, topo);
 
   rp.ground = ground_vertices(target, topo, options);
+  rp.on_fixed_loop.assign(nv, 0);
+  for (int v : fixed_loop_vertices(topo, options.model)) rp.on_fixed_loop[v] = 1;
   std::vector<char> role(nv, 0);  // 1 ground, 2 candidate
   for (int v : rp.ground) role[v] = 1;
+  for (int v = 0; v < nv; ++v)
+    if (rp.on_fixed_loop[v] && !role[v]) {
+      role[v] = 1;
+      rp.ground.insert(std::upper_bound(rp.ground.begin(), rp.ground.end(), v), v);
+    }
   const bool symmetric = options.symmetry && !options.symmetry->empty();
   if (symmetric) {
     for (const auto& g : options.symmetry->elements)
@@ -681,8 +689,8 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
     for (int v : rp.ground)
       for (const int w : options.symmetry->vertex_orbit(v))
         if (!role[w])
-          throw InvalidInputError("MembraneSolver: ground vertex " + std::to_string(v) + " has a mirror image " +
-                                  std::to_string(w) + " that is not on the ground");
+          throw InvalidInputError("MembraneSolver: held vertex " + std::to_string(v) + " has a mirror image " +
+                                  std::to_string(w) + " that is not held (ground or rigid edge)");
     const size_t given = candidates.size();
     for (size_t i = 0; i < given; ++i) {
       const int v = candidates[i];

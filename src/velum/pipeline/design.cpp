@@ -66,6 +66,7 @@ struct Context {
   Topology topo;
   std::vector<DesignStep> history;
   double cable_ratio_n = 0;  // cable tension / prestress, normalized units (EdgeModel::Cable)
+  std::vector<LoopSupport> loops = {};  // supports of the working mesh's boundary loops
   // Warm start of the anchor selection: the anchors of the last evaluation
   // whose anchor problem was feasible (successive layouts share most of them).
   std::vector<int> warm_anchors = {};
@@ -130,7 +131,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n, ctx.symmetry);
+  MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n, ctx.loops, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
   mo.required_anchors = ctx.ear_tips;
   std::optional<MembraneSolver> own;
@@ -426,7 +427,7 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
 void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best, double ground_height_n) {
     const MembraneSolver solver = ctx.solver(
         ps.smoothed_mesh(), ps.layout(),
-        membrane_options(ctx.params, ctx.params.delta_max, ground_height_n, ctx.cable_ratio_n));
+        membrane_options(ctx.params, ctx.params.delta_max, ground_height_n, ctx.cable_ratio_n, ctx.loops));
     // Bisection on [delta_max / 2, delta_max]: a layout refined for
     // delta_max rarely holds at much less, and every step that holds costs
     // a developability loop.
@@ -459,6 +460,9 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   const double ground_height_n = prep.height_to_normalized(params.ground_height);
   ctx.work = prep.work;
   ctx.topo = prep.topo;
+  ctx.loops = prep.loops;
+  result.boundary_loops = prep.input_loops;
+  for (BoundaryLoop& b : result.boundary_loops) b.length *= diag;
   ctx.cable_ratio_n = design_cable_ratio(prep, params);
   ctx.ear_tips = ear_tips(ctx.work, ctx.topo);
   ctx.symmetry = prep.symmetry;
@@ -539,7 +543,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
   // --- how far the anchor count can be from the best for this layout
   if (params.bound_checks > 0 && best && best->membrane_feasible && final_layout.valid) {
-    MembraneOptions mo = membrane_options(params, best->delta, ground_height_n, ctx.cable_ratio_n, ctx.symmetry);
+    MembraneOptions mo = membrane_options(params, best->delta, ground_height_n, ctx.cable_ratio_n, ctx.loops, ctx.symmetry);
     mo.bound_checks = params.bound_checks;
     const MembraneSolver solver = ctx.solver(TriMesh{final_vertices, ctx.work.F}, final_layout, mo);
     const MembraneStats st = solver.bound(best->membrane, mo);
@@ -567,10 +571,10 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
       a.force *= diag;
     }
     result.patch_verdicts = ev.patches;
-    if (params.edges == EdgeModel::Cable) {
+    {
       std::vector<int> anchor_ids;
       for (const auto& a : ev.membrane.anchors) anchor_ids.push_back(a.vertex);
-      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n);
+      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n, ctx.loops);
       result.cables = cable_spans(TriMesh{final_vertices, ctx.work.F}, ctx.topo, mo.model, anchor_ids, ev.develop.V);
       for (auto& c : result.cables) {
         c.length *= diag;
@@ -586,7 +590,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.summary.equilibrium_residual = ev.membrane.residual;
     {
       // The same equations on the surface we export (after developability).
-      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n);
+      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n, ctx.loops);
       const TriMesh tn{final_vertices, ctx.work.F};
       const MembraneModel model = build_membrane_model(tn, ctx.topo, mo.model);
       std::vector<char> is_anchor(tn.num_vertices(), 0);
@@ -616,7 +620,9 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   if (!result.symmetry.group.empty()) measure_symmetry(result, ctx.topo);
   result.summary.distinct_patterns = 0;
   for (const PatchMap& pm : result.patterns) result.summary.distinct_patterns += pm.mirror_of < 0;
-  result.summary.anchors = static_cast<int>(result.anchors.size());
+  result.summary.anchors = 0;
+  for (const Anchor& a : result.anchors) result.summary.anchors += a.kind != AnchorKind::Edge;
+  result.summary.edge_vertices = static_cast<int>(result.anchors.size()) - result.summary.anchors;
   result.summary.seam_length = result.layout.seam_length / diag;
   result.summary.paths_final = static_cast<int>(result.paths.size());
   result.valid = solved && result.summary.all_patches_valid &&

@@ -22,6 +22,7 @@
 #include "velum/membrane/membrane.hpp"
 #include "velum/mesh/remesh.hpp"
 #include "velum/mesh/symmetry.hpp"
+#include "velum/pipeline/boundary.hpp"
 
 namespace velum {
 
@@ -53,6 +54,9 @@ struct DesignParams {
   /// average of its neighbours (Free: the edge sags between anchors and needs
   /// many of them). See membrane_model.hpp.
   EdgeModel edges = EdgeModel::Cable;
+  /// Per boundary loop: free, cable (as edges says by default) or fixed (a
+  /// rigid edge or mast ring, every vertex held); see boundary.hpp.
+  BoundarySpec boundary;
   /// Cable tension in force units (prestress x input length units, e.g. kN
   /// with kN/m and metres). 0 = fitted to the target: the tension whose
   /// circular arcs between anchors (radius T / prestress) match the mean
@@ -142,7 +146,8 @@ struct DesignTimings {
 /// The Table-1 row and friends; errors and distortions in percent.
 struct DesignSummary {
   int patches = 0;
-  int anchors = 0;
+  int anchors = 0;         ///< point anchors: ground and selected (not the vertices of rigid edges)
+  int edge_vertices = 0;   ///< vertices held by rigid edges and mast rings (LoopSupport::Fixed)
   double avg_error_pct = 0, max_error_pct = 0;        ///< two-sided, membrane vs input
   double avg_distortion_pct = 0, max_distortion_pct = 0;
   /// The delta_max the final layout was evaluated with (the finalization may
@@ -198,6 +203,7 @@ struct DesignResult {
   std::vector<PatchMap> patterns;     ///< flat maps, uv in input units
   std::vector<Anchor> anchors;        ///< positions in input units
   std::vector<CableSpan> cables;      ///< edge cable spans between anchors (EdgeModel::Cable), input units
+  std::vector<BoundaryLoop> boundary_loops;  ///< the input's loops and their supports (length in input units)
   std::vector<PatchVerdict> patch_verdicts;
   DesignSummary summary;
   DesignTimings timings;

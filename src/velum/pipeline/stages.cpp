@@ -157,6 +157,21 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
     s.working_distance = two_sided_distance(s.work, s.input_n, dopt).hausdorff;
   }
   s.time_working_s = seconds_since(t);
+  {
+    // Supports of the boundary loops: classified on the input (its loop
+    // numbers are the user's), carried to the working mesh.
+    const Topology input_topo = build_topology(s.input_n);
+    MembraneOptions go;
+    go.ground = params.ground;
+    go.ground_height = s.height_to_normalized(params.ground_height);
+    std::vector<char> ground(s.input_n.num_vertices(), 0);
+    for (int v : ground_vertices(s.input_n, input_topo, go)) ground[v] = 1;
+    if (params.ground == GroundMode::None) ground.clear();
+    s.input_loops = classify_loops(s.input_n, input_topo, params.boundary, ground);
+    std::vector<LoopSupport> supports;
+    for (const BoundaryLoop& b : s.input_loops) supports.push_back(b.support);
+    s.loops = transfer_loop_supports(s.input_n, input_topo, supports, s.work, s.topo);
+  }
   if (progress)
     progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
                                 (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
@@ -199,11 +214,12 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
 }
 
 MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n, double cable_ratio_n,
-                                 std::shared_ptr<const SymmetryGroup> symmetry) {
+                                 const std::vector<LoopSupport>& loops, std::shared_ptr<const SymmetryGroup> symmetry) {
   MembraneOptions o;
   o.symmetry = std::move(symmetry);
   o.model.edges = p.edges;
-  o.model.cable_tension = p.edges == EdgeModel::Cable ? cable_ratio_n : 0.0;
+  o.model.loops = loops;
+  o.model.cable_tension = cable_ratio_n;
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;
   o.solver = p.anchor_solver;
@@ -218,16 +234,20 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, double gro
   return o;
 }
 
-double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, double corner_deg, double min_ratio,
-                       double max_ratio) {
-  if (topo.boundary_loops.empty()) return 0.0;
+double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, const std::vector<char>& cable_loop,
+                       double corner_deg, double min_ratio, double max_ratio) {
+  bool any = false;
+  for (size_t l = 0; l < topo.boundary_loops.size(); ++l) any |= cable_loop.empty() || cable_loop[l];
+  if (!any) return 0.0;
   const int nv = mesh.num_vertices();
   std::vector<double> angle_sum(nv, 0.0);
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) angle_sum[mesh.F(f, k)] += corner_angle(mesh, f, k);
   const double corner = corner_deg * M_PI / 180.0;
   double turning = 0, length = 0;
-  for (const auto& loop : topo.boundary_loops) {
+  for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
+    if (!cable_loop.empty() && !cable_loop[l]) continue;
+    const std::vector<int>& loop = topo.boundary_loops[l];
     const int n = static_cast<int>(loop.size());
     for (int i = 0; i < n; ++i) {
       const int v = loop[i], a = loop[(i + n - 1) % n], b = loop[(i + 1) % n];
@@ -243,9 +263,16 @@ double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, double corner_
 }
 
 double design_cable_ratio(const PreparedSurface& s, const DesignParams& params) {
-  if (params.edges != EdgeModel::Cable) return 0.0;
+  MembraneModelOptions m;
+  m.edges = params.edges;
+  m.loops = s.loops;
+  std::vector<char> cable_loop(s.topo.boundary_loops.size(), 0);
+  bool any = false;
+  for (size_t l = 0; l < cable_loop.size(); ++l)
+    any |= (cable_loop[l] = loop_support(m, static_cast<int>(l)) == LoopSupport::Cable);
+  if (!any) return 0.0;
   if (params.cable_tension > 0) return params.cable_tension / params.prestress / s.diag;
-  return fit_cable_ratio(s.work, s.topo);
+  return fit_cable_ratio(s.work, s.topo, cable_loop);
 }
 
 DevelopOptions develop_options(const DesignParams& p, const TriMesh& target, double delta,

@@ -34,6 +34,10 @@ struct PreparedSurface {
   double symmetry_change = 0;        ///< how much making it symmetric changed the working mesh (normalized)
   std::string symmetry_message;      ///< detection, and why the symmetry is not used when it is not
   double time_working_s = 0, time_field_s = 0;
+  /// The input's boundary loops with their supports (params.boundary), and
+  /// those supports carried to the loops of work (prep.topo).
+  std::vector<BoundaryLoop> input_loops;
+  std::vector<LoopSupport> loops;
 
   /// Normalized positions back to input units.
   Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }
@@ -74,22 +78,26 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
 int insert_paths(PathSystem& ps, int extra, const DesignParams& params);
 
 /// Membrane options of a design at the given delta (fraction), ground height
-/// and cable tension over prestress (both normalized: diagonal 1).
+/// and cable tension over prestress (both normalized: diagonal 1), with the
+/// supports of the working mesh's boundary loops (PreparedSurface::loops).
 MembraneOptions membrane_options(const DesignParams& params, double delta, double ground_height_n,
-                                 double cable_ratio_n = 0, std::shared_ptr<const SymmetryGroup> symmetry = {});
+                                 double cable_ratio_n, const std::vector<LoopSupport>& loops,
+                                 std::shared_ptr<const SymmetryGroup> symmetry = {});
 
 /// The cable tension over prestress (a length, mesh units) whose circular
 /// arcs match the mean geodesic curvature of the free boundary: 1 / kappa
 /// with kappa = sum of the turning (face angles at the vertex minus pi) over
 /// the boundary vertices that bend towards the surface, divided by their
-/// length (corners turning more than corner_deg excluded). Clamped to
-/// [min_ratio, max_ratio] x the bbox diagonal; max_ratio (a nearly straight
-/// cable) when the boundary does not bend inwards. 0 for a closed mesh.
-double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, double corner_deg = 30.0, double min_ratio = 0.02,
-                       double max_ratio = 1.0);
+/// length (corners turning more than corner_deg excluded). Only the loops
+/// l with cable_loop[l] != 0 count (empty: all). Clamped to [min_ratio, max_ratio] x the
+/// bbox diagonal; max_ratio (a nearly straight cable) when the boundary
+/// does not bend inwards. 0 for a closed mesh or without a cable loop.
+double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, const std::vector<char>& cable_loop = {},
+                       double corner_deg = 30.0, double min_ratio = 0.02, double max_ratio = 1.0);
 
 /// The cable ratio a design uses on the prepared surface (normalized units):
-/// params.cable_tension / params.prestress / diag, or the fit when 0.
+/// params.cable_tension / params.prestress / diag, or the fit when 0; 0
+/// when no loop of s has a cable.
 double design_cable_ratio(const PreparedSurface& s, const DesignParams& params);
 /// The developability loop keeps every free vertex within tether_share x
 /// delta of its target (a hard tether), so the design's vertex bound holds

@@ -25,7 +25,6 @@ const char* ground_name(GroundMode g) {
   return "none";
 }
 
-const char* anchor_kind_name(AnchorKind k) { return k == AnchorKind::Fixed ? "ground" : "free"; }
 
 const char* symmetry_mode_name(SymmetryMode m) {
   switch (m) {
@@ -59,6 +58,26 @@ json symmetry_json(const DesignResult& r) {
           {"mirror_pairs", pairs}};
 }
 
+json boundary_spec_json(const BoundarySpec& b) {
+  json given = json::object();
+  for (const auto& [loop, support] : b.loops) given[std::to_string(loop)] = loop_support_name(support);
+  return {{"auto", b.auto_rings}, {"ring_size", b.ring_size}, {"loops", given}};
+}
+
+json boundary_loops_json(const std::vector<BoundaryLoop>& loops) {
+  json out = json::array();
+  for (const BoundaryLoop& b : loops)
+    out.push_back({{"loop", b.index},
+                   {"vertices", b.vertices},
+                   {"length", b.length},
+                   {"size_pct", 100.0 * b.size},
+                   {"outer", b.outer},
+                   {"on_ground", b.on_ground},
+                   {"support", loop_support_name(b.support)},
+                   {"reason", b.reason}});
+  return out;
+}
+
 json params_json(const DesignParams& p) {
   return {
       {"delta_max", p.delta_max},
@@ -73,6 +92,7 @@ json params_json(const DesignParams& p) {
       {"ground", ground_name(p.ground)},
       {"ground_height", p.ground_height},
       {"edges", p.edges == EdgeModel::Cable ? "cable" : "free"},
+      {"boundary", boundary_spec_json(p.boundary)},
       {"cable_tension", p.cable_tension},
       {"prestress", p.prestress},
       {"anchor_solver", p.anchor_solver == AnchorSolver::Exact ? "exact" : "fast"},
@@ -137,6 +157,7 @@ json summary_json(const DesignSummary& s) {
   return {
       {"patches", s.patches},
       {"anchors", s.anchors},
+      {"edge_vertices", s.edge_vertices},
       {"avg_error_pct", s.avg_error_pct},
       {"max_error_pct", s.max_error_pct},
       {"avg_distortion_pct", s.avg_distortion_pct},
@@ -238,6 +259,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
       {"patches", patches},
       {"anchors", anchors},
       {"cables", cables},
+      {"boundary_loops", boundary_loops_json(r.boundary_loops)},
       {"history", history},
       {"timings_s", timings},
   };

@@ -132,7 +132,7 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
   json anchor_positions = json::array(), anchor_fixed = json::array();
   for (const Anchor& a : r.anchors) {
     coords(a.position, anchor_positions);
-    anchor_fixed.push_back(a.kind == AnchorKind::Fixed ? 1 : 0);
+    anchor_fixed.push_back(a.kind == AnchorKind::Free ? 0 : 1);
   }
   json err = json::array(), stretch = json::array();
   const Eigen::VectorXd e = vertex_deviation_pct(r), d = face_stretch_pct(r);

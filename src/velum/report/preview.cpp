@@ -335,6 +335,12 @@ void overlay_scene(cairo_t* cr, const Raster& raster, const View& view, const Sc
     for (const Anchor& a : *s.anchors) {
       const Vec3 p = view.project(a.position);
       const bool visible = p.z() + tol >= raster.depth_at(p.x(), p.y());
+      if (a.kind == AnchorKind::Edge) {  // a rigid edge or mast ring: a row of small blue dots
+        cairo_arc(cr, p.x(), p.y(), 0.45 * rad, 0, 2 * kPi);
+        set_source(cr, 0x1F4E9A, visible ? 1.0 : 0.45);
+        cairo_fill(cr);
+        continue;
+      }
       if (a.kind == AnchorKind::Fixed)
         cairo_rectangle(cr, p.x() - rad, p.y() - rad, 2 * rad, 2 * rad);
       else
@@ -846,9 +852,11 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   s.supports = &supports;
   for (const SymmetryPlane& pl : r.symmetry.planes) s.mirror_planes.push_back(plane_section(r.membrane, pl));
   const int np = count_patches(r);
-  int fixed = 0;
-  for (const Anchor& a : r.anchors) fixed += a.kind == AnchorKind::Fixed;
-  std::string title = "layout: " + plural(np, "patch") + ", " + plural(static_cast<int>(r.anchors.size()), "anchor");
+  int fixed = 0, edge = 0;
+  for (const Anchor& a : r.anchors) fixed += a.kind == AnchorKind::Fixed, edge += a.kind == AnchorKind::Edge;
+  const int point_anchors = static_cast<int>(r.anchors.size()) - edge;
+  std::string title = "layout: " + plural(np, "patch") + ", " + plural(point_anchors, "anchor");
+  if (edge > 0) title += ", " + std::to_string(edge) + " held by rigid edges";
   if (!r.symmetry.planes.empty())
     title += ", " + plural(static_cast<int>(r.symmetry.planes.size()), "mirror plane") + " (dashed), " +
              plural(r.summary.distinct_patterns, "distinct pattern");
@@ -885,7 +893,7 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
     cairo_arc(cr, x2 + 5 * unit, y2 - 4 * unit, 5 * unit, 0, 2 * kPi);
     set_source(cr, 0x101010);
     cairo_fill(cr);
-    text(cr, x2 + 16 * unit, y2, 12 * unit, "anchor (" + std::to_string(r.anchors.size() - fixed) + ")");
+    text(cr, x2 + 16 * unit, y2, 12 * unit, "anchor (" + std::to_string(point_anchors - fixed) + ")");
     x2 += 130 * unit;
     cairo_rectangle(cr, x2, y2 - 9 * unit, 10 * unit, 10 * unit);
     set_source(cr, 0x101010);

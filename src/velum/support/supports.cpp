@@ -35,6 +35,7 @@ const char* support_kind_name(SupportKind k) {
     case SupportKind::Rope: return "rope";
     case SupportKind::Ground: return "ground";
     case SupportKind::Pillar: return "pillar";
+    case SupportKind::Edge: return "edge";
   }
   return "?";
 }
@@ -360,7 +361,9 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     s.force = o.prestress * anchors[i].force;
     const bool on_ground = anchors[i].kind == AnchorKind::Fixed ||
                            std::abs(s.position.z() - ground) <= o.ground_tolerance * diag;
-    if (on_ground) {
+    if (anchors[i].kind == AnchorKind::Edge) {
+      s.kind = SupportKind::Edge;
+    } else if (on_ground) {
       s.kind = SupportKind::Ground;
       s.on_ground = true;
       s.ground_force = -s.force;

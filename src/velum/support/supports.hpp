@@ -49,9 +49,10 @@ enum class SupportKind {
   Pillar,  ///< left unbalanced by the ropes and its reaction -f points within pillar_angle_deg of
            ///< straight up: a vertical post from the ground below carries it (typically an interior
            ///< anchor with no pole above it)
+  Edge,    ///< a vertex of a rigid edge or mast ring (AnchorKind::Edge): the edge's structure carries it
 };
 
-/// Name of a kind: "rope", "ground", "pillar".
+/// Name of a kind: "rope", "ground", "pillar", "edge".
 const char* support_kind_name(SupportKind k);
 
 /// Scale s of the forces in the objective, so that lambda is dimensionless.
