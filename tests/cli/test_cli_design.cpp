@@ -185,8 +185,9 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
     EXPECT_LE(s.at("distinct_patterns").get<int>(), s.at("patches").get<int>()) << name;
     EXPECT_GE(2 * s.at("distinct_patterns").get<int>(), s.at("patches").get<int>() / (sym.at("planes").size() == 2 ? 2 : 1))
         << name << ": at most 2 (4) patches per distinct pattern with one (two) planes";
-    if (j.contains("fabrication") && j["fabrication"].contains("distinct_patterns"))
+    if (j.contains("fabrication") && j["fabrication"].contains("distinct_patterns")) {
       EXPECT_EQ(j["fabrication"]["distinct_patterns"].get<int>(), s.at("distinct_patterns").get<int>()) << name;
+    }
   } else {
     EXPECT_EQ(s.at("distinct_patterns").get<int>(), s.at("patches").get<int>()) << name;
   }
@@ -241,7 +242,8 @@ TEST_P(DesignExample, ValidAndWithinDelta) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtin, DesignExample,
-                         ::testing::Values("hypar", "sail4", "cone", "dome", "vault", "wave", "canopy"));
+                         ::testing::Values("hypar", "sail4", "cone", "mast_tent", "dome", "vault", "wave",
+                                           "canopy"));
 
 class DesignRealMesh : public ::testing::TestWithParam<std::string> {};
 
@@ -392,6 +394,69 @@ TEST(Design, EdgeCablesNeedFewerAnchorsThanFreeEdges) {
   while (std::getline(csv, line))
     if (line.back() != ',') ++with_tension;
   EXPECT_GT(with_tension, 0);
+}
+
+// The mast tent's head ring is found by --boundary auto and held as a rigid
+// ring: every ring vertex stays at the input, none is counted as an anchor
+// or carries an edge cable, and the design needs far fewer point anchors
+// than with a cable in the ring (--boundary none).
+TEST(Design, MastRingIsHeldAndCountedApart) {
+  const TriMesh input = make_example("mast_tent");
+  const Topology t = build_topology(input);
+  ASSERT_EQ(t.boundary_loops.size(), 2u);
+  // The ring: the loop nearer the mast axis.
+  const int ring = input.vertex(t.boundary_loops[0][0]).head<2>().norm() < 1.0 ? 0 : 1;
+  auto run = [&](const std::string& name, const std::string& extra) {
+    const fs::path dir = scratch() / name;
+    const auto r = run_velum("design --example mast_tent --quiet --force --no-patterns --no-simulate -o " +
+                                 velum_test::shell_quote(dir.string()) + " " + extra,
+                             scratch());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return read_json(dir / "design.json");
+  };
+  const nlohmann::json held = run("mast_ring", ""), cabled = run("mast_cable", "--boundary none");
+  const auto& s = held["summary"];
+  EXPECT_LE(s["patches"].get<int>(), 8);
+  EXPECT_LE(s["anchors"].get<int>(), 20);
+  EXPECT_EQ(held["boundary_loops"][ring]["support"], "fixed");
+  EXPECT_EQ(held["boundary_loops"][ring]["reason"], "mast ring");
+  EXPECT_EQ(held["boundary_loops"][1 - ring]["support"], "default");
+  EXPECT_EQ(cabled["boundary_loops"][ring]["support"], "default");
+  EXPECT_EQ(cabled["summary"]["edge_vertices"], 0);
+  EXPECT_LT(s["anchors"].get<int>(), cabled["summary"]["anchors"].get<int>());
+  std::cerr << "[ design ] mast_tent: " << s["anchors"] << " anchors and " << s["edge_vertices"]
+            << " ring vertices held; " << cabled["summary"]["anchors"] << " anchors with a cable in the ring\n";
+  // The held vertices are the ring's, at the input's positions.
+  const double diag = (input.V.colwise().maxCoeff() - input.V.colwise().minCoeff()).norm();
+  int edge = 0, counted = 0;
+  for (const auto& a : held["anchors"]) {
+    if (a["kind"] != "edge") {
+      ++counted;
+      continue;
+    }
+    ++edge;
+    const Vec3 p(a["position"][0].get<double>(), a["position"][1].get<double>(), a["position"][2].get<double>());
+    double nearest = 1e30;
+    for (int v : t.boundary_loops[ring]) nearest = std::min(nearest, (input.vertex(v) - p).norm());
+    EXPECT_LT(nearest, 1e-6 * diag) << a.dump();
+  }
+  EXPECT_EQ(edge, s["edge_vertices"].get<int>());
+  EXPECT_EQ(edge, static_cast<int>(t.boundary_loops[ring].size()));
+  EXPECT_EQ(counted, s["anchors"].get<int>());
+  // Cables along the rim only: no span near the ring.
+  ASSERT_FALSE(held["cables"].empty());
+  ASSERT_FALSE(held["working_mesh"]["remeshed"].get<bool>());  // so the loops are numbered as the input's
+  for (const auto& c : held["cables"]) EXPECT_EQ(c["loop"], 1 - ring) << c.dump();
+}
+
+TEST(Design, BoundaryOptionErrors) {
+  const auto r = run_velum("design --example mast_tent --boundary 5=fixed -o x", scratch());
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("loop 5 does not exist"), std::string::npos) << r.err;
+  EXPECT_EQ(run_velum("design --example mast_tent --boundary 1=glued -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("design --example mast_tent --boundary sideways -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("membrane --example mast_tent --boundary =fixed -o x", scratch()).code, 2);
+  EXPECT_FALSE(fs::exists("x"));
 }
 
 TEST(Design, RefusesExistingFolderWithoutForce) {

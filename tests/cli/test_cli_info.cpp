@@ -63,6 +63,21 @@ TEST(CliInfo, JsonHasTheDocumentedKeys) {
   EXPECT_NEAR(j["min_angle_deg"].get<double>(), 37.5, 0.1);
   ASSERT_TRUE(j["warnings"].is_array());
   EXPECT_EQ(j["warnings"].size(), 1u);  // the triangulation
+  // The boundary loops as --boundary numbers them.
+  ASSERT_EQ(j["loops"].size(), 1u);
+  EXPECT_EQ(j["loops"][0]["loop"], 0);
+  EXPECT_EQ(j["loops"][0]["vertices"], 32);  // 8 x 8 quads: 4 x 8 boundary vertices
+  EXPECT_GT(j["loops"][0]["length"].get<double>(), 20.0);  // the 5 x 5 plan, its edges rising to z = 3
+  EXPECT_TRUE(j["loops"][0]["outer"].get<bool>());
+  EXPECT_EQ(j["loops"][0]["auto_support"], "default");
+}
+
+TEST(CliInfo, ListsTheLoopsAndTheMastRing) {
+  const CliRun r = velum("info --example mast_tent");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("loop 0: 40 vertices"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("inner; --boundary auto: fixed (mast ring)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("outer; --boundary auto: follows --edges"), std::string::npos) << r.out;
 }
 
 TEST(CliInfo, TextOutputAndExamples) {

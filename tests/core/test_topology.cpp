@@ -83,7 +83,7 @@ TEST(Examples, AllOpenManifoldWellShaped) {
     EXPECT_LT(m.num_faces(), 20000) << name;
     EXPECT_FALSE(t.boundary_loops.empty()) << name;
     EXPECT_EQ(t.num_components, 1) << name;
-    const int expected_chi = name == "cone" ? 0 : 1;
+    const int expected_chi = name == "cone" || name == "mast_tent" ? 0 : 1;  // annuli
     EXPECT_EQ(t.euler_characteristic(), expected_chi) << name;
     EXPECT_GT(min_angle_deg(m), 20.0) << name;
     EXPECT_GT(bbox_diagonal(m.V), 1.0) << name;

@@ -176,7 +176,7 @@ TriMesh make_example(std::string_view name, int resolution) {
     }, true);
   }
   if (name == "mast_tent") {
-    // A four-point conical tent: a head ring of 0.5 m radius 2.2 m up (7% of
+    // A four-point conical tent: a head ring of 0.4 m radius 2 m up (8% of
     // the diagonal: `--boundary auto` holds it as a mast ring), a rim low at
     // four corners (0.3 m) and higher between them (0.6 m), its plan bowed
     // inward between the corners by 12% as an edge cable pulls it. Rings
@@ -185,7 +185,7 @@ TriMesh make_example(std::string_view name, int resolution) {
     // isotropic membrane (the model of membrane_model.hpp) cannot span a
     // small ring far above its rim (a catenoid of these radii rises at most
     // ~1.5 m); steeper cones need anisotropic prestress.
-    const double R = 5.0, r0 = 0.5, H = 2.2, bow = 0.12, z_low = 0.3, z_high = 0.6;
+    const double R = 5.0, r0 = 0.4, H = 2.0, bow = 0.12, z_low = 0.3, z_high = 0.6;
     const int along = n;
     const int around = std::max(8, 4 * static_cast<int>(std::lround(2 * kPi * along / std::log(R / r0) / 4)));
     return param_grid(around, along, [=](double u, double v) {
