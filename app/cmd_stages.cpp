@@ -23,6 +23,7 @@ struct StageArgs {
   std::string ground = "none";
   std::string symmetry = "auto";
   std::string boundary = "auto";
+  std::string masts = "auto";
   int paths = 0;
   bool json = false, force = false, quiet = false, exact = false;
   DesignParams params;
@@ -56,6 +57,7 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
       ->capture_default_str();
   add_ground_option(sub, a.ground);
   add_boundary_option(sub, a.boundary);
+  add_masts_option(sub, a.masts);
   add_symmetry_option(sub, a.symmetry);
   sub->add_flag("--exact", a.exact,
                 "Exact anchor selection: prove the smallest anchor count (Benders search with Clp and CBC, "
@@ -111,6 +113,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   if (a.paths < 0) throw InvalidInputError("--paths must be >= 0");
   params.symmetry = parse_symmetry(a.symmetry);
   params.boundary = parse_boundary(a.boundary);
+  params.max_masts = parse_masts(a.masts);
   params.anchor_solver = a.exact ? AnchorSolver::Exact : AnchorSolver::Fast;
   params.membrane_share = 1.0;
   validate(params);
@@ -124,8 +127,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
                             " paths (patches must be disks); try more --paths");
   run.target = run.ps->smoothed_mesh();
   if (progress) progress("membrane", -1, "selecting anchors");
-  MembraneOptions mo = membrane_options(params, params.delta_max, run.prep.height_to_normalized(params.ground_height),
-                                        0, run.prep.loops, run.prep.symmetry);
+  MembraneOptions mo = membrane_options(params, params.delta_max, boundary_conditions(run.prep, params), run.prep.symmetry);
   mo.model = model_options(a, run.prep);
   mo.bound_checks = params.bound_checks;
   if (a.exact) mo.time_limit_s = 60;  // as --exact's help says

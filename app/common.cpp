@@ -109,6 +109,29 @@ BoundarySpec parse_boundary(const std::string& value) {
   return spec;
 }
 
+int parse_masts(const std::string& value) {
+  if (value == "auto") return -1;
+  if (value == "none") return 0;
+  size_t used = 0;
+  int n = -1;
+  try {
+    n = std::stoi(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != value.size() || n < 0)
+    throw InvalidInputError("--masts " + value + ": expected auto, none or a count");
+  return n;
+}
+
+void add_masts_option(CLI::App* sub, std::string& value) {
+  sub->add_option("--masts", value,
+                  "Mast candidates at the peaks of the surface: auto (every peak), none, or N (the N highest); "
+                  "the anchor solver uses those that help, drawn and listed apart (masts.csv)")
+      ->check(parsed_by([](const std::string& t) { parse_masts(t); }, "MASTS"))
+      ->capture_default_str();
+}
+
 void add_boundary_option(CLI::App* sub, std::string& value) {
   sub->add_option("--boundary", value,
                   "How each boundary loop is held: auto (a small inner loop is a mast ring, a loop on the "

@@ -18,7 +18,7 @@
 # Exit code 0 even when some meshes have no valid design (their row says so).
 source "$(dirname "$0")/common.sh" "$@"
 
-examples=(hypar sail4 cone dome vault wave canopy)
+examples=(hypar sail4 cone mast_tent two_peak dome vault wave canopy)
 real=(tent station xochimilco british_museum_roof inspired_mesh barrel_vault bubble_shell aquadom
   sinclastic_pinched negshell_anet_quad inspired_quads_conjugate hypar_quad camelhead)
 names=${MESHES:-"${examples[*]} ${real[*]}"}

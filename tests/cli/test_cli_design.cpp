@@ -242,7 +242,7 @@ TEST_P(DesignExample, ValidAndWithinDelta) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtin, DesignExample,
-                         ::testing::Values("hypar", "sail4", "cone", "mast_tent", "dome", "vault", "wave",
+                         ::testing::Values("hypar", "sail4", "cone", "mast_tent", "two_peak", "dome", "vault", "wave",
                                            "canopy"));
 
 class DesignRealMesh : public ::testing::TestWithParam<std::string> {};
@@ -447,6 +447,54 @@ TEST(Design, MastRingIsHeldAndCountedApart) {
   ASSERT_FALSE(held["cables"].empty());
   ASSERT_FALSE(held["working_mesh"]["remeshed"].get<bool>());  // so the loops are numbered as the input's
   for (const auto& c : held["cables"]) EXPECT_EQ(c["loop"], 1 - ring) << c.dump();
+}
+
+// Two peaks: a mast under each (--masts auto, the default), listed in
+// masts.csv with its foot on the ground straight below the head; with
+// --masts none there is none.
+TEST(Design, TwoPeakTentStandsOnTwoMasts) {
+  const TriMesh input = make_example("two_peak");
+  auto run = [&](const std::string& name, const std::string& extra) {
+    const fs::path dir = scratch() / name;
+    const auto r = run_velum("design --example two_peak --quiet --force --no-patterns --no-simulate -o " +
+                                 velum_test::shell_quote(dir.string()) + " " + extra,
+                             scratch());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return dir;
+  };
+  const fs::path dir = run("two_masts", ""), none = run("no_masts", "--masts none");
+  const nlohmann::json j = read_json(dir / "design.json");
+  const auto& s = j["summary"];
+  EXPECT_EQ(s["masts"], 2);
+  EXPECT_LE(s["patches"].get<int>(), 8);
+  EXPECT_EQ(read_json(none / "design.json")["summary"]["masts"], 0);
+  EXPECT_FALSE(fs::exists(none / "masts.csv"));
+  std::ifstream csv(dir / "masts.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "id,anchor,vertex,head_x,head_y,head_z,foot_x,foot_y,foot_z,length,load_down,load_sideways");
+  const double ground = input.V.col(2).minCoeff();
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<double> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(std::stod(x));
+    ASSERT_EQ(f.size(), 12u) << line;
+    const auto& a = j["anchors"][static_cast<int>(f[1])];
+    EXPECT_EQ(a["kind"], "mast");
+    EXPECT_NEAR(f[3], a["position"][0].get<double>(), 1e-9);
+    EXPECT_NEAR(f[5], a["position"][2].get<double>(), 1e-9);
+    EXPECT_NEAR(std::abs(f[3]), 3.0, 0.3);  // under a peak
+    EXPECT_EQ(f[6], f[3]);
+    EXPECT_EQ(f[7], f[4]);
+    EXPECT_NEAR(f[8], ground, 1e-9);
+    EXPECT_NEAR(f[9], f[5] - ground, 1e-9);
+    EXPECT_GT(f[10], 0.0) << "the membrane pulls the mast head down";
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
+  EXPECT_EQ(run_velum("design --example two_peak --masts some -o x", scratch()).code, 2);
+  EXPECT_EQ(run_velum("membrane --example two_peak --masts -2 -o x", scratch()).code, 2);
 }
 
 TEST(Design, BoundaryOptionErrors) {

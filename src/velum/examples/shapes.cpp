@@ -110,6 +110,7 @@ constexpr ExampleInfo kExamples[] = {
     {"sail4", "four-point sail: two high and two low corners, edges curved inward", 32},
     {"cone", "tent with a raised centre ring: a log-profile cone over an annulus", 16},
     {"mast_tent", "four-point conical tent on a mast: a scalloped rim, low at the corners, around a small head ring", 16},
+    {"two_peak", "tent with two peaks over a 12 x 7 rectangle (a mast under each: velum design --masts auto)", 32},
     {"dome", "spherical cap over a disk (synclastic: needs interior anchors)", 20},
     {"vault", "barrel vault: a half cylinder over a rectangle (developable)", 32},
     {"wave", "corrugated canopy: three waves across a rectangle", 40},
@@ -194,6 +195,24 @@ TriMesh make_example(std::string_view name, int resolution) {
       const double r = r_rim * std::pow(r0 / r_rim, v);
       return Vec3(r * std::cos(t), r * std::sin(t), z_rim + (H - z_rim) * v);
     }, true);
+  }
+  if (name == "two_peak") {
+    // Two point-supported peaks at (+-3, 0): the height is a sum of two
+    // logarithms, the profile an isotropic membrane takes around a point
+    // support (harmonic away from the peaks, rounded within 0.3 m of them),
+    // over a 12 x 7 rectangle; 0.3 m at the lowest corner, peaks ~2.4 m.
+    const double a = 0.7, rc = 0.3, W = 12.0, D = 7.0;
+    auto height = [=](double x, double y) {
+      double z = 0;
+      for (const double px : {-W / 4, W / 4}) z += a * std::log(W / std::sqrt((x - px) * (x - px) + y * y + rc * rc));
+      return z;
+    };
+    const double z_corner = height(W / 2, D / 2);
+    const int ny = std::max(2, static_cast<int>(std::lround(n * D / W)));
+    return param_grid(n, ny, [=](double u, double v) {
+      const double x = W * (u - 0.5), y = D * (v - 0.5);
+      return Vec3(x, y, height(x, y) - z_corner + 0.3);
+    });
   }
   if (name == "dome") {
     // Spherical cap of radius 6 over a disk of radius 4 (rise ~1.53).

@@ -108,9 +108,51 @@ const char* anchor_kind_name(AnchorKind k) {
   switch (k) {
     case AnchorKind::Fixed: return "ground";
     case AnchorKind::Edge: return "edge";
+    case AnchorKind::Mast: return "mast";
     case AnchorKind::Free: break;
   }
   return "free";
+}
+
+std::vector<int> mast_candidates(const TriMesh& mesh, const Topology& topo, double radius, double prominence,
+                                 int max_count) {
+  if (!(radius > 0) || !(prominence >= 0))
+    throw InvalidInputError("mast_candidates: radius " + std::to_string(radius) + " must be > 0 and prominence " +
+                            std::to_string(prominence) + " >= 0");
+  const int nv = mesh.num_vertices();
+  const double diag = bbox_diagonal(mesh.V), r = radius * diag, r2 = r * r;
+  std::vector<int> boundary;
+  for (int v = 0; v < nv; ++v)
+    if (topo.boundary_vertex[v] && !topo.neighbors(v).empty()) boundary.push_back(v);
+  std::vector<int> peaks;  // discrete local maxima first: few vertices to check against all
+  for (int v = 0; v < nv; ++v) {
+    if (topo.boundary_vertex[v] || topo.neighbors(v).empty()) continue;
+    bool top = true;
+    for (int u : topo.neighbors(v)) top &= mesh.V(v, 2) >= mesh.V(u, 2);
+    if (top) peaks.push_back(v);
+  }
+  std::sort(peaks.begin(), peaks.end(), [&](int a, int b) {
+    return mesh.V(a, 2) != mesh.V(b, 2) ? mesh.V(a, 2) > mesh.V(b, 2) : a < b;
+  });
+  std::vector<int> out;
+  for (int v : peaks) {
+    if (max_count >= 0 && static_cast<int>(out.size()) >= max_count) break;
+    const Eigen::RowVector3d p = mesh.V.row(v);
+    bool ok = true;
+    for (int b : boundary) ok &= (mesh.V.row(b) - p).squaredNorm() >= 0.25 * r2;
+    for (int w : out) ok &= (mesh.V.row(w) - p).squaredNorm() > r2;  // one mast per plateau
+    double sum = 0;
+    int n = 0;
+    for (int u = 0; u < nv && ok; ++u) {
+      const double d2 = (mesh.V.row(u) - p).squaredNorm();
+      if (d2 > r2) continue;
+      if (mesh.V(u, 2) > p.z()) ok = false;
+      if (d2 > 0.25 * r2) sum += mesh.V(u, 2), ++n;
+    }
+    if (!ok || n == 0 || p.z() - sum / n < prominence * diag) continue;
+    out.push_back(v);
+  }
+  return out;
 }
 
 std::vector<int> ground_vertices(const TriMesh& mesh, const Topology& topo, const MembraneOptions& options) {

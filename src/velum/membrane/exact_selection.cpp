@@ -723,7 +723,7 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
       from.initial_anchors.clear();
       from.required_anchors.clear();
       for (const Anchor& a : res.anchors)
-        if (a.kind == AnchorKind::Free) from.required_anchors.push_back(a.vertex);
+        if (is_selected(a.kind)) from.required_anchors.push_back(a.vertex);
       MembraneResult traded = select_fast(rp, from);
       if (traded.feasible) res = std::move(traded);
     }
@@ -743,7 +743,7 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
 std::vector<char> selection_of(const ReducedProblem& rp, const MembraneResult& res) {
   std::vector<char> sel(rp.num_c(), 0);
   for (const Anchor& a : res.anchors)
-    if (a.kind == AnchorKind::Free) {
+    if (is_selected(a.kind)) {
       const auto it = std::lower_bound(rp.cand.begin(), rp.cand.end(), a.vertex);
       if (it != rp.cand.end() && *it == a.vertex) sel[it - rp.cand.begin()] = 1;
     }

@@ -88,6 +88,10 @@ struct MembraneOptions {
   /// which any membrane model collapses onto their chord otherwise); those
   /// that are not free candidates are ignored. Never pruned or swapped.
   std::vector<int> required_anchors = {};
+  /// Interior vertices a mast may hold (mast_candidates, e.g. the peaks of
+  /// the target): candidates like the others in both solvers, and the
+  /// chosen ones are anchors of kind Mast. Construction-level.
+  std::vector<int> masts = {};
   /// Cap on subset evaluations (deterministic stop).
   int max_evaluations = 20000;
   /// Mirror symmetry of the target (null or empty = none): the candidates
@@ -118,9 +122,12 @@ enum class AnchorKind {
   Fixed,  ///< on the ground (MembraneOptions::ground): held at its target
   Free,   ///< a selected candidate: a point anchor at its equilibrium position
   Edge,   ///< a vertex of a rigid edge or mast ring (LoopSupport::Fixed): held at its target, not counted as an anchor
+  Mast,   ///< a selected mast candidate (MembraneOptions::masts): a point anchor held by a mast from below
 };
 
-/// "ground", "free" or "edge" (anchors.csv, design.json).
+/// True for the anchors a solver selected (Free and Mast), false for the held ones.
+inline bool is_selected(AnchorKind k) { return k == AnchorKind::Free || k == AnchorKind::Mast; }
+/// "ground", "free", "edge" or "mast" (anchors.csv, design.json).
 const char* anchor_kind_name(AnchorKind k);
 
 struct Anchor {
@@ -170,6 +177,12 @@ struct MembraneResult {
   }
   /// Vertices held by rigid edges and mast rings (kind Edge).
   int num_edge_held() const { return static_cast<int>(anchors.size()) - num_anchors(); }
+  /// Anchors held by masts (kind Mast; counted in num_anchors too).
+  int num_masts() const {
+    int n = 0;
+    for (const Anchor& a : anchors) n += a.kind == AnchorKind::Mast;
+    return n;
+  }
 };
 
 /// Anchor candidates of a layout: patch corners (layout.corner_vertex and
@@ -179,6 +192,15 @@ struct MembraneResult {
 /// vertex id). Sorted vertex ids. Uses options.anchor_spacing only.
 std::vector<int> anchor_candidates(const TriMesh& mesh, const Topology& topo, const Layout& layout,
                                    const MembraneOptions& options = {});
+
+/// Mast candidates: the interior vertices that are the highest (z) within
+/// `radius` (Euclidean, fraction of the bbox diagonal) and stand at least
+/// `prominence` (fraction of the diagonal) above the mean height of the
+/// vertices between radius/2 and radius from them, highest first; at most
+/// max_count of them (< 0: all). Vertices within radius/2 of the mesh
+/// boundary are not candidates (an anchor there is a boundary anchor).
+std::vector<int> mast_candidates(const TriMesh& mesh, const Topology& topo, double radius = 0.1,
+                                 double prominence = 0.01, int max_count = -1);
 
 /// Ground vertices for options.ground (sorted ids; empty for None or a closed mesh).
 std::vector<int> ground_vertices(const TriMesh& mesh, const Topology& topo, const MembraneOptions& options = {});

@@ -23,6 +23,7 @@ struct ReducedProblem {
 
   std::vector<int> ground;         ///< G: fixed anchors (ground, Fixed loops, isolated vertices), sorted
   std::vector<char> on_fixed_loop; ///< #V: 1 for the vertices of Fixed loops (in G; anchors of kind Edge)
+  std::vector<char> is_mast;       ///< #V: 1 for the mast candidates (in C; chosen ones are of kind Mast)
   /// Anchors of G that count as point anchors (G minus the Fixed loops).
   int num_point_ground() const {
     int n = 0;

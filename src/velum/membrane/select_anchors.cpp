@@ -168,7 +168,8 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
     if (sel[c]) {
       const int v = rp.cand[c];
       is_anchor[v] = 1;
-      res.anchors.push_back({v, res.positions.row(v).transpose(), AnchorKind::Free, Vec3::Zero()});
+      res.anchors.push_back(
+          {v, res.positions.row(v).transpose(), rp.is_mast[v] ? AnchorKind::Mast : AnchorKind::Free, Vec3::Zero()});
     }
   for (auto& a : res.anchors) a.force = membrane_force(rp.model, res.positions, a.vertex);
   res.residual = equilibrium_residual(rp.model, X, is_anchor, rp.mean_edge);
@@ -673,6 +674,12 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
   rp.ground = ground_vertices(target, topo, options);
   rp.on_fixed_loop.assign(nv, 0);
   for (int v : fixed_loop_vertices(topo, options.model)) rp.on_fixed_loop[v] = 1;
+  rp.is_mast.assign(nv, 0);
+  for (int v : options.masts) {
+    if (v < 0 || v >= nv) throw InvalidInputError("MembraneSolver: mast candidate " + std::to_string(v) + " is out of range");
+    rp.is_mast[v] = 1;
+    candidates.push_back(v);
+  }
   std::vector<char> role(nv, 0);  // 1 ground, 2 candidate
   for (int v : rp.ground) role[v] = 1;
   for (int v = 0; v < nv; ++v)
@@ -697,6 +704,9 @@ void build_reduced(detail::ReducedProblem& rp, const TriMesh& target, const Topo
       if (v < 0 || v >= nv) continue;  // reported below
       for (const auto& g : options.symmetry->elements) candidates.push_back(g.vertex[v]);
     }
+    for (int v = 0; v < nv; ++v)  // the mirror image of a mast is a mast
+      if (rp.is_mast[v])
+        for (const int w : options.symmetry->vertex_orbit(v)) rp.is_mast[w] = 1;
   }
   std::sort(candidates.begin(), candidates.end());
   candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());

@@ -39,6 +39,7 @@ void validate(const DesignParams& p) {
   if (!(p.anchor_spacing > 0 && p.anchor_spacing < 1)) bad("anchor_spacing must be in (0, 1)");
   if (p.num_seeds < 1 || p.num_seeds > 100000) bad("num_seeds must be in [1, 100000]");
   if (p.max_paths < 0) bad("max_paths must be >= 0");
+  if (p.max_masts < -1) bad("max_masts must be -1 (every peak), 0 (none) or a count");
   if (p.voronoi_regions < 0 || p.voronoi_regions > 10000) bad("voronoi_regions must be in [0, 10000]");
   if (!(p.time_limit_s > 0)) bad("time_limit_s must be > 0");
   if (p.finalize_steps < 0 || p.finalize_steps > 30) bad("finalize_steps must be in [0, 30]");
@@ -65,8 +66,7 @@ struct Context {
   TriMesh work;        // normalized working mesh
   Topology topo;
   std::vector<DesignStep> history;
-  double cable_ratio_n = 0;  // cable tension / prestress, normalized units (EdgeModel::Cable)
-  std::vector<LoopSupport> loops = {};  // supports of the working mesh's boundary loops
+  BoundaryConditions bc = {};  // ground, cables, loop supports and masts of the working mesh
   // Warm start of the anchor selection: the anchors of the last evaluation
   // whose anchor problem was feasible (successive layouts share most of them).
   std::vector<int> warm_anchors = {};
@@ -93,7 +93,7 @@ struct Context {
     if (!ev.membrane_feasible) return;
     warm_anchors.clear();
     for (const auto& a : ev.membrane.anchors)
-      if (a.kind == AnchorKind::Free) warm_anchors.push_back(a.vertex);
+      if (is_selected(a.kind)) warm_anchors.push_back(a.vertex);
     if (ev.developed && params.warm_develop) warm_relaxation = ev.develop.V - ev.membrane.positions;
   }
 
@@ -111,8 +111,7 @@ struct Context {
 // be solved): its patches beyond the bound are unsolved, the others count as
 // solved for the refinement mask, and ev.developed stays false.
 Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layout& layout,
-                           const MembraneSolver* solver_in, double delta, double ground_height_n,
-                           bool develop_if_infeasible = false) {
+                           const MembraneSolver* solver_in, double delta, bool develop_if_infeasible = false) {
   const auto t0 = Clock::now();
   const DesignParams& p = ctx.params;
   Evaluation ev;
@@ -131,7 +130,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  MembraneOptions mo = membrane_options(p, delta, ground_height_n, ctx.cable_ratio_n, ctx.loops, ctx.symmetry);
+  MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
   mo.required_anchors = ctx.ear_tips;
   std::optional<MembraneSolver> own;
@@ -199,8 +198,8 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
 
 // The layout currently held by ps, against its (smoothed) target positions.
 Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const MembraneSolver* solver_in, double delta,
-                           double ground_height_n, bool develop_if_infeasible = false) {
-  return evaluate_layout(ctx, ps.smoothed_mesh(), ps.layout(), solver_in, delta, ground_height_n,
+                           bool develop_if_infeasible = false) {
+  return evaluate_layout(ctx, ps.smoothed_mesh(), ps.layout(), solver_in, delta,
                          develop_if_infeasible);
 }
 
@@ -316,7 +315,7 @@ struct RefineOutcome {
 // Paths until the layout is topologically valid, then one insertion through
 // the unsolved patches per evaluation until all are solved (or the caps).
 // On failure ps is put back to the best evaluation's layout, developed.
-RefineOutcome refine_layout(Context& ctx, PathSystem& ps, double ground_height_n) {
+RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
   RefineOutcome out;
   std::optional<Evaluation>& best = out.best;
   std::string& failure = out.failure;
@@ -340,7 +339,7 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps, double ground_height_n
               " paths (" + std::to_string(ps.num_paths()) + " inserted)";
   } else {
     for (;;) {
-      Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n);
+      Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max);
       log_step(ctx, "refine", ps, &ev, true);
       ctx.remember(ev);
       const bool solved = ev.all_solved;
@@ -387,14 +386,14 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps, double ground_height_n
     // invalid design still shows its patterns.
     while (ps.num_paths() > best_paths) ps.remove_path(ps.num_paths() - 1);
     if (!best->developed && ps.layout().valid)
-      best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n, true);
+      best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, true);
   }
   return out;
 }
 
 // Removes paths (with their mirror images) in reverse order of insertion
 // while the design stays valid; best follows the accepted removals.
-void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best, double ground_height_n) {
+void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best) {
     // Orbits (a path and its mirror images) in reverse order of insertion.
     std::vector<int> orbits;
     for (int i = ps.num_paths() - 1; i >= 0; --i)
@@ -406,7 +405,7 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
       const std::vector<TracedPath> saved = ps.remove_orbit(i);
       bool keep_removed = false;
       if (ps.layout().valid) {
-        Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n);
+        Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max);
         keep_removed = ev.all_solved;
         log_step(ctx, "simplify", ps, &ev, keep_removed);
         if (keep_removed) {
@@ -419,22 +418,22 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
       if (!keep_removed) ps.insert_orbit(saved);
     }
     if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
-      best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, ground_height_n, true);
+      best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, true);
 }
 
 // Shrinks delta_max by bisection on [delta_max / 2, delta_max] while the
 // design stays valid; best follows the accepted steps.
-void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best, double ground_height_n) {
+void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best) {
     const MembraneSolver solver = ctx.solver(
         ps.smoothed_mesh(), ps.layout(),
-        membrane_options(ctx.params, ctx.params.delta_max, ground_height_n, ctx.cable_ratio_n, ctx.loops));
+        membrane_options(ctx.params, ctx.params.delta_max, ctx.bc));
     // Bisection on [delta_max / 2, delta_max]: a layout refined for
     // delta_max rarely holds at much less, and every step that holds costs
     // a developability loop.
     double lo = 0.5 * ctx.params.delta_max, hi = ctx.params.delta_max;
     for (int step = 0; step < ctx.params.finalize_steps && !ctx.out_of_time(); ++step) {
       const double mid = 0.5 * (lo + hi);
-      Evaluation ev = evaluate_layout(ctx, ps, &solver, mid, ground_height_n);
+      Evaluation ev = evaluate_layout(ctx, ps, &solver, mid);
       const bool ok = ev.all_solved;
       log_step(ctx, "finalize", ps, &ev, ok);
       if (ok) {
@@ -457,16 +456,14 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   const TriMesh& input_n = prep.input_n;
   const double diag = prep.diag;
   const Eigen::RowVector3d centre = prep.centre;
-  const double ground_height_n = prep.height_to_normalized(params.ground_height);
   ctx.work = prep.work;
   ctx.topo = prep.topo;
-  ctx.loops = prep.loops;
+  ctx.bc = boundary_conditions(prep, params);
   result.boundary_loops = prep.input_loops;
   for (BoundaryLoop& b : result.boundary_loops) b.length *= diag;
-  ctx.cable_ratio_n = design_cable_ratio(prep, params);
   ctx.ear_tips = ear_tips(ctx.work, ctx.topo);
   ctx.symmetry = prep.symmetry;
-  result.summary.cable_tension = ctx.cable_ratio_n * diag * params.prestress;
+  result.summary.cable_tension = ctx.bc.cable_ratio_n * diag * params.prestress;
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
   result.working_mesh_reason = prep.working_reason;
@@ -502,7 +499,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     final_vertices = ctx.work.V;
     result.timings.candidates = seconds_since(t);
     t = Clock::now();
-    best = evaluate_layout(ctx, ctx.work, final_layout, nullptr, params.delta_max, ground_height_n, true);
+    best = evaluate_layout(ctx, ctx.work, final_layout, nullptr, params.delta_max, true);
     result.timings.refine = seconds_since(t);
     solved = best->all_solved;
     if (!final_layout.valid) failure = "the Voronoi layout has patches that are not disks";
@@ -518,7 +515,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
     // --- refinement: topology first, then the geometric verdict
     t = Clock::now();
-    RefineOutcome refined = refine_layout(ctx, ps, ground_height_n);
+    RefineOutcome refined = refine_layout(ctx, ps);
     best = std::move(refined.best);
     failure = std::move(refined.failure);
     inserted_total = refined.inserted;
@@ -529,12 +526,12 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
     // --- simplification: remove paths in reverse insertion order while valid
     t = Clock::now();
-    if (solved && params.simplify) simplify_layout(ctx, ps, best, ground_height_n);
+    if (solved && params.simplify) simplify_layout(ctx, ps, best);
     result.timings.simplify = seconds_since(t);
 
     // --- finalization: shrink delta_max by bisection while the design stays valid
     t = Clock::now();
-    if (solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, best, ground_height_n);
+    if (solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, best);
     result.timings.finalize = seconds_since(t);
     final_vertices = ps.vertices();
     final_layout = ps.layout();
@@ -543,7 +540,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
 
   // --- how far the anchor count can be from the best for this layout
   if (params.bound_checks > 0 && best && best->membrane_feasible && final_layout.valid) {
-    MembraneOptions mo = membrane_options(params, best->delta, ground_height_n, ctx.cable_ratio_n, ctx.loops, ctx.symmetry);
+    MembraneOptions mo = membrane_options(params, best->delta, ctx.bc, ctx.symmetry);
     mo.bound_checks = params.bound_checks;
     const MembraneSolver solver = ctx.solver(TriMesh{final_vertices, ctx.work.F}, final_layout, mo);
     const MembraneStats st = solver.bound(best->membrane, mo);
@@ -574,7 +571,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     {
       std::vector<int> anchor_ids;
       for (const auto& a : ev.membrane.anchors) anchor_ids.push_back(a.vertex);
-      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n, ctx.loops);
+      const MembraneOptions mo = membrane_options(params, ev.delta, ctx.bc);
       result.cables = cable_spans(TriMesh{final_vertices, ctx.work.F}, ctx.topo, mo.model, anchor_ids, ev.develop.V);
       for (auto& c : result.cables) {
         c.length *= diag;
@@ -590,7 +587,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.summary.equilibrium_residual = ev.membrane.residual;
     {
       // The same equations on the surface we export (after developability).
-      const MembraneOptions mo = membrane_options(params, ev.delta, ground_height_n, ctx.cable_ratio_n, ctx.loops);
+      const MembraneOptions mo = membrane_options(params, ev.delta, ctx.bc);
       const TriMesh tn{final_vertices, ctx.work.F};
       const MembraneModel model = build_membrane_model(tn, ctx.topo, mo.model);
       std::vector<char> is_anchor(tn.num_vertices(), 0);
@@ -623,6 +620,9 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   result.summary.anchors = 0;
   for (const Anchor& a : result.anchors) result.summary.anchors += a.kind != AnchorKind::Edge;
   result.summary.edge_vertices = static_cast<int>(result.anchors.size()) - result.summary.anchors;
+  result.summary.masts = 0;
+  for (const Anchor& a : result.anchors) result.summary.masts += a.kind == AnchorKind::Mast;
+  result.ground_z = params.ground == GroundMode::Height ? params.ground_height : input.V.col(2).minCoeff();
   result.summary.seam_length = result.layout.seam_length / diag;
   result.summary.paths_final = static_cast<int>(result.paths.size());
   result.valid = solved && result.summary.all_patches_valid &&

@@ -57,6 +57,10 @@ struct DesignParams {
   /// Per boundary loop: free, cable (as edges says by default) or fixed (a
   /// rigid edge or mast ring, every vertex held); see boundary.hpp.
   BoundarySpec boundary;
+  /// Mast candidates at the peaks of the surface (mast_candidates in
+  /// membrane.hpp): -1 every peak, 0 none, N the N highest. The anchor
+  /// solver picks among them like any other candidate.
+  int max_masts = -1;
   /// Cable tension in force units (prestress x input length units, e.g. kN
   /// with kN/m and metres). 0 = fitted to the target: the tension whose
   /// circular arcs between anchors (radius T / prestress) match the mean
@@ -148,6 +152,7 @@ struct DesignSummary {
   int patches = 0;
   int anchors = 0;         ///< point anchors: ground and selected (not the vertices of rigid edges)
   int edge_vertices = 0;   ///< vertices held by rigid edges and mast rings (LoopSupport::Fixed)
+  int masts = 0;           ///< anchors held by masts (AnchorKind::Mast; counted in anchors)
   double avg_error_pct = 0, max_error_pct = 0;        ///< two-sided, membrane vs input
   double avg_distortion_pct = 0, max_distortion_pct = 0;
   /// The delta_max the final layout was evaluated with (the finalization may
@@ -204,6 +209,9 @@ struct DesignResult {
   std::vector<Anchor> anchors;        ///< positions in input units
   std::vector<CableSpan> cables;      ///< edge cable spans between anchors (EdgeModel::Cable), input units
   std::vector<BoundaryLoop> boundary_loops;  ///< the input's loops and their supports (length in input units)
+  /// Height of the ground the masts stand on: params.ground_height with
+  /// GroundMode::Height, else the lowest point of the input.
+  double ground_z = 0;
   std::vector<PatchVerdict> patch_verdicts;
   DesignSummary summary;
   DesignTimings timings;

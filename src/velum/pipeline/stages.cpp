@@ -172,6 +172,7 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
     for (const BoundaryLoop& b : s.input_loops) supports.push_back(b.support);
     s.loops = transfer_loop_supports(s.input_n, input_topo, supports, s.work, s.topo);
   }
+  if (params.max_masts != 0) s.masts = mast_candidates(s.work, s.topo, 0.1, 0.01, params.max_masts);
   if (progress)
     progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
                                 (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
@@ -213,13 +214,18 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
   return inserted;
 }
 
-MembraneOptions membrane_options(const DesignParams& p, double delta, double ground_height_n, double cable_ratio_n,
-                                 const std::vector<LoopSupport>& loops, std::shared_ptr<const SymmetryGroup> symmetry) {
+BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params) {
+  return {s.height_to_normalized(params.ground_height), design_cable_ratio(s, params), s.loops, s.masts};
+}
+
+MembraneOptions membrane_options(const DesignParams& p, double delta, const BoundaryConditions& bc,
+                                 std::shared_ptr<const SymmetryGroup> symmetry) {
   MembraneOptions o;
   o.symmetry = std::move(symmetry);
   o.model.edges = p.edges;
-  o.model.loops = loops;
-  o.model.cable_tension = cable_ratio_n;
+  o.model.loops = bc.loops;
+  o.model.cable_tension = bc.cable_ratio_n;
+  o.masts = bc.masts;
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;
   o.solver = p.anchor_solver;
@@ -227,7 +233,7 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, double gro
   // commands set bound_checks there), not for every layout tried.
   o.anchor_spacing = p.anchor_spacing;
   o.ground = p.ground;
-  o.ground_height = ground_height_n;
+  o.ground_height = bc.ground_height_n;
   // Determinism: the selection stops by its evaluation cap; the clock is a
   // last resort far beyond what the cap takes.
   o.time_limit_s = std::max(30.0, p.time_limit_s);

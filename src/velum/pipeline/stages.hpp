@@ -38,6 +38,8 @@ struct PreparedSurface {
   /// those supports carried to the loops of work (prep.topo).
   std::vector<BoundaryLoop> input_loops;
   std::vector<LoopSupport> loops;
+  /// Mast candidates on work (params.masts: the peaks of the working mesh).
+  std::vector<int> masts;
 
   /// Normalized positions back to input units.
   Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }
@@ -77,11 +79,19 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
 /// no candidate is left or params.max_paths is reached.
 int insert_paths(PathSystem& ps, int extra, const DesignParams& params);
 
-/// Membrane options of a design at the given delta (fraction), ground height
-/// and cable tension over prestress (both normalized: diagonal 1), with the
-/// supports of the working mesh's boundary loops (PreparedSurface::loops).
-MembraneOptions membrane_options(const DesignParams& params, double delta, double ground_height_n,
-                                 double cable_ratio_n, const std::vector<LoopSupport>& loops,
+/// How a design's working mesh is held besides the selected anchors, in
+/// normalized units (diagonal 1): what membrane_options needs of the
+/// prepared surface.
+struct BoundaryConditions {
+  double ground_height_n = 0;      ///< params.ground_height, normalized (GroundMode::Height)
+  double cable_ratio_n = 0;        ///< cable tension / prestress (design_cable_ratio)
+  std::vector<LoopSupport> loops;  ///< per loop of the working mesh (PreparedSurface::loops)
+  std::vector<int> masts;          ///< mast candidates (PreparedSurface::masts)
+};
+BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params);
+
+/// Membrane options of a design at the given delta (fraction).
+MembraneOptions membrane_options(const DesignParams& params, double delta, const BoundaryConditions& bc,
                                  std::shared_ptr<const SymmetryGroup> symmetry = {});
 
 /// The cable tension over prestress (a length, mesh units) whose circular

@@ -158,6 +158,7 @@ json summary_json(const DesignSummary& s) {
       {"patches", s.patches},
       {"anchors", s.anchors},
       {"edge_vertices", s.edge_vertices},
+      {"masts", s.masts},
       {"avg_error_pct", s.avg_error_pct},
       {"max_error_pct", s.max_error_pct},
       {"avg_distortion_pct", s.avg_distortion_pct},
@@ -330,6 +331,25 @@ void write_design_files(const std::string& dir, const DesignResult& r, const jso
     ObjWriteOptions eo;
     eo.lines = &lines;
     write_obj(dir + "/edges.obj", TriMesh{r.membrane.V, Eigen::MatrixX3i(0, 3)}, eo);
+  }
+  // masts.csv: the anchors held by masts, head at the anchor, foot straight
+  // below on the ground; the load the membrane puts on the head (down and
+  // sideways, the latter for the guys), in the units of anchors.csv.
+  if (r.summary.masts > 0) {
+    const std::string path = dir + "/masts.csv";
+    std::ofstream out(path);
+    out << "id,anchor,vertex,head_x,head_y,head_z,foot_x,foot_y,foot_z,length,load_down,load_sideways\n"
+        << std::setprecision(10);
+    int id = 0;
+    for (size_t i = 0; i < r.anchors.size(); ++i) {
+      const Anchor& a = r.anchors[i];
+      if (a.kind != AnchorKind::Mast) continue;
+      const Vec3& h = a.position;
+      out << id++ << "," << i << "," << a.vertex << "," << h.x() << "," << h.y() << "," << h.z() << "," << h.x()
+          << "," << h.y() << "," << r.ground_z << "," << h.z() - r.ground_z << "," << -a.force.z() << ","
+          << a.force.head<2>().norm() << "\n";
+    }
+    check(out, path);
   }
   // anchors.csv; cable_tension: the largest tension of the edge cables ending at the anchor (empty: none).
   {

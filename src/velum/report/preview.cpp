@@ -214,6 +214,7 @@ struct Scene {
   double seam_width = 2.0;                   ///< pixels at height 800
   std::uint32_t seam_color = 0x1E1E1E;
   const std::vector<Anchor>* anchors = nullptr;
+  double mast_foot_z = 0;                    ///< masts (AnchorKind::Mast) drawn down to this height
   const PreviewSupports* supports = nullptr;
   /// Mirror planes, each as its section with the mesh's bounding box (drawn dashed, never hidden).
   std::vector<std::vector<Vec3>> mirror_planes;
@@ -335,6 +336,24 @@ void overlay_scene(cairo_t* cr, const Raster& raster, const View& view, const Sc
     for (const Anchor& a : *s.anchors) {
       const Vec3 p = view.project(a.position);
       const bool visible = p.z() + tol >= raster.depth_at(p.x(), p.y());
+      if (a.kind == AnchorKind::Mast) {  // a mast: a line down to its foot, a triangle at the head
+        const Vec3 foot = view.project(Vec3(a.position.x(), a.position.y(), s.mast_foot_z));
+        set_source(cr, 0x6E4B1F);
+        cairo_set_line_width(cr, 3.0 * unit);
+        cairo_move_to(cr, foot.x(), foot.y());
+        cairo_line_to(cr, p.x(), p.y());
+        cairo_stroke(cr);
+        cairo_move_to(cr, p.x(), p.y() - 1.3 * rad);
+        cairo_line_to(cr, p.x() + 1.2 * rad, p.y() + 0.8 * rad);
+        cairo_line_to(cr, p.x() - 1.2 * rad, p.y() + 0.8 * rad);
+        cairo_close_path(cr);
+        set_source(cr, 0x6E4B1F);
+        cairo_fill_preserve(cr);
+        set_source(cr, 0xFFFFFF);
+        cairo_set_line_width(cr, 1.5 * unit);
+        cairo_stroke(cr);
+        continue;
+      }
       if (a.kind == AnchorKind::Edge) {  // a rigid edge or mast ring: a row of small blue dots
         cairo_arc(cr, p.x(), p.y(), 0.45 * rad, 0, 2 * kPi);
         set_source(cr, 0x1F4E9A, visible ? 1.0 : 0.45);
@@ -497,7 +516,10 @@ RgbImage render_scene(const Scene& s, const PreviewOptions& o, const std::string
   pts.reserve(s.mesh->num_vertices() + 16);
   for (int v = 0; v < s.mesh->num_vertices(); ++v) pts.push_back(s.mesh->vertex(v));
   if (s.anchors)
-    for (const Anchor& a : *s.anchors) pts.push_back(a.position);
+    for (const Anchor& a : *s.anchors) {
+      pts.push_back(a.position);
+      if (a.kind == AnchorKind::Mast) pts.emplace_back(a.position.x(), a.position.y(), s.mast_foot_z);
+    }
   if (s.supports)
     for (const auto* segs : {&s.supports->poles, &s.supports->ropes})
       for (const auto& seg : *segs) pts.push_back(seg[0]), pts.push_back(seg[1]);
@@ -849,6 +871,7 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   s.seams = seam_pairs(r, t);
   s.boundary = boundary_pairs(t);
   s.anchors = &r.anchors;
+  s.mast_foot_z = r.ground_z;
   s.supports = &supports;
   for (const SymmetryPlane& pl : r.symmetry.planes) s.mirror_planes.push_back(plane_section(r.membrane, pl));
   const int np = count_patches(r);
@@ -856,6 +879,7 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   for (const Anchor& a : r.anchors) fixed += a.kind == AnchorKind::Fixed, edge += a.kind == AnchorKind::Edge;
   const int point_anchors = static_cast<int>(r.anchors.size()) - edge;
   std::string title = "layout: " + plural(np, "patch") + ", " + plural(point_anchors, "anchor");
+  if (r.summary.masts > 0) title += " (" + plural(r.summary.masts, "mast") + ")";
   if (edge > 0) title += ", " + std::to_string(edge) + " held by rigid edges";
   if (!r.symmetry.planes.empty())
     title += ", " + plural(static_cast<int>(r.symmetry.planes.size()), "mirror plane") + " (dashed), " +

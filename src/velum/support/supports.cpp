@@ -36,6 +36,7 @@ const char* support_kind_name(SupportKind k) {
     case SupportKind::Ground: return "ground";
     case SupportKind::Pillar: return "pillar";
     case SupportKind::Edge: return "edge";
+    case SupportKind::Mast: return "mast";
   }
   return "?";
 }
@@ -361,8 +362,8 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     s.force = o.prestress * anchors[i].force;
     const bool on_ground = anchors[i].kind == AnchorKind::Fixed ||
                            std::abs(s.position.z() - ground) <= o.ground_tolerance * diag;
-    if (anchors[i].kind == AnchorKind::Edge) {
-      s.kind = SupportKind::Edge;
+    if (anchors[i].kind == AnchorKind::Edge || anchors[i].kind == AnchorKind::Mast) {
+      s.kind = anchors[i].kind == AnchorKind::Edge ? SupportKind::Edge : SupportKind::Mast;
     } else if (on_ground) {
       s.kind = SupportKind::Ground;
       s.on_ground = true;

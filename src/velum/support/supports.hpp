@@ -50,9 +50,10 @@ enum class SupportKind {
            ///< straight up: a vertical post from the ground below carries it (typically an interior
            ///< anchor with no pole above it)
   Edge,    ///< a vertex of a rigid edge or mast ring (AnchorKind::Edge): the edge's structure carries it
+  Mast,    ///< a mast head (AnchorKind::Mast): the mast (and its guys) carry it
 };
 
-/// Name of a kind: "rope", "ground", "pillar", "edge".
+/// Name of a kind: "rope", "ground", "pillar", "edge", "mast".
 const char* support_kind_name(SupportKind k);
 
 /// Scale s of the forces in the objective, so that lambda is dimensionless.
