@@ -152,7 +152,12 @@ TEST(ReportHtml, ViewerDataMatchesTheDesign) {
   ASSERT_EQ(d["face_patch"].size(), nf);
   EXPECT_EQ(d["patch_colors"].size(), size_t(r.summary.patches));
   EXPECT_EQ(d["anchor_positions"].size(), 3 * r.anchors.size());
-  EXPECT_EQ(d["anchor_fixed"].size(), r.anchors.size());
+  ASSERT_EQ(d["anchor_kind"].size(), r.anchors.size());
+  for (size_t i = 0; i < r.anchors.size(); ++i)
+    EXPECT_EQ(d["anchor_kind"][i].get<int>(), r.anchors[i].kind == AnchorKind::Fixed ? 1
+                                               : r.anchors[i].kind == AnchorKind::Edge ? 2
+                                               : r.anchors[i].kind == AnchorKind::Mast ? 3
+                                                                                       : 0);
   ASSERT_EQ(d["vertex_error_pct"].size(), nv);
   ASSERT_EQ(d["face_stretch_pct"].size(), nf);
   // Coordinates come back to input units within the rounding (1e-5 of the diagonal).

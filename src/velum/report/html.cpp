@@ -129,10 +129,11 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
       }
     }
   }
-  json anchor_positions = json::array(), anchor_fixed = json::array();
+  // anchor_kind: 0 selected, 1 ground, 2 rigid-edge vertex, 3 mast (html_viewer.cpp draws each its way).
+  json anchor_positions = json::array(), anchor_kind = json::array();
   for (const Anchor& a : r.anchors) {
     coords(a.position, anchor_positions);
-    anchor_fixed.push_back(a.kind == AnchorKind::Free ? 0 : 1);
+    anchor_kind.push_back(a.kind == AnchorKind::Fixed ? 1 : a.kind == AnchorKind::Edge ? 2 : a.kind == AnchorKind::Mast ? 3 : 0);
   }
   json err = json::array(), stretch = json::array();
   const Eigen::VectorXd e = vertex_deviation_pct(r), d = face_stretch_pct(r);
@@ -162,7 +163,7 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
       {"seams", std::move(seams)},
       {"boundary", std::move(boundary)},
       {"anchor_positions", std::move(anchor_positions)},
-      {"anchor_fixed", std::move(anchor_fixed)},
+      {"anchor_kind", std::move(anchor_kind)},
       {"vertex_error_pct", std::move(err)},
       {"face_stretch_pct", std::move(stretch)},
       {"error_red_pct", options.error_red_pct},

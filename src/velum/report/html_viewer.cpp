@@ -259,9 +259,18 @@ const char* const kViewerJs = R"JS(
         var pz = b[0] * x + b[1] * y + b[2] * z;
         var ix = Math.round(px), iy = Math.round(py), vis = true;
         if (ix >= 0 && iy >= 0 && ix < W && iy < H) vis = pz + tol >= depth[iy * W + ix];
+        var kind = D.anchor_kind[a];
         ctx.beginPath();
-        if (D.anchor_fixed[a]) ctx.rect(px - rad, py - rad, 2 * rad, 2 * rad); else ctx.arc(px, py, rad, 0, 2 * Math.PI);
-        ctx.fillStyle = vis ? "#101010" : "rgba(255,255,255,0.7)";
+        if (kind === 2) {  // a vertex of a rigid edge or mast ring: a small blue dot
+          ctx.arc(px, py, 0.45 * rad, 0, 2 * Math.PI);
+          ctx.fillStyle = vis ? "#1f4e9a" : "rgba(31,78,154,0.45)";
+          ctx.fill();
+          continue;
+        }
+        if (kind === 1) ctx.rect(px - rad, py - rad, 2 * rad, 2 * rad);
+        else if (kind === 3) { ctx.moveTo(px, py - 1.3 * rad); ctx.lineTo(px + 1.2 * rad, py + 0.8 * rad); ctx.lineTo(px - 1.2 * rad, py + 0.8 * rad); ctx.closePath(); }
+        else ctx.arc(px, py, rad, 0, 2 * Math.PI);
+        ctx.fillStyle = vis ? (kind === 3 ? "#6e4b1f" : "#101010") : "rgba(255,255,255,0.7)";
         ctx.fill();
         ctx.lineWidth = 1.5 * dpr;
         ctx.strokeStyle = vis ? "#ffffff" : "#101010";

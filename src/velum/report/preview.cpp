@@ -917,13 +917,33 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
     cairo_arc(cr, x2 + 5 * unit, y2 - 4 * unit, 5 * unit, 0, 2 * kPi);
     set_source(cr, 0x101010);
     cairo_fill(cr);
-    text(cr, x2 + 16 * unit, y2, 12 * unit, "anchor (" + std::to_string(point_anchors - fixed) + ")");
+    text(cr, x2 + 16 * unit, y2, 12 * unit, "anchor (" + std::to_string(point_anchors - fixed - r.summary.masts) + ")");
     x2 += 130 * unit;
-    cairo_rectangle(cr, x2, y2 - 9 * unit, 10 * unit, 10 * unit);
-    set_source(cr, 0x101010);
-    cairo_fill(cr);
-    text(cr, x2 + 16 * unit, y2, 12 * unit, "ground anchor (" + std::to_string(fixed) + ")");
-    x2 += 190 * unit;
+    // Ground anchors always; masts and rigid edges when there are any.
+    if (fixed > 0 || (r.summary.masts == 0 && edge == 0)) {
+      cairo_rectangle(cr, x2, y2 - 9 * unit, 10 * unit, 10 * unit);
+      set_source(cr, 0x101010);
+      cairo_fill(cr);
+      text(cr, x2 + 16 * unit, y2, 12 * unit, "ground anchor (" + std::to_string(fixed) + ")");
+      x2 += 170 * unit;
+    }
+    if (r.summary.masts > 0) {
+      cairo_move_to(cr, x2 + 5 * unit, y2 - 11 * unit);
+      cairo_line_to(cr, x2 + 11 * unit, y2 + 1 * unit);
+      cairo_line_to(cr, x2 - 1 * unit, y2 + 1 * unit);
+      cairo_close_path(cr);
+      set_source(cr, 0x6E4B1F);
+      cairo_fill(cr);
+      text(cr, x2 + 16 * unit, y2, 12 * unit, "mast (" + std::to_string(r.summary.masts) + ")");
+      x2 += 100 * unit;
+    }
+    if (edge > 0) {
+      for (int k = 0; k < 3; ++k) cairo_arc(cr, x2 + (2 + 4 * k) * unit, y2 - 4 * unit, 2 * unit, 0, 2 * kPi);
+      set_source(cr, 0x1F4E9A);
+      cairo_fill(cr);
+      text(cr, x2 + 16 * unit, y2, 12 * unit, "rigid edge (" + std::to_string(edge) + " vertices)");
+      x2 += 190 * unit;
+    }
     text(cr, x2, y2, 12 * unit, "hollow = hidden behind the surface");
     x2 += 260 * unit;
     text(cr, x2, y2, 12 * unit,
