@@ -70,13 +70,14 @@ nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces) {
   for (const auto& p : pieces) {
     nlohmann::json uv = nlohmann::json::array();
     for (int i = 0; i < p.uv.rows(); ++i) uv.push_back({p.uv(i, 0), p.uv(i, 1)});
-    std::vector<int> corner(p.corner.begin(), p.corner.end());
+    std::vector<int> corner(p.corner.begin(), p.corner.end()), rigid(p.edge_rigid.begin(), p.edge_rigid.end());
     arr.push_back({{"id", p.id},
                    {"uv", uv},
                    {"boundary", p.boundary},
                    {"boundary_global", p.boundary_global},
                    {"edge_seam", p.edge_seam},
                    {"corner", corner},
+                   {"edge_rigid", rigid},
                    {"mirror_of", p.mirror_of},
                    {"mirrored", p.mirrored}});
   }
@@ -99,6 +100,8 @@ std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::s
       p.boundary_global = jp.at("boundary_global").get<std::vector<int>>();
       p.edge_seam = jp.at("edge_seam").get<std::vector<int>>();
       for (int c : jp.at("corner").get<std::vector<int>>()) p.corner.push_back(static_cast<char>(c != 0));
+      // Rigid edges (absent in older design folders: none).
+      for (int c : jp.value("edge_rigid", std::vector<int>{})) p.edge_rigid.push_back(static_cast<char>(c != 0));
       // Symmetry (absent in older design folders: every piece its own pattern).
       p.mirror_of = jp.value("mirror_of", -1);
       p.mirrored = jp.value("mirrored", false);
@@ -189,6 +192,7 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
           {"nesting_fallback", pr.nesting_fallback},
           {"seams", pr.num_seams},
           {"marks", pr.num_marks},
+          {"keder_length_mm", pr.keder_length_mm},
           {"pdf_pages", pages},
           {"allowance_mm", po.allowance_mm},
           {"compensation_percent", {po.warp_shrink_percent, po.weft_shrink_percent}},

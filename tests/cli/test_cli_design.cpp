@@ -408,7 +408,7 @@ TEST(Design, MastRingIsHeldAndCountedApart) {
   const int ring = input.vertex(t.boundary_loops[0][0]).head<2>().norm() < 1.0 ? 0 : 1;
   auto run = [&](const std::string& name, const std::string& extra) {
     const fs::path dir = scratch() / name;
-    const auto r = run_velum("design --example mast_tent --quiet --force --no-patterns --no-simulate -o " +
+    const auto r = run_velum("design --example mast_tent --quiet --force --no-simulate -o " +
                                  velum_test::shell_quote(dir.string()) + " " + extra,
                              scratch());
     EXPECT_EQ(r.code, 0) << r.err;
@@ -443,6 +443,10 @@ TEST(Design, MastRingIsHeldAndCountedApart) {
   EXPECT_EQ(edge, s["edge_vertices"].get<int>());
   EXPECT_EQ(edge, static_cast<int>(t.boundary_loops[ring].size()));
   EXPECT_EQ(counted, s["anchors"].get<int>());
+  // The patterns' edges along the ring are sewn to a keder: as long as the
+  // ring (2 pi 0.4 m, the flattened sewing lines a little shorter).
+  EXPECT_NEAR(held["fabrication"]["keder_length_mm"].get<double>(), 2 * M_PI * 400, 0.05 * 2 * M_PI * 400);
+  EXPECT_EQ(cabled["fabrication"]["keder_length_mm"].get<double>(), 0.0);
   // Cables along the rim only: no span near the ring.
   ASSERT_FALSE(held["cables"].empty());
   ASSERT_FALSE(held["working_mesh"]["remeshed"].get<bool>());  // so the loops are numbered as the input's

@@ -413,3 +413,28 @@ TEST(Patterns, ClosedSeamOfTwoHemispheres) {
     EXPECT_LT((pts[0] - pts[1]).norm(), edge) << "notch " << k;
   }
 }
+
+// Rigid edges (PatternPiece::edge_rigid): the free sides of the quadrants
+// marked rigid get a "keder" label per run, their total sewing length is
+// reported, and a seam edge cannot be rigid.
+TEST(Patterns, RigidEdgesAreLabelledKederWithTheirLength) {
+  TestPieces tp = test::grid_quadrants();  // each quadrant: 2 seam sides + 2 free sides of 1 m
+  for (PatternPiece& p : tp.pieces) {
+    p.edge_rigid.assign(p.edge_seam.size(), 0);
+    for (size_t i = 0; i < p.edge_seam.size(); ++i) p.edge_rigid[i] = p.edge_seam[i] < 0;
+  }
+  const PatternsResult r = make_patterns(tp.pieces, plain(1.0));
+  EXPECT_NEAR(r.keder_length_mm, 4 * 2000.0, 1e-6);
+  for (const Pattern& p : r.patterns) {
+    int keder = 0;
+    for (const PatternLabel& l : p.labels) keder += l.text == "keder 2000 mm";
+    EXPECT_EQ(keder, 1) << "P" << p.id << ": one run of two free sides";
+  }
+  // Without rigid edges: no keder.
+  TestPieces plain_tp = test::grid_quadrants();
+  EXPECT_EQ(make_patterns(plain_tp.pieces, plain(1.0)).keder_length_mm, 0.0);
+  // A rigid seam edge is refused.
+  for (size_t i = 0; i < tp.pieces[0].edge_seam.size(); ++i)
+    if (tp.pieces[0].edge_seam[i] >= 0) tp.pieces[0].edge_rigid[i] = 1;
+  EXPECT_THROW(make_patterns(tp.pieces, plain(1.0)), InvalidInputError);
+}

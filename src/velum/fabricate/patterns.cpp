@@ -191,6 +191,10 @@ void validate(const std::vector<PatternPiece>& pieces, const PatternOptions& o) 
       bad(name + ": edge_seam has " + std::to_string(p.edge_seam.size()) + " entries, boundary " + std::to_string(b));
     if (!p.corner.empty() && p.corner.size() != b)
       bad(name + ": corner has " + std::to_string(p.corner.size()) + " entries, boundary " + std::to_string(b));
+    if (!p.edge_rigid.empty() && p.edge_rigid.size() != b)
+      bad(name + ": edge_rigid has " + std::to_string(p.edge_rigid.size()) + " entries, boundary " + std::to_string(b));
+    for (std::size_t i = 0; i < p.edge_rigid.size(); ++i)
+      if (p.edge_rigid[i] && p.edge_seam[i] >= 0) bad(name + ": edge " + std::to_string(i) + " is both a seam and a rigid edge");
     const bool has_seam = std::any_of(p.edge_seam.begin(), p.edge_seam.end(), [](int s) { return s >= 0; });
     if (p.boundary_global.size() != b && (has_seam || !p.boundary_global.empty()))
       bad(name + ": boundary_global has " + std::to_string(p.boundary_global.size()) + " entries, boundary " +
@@ -626,6 +630,39 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     }
   }
 
+  // 2b. Rigid edges: a "keder" label at the middle of each run of them.
+  for (std::size_t k = 0; k < np; ++k) {
+    const PatternPiece& piece = pieces[k];
+    Pattern& pat = result.patterns[k];
+    const int b = static_cast<int>(pat.sew.size());
+    if (piece.edge_rigid.empty()) continue;
+    auto rigid = [&](int i) { return piece.edge_rigid[((i % b) + b) % b] != 0; };
+    int start = 0;  // a run starts after a non-rigid edge (all rigid: at 0)
+    while (start < b && !(rigid(start) && !rigid(start - 1))) ++start;
+    if (start == b) start = 0;
+    for (int i = 0; i < b;) {
+      const int e = (start + i) % b;
+      if (!rigid(e)) {
+        ++i;
+        continue;
+      }
+      Run run;
+      run.first = e;
+      while (i < b && rigid(start + i)) ++run.count, ++i;
+      for (int j = 0; j < run.count; ++j) run.length += (pat.sew[(e + j + 1) % b] - pat.sew[(e + j) % b]).norm();
+      result.keder_length_mm += run.length;
+      Vec2 p, tan;
+      point_on_run(pat.sew, run, 0.5 * run.length, p, tan);
+      const double h = o.seam_label_height_mm;
+      PatternLabel label;
+      label.position = p + 0.9 * h * Vec2(-tan.y(), tan.x());
+      label.angle = std::atan2(tan.y(), tan.x());
+      label.height_mm = h;
+      label.text = "keder " + std::to_string(std::lround(run.length)) + " mm";
+      pat.labels.push_back(label);
+    }
+  }
+
   // 3. Corner marks and the patch label.
   for (std::size_t k = 0; k < np; ++k) {
     const PatternPiece& piece = pieces[k];
@@ -633,7 +670,9 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     const int b = static_cast<int>(pat.sew.size());
     for (int i = 0; i < b; ++i) {
       const int prev = (i + b - 1) % b;
-      const bool is_corner = (!piece.corner.empty() && piece.corner[i]) || piece.edge_seam[prev] != piece.edge_seam[i];
+      const bool rigid_change = !piece.edge_rigid.empty() && piece.edge_rigid[prev] != piece.edge_rigid[i];
+      const bool is_corner =
+          (!piece.corner.empty() && piece.corner[i]) || piece.edge_seam[prev] != piece.edge_seam[i] || rigid_change;
       if (!is_corner) continue;
       const Vec2 t0 = (pat.sew[i] - pat.sew[prev]).normalized(), t1 = (pat.sew[(i + 1) % b] - pat.sew[i]).normalized();
       Vec2 n = Vec2(t0.y(), -t0.x()) + Vec2(t1.y(), -t1.x());

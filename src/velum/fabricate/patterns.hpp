@@ -60,6 +60,10 @@ struct PatternPiece {
   /// #b (or empty): 1 where the boundary vertex is a layout corner. Vertices
   /// where the seam id changes are marked as corners too.
   std::vector<char> corner;
+  /// #b (or empty): 1 where free boundary edge i lies on a rigid edge or mast
+  /// ring (LoopSupport::Fixed): sewn to a keder or bolt rope in the beam's
+  /// track instead of hemmed (the hem allowance holds the keder pocket).
+  std::vector<char> edge_rigid;
   /// Optional direction in uv (radians from +u) to lay along the warp (e.g.
   /// the main stress direction); NaN lets `PatternOptions::orientation` choose.
   double warp_angle = std::numeric_limits<double>::quiet_NaN();
@@ -229,6 +233,7 @@ struct PatternsResult {
   int num_distinct = 0;
   int num_split = 0;              ///< patterns split into panels
   int num_panels = 0;             ///< parts that are panels (0 when nothing was split)
+  double keder_length_mm = 0;     ///< sewing-line length of the rigid edges (PatternPiece::edge_rigid) over all patterns
   double panel_overlap_mm = 0;    ///< weld overlap used at panel seams
   std::vector<PanelSeam> panel_seams;
   int num_panel_marks = 0;        ///< matching notches on panel seams, both sides counted

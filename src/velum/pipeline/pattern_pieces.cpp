@@ -10,6 +10,9 @@ namespace velum {
 
 std::vector<PatternPiece> pattern_pieces(const DesignResult& r) {
   const Topology topo = build_topology(r.target);
+  std::vector<char> rigid_vertex(r.target.num_vertices(), 0);  // on a rigid edge or mast ring
+  for (const Anchor& a : r.anchors)
+    if (a.kind == AnchorKind::Edge) rigid_vertex[a.vertex] = 1;
   std::map<std::pair<int, int>, int> seam_of_pair;
   std::vector<PatternPiece> pieces;
   for (const PatchMap& p : r.patterns) {
@@ -57,6 +60,7 @@ std::vector<PatternPiece> pattern_pieces(const DesignResult& r) {
         seam = it->second;
       }
       piece.edge_seam.push_back(seam);
+      piece.edge_rigid.push_back(seam < 0 && e >= 0 && topo.is_boundary_edge(e) && rigid_vertex[a] && rigid_vertex[b]);
     }
     pieces.push_back(std::move(piece));
   }
