@@ -245,6 +245,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       nlohmann::json j = {{"feasible", m.feasible},
                           {"anchors", m.num_anchors()},
                           {"edge_vertices", m.num_edge_held()},
+                          {"masts", m.num_masts()},
                           {"candidates", m.num_candidates},
                           {"patches", run.ps->layout().num_patches()},
                           {"paths", run.ps->num_paths()},

@@ -28,6 +28,17 @@ const fs::path& scratch() {
   return d;
 }
 
+/// `velum design INPUT --quiet --force ARGS -o scratch/NAME`, expected to
+/// succeed; returns the folder.
+fs::path design_into(const std::string& name, const std::string& input, const std::string& args) {
+  const fs::path dir = scratch() / name;
+  const auto r = run_velum("design " + input + " --quiet --force " + args + " -o " +
+                               velum_test::shell_quote(dir.string()),
+                           scratch());
+  EXPECT_EQ(r.code, 0) << name << ": " << r.err;
+  return dir;
+}
+
 // membrane.obj as written by velum design: v, vt, faces v/vt, g patch_K.
 struct DesignObj {
   TriMesh mesh;
@@ -337,13 +348,8 @@ TEST(Design, DeterministicApartFromTimings) {
 // design.json reports in anchors.csv; free edges write no cables.
 TEST(Design, EdgeCablesNeedFewerAnchorsThanFreeEdges) {
   const TriMesh input = make_example("hypar", 16);
-  auto run = [&](const std::string& name, const std::string& extra) {
-    const fs::path dir = scratch() / name;
-    const auto r = run_velum("design --example hypar --resolution 16 --quiet --force --no-patterns --no-simulate -o " +
-                                 velum_test::shell_quote(dir.string()) + " " + extra,
-                             scratch());
-    EXPECT_EQ(r.code, 0) << r.err;
-    return dir;
+  auto run = [](const std::string& name, const std::string& extra) {
+    return design_into(name, "--example hypar --resolution 16", "--no-patterns --no-simulate " + extra);
   };
   const fs::path cable = run("edges_cable", "--edges cable --cable-tension 5 --prestress 2");
   const fs::path free = run("edges_free", "--edges free");
@@ -406,13 +412,8 @@ TEST(Design, MastRingIsHeldAndCountedApart) {
   ASSERT_EQ(t.boundary_loops.size(), 2u);
   // The ring: the loop nearer the mast axis.
   const int ring = input.vertex(t.boundary_loops[0][0]).head<2>().norm() < 1.0 ? 0 : 1;
-  auto run = [&](const std::string& name, const std::string& extra) {
-    const fs::path dir = scratch() / name;
-    const auto r = run_velum("design --example mast_tent --quiet --force --no-simulate -o " +
-                                 velum_test::shell_quote(dir.string()) + " " + extra,
-                             scratch());
-    EXPECT_EQ(r.code, 0) << r.err;
-    return read_json(dir / "design.json");
+  auto run = [](const std::string& name, const std::string& extra) {
+    return read_json(design_into(name, "--example mast_tent", "--no-simulate " + extra) / "design.json");
   };
   const nlohmann::json held = run("mast_ring", ""), cabled = run("mast_cable", "--boundary none");
   const auto& s = held["summary"];
@@ -458,13 +459,8 @@ TEST(Design, MastRingIsHeldAndCountedApart) {
 // --masts none there is none.
 TEST(Design, TwoPeakTentStandsOnTwoMasts) {
   const TriMesh input = make_example("two_peak");
-  auto run = [&](const std::string& name, const std::string& extra) {
-    const fs::path dir = scratch() / name;
-    const auto r = run_velum("design --example two_peak --quiet --force --no-patterns --no-simulate -o " +
-                                 velum_test::shell_quote(dir.string()) + " " + extra,
-                             scratch());
-    EXPECT_EQ(r.code, 0) << r.err;
-    return dir;
+  auto run = [](const std::string& name, const std::string& extra) {
+    return design_into(name, "--example two_peak", "--no-patterns --no-simulate " + extra);
   };
   const fs::path dir = run("two_masts", ""), none = run("no_masts", "--masts none");
   const nlohmann::json j = read_json(dir / "design.json");
