@@ -224,7 +224,9 @@ Curvature curvatures_in_frames(const TriMesh& m, const Topology& t, const Eigen:
       c.d2.row(v) = nn.cross(d1).transpose();
     }
   };
-  parallel_for(nv, options.threads, work);
+  // At most 8 threads, each with 2048 vertices or more.
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  parallel_for_blocks(nv, std::min(threads, 8), work, 2048);
   return c;
 }
 

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <thread>
 #include <vector>
 
 #include "velum/core/mesh.hpp"
+#include "velum/core/parallel.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/field/cross_field.hpp"
 
@@ -27,29 +27,6 @@ inline double wrap(double a, double period) {
   double r = std::remainder(a, period);
   if (r <= -period / 2) r += period;
   return r;
-}
-
-/// Runs fn(begin, end) over [0, n) in contiguous blocks on up to `threads`
-/// threads (0 = hardware concurrency, capped at 8). Each index is handled
-/// by exactly one call, so the result does not depend on the thread count as
-/// long as fn writes only to its own indices.
-template <class Fn>
-void parallel_for(int n, int threads, Fn&& fn) {
-  int nt = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  nt = std::clamp(nt, 1, 8);
-  if (n < 2048) nt = 1;
-  if (nt == 1) {
-    fn(0, n);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const int block = (n + nt - 1) / nt;
-  for (int i = 1; i < nt; ++i) {
-    const int b = std::min(n, i * block), e = std::min(n, (i + 1) * block);
-    if (b < e) pool.emplace_back([&fn, b, e] { fn(b, e); });
-  }
-  fn(0, std::min(n, block));
-  for (auto& th : pool) th.join();
 }
 
 }  // namespace velum::detail

@@ -11,12 +11,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/parallel.hpp"
 
 namespace velum {
 
@@ -36,35 +35,6 @@ Point to_point(const Vec3& p) { return Point(p.x(), p.y(), p.z()); }
 Vec3 to_vec(const Point& p) { return Vec3(p.x(), p.y(), p.z()); }
 
 bool finite(const Vec3& p) { return p.allFinite(); }
-
-/// Runs body(i) for i in [0, n) on up to `threads` threads in contiguous
-/// chunks; each index is written by exactly one thread, so the result does not
-/// depend on scheduling.
-template <class Body>
-void parallel_for(int n, int threads, const Body& body) {
-  int t = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  t = std::clamp(t, 1, std::max(1, n / 2048));
-  if (t <= 1) {
-    for (int i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(t);
-  for (int k = 0; k < t; ++k) {
-    const int begin = static_cast<int>(static_cast<long long>(n) * k / t);
-    const int end = static_cast<int>(static_cast<long long>(n) * (k + 1) / t);
-    pool.emplace_back([&, begin, end, k]() {
-      try {
-        for (int i = begin; i < end; ++i) body(i);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    });
-  }
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
 
 }  // namespace
 
@@ -124,7 +94,7 @@ double DistanceQuery::distance(const Vec3& p) const { return closest_point(p).di
 
 Eigen::VectorXd DistanceQuery::distances(const Eigen::MatrixX3d& P, int threads) const {
   Eigen::VectorXd d(P.rows());
-  parallel_for(static_cast<int>(P.rows()), threads, [&](int i) { d(i) = distance(P.row(i).transpose()); });
+  parallel_for(static_cast<int>(P.rows()), threads, [&](int i) { d(i) = distance(P.row(i).transpose()); }, 2048);
   return d;
 }
 
@@ -136,7 +106,7 @@ void DistanceQuery::closest_points(const Eigen::MatrixX3d& P, Eigen::MatrixX3d& 
     const ClosestPoint c = closest_point(P.row(i).transpose());
     closest.row(i) = c.point.transpose();
     faces(i) = c.face;
-  });
+  }, 2048);
 }
 
 bool DistanceQuery::segment_intersects(const Vec3& a, const Vec3& b) const {

@@ -15,16 +15,15 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numeric>
 #include <string>
-#include <thread>
 
 #include <Eigen/LU>
 #include <Eigen/QR>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/parallel.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/mesh/distance.hpp"
 
@@ -247,29 +246,6 @@ void prune(std::vector<RopeOption>& opts, const Vec3& g, int max_options) {
   std::vector<RopeOption> kept;
   for (int k : order) kept.push_back(opts[k]);
   opts = std::move(kept);
-}
-
-void parallel_for(int n, int threads, const std::function<void(int)>& fn) {
-  int t = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  t = std::max(1, std::min(t, n));
-  if (t <= 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::vector<std::thread> pool;
-  std::exception_ptr error;
-  std::vector<std::exception_ptr> errors(t);
-  for (int w = 0; w < t; ++w)
-    pool.emplace_back([&, w]() {
-      try {
-        for (int i = w; i < n; i += t) fn(i);
-      } catch (...) {
-        errors[w] = std::current_exception();
-      }
-    });
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 /// Boundary vertices spread evenly by arc length over the loops (at most m).
