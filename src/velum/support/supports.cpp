@@ -524,6 +524,23 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     // new ratios of every failing anchor with each candidate pole (and its images) added
     const int nc = static_cast<int>(cands.size()), nf = static_cast<int>(failing.size());
     std::vector<double> new_ratio(static_cast<size_t>(nc) * nf);
+    // Fill the cache first, one job per (anchor, candidate) slot, so that the
+    // loop below only reads it: mirror images make jobs share slots, and two
+    // threads filling one slot is a data race.
+    std::vector<std::pair<int, int>> fill;  // (anchor, pole vertex)
+    std::vector<char> queued(cached.size(), 0);
+    for (int c = 0; c < nc; ++c)
+      for (const int v : orbit_of(cands[c]))
+        for (const int i : failing) {
+          if (cand_index[v] < 0) continue;
+          const size_t slot = static_cast<size_t>(i) * ncand + cand_index[v];
+          if (!cached[slot] && !queued[slot]) {
+            queued[slot] = 1;
+            fill.emplace_back(i, v);
+          }
+        }
+    parallel_for(static_cast<int>(fill.size()), o.threads,
+                 [&](int j) { candidate_options(fill[j].first, fill[j].second); });
     parallel_for(nc * nf, o.threads, [&](int job) {
       const int c = job / nf, i = failing[job % nf];
       std::vector<RopeOption> opts = options[i];
