@@ -496,9 +496,9 @@ std::vector<Pattern> split_into_panels(const Pattern& pat, const PatternPiece& p
     label.text = q.name;
     seam_labels.insert(seam_labels.begin(), label);
     q.labels.insert(q.labels.begin(), seam_labels.begin(), seam_labels.end());
-    // The pattern's rigid-edge labels (make_patterns: "keder ...") on the panel they fall on.
+    // The pattern's rigid-edge labels on the panel they fall on.
     for (const PatternLabel& l : pat.labels)
-      if (l.seam < 0 && l.panel_seam < 0 && l.text.rfind("keder", 0) == 0 && point_in_polygon(l.position, q.sew))
+      if (l.rigid_edge && point_in_polygon(l.position, q.sew))
         q.labels.push_back(l);
   }
   return panels;

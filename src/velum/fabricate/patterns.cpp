@@ -659,6 +659,7 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
       label.angle = std::atan2(tan.y(), tan.x());
       label.height_mm = h;
       label.text = "keder " + std::to_string(std::lround(run.length)) + " mm";
+      label.rigid_edge = true;
       pat.labels.push_back(label);
     }
   }

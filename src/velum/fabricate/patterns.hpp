@@ -140,6 +140,7 @@ struct PatternLabel {
   std::string text;
   int seam = -1;                 ///< -1 for the patch label (and for a panel seam label)
   int panel_seam = -1;           ///< index in PatternsResult::panel_seams for a panel seam label, else -1
+  bool rigid_edge = false;       ///< a "keder" label of a run of rigid edges (PatternPiece::edge_rigid)
 };
 
 /// One side of a seam on a pattern. On a panel (Pattern::panel > 0) a seam

@@ -568,11 +568,14 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
       a.force *= diag;
     }
     result.patch_verdicts = ev.patches;
+    // The final membrane's equations on the normalized target: its cables
+    // and the residual of the surface we export.
+    const MembraneOptions final_mo = membrane_options(params, ev.delta, ctx.bc);
+    const TriMesh tn{final_vertices, ctx.work.F};
     {
       std::vector<int> anchor_ids;
       for (const auto& a : ev.membrane.anchors) anchor_ids.push_back(a.vertex);
-      const MembraneOptions mo = membrane_options(params, ev.delta, ctx.bc);
-      result.cables = cable_spans(TriMesh{final_vertices, ctx.work.F}, ctx.topo, mo.model, anchor_ids, ev.develop.V);
+      result.cables = cable_spans(tn, ctx.topo, final_mo.model, anchor_ids, ev.develop.V);
       for (auto& c : result.cables) {
         c.length *= diag;
         c.chord *= diag;
@@ -587,9 +590,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.summary.equilibrium_residual = ev.membrane.residual;
     {
       // The same equations on the surface we export (after developability).
-      const MembraneOptions mo = membrane_options(params, ev.delta, ctx.bc);
-      const TriMesh tn{final_vertices, ctx.work.F};
-      const MembraneModel model = build_membrane_model(tn, ctx.topo, mo.model);
+      const MembraneModel model = build_membrane_model(tn, ctx.topo, final_mo.model);
       std::vector<char> is_anchor(tn.num_vertices(), 0);
       for (const auto& a : ev.membrane.anchors) is_anchor[a.vertex] = 1;
       result.summary.exported_residual =

@@ -530,15 +530,16 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     std::vector<std::pair<int, int>> fill;  // (anchor, pole vertex)
     std::vector<char> queued(cached.size(), 0);
     for (int c = 0; c < nc; ++c)
-      for (const int v : orbit_of(cands[c]))
+      for (const int v : orbit_of(cands[c])) {
+        if (cand_index[v] < 0) continue;  // not cached (a given pole)
         for (const int i : failing) {
-          if (cand_index[v] < 0) continue;
           const size_t slot = static_cast<size_t>(i) * ncand + cand_index[v];
           if (!cached[slot] && !queued[slot]) {
             queued[slot] = 1;
             fill.emplace_back(i, v);
           }
         }
+      }
     parallel_for(static_cast<int>(fill.size()), o.threads,
                  [&](int j) { candidate_options(fill[j].first, fill[j].second); });
     parallel_for(nc * nf, o.threads, [&](int job) {
