@@ -63,6 +63,10 @@ void parse_ground(const std::string& value, DesignParams& params);
 void add_boundary_option(CLI::App* sub, std::string& value);
 /// Parses a --boundary value; throws InvalidInputError naming what is wrong.
 BoundarySpec parse_boundary(const std::string& value);
+/// Adds --creases DEG|none, checked while parsing.
+void add_creases_option(CLI::App* sub, std::string& value);
+/// DesignParams::crease_angle_deg of a --creases value (none 0); throws InvalidInputError.
+double parse_creases(const std::string& value);
 /// Adds --masts auto|none|N, checked while parsing.
 void add_masts_option(CLI::App* sub, std::string& value);
 /// DesignParams::max_masts of a --masts value (auto -1, none 0, N); throws InvalidInputError.

@@ -26,6 +26,7 @@ struct DesignArgs {
   std::string symmetry = "auto";
   std::string boundary = "auto";
   std::string masts = "auto";
+  std::string creases = "25";
   FabricationArgs fab;
   bool no_patterns = false;
   bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
@@ -74,6 +75,7 @@ void register_design(CLI::App& app, Registry& registry) {
   add_ground_option(sub, a->ground);
   add_boundary_option(sub, a->boundary);
   add_masts_option(sub, a->masts);
+  add_creases_option(sub, a->creases);
   sub->add_flag("--exact", a->exact, "Select anchors with the exact search (proves the smallest count, Clp + CBC; small meshes)");
   sub->add_option("--edges", a->edges,
                   "Free boundaries: cable (an edge cable in a sleeve along every boundary loop) or free (the paper's "
@@ -129,6 +131,7 @@ void register_design(CLI::App& app, Registry& registry) {
     params.symmetry = parse_symmetry(a->symmetry);
     params.boundary = parse_boundary(a->boundary);
     params.max_masts = parse_masts(a->masts);
+    params.crease_angle_deg = parse_creases(a->creases);
     params.edges = a->edges == "free" ? EdgeModel::Free : EdgeModel::Cable;
     params.prestress = a->supports.prestress;
     params.anchor_solver = a->exact ? AnchorSolver::Exact : AnchorSolver::Fast;

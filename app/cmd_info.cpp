@@ -5,6 +5,7 @@
 
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/mesh/feature_lines.hpp"
 #include "velum/pipeline/boundary.hpp"
 
 namespace velum::app {
@@ -39,6 +40,16 @@ nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
                      {"auto_support", b.support == LoopSupport::Fixed ? "fixed" : "default"},
                      {"auto_reason", b.reason}});
   j["loops"] = loops;
+  nlohmann::json features = nlohmann::json::array();
+  for (const FeatureLine& f : feature_lines(s.mesh, s.topology))
+    features.push_back({{"kind", feature_kind_name(f.kind)},
+                        {"vertices", f.vertices.size()},
+                        {"length", f.length},
+                        {"mean_angle_deg", f.mean_angle_deg},
+                        {"max_angle_deg", f.max_angle_deg},
+                        {"closed", f.closed},
+                        {"boundary_to_boundary", f.boundary_to_boundary}});
+  j["feature_lines"] = features;
   j["components"] = st.components;
   j["euler_characteristic"] = st.euler_characteristic;
   j["genus"] = st.genus >= 0 ? nlohmann::json(st.genus) : nlohmann::json(nullptr);
@@ -68,6 +79,14 @@ void print_text(const Surface& s, const SurfaceStats& st) {
   for (const BoundaryLoop& b : loops_of(s))
     std::printf("    loop %d: %d vertices, length %g, %.1f%% of the diagonal across, %s; --boundary auto: %s\n",
                 b.index, b.vertices, b.length, 100.0 * b.size, b.outer ? "outer" : "inner", auto_support_text(b));
+  const std::vector<FeatureLine> features = feature_lines(s.mesh, s.topology);
+  std::printf("  feature lines:    %zu (creases over %g deg)\n", features.size(), FeatureLineOptions{}.min_angle_deg);
+  for (size_t i = 0; i < features.size(); ++i) {
+    const FeatureLine& f = features[i];
+    std::printf("    line %zu: %s, %zu vertices, length %g, dihedral mean %.0f max %.0f deg, %s\n", i,
+                feature_kind_name(f.kind), f.vertices.size(), f.length, f.mean_angle_deg, f.max_angle_deg,
+                f.closed ? "closed" : f.boundary_to_boundary ? "boundary to boundary" : "ends inside");
+  }
   std::printf("  components:       %d\n", st.components);
   std::printf("  Euler char.:      %d\n", st.euler_characteristic);
   if (st.genus >= 0)

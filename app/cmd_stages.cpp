@@ -24,6 +24,7 @@ struct StageArgs {
   std::string symmetry = "auto";
   std::string boundary = "auto";
   std::string masts = "auto";
+  std::string creases = "25";
   int paths = 0;
   bool json = false, force = false, quiet = false, exact = false;
   DesignParams params;
@@ -58,6 +59,7 @@ void add_stage_options(CLI::App* sub, StageArgs& a) {
   add_ground_option(sub, a.ground);
   add_boundary_option(sub, a.boundary);
   add_masts_option(sub, a.masts);
+  add_creases_option(sub, a.creases);
   add_symmetry_option(sub, a.symmetry);
   sub->add_flag("--exact", a.exact,
                 "Exact anchor selection: prove the smallest anchor count (Benders search with Clp and CBC, "
@@ -114,6 +116,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   params.symmetry = parse_symmetry(a.symmetry);
   params.boundary = parse_boundary(a.boundary);
   params.max_masts = parse_masts(a.masts);
+  params.crease_angle_deg = parse_creases(a.creases);
   params.anchor_solver = a.exact ? AnchorSolver::Exact : AnchorSolver::Fast;
   params.membrane_share = 1.0;
   validate(params);
@@ -127,13 +130,17 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
                             " paths (patches must be disks); try more --paths");
   run.target = run.ps->smoothed_mesh();
   if (progress) progress("membrane", -1, "selecting anchors");
-  MembraneOptions mo = membrane_options(params, params.delta_max, boundary_conditions(run.prep, params), run.prep.symmetry);
+  const BoundaryConditions bc = boundary_conditions(run.prep, params);
+  MembraneOptions mo = membrane_options(params, params.delta_max, bc, run.prep.symmetry);
   mo.model = model_options(a, run.prep);
+  mo.model.seam_cables = bc.seam_cables;
   mo.bound_checks = params.bound_checks;
   if (a.exact) mo.time_limit_s = 60;  // as --exact's help says
   // As in `velum design`: the tips of ear triangles are always anchors (an
-  // unanchored tip collapses onto its chord and its patch cannot be flattened).
+  // unanchored tip collapses onto its chord and its patch cannot be flattened),
+  // and so are the ends of the seam cables.
   mo.required_anchors = ear_tips(run.prep.work, run.prep.topo);
+  mo.required_anchors.insert(mo.required_anchors.end(), bc.cable_ends.begin(), bc.cable_ends.end());
   run.membrane = layout_membrane_solver(run.target, run.prep.topo, run.ps->layout(), mo).solve(mo);
   run.model = mo.model;
   return run;

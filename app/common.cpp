@@ -124,6 +124,29 @@ int parse_masts(const std::string& value) {
   return n;
 }
 
+double parse_creases(const std::string& value) {
+  if (value == "none") return 0.0;
+  size_t used = 0;
+  double deg = -1;
+  try {
+    deg = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != value.size() || !(deg > 0 && deg < 180))
+    throw InvalidInputError("--creases " + value + ": expected none or a dihedral angle in degrees in (0, 180)");
+  return deg;
+}
+
+void add_creases_option(CLI::App* sub, std::string& value) {
+  sub->add_option("--creases", value,
+                  "Ridge and valley cables: creases where the faces meet at more than DEG degrees and that join "
+                  "two boundary points become the first seams, each with a cable holding the fold, anchored at "
+                  "its ends (`velum info` lists them); none: no crease cables")
+      ->check(parsed_by([](const std::string& t) { parse_creases(t); }, "DEG|none"))
+      ->capture_default_str();
+}
+
 void add_masts_option(CLI::App* sub, std::string& value) {
   sub->add_option("--masts", value,
                   "Mast candidates at the peaks of the surface: auto (every peak), none, or N (the N highest); "

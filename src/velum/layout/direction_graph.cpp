@@ -48,7 +48,7 @@ public:
     while (!heap_.empty()) {
       const int n = pop();
       if (n < 0) continue;
-      if (n / 4 != start_ / 4 && t_.boundary_vertex[n / 4]) return n;
+      if (n / 4 != start_ / 4 && is_end(n / 4)) return n;
     }
     return -1;
   }
@@ -73,6 +73,7 @@ public:
 private:
   bool node_blocked(int n) const { return !c_.blocked_node.empty() && c_.blocked_node[n]; }
   bool edge_blocked(int e) const { return !c_.blocked_edge.empty() && c_.blocked_edge[e]; }
+  bool is_end(int v) const { return t_.boundary_vertex[v] || (!c_.end_vertex.empty() && c_.end_vertex[v]); }
 
   // Settles the top of the heap; returns the node or -1 when it was stale.
   int pop() {
@@ -82,7 +83,7 @@ private:
     const int v = n / 4;
     if (taken_[v] >= 0) return -1;
     taken_[v] = n;
-    if (v != start_ / 4 && t_.boundary_vertex[v]) return n;  // paths end at the boundary
+    if (v != start_ / 4 && is_end(v)) return n;  // paths end at the boundary
     for (const DirectionArc& a : g_.out(n)) {
       if (edge_blocked(a.edge)) continue;
       const int w = a.to / 4;
@@ -184,7 +185,9 @@ TraceResult trace_path(const DirectionGraph& g, const Topology& t, int s, int k,
     throw InvalidInputError("trace_path: blocked_edge must have #E entries");
   TraceResult r;
   const int fwd = DirectionGraph::node(s, k), bwd = DirectionGraph::node(s, k + 2);
-  if (t.boundary_vertex[s]) {
+  if (!c.end_vertex.empty() && static_cast<int>(c.end_vertex.size()) != g.num_vertices)
+    throw InvalidInputError("trace_path: end_vertex must have #V entries");
+  if (t.boundary_vertex[s] || (!c.end_vertex.empty() && c.end_vertex[s])) {
     r.status = TraceStatus::seed_on_boundary;
     return r;
   }

@@ -77,6 +77,9 @@ const char* to_string(TraceStatus s);
 struct TraceConstraints {
   std::vector<char> blocked_node;  ///< 4#V: nodes a path may not visit
   std::vector<char> blocked_edge;  ///< #E: edges a path may not use
+  /// #V (or empty): vertices where a path ends as it does at the boundary
+  /// (the feature lines, PathSystem::insert_features); no seed on them.
+  std::vector<char> end_vertex;
 };
 
 struct TraceOptions {

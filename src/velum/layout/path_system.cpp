@@ -165,6 +165,7 @@ void PathSystem::rebuild_constraints() {
   constraints_.blocked_node.assign(graph_.num_nodes(), 0);
   constraints_.blocked_edge.assign(topo_.num_edges(), 0);
   seam_.assign(topo_.num_edges(), 0);
+  constraints_.end_vertex = feature_vertex_;
   for (const TracedPath& p : paths_) add_constraints(p);
 }
 
@@ -286,6 +287,66 @@ std::string PathSystem::conflict(const TracedPath& p, const TraceConstraints& c)
     if (c.blocked_edge[e]) return "edge " + std::to_string(e) + " is on an inserted path";
   }
   return {};
+}
+
+int PathSystem::insert_features(const std::vector<std::vector<int>>& lines) {
+  if (!paths_.empty())
+    throw InvalidInputError("PathSystem::insert_features: feature lines go in before any other path");
+  std::vector<TracedPath> accepted;
+  std::vector<char> used_edge(topo_.num_edges(), 0);
+  for (const std::vector<int>& line : lines) {
+    const int n = static_cast<int>(line.size());
+    if (n < 2 || !topo_.boundary_vertex[line.front()] || !topo_.boundary_vertex[line.back()]) continue;
+    TracedPath p;
+    p.vertices = line;
+    bool ok = true;
+    std::vector<char> seen(target_.num_vertices(), 0);
+    for (int i = 0; i < n && ok; ++i) {
+      const int v = line[i];
+      ok = v >= 0 && v < target_.num_vertices() && !seen[v];
+      if (!ok) break;
+      seen[v] = 1;
+      if (i + 1 == n) break;
+      const int e = topo_.find_edge(v, line[i + 1]);
+      ok = e >= 0 && !used_edge[e];
+      if (!ok) break;
+      p.edges.push_back(e);
+      // The direction at v whose arc along e is cheapest (nearest the edge).
+      int best = -1;
+      double cost = 0;
+      for (int k = 0; k < 4; ++k)
+        for (const DirectionArc& a : graph_.out(DirectionGraph::node(v, k)))
+          if (a.edge == e && (best < 0 || a.cost < cost)) {
+            best = k;
+            cost = a.cost;
+          }
+      p.directions.push_back(best < 0 ? 0 : best);
+    }
+    if (!ok) continue;
+    // The last vertex: the direction of arrival continued.
+    p.directions.push_back(graph_.transport(p.edges.back(), line[n - 2], p.directions.back()));
+    for (int e : p.edges) used_edge[e] = 1;
+    accepted.push_back(std::move(p));
+  }
+  if (accepted.empty()) return 0;
+  feature_vertex_.assign(target_.num_vertices(), 0);
+  for (const TracedPath& p : accepted)
+    for (int v : p.vertices) feature_vertex_[v] = 1;
+  num_features_ = static_cast<int>(accepted.size());
+  constraints_.end_vertex = feature_vertex_;  // later paths end at them as at the boundary
+  const int id = next_orbit_++;
+  const bool smooth = options_.smooth;
+  options_.smooth = false;  // feature lines stay where they are
+  for (size_t k = 0; k < accepted.size(); ++k) do_insert(accepted[k], -1, id, k + 1 == accepted.size(), nullptr);
+  options_.smooth = smooth;
+  // Every candidate now ends where it first meets a feature line: trace all again.
+  for (Candidate& c : candidates_) {
+    TraceResult r = trace_path(graph_, topo_, c.seed_vertex, c.direction, constraints_, options_.trace);
+    c.status = r.status;
+    c.path = std::move(r.path);
+    ++c.traces;
+  }
+  return num_features_;
 }
 
 int PathSystem::insert_path(const TracedPath& p) {
@@ -450,13 +511,18 @@ int PathSystem::do_insert(const TracedPath& p, int candidate, int orbit, bool fi
   refresh_layout();
   if (options_.smooth) {
     // The new path and the paths it crosses; corners (and so crossings) stay fixed.
+    // Feature lines neither move nor let their vertices move.
     std::vector<TracedPath> group{p};
     for (size_t j = 0; j + 1 < paths_.size(); ++j) {
+      if (is_feature(static_cast<int>(j))) continue;
       bool crosses = false;
       for (int v : paths_[j].vertices) crosses = crosses || seen[v];
       if (crosses) group.push_back(paths_[j]);
     }
-    SmoothResult s = smooth_paths(target_, topo_, vertices_, group, layout_.corner_vertex, options_.smoothing);
+    std::vector<char> fixed = layout_.corner_vertex;
+    if (!feature_vertex_.empty())
+      for (size_t v = 0; v < fixed.size(); ++v) fixed[v] = fixed[v] || feature_vertex_[v];
+    SmoothResult s = smooth_paths(target_, topo_, vertices_, group, fixed, options_.smoothing);
     vertices_ = std::move(s.V);
     // The layout is combinatorial (from the target); only its seam length depends on the positions.
     layout_.seam_length = 0;
@@ -477,6 +543,14 @@ void PathSystem::remove_path(int i) {
     throw InvalidInputError("PathSystem::remove_path: path " + std::to_string(i) + " out of range (" +
                             std::to_string(num_paths()) + " paths)");
   const int cand = path_candidate_[i];
+  if (is_feature(i)) {  // the other feature lines keep their vertices
+    std::fill(feature_vertex_.begin(), feature_vertex_.end(), 0);
+    for (int j = 0; j < num_features_; ++j)
+      if (j != i)
+        for (int v : paths_[j].vertices) feature_vertex_[v] = 1;
+    --num_features_;
+    if (num_features_ == 0) feature_vertex_.clear();
+  }
   paths_.erase(paths_.begin() + i);
   path_candidate_.erase(path_candidate_.begin() + i);
   path_orbit_.erase(path_orbit_.begin() + i);

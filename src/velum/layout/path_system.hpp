@@ -89,6 +89,19 @@ public:
   /// allowed_patches[p] (patch ids of layout(); empty = all patches). Then
   /// smooths, re-extracts the layout and re-traces blocked candidates.
   InsertResult insert_next(const std::vector<char>& allowed_patches = {});
+  /// Inserts feature lines (e.g. creases: open chains of vertices joined by
+  /// edges, both ends on the boundary) as paths ahead of every other, all in
+  /// one orbit. Unlike other paths they may cross each other at any angle;
+  /// they are never smoothed, and keep their vertices in place when later
+  /// paths are smoothed. At each vertex a line takes the field direction
+  /// nearest its edge. A line that does not join two boundary vertices, is
+  /// not simple, or shares an edge with an earlier line is skipped. Call it
+  /// before any other insertion (else InvalidInputError). Returns the lines
+  /// inserted, as paths 0 .. num_features() - 1.
+  int insert_features(const std::vector<std::vector<int>>& lines);
+  /// The paths that are feature lines (insert_features): the first ones.
+  int num_features() const { return num_features_; }
+  bool is_feature(int path) const { return path >= 0 && path < num_features_; }
   /// Inserts a given path (e.g. one removed before) as an orbit of its own.
   /// Throws InvalidInputError when it breaks the rules above (naming the
   /// vertex or edge). Returns its index.
@@ -156,6 +169,8 @@ private:
   std::vector<double> distance_;     ///< 4#V layer distance
   Eigen::MatrixX3d vertices_;
   Layout layout_;
+  int num_features_ = 0;
+  std::vector<char> feature_vertex_;  ///< #V: on a feature line (never moved by smoothing)
 };
 
 /// Farthest-point samples of the vertices by Dijkstra on the edges: the first

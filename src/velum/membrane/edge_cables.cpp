@@ -34,9 +34,8 @@ std::vector<CableSpan> cable_spans(const TriMesh& target, const Topology& topo, 
     is_anchor[a] = 1;
   }
   std::vector<CableSpan> spans;
-  const double L = options.cable_tension;
 
-  auto finish = [&](CableSpan& s) {
+  auto finish = [&](CableSpan& s, double L) {
     const Vec3 a = positions.row(s.vertices.front()).transpose(), b = positions.row(s.vertices.back()).transpose();
     s.chord = (b - a).norm();
     s.nominal_tension = L;
@@ -44,7 +43,7 @@ std::vector<CableSpan> cable_spans(const TriMesh& target, const Topology& topo, 
       const int i = s.vertices[k], j = s.vertices[k + 1];
       const double len_t = (target.vertex(i) - target.vertex(j)).norm();
       if (!(len_t > 0))
-        throw InvalidInputError("cable_spans: boundary edge (" + std::to_string(i) + ", " + std::to_string(j) +
+        throw InvalidInputError("cable_spans: cable edge (" + std::to_string(i) + ", " + std::to_string(j) +
                                 ") has zero length");
       const double len = (positions.row(i) - positions.row(j)).norm();
       const double c = L / len_t;
@@ -58,39 +57,69 @@ std::vector<CableSpan> cable_spans(const TriMesh& target, const Topology& topo, 
     for (int v : s.vertices) s.sag = std::max(s.sag, segment_distance(positions.row(v).transpose(), a, b));
   };
 
-  for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
-    const std::vector<int>& loop = topo.boundary_loops[l];
-    const int n = static_cast<int>(loop.size());
-    if (n == 0 || loop_support(options, static_cast<int>(l)) != LoopSupport::Cable) continue;
-    int first = -1;  // position in the loop of the first anchor
-    for (int k = 0; k < n && first < 0; ++k)
-      if (is_anchor[loop[k]]) first = k;
-    if (first < 0) {
+  // One chain of vertices (closed: the last joins the first) cut at its anchors.
+  auto cut = [&](const std::vector<int>& chain, bool closed, int loop, int seam, double L) {
+    const int n = static_cast<int>(chain.size());
+    auto start = [&](int v) {
       CableSpan s;
-      s.loop = static_cast<int>(l);
-      s.vertices = loop;
-      s.vertices.push_back(loop.front());
-      finish(s);
-      spans.push_back(std::move(s));
-      continue;
+      s.loop = loop;
+      s.seam_cable = seam;
+      s.vertices.push_back(v);
+      return s;
+    };
+    if (!closed) {  // an open chain: spans between its ends and the anchors on it
+      CableSpan s = start(chain.front());
+      s.start_anchor = is_anchor[chain.front()] ? chain.front() : -1;
+      for (int k = 1; k < n; ++k) {
+        const int v = chain[k];
+        s.vertices.push_back(v);
+        if (is_anchor[v] || k + 1 == n) {
+          s.end_anchor = is_anchor[v] ? v : -1;
+          finish(s, L);
+          spans.push_back(std::move(s));
+          s = start(v);
+          s.start_anchor = is_anchor[v] ? v : -1;
+        }
+      }
+      return;
     }
-    CableSpan s;
-    s.loop = static_cast<int>(l);
-    s.vertices.push_back(loop[first]);
-    s.start_anchor = loop[first];
+    int first = -1;  // position in the chain of the first anchor
+    for (int k = 0; k < n && first < 0; ++k)
+      if (is_anchor[chain[k]]) first = k;
+    if (first < 0) {
+      CableSpan s = start(chain.front());
+      s.vertices.insert(s.vertices.end(), chain.begin() + 1, chain.end());
+      s.vertices.push_back(chain.front());
+      finish(s, L);
+      spans.push_back(std::move(s));
+      return;
+    }
+    CableSpan s = start(chain[first]);
+    s.start_anchor = chain[first];
     for (int step = 1; step <= n; ++step) {
-      const int v = loop[(first + step) % n];
+      const int v = chain[(first + step) % n];
       s.vertices.push_back(v);
       if (is_anchor[v]) {
         s.end_anchor = v;
-        finish(s);
+        finish(s, L);
         spans.push_back(std::move(s));
-        s = CableSpan{};
-        s.loop = static_cast<int>(l);
-        s.vertices.push_back(v);
+        s = start(v);
         s.start_anchor = v;
       }
     }
+  };
+
+  for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
+    const std::vector<int>& loop = topo.boundary_loops[l];
+    if (loop.empty() || loop_support(options, static_cast<int>(l)) != LoopSupport::Cable) continue;
+    cut(loop, true, static_cast<int>(l), -1, options.cable_tension);
+  }
+  for (size_t c = 0; c < options.seam_cables.size(); ++c) {
+    const SeamCable& cable = options.seam_cables[c];
+    if (cable.vertices.size() < 2 || !(cable.tension > 0)) continue;
+    for (int v : cable.vertices)
+      if (v < 0 || v >= nv) throw InvalidInputError("cable_spans: seam cable vertex " + std::to_string(v) + " is out of range");
+    cut(cable.vertices, cable.closed, -1, static_cast<int>(c), cable.tension);
   }
   return spans;
 }

@@ -16,7 +16,8 @@ namespace velum {
 /// prestress is a length: multiply by the prestress p to get a force, and
 /// by the diagonal too when the mesh is the diagonal-1 copy).
 struct CableSpan {
-  int loop = -1;                 ///< index in Topology::boundary_loops
+  int loop = -1;                 ///< index in Topology::boundary_loops; -1 for a seam cable
+  int seam_cable = -1;           ///< index in MembraneModelOptions::seam_cables; -1 for an edge cable
   /// Vertex ids along the loop (its orientation) from start_anchor to
   /// end_anchor, both included. A loop with a single anchor gives one span
   /// that starts and ends at it; a loop without anchor one closed ring that
@@ -29,7 +30,7 @@ struct CableSpan {
   /// Max distance of the polyline's vertices from the chord segment
   /// [x_start, x_end] (from x_start when the span closes on itself).
   double sag = 0;
-  double nominal_tension = 0;    ///< T / p (options.cable_tension)
+  double nominal_tension = 0;    ///< T / p (options.cable_tension, or the seam cable's tension)
   /// Per segment (vertices.size() - 1): force density per unit prestress
   /// c_e = (T/p) / len_e (target length; dimensionless), and the tension per
   /// unit prestress c_e |x_i - x_j| at the given positions (a length; equal
@@ -40,8 +41,9 @@ struct CableSpan {
 };
 
 /// The cable spans of a membrane: every cable loop of topo (loop_support
-/// Cable) cut at the anchors on it (anchors not on a boundary are ignored;
-/// duplicates are allowed). Empty when no loop has a cable. target: the mesh the
+/// Cable) and every seam cable with a tension, cut at the anchors on it
+/// (other anchors are ignored; duplicates are allowed). Empty when no loop
+/// has a cable and there is no seam cable. target: the mesh the
 /// model is built on (its edge lengths give the force densities);
 /// positions: #V by 3 equilibrium positions in the same units. Throws
 /// InvalidInputError for out-of-range anchors, mismatched sizes or bad

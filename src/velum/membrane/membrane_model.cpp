@@ -100,6 +100,27 @@ MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, 
       }
     }
 
+  for (size_t c = 0; c < options.seam_cables.size(); ++c) {
+    const SeamCable& cable = options.seam_cables[c];
+    const int n = static_cast<int>(cable.vertices.size());
+    const std::string who = "build_membrane_model: seam cable " + std::to_string(c);
+    if (n < 2) throw InvalidInputError(who + " has fewer than 2 vertices");
+    if (!(cable.tension >= 0) || !std::isfinite(cable.tension))
+      throw InvalidInputError(who + ": tension " + std::to_string(cable.tension) + " must be finite and >= 0");
+    for (int i = 0; i < (cable.closed ? n : n - 1); ++i) {
+      const int a = cable.vertices[i], b = cable.vertices[(i + 1) % n];
+      const int e = a >= 0 && b >= 0 && a < nv && b < nv ? topo.find_edge(a, b) : -1;
+      if (e < 0)
+        throw InvalidInputError(who + ": vertices " + std::to_string(a) + " and " + std::to_string(b) +
+                                " are not joined by an edge");
+      const double len = (target.vertex(a) - target.vertex(b)).norm();
+      if (!(len > 0)) throw InvalidInputError(who + ": edge " + std::to_string(e) + " has zero length");
+      if (cable.tension == 0) continue;
+      if (model.cable_weight[e] == 0) ++model.num_cable_edges;
+      model.cable_weight[e] += cable.tension / len;
+    }
+  }
+
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(4 * ne);
   for (int e = 0; e < ne; ++e) {
@@ -113,6 +134,25 @@ MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo, 
   model.K.resize(nv, nv);
   model.K.setFromTriplets(trip.begin(), trip.end());
   return model;
+}
+
+double fit_seam_cable_tension(const MembraneModel& model, const TriMesh& target, const SeamCable& cable) {
+  const int n = static_cast<int>(cable.vertices.size());
+  double fg = 0, gg = 0;
+  const int first = cable.closed ? 0 : 1, last = cable.closed ? n : n - 1;
+  for (int i = first; i < last; ++i) {
+    const int v = cable.vertices[i];
+    const Vec3 x = target.vertex(v);
+    Vec3 g = Vec3::Zero();
+    for (const int j : {cable.vertices[(i + n - 1) % n], cable.vertices[(i + 1) % n]}) {
+      const Vec3 d = target.vertex(j) - x;
+      if (d.norm() > 0) g += d / d.norm();
+    }
+    const Vec3 f = membrane_force(model, target.V, v);
+    fg += f.dot(g);
+    gg += g.squaredNorm();
+  }
+  return gg > 0 ? std::max(0.0, -fg / gg) : 0.0;
 }
 
 Vec3 membrane_force(const MembraneModel& model, const Eigen::MatrixX3d& V, int v) {

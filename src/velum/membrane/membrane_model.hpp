@@ -48,6 +48,16 @@ enum class LoopSupport {
   Fixed,    ///< a rigid edge (beam, arch, wall, mast ring): every vertex held at its target, no cable
 };
 
+/// A cable along a seam (a ridge or valley cable, issue 20): a chain of
+/// mesh edges, each with the force density (tension / p) / len_e like an edge
+/// cable. It lets the membrane hold a crease: where the cable bends, its pull
+/// balances the membrane's pull across the fold.
+struct SeamCable {
+  std::vector<int> vertices;  ///< in order, consecutive ones joined by an edge; >= 2
+  bool closed = false;        ///< the last vertex joins the first
+  double tension = 0;         ///< T / p, a length in the mesh's units (as cable_tension), >= 0
+};
+
 struct MembraneModelOptions {
   /// Cotangent weights below this fraction of the local mean |weight| are
   /// raised to it. Per edge ab the local mean is min(mean_a, mean_b), mean_v
@@ -68,6 +78,9 @@ struct MembraneModelOptions {
   /// held by MembraneSolver (every vertex an anchor of kind Edge); the model
   /// itself only leaves them without a cable.
   std::vector<LoopSupport> loops = {};
+  /// Cables along seams (interior edge chains; any edge, also a boundary one,
+  /// adds to whatever else it carries).
+  std::vector<SeamCable> seam_cables = {};
 };
 
 /// The support of boundary loop `loop` with Default resolved to Free / Cable
@@ -82,7 +95,7 @@ void check_model_options(const MembraneModelOptions& options, const char* who);
 /// The linear per-vertex equations of the membrane.
 struct MembraneModel {
   Eigen::VectorXd edge_weight;      ///< #E positive (clamped) membrane weights w_e (cotangent)
-  Eigen::VectorXd cable_weight;     ///< #E cable weights c_e = (T/p) / len_e on boundary edges (Cable), else 0
+  Eigen::VectorXd cable_weight;     ///< #E cable weights c_e = (T/p) / len_e on cable loop and seam cable edges, else 0
   Eigen::SparseMatrix<double> K;    ///< #V by #V weighted Laplacian, (K x)_i = sum_j (w_ij + c_ij) (x_i - x_j)
   int num_clamped = 0;              ///< edges whose cotangent weight was raised
   int num_cable_edges = 0;          ///< edges with c_e > 0
@@ -90,10 +103,19 @@ struct MembraneModel {
 
 /// Builds the membrane equations from the target's cotangent weights, plus
 /// the cable weights of the edges of the loops whose loop_support is Cable
-/// (target lengths). Throws InvalidInputError when an option is out of range or a
-/// cable edge has zero length.
+/// and of the seam cables (target lengths). Throws InvalidInputError when an
+/// option is out of range, a seam cable's vertices are not joined by edges, or
+/// a cable edge has zero length.
 MembraneModel build_membrane_model(const TriMesh& target, const Topology& topo,
                                    const MembraneModelOptions& options = {});
+
+/// The seam cable tension T / p (>= 0) that best balances the membrane at the
+/// cable's inner vertices on the target: the least-squares T of
+/// sum_i |f_i + T g_i|^2, f_i the force of `model` at vertex i (without this
+/// cable) and g_i the pull of a unit tension cable, sum over the cable's
+/// edges at i of (t_j - t_i) / len_e. 0 when the cable is straight or bends
+/// the wrong way (it cannot push).
+double fit_seam_cable_tension(const MembraneModel& model, const TriMesh& target, const SeamCable& cable);
 
 /// Net force of the membrane and the edge cables at vertex v:
 /// sum_j (w_ij + c_ij) (x_j - x_i) = -(K x)_v, in the units of V (force per

@@ -70,15 +70,16 @@ struct Context {
   // Warm start of the anchor selection: the anchors of the last evaluation
   // whose anchor problem was feasible (successive layouts share most of them).
   std::vector<int> warm_anchors = {};
-  // Tips of the ear triangles flip_ears could not remove: always anchors.
-  std::vector<int> ear_tips = {};
+  // Always anchors: the tips of the ear triangles flip_ears could not remove
+  // and the ends of the seam cables.
+  std::vector<int> required_anchors = {};
   // Mirror symmetry of the working mesh (null: none): orbits of paths and
   // anchors, symmetric developability and mirrored patterns.
   std::shared_ptr<const SymmetryGroup> symmetry = {};
 
   // The anchor problem of a layout, the ear tips required.
   MembraneSolver solver(const TriMesh& target, const Layout& layout, MembraneOptions mo) const {
-    mo.required_anchors = ear_tips;
+    mo.required_anchors = required_anchors;
     mo.symmetry = symmetry;
     return layout_membrane_solver(target, topo, layout, mo);
   }
@@ -132,7 +133,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   }
   MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
-  mo.required_anchors = ctx.ear_tips;
+  mo.required_anchors = ctx.required_anchors;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -394,9 +395,10 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
 // Removes paths (with their mirror images) in reverse order of insertion
 // while the design stays valid; best follows the accepted removals.
 void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best) {
-    // Orbits (a path and its mirror images) in reverse order of insertion.
+    // Orbits (a path and its mirror images) in reverse order of insertion;
+    // the crease lines (the first paths) carry cables and stay.
     std::vector<int> orbits;
-    for (int i = ps.num_paths() - 1; i >= 0; --i)
+    for (int i = ps.num_paths() - 1; i >= ps.num_features(); --i)
       if (std::find(orbits.begin(), orbits.end(), ps.path_orbit(i)) == orbits.end()) orbits.push_back(ps.path_orbit(i));
     for (const int orbit : orbits) {
       if (ctx.out_of_time()) break;
@@ -461,9 +463,14 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   ctx.bc = boundary_conditions(prep, params);
   result.boundary_loops = prep.input_loops;
   for (BoundaryLoop& b : result.boundary_loops) b.length *= diag;
-  ctx.ear_tips = ear_tips(ctx.work, ctx.topo);
+  ctx.required_anchors = ear_tips(ctx.work, ctx.topo);
+  ctx.required_anchors.insert(ctx.required_anchors.end(), ctx.bc.cable_ends.begin(), ctx.bc.cable_ends.end());
+  std::sort(ctx.required_anchors.begin(), ctx.required_anchors.end());
+  ctx.required_anchors.erase(std::unique(ctx.required_anchors.begin(), ctx.required_anchors.end()),
+                             ctx.required_anchors.end());
   ctx.symmetry = prep.symmetry;
   result.summary.cable_tension = ctx.bc.cable_ratio_n * diag * params.prestress;
+  result.summary.seam_cables = static_cast<int>(ctx.bc.seam_cables.size());
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
   result.working_mesh_reason = prep.working_reason;

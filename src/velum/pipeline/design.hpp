@@ -61,6 +61,12 @@ struct DesignParams {
   /// membrane.hpp): -1 every peak, 0 none, N the N highest. The anchor
   /// solver picks among them like any other candidate.
   int max_masts = -1;
+  /// Ridge and valley cables: creases of the working mesh whose faces meet
+  /// at more than this dihedral angle (degrees), joining two boundary points,
+  /// become the first seams, each with a cable whose tension is fitted to
+  /// hold the fold (membrane_model.hpp, SeamCable); their ends are anchors.
+  /// 0 = none.
+  double crease_angle_deg = 25.0;
   /// Cable tension in force units (prestress x input length units, e.g. kN
   /// with kN/m and metres). 0 = fitted to the target: the tension whose
   /// circular arcs between anchors (radius T / prestress) match the mean
@@ -153,6 +159,7 @@ struct DesignSummary {
   int anchors = 0;         ///< point anchors: ground and selected (not the vertices of rigid edges)
   int edge_vertices = 0;   ///< vertices held by rigid edges and mast rings (LoopSupport::Fixed)
   int masts = 0;           ///< anchors held by masts (AnchorKind::Mast; counted in anchors)
+  int seam_cables = 0;     ///< ridge and valley cables along crease seams (DesignParams::crease_angle_deg)
   double avg_error_pct = 0, max_error_pct = 0;        ///< two-sided, membrane vs input
   double avg_distortion_pct = 0, max_distortion_pct = 0;
   /// The delta_max the final layout was evaluated with (the finalization may

@@ -173,6 +173,21 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
     s.loops = transfer_loop_supports(s.input_n, input_topo, supports, s.work, s.topo);
   }
   if (params.max_masts != 0) s.masts = mast_candidates(s.work, s.topo, 0.1, 0.01, params.max_masts);
+  if (params.crease_angle_deg > 0) {
+    FeatureLineOptions fo;
+    fo.min_angle_deg = params.crease_angle_deg;
+    for (FeatureLine& f : feature_lines(s.work, s.topo, fo)) {
+      if (f.closed || !f.boundary_to_boundary) continue;
+      std::vector<int> sorted = f.vertices;
+      std::sort(sorted.begin(), sorted.end());
+      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;  // not simple
+      s.creases.push_back(std::move(f));
+    }
+    if (progress && !s.creases.empty())
+      progress("working", -1, std::to_string(s.creases.size()) + " crease lines over " +
+                                  std::to_string(static_cast<int>(params.crease_angle_deg)) +
+                                  " deg: seams with ridge or valley cables");
+  }
   if (progress)
     progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
                                 (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
@@ -194,7 +209,11 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
   po.num_seeds = params.num_seeds;
   po.seed = params.seed;
   po.symmetry = s.symmetry;
-  return std::make_unique<PathSystem>(s.work, s.topo, s.field, po);
+  auto ps = std::make_unique<PathSystem>(s.work, s.topo, s.field, po);
+  std::vector<std::vector<int>> lines;
+  for (const FeatureLine& f : s.creases) lines.push_back(f.vertices);
+  if (!lines.empty()) ps->insert_features(lines);
+  return ps;
 }
 
 int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
@@ -215,7 +234,25 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
 }
 
 BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params) {
-  return {s.height_to_normalized(params.ground_height), design_cable_ratio(s, params), s.loops, s.masts};
+  BoundaryConditions bc{s.height_to_normalized(params.ground_height), design_cable_ratio(s, params), s.loops, s.masts,
+                        {}, {}};
+  if (s.creases.empty()) return bc;
+  MembraneModelOptions mm;
+  mm.edges = params.edges;
+  mm.loops = bc.loops;
+  mm.cable_tension = bc.cable_ratio_n;
+  const MembraneModel model = build_membrane_model(s.work, s.topo, mm);
+  for (const FeatureLine& f : s.creases) {
+    SeamCable c{f.vertices, false, 0.0};
+    c.tension = fit_seam_cable_tension(model, s.work, c);
+    if (!(c.tension > 0)) continue;
+    bc.cable_ends.push_back(c.vertices.front());
+    bc.cable_ends.push_back(c.vertices.back());
+    bc.seam_cables.push_back(std::move(c));
+  }
+  std::sort(bc.cable_ends.begin(), bc.cable_ends.end());
+  bc.cable_ends.erase(std::unique(bc.cable_ends.begin(), bc.cable_ends.end()), bc.cable_ends.end());
+  return bc;
 }
 
 MembraneOptions membrane_options(const DesignParams& p, double delta, const BoundaryConditions& bc,
@@ -225,6 +262,8 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, const Boun
   o.model.edges = p.edges;
   o.model.loops = bc.loops;
   o.model.cable_tension = bc.cable_ratio_n;
+  o.model.seam_cables = bc.seam_cables;
+  o.required_anchors = bc.cable_ends;
   o.masts = bc.masts;
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;

@@ -7,6 +7,7 @@
 
 #include "velum/field/cross_field.hpp"
 #include "velum/layout/path_system.hpp"
+#include "velum/mesh/feature_lines.hpp"
 #include "velum/mesh/remesh.hpp"
 #include "velum/mesh/symmetry.hpp"
 #include "velum/pipeline/design.hpp"
@@ -40,6 +41,9 @@ struct PreparedSurface {
   std::vector<LoopSupport> loops;
   /// Mast candidates on work (params.masts: the peaks of the working mesh).
   std::vector<int> masts;
+  /// The crease lines of work that become seams with a ridge or valley
+  /// cable (params.crease_angle_deg): open, simple, both ends on the boundary.
+  std::vector<FeatureLine> creases;
 
   /// Normalized positions back to input units.
   Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }
@@ -71,7 +75,8 @@ MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& top
 /// an empty or degenerate input or bad symmetry options.
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress = {});
 
-/// Candidate paths on the prepared surface (params.num_seeds, params.seed).
+/// Candidate paths on the prepared surface (params.num_seeds, params.seed),
+/// with its creases inserted first (PathSystem::insert_features).
 std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params);
 
 /// Inserts paths greedily until the layout is topologically valid, then `extra`
@@ -87,10 +92,17 @@ struct BoundaryConditions {
   double cable_ratio_n = 0;        ///< cable tension / prestress (design_cable_ratio)
   std::vector<LoopSupport> loops;  ///< per loop of the working mesh (PreparedSurface::loops)
   std::vector<int> masts;          ///< mast candidates (PreparedSurface::masts)
+  /// Ridge and valley cables along the creases, tensions fitted
+  /// (fit_seam_cable_tension) to the working mesh; those that would need
+  /// no tension are left out.
+  std::vector<SeamCable> seam_cables;
+  /// Where the seam cables end (on the boundary): always anchors.
+  std::vector<int> cable_ends;
 };
 BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params);
 
-/// Membrane options of a design at the given delta (fraction).
+/// Membrane options of a design at the given delta (fraction); the seam
+/// cables' ends are its required anchors.
 MembraneOptions membrane_options(const DesignParams& params, double delta, const BoundaryConditions& bc,
                                  std::shared_ptr<const SymmetryGroup> symmetry = {});
 

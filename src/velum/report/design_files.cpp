@@ -93,6 +93,7 @@ json params_json(const DesignParams& p) {
       {"ground_height", p.ground_height},
       {"edges", p.edges == EdgeModel::Cable ? "cable" : "free"},
       {"boundary", boundary_spec_json(p.boundary)},
+      {"crease_angle_deg", p.crease_angle_deg},
       {"cable_tension", p.cable_tension},
       {"prestress", p.prestress},
       {"anchor_solver", p.anchor_solver == AnchorSolver::Exact ? "exact" : "fast"},
@@ -159,6 +160,7 @@ json summary_json(const DesignSummary& s) {
       {"anchors", s.anchors},
       {"edge_vertices", s.edge_vertices},
       {"masts", s.masts},
+      {"seam_cables", s.seam_cables},
       {"avg_error_pct", s.avg_error_pct},
       {"max_error_pct", s.max_error_pct},
       {"avg_distortion_pct", s.avg_distortion_pct},
@@ -210,7 +212,9 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
                        {"force_norm", a.force.norm()}});
   json cables = json::array();
   for (const auto& c : r.cables)
-    cables.push_back({{"loop", c.loop},
+    cables.push_back({{"kind", c.seam_cable >= 0 ? "seam" : "edge"},
+                      {"loop", c.loop},
+                      {"seam_cable", c.seam_cable},
                       {"start_anchor_vertex", c.start_anchor},
                       {"end_anchor_vertex", c.end_anchor},
                       {"vertices", c.vertices.size()},
