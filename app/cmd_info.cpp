@@ -1,5 +1,6 @@
 // velum info FILE|--example NAME [--json] [--largest-component]
 // Reads and cleans the input and prints its size, topology and quality figures.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -81,12 +82,14 @@ void print_text(const Surface& s, const SurfaceStats& st) {
                 b.index, b.vertices, b.length, 100.0 * b.size, b.outer ? "outer" : "inner", auto_support_text(b));
   const std::vector<FeatureLine> features = feature_lines(s.mesh, s.topology);
   std::printf("  feature lines:    %zu (creases over %g deg)\n", features.size(), FeatureLineOptions{}.min_angle_deg);
-  for (size_t i = 0; i < features.size(); ++i) {
+  const size_t shown = std::min<size_t>(features.size(), 12);
+  for (size_t i = 0; i < shown; ++i) {
     const FeatureLine& f = features[i];
     std::printf("    line %zu: %s, %zu vertices, length %g, dihedral mean %.0f max %.0f deg, %s\n", i,
                 feature_kind_name(f.kind), f.vertices.size(), f.length, f.mean_angle_deg, f.max_angle_deg,
-                f.closed ? "closed" : f.boundary_to_boundary ? "boundary to boundary" : "ends inside");
+                f.closed ? "closed" : f.boundary_to_boundary ? "boundary to boundary (a cabled seam)" : "ends inside");
   }
+  if (shown < features.size()) std::printf("    ... %zu shorter ones (--json lists all)\n", features.size() - shown);
   std::printf("  components:       %d\n", st.components);
   std::printf("  Euler char.:      %d\n", st.euler_characteristic);
   if (st.genus >= 0)

@@ -145,7 +145,7 @@ Measured measure(const fs::path& dir, const TriMesh& input) {
 // its patterns give it; see README "Simulation"): the design stage is valid,
 // the whole design is not, and says so.
 bool moves_beyond_delta(const std::string& name) {
-  for (const char* n : {"example_hypar", "example_canopy", "bubble_shell", "hypar_quad"})
+  for (const char* n : {"example_hypar", "example_canopy", "bubble_shell", "hypar_quad", "xochimilco"})
     if (name == n) return true;
   return false;
 }
@@ -275,27 +275,41 @@ INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
                                            "inspired_mesh.obj", "barrel_vault.ply", "bubble_shell.ply",
                                            "inspired_quads_conjugate.off"));
 
-// Xochimilco (Candela's groined hypar shell, 1480 faces): its sharp valleys
-// are far from any tensioned form. At the default 2% the design stops with
-// exit 4, the best layout written and marked invalid, and the reason says
-// what delta the membrane reached and suggests a larger one; at 6% it is a
-// valid design like the others (the paper's own Max E reach 4-12%): its two
-// mirror planes keep the anchors symmetric, and the simulated cloth stays
-// within delta (without symmetry it moved 6.3%).
-TEST(Design, XochimilcoNeedsALargerDeltaAndSaysSo) {
+// Xochimilco (Candela's groined hypar shell, 1480 faces): its eight sharp
+// valleys (four crease lines through the centre) become the first seams, each
+// with a valley cable anchored at its ends. Without them the design stopped
+// after 25 paths, 103 patches and 320 anchors (the membrane reached 3.3% at
+// best). At the default 2% every patch is now solved within delta, with a
+// handful of patches and anchors, but the simulated cloth moves 2.3% (exit
+// 4, said so); at 3% the design is valid through the simulation.
+TEST(Design, XochimilcoValleysBecomeCabledSeams) {
   const std::string file = std::string(VELUM_DATA_DIR) + "/xochimilco.ply";
-  const fs::path dir = scratch() / "xochimilco_default.velum";
-  const auto r = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(dir.string()) +
-                               " --quiet --force --no-patterns",
+  const Surface s = load_surface(file);
+  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco");
+  const nlohmann::json j = read_json(scratch() / "xochimilco.velum" / "design.json");
+  const auto& sum = j.at("summary");
+  EXPECT_EQ(sum.at("seam_cables").get<int>(), 4);
+  EXPECT_LE(sum.at("patches").get<int>(), 20);
+  EXPECT_LE(sum.at("anchors").get<int>(), 60);
+  EXPECT_LE(sum.at("max_error_pct").get<double>(), 2.0);
+  int seam_spans = 0;
+  for (const auto& c : j.at("cables"))
+    if (c.at("kind") == "seam") {
+      ++seam_spans;
+      EXPECT_GT(c.at("tension").get<double>(), 0.0);
+      EXPECT_EQ(c.at("loop").get<int>(), -1);
+    }
+  EXPECT_GE(seam_spans, 4);
+  // Without the crease cables: the old failure, with its advice.
+  const fs::path none = scratch() / "xochimilco_nocreases.velum";
+  const auto r = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(none.string()) +
+                               " --quiet --force --no-patterns --creases none",
                            scratch());
   EXPECT_EQ(r.code, 4) << r.err;
   EXPECT_NE(r.err.find("a larger delta, e.g. --delta 0."), std::string::npos) << r.err;
-  const nlohmann::json j = read_json(dir / "design.json");
-  EXPECT_FALSE(j["valid"].get<bool>());
-  EXPECT_NE(j["reason"].get<std::string>().find("--delta"), std::string::npos);
+  EXPECT_EQ(read_json(none / "design.json").at("summary").at("seam_cables").get<int>(), 0);
 
-  const Surface s = load_surface(file);
-  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco_6pct", "--delta 0.06");
+  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco_3pct", "--delta 0.03");
 }
 
 // The refinement stages do something: on the dome (no symmetry) the
@@ -504,6 +518,12 @@ TEST(Design, BoundaryOptionErrors) {
   EXPECT_EQ(run_velum("design --example mast_tent --boundary 1=glued -o x", scratch()).code, 2);
   EXPECT_EQ(run_velum("design --example mast_tent --boundary sideways -o x", scratch()).code, 2);
   EXPECT_EQ(run_velum("membrane --example mast_tent --boundary =fixed -o x", scratch()).code, 2);
+  for (const char* bad : {"0", "180", "steep", "30deg"}) {
+    const auto c = run_velum(std::string("design --example mast_tent --creases ") + bad + " -o x", scratch());
+    EXPECT_EQ(c.code, 2) << bad;
+    EXPECT_NE(c.err.find("--creases"), std::string::npos) << c.err;
+  }
+  EXPECT_EQ(run_velum("layout --example mast_tent --creases=-5 -o x", scratch()).code, 2);
   EXPECT_FALSE(fs::exists("x"));
 }
 

@@ -80,6 +80,26 @@ TEST(CliInfo, ListsTheLoopsAndTheMastRing) {
   EXPECT_NE(r.out.find("outer; --boundary auto: follows --edges"), std::string::npos) << r.out;
 }
 
+// Xochimilco's four crease lines (eight valleys through the centre) are
+// listed, each joining two boundary points: the seams `velum design` cables.
+TEST(CliInfo, ListsTheFeatureLines) {
+  const CliRun r = velum("info " + shell_quote(data("xochimilco.ply")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("feature lines:    4 (creases over 25 deg)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("line 3: valley, 25 vertices"), std::string::npos) << r.out;
+  const CliRun j = velum("info --json " + shell_quote(data("xochimilco.ply")));
+  ASSERT_EQ(j.code, 0) << j.err;
+  const nlohmann::json info = nlohmann::json::parse(j.out);
+  ASSERT_EQ(info["feature_lines"].size(), 4u);
+  for (const auto& f : info["feature_lines"]) {
+    EXPECT_EQ(f["kind"], "valley");
+    EXPECT_TRUE(f["boundary_to_boundary"].get<bool>());
+    EXPECT_GT(f["mean_angle_deg"].get<double>(), 60.0);
+  }
+  // A smooth example has none.
+  EXPECT_TRUE(nlohmann::json::parse(velum("info --json --example hypar").out)["feature_lines"].empty());
+}
+
 TEST(CliInfo, TextOutputAndExamples) {
   const CliRun r = velum("info " + shell_quote(data("spot.ply")));
   ASSERT_EQ(r.code, 0) << r.err;

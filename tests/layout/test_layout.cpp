@@ -481,3 +481,64 @@ TEST(SeamPolylines, ChainsAndLoops) {
 
 }  // namespace
 }  // namespace velum
+
+namespace velum {
+namespace {
+
+// Feature lines (PathSystem::insert_features) on an 8 x 8 grid: the middle
+// column and a diagonal, crossing at 45 degrees at the centre, which field
+// paths could never do. They are paths 0 and 1, never move, and the field
+// paths inserted after them end where they meet them.
+TEST(PathSystem, FeatureLinesGoFirstCrossAtAnyAngleAndStopLaterPaths) {
+  const int n = 8;
+  const TriMesh m = make_grid(n, n, 1.0, 1.0);
+  const Topology t = build_topology(m);
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  std::vector<int> column, diagonal, anti;
+  for (int j = 0; j <= n; ++j) {
+    column.push_back(id(n / 2, j));
+    diagonal.push_back(id(j, j));
+    anti.push_back(id(n - j, j));
+  }
+  bool main_ok = true;
+  for (int j = 0; j < n; ++j) main_ok = main_ok && t.find_edge(diagonal[j], diagonal[j + 1]) >= 0;
+  const std::vector<int>& cross = main_ok ? diagonal : anti;
+  for (int j = 0; j < n; ++j) ASSERT_GE(t.find_edge(cross[j], cross[j + 1]), 0);
+
+  PathSystem ps(m, t, x_field(m, t), opts(30));
+  // A line that ends inside is refused, the two others go in.
+  const std::vector<int> half(column.begin(), column.begin() + n / 2 + 1);
+  EXPECT_EQ(ps.insert_features({column, half, cross}), 2);
+  EXPECT_EQ(ps.num_features(), 2);
+  EXPECT_TRUE(ps.is_feature(0) && ps.is_feature(1));
+  EXPECT_EQ(ps.paths()[0].vertices, column);
+  EXPECT_EQ(ps.paths()[1].vertices, cross);
+  EXPECT_EQ(ps.layout().num_patches(), 4);
+  EXPECT_TRUE(ps.layout().valid);
+  EXPECT_THROW(ps.insert_features({column}), InvalidInputError);
+
+  std::vector<char> on_feature(m.num_vertices(), 0);
+  for (int v : column) on_feature[v] = 1;
+  for (int v : cross) on_feature[v] = 1;
+  for (int k = 0; k < 3; ++k) {
+    const InsertResult r = ps.insert_next();
+    ASSERT_TRUE(r.inserted) << k;
+    const TracedPath& p = ps.paths()[r.path];
+    EXPECT_FALSE(ps.is_feature(r.path));
+    // Ends on the boundary or on a feature line, never through one.
+    for (int end : {p.vertices.front(), p.vertices.back()})
+      EXPECT_TRUE(t.boundary_vertex[end] || on_feature[end]) << "path " << r.path << " ends at " << end;
+    for (size_t i = 1; i + 1 < p.vertices.size(); ++i) EXPECT_FALSE(on_feature[p.vertices[i]]) << "path " << r.path;
+  }
+  EXPECT_TRUE(ps.layout().valid);
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (on_feature[v]) {
+      EXPECT_EQ((ps.vertices().row(v) - m.V.row(v)).norm(), 0.0) << "feature vertex " << v << " moved";
+    }
+  // Removing a field path leaves the features in place.
+  ps.remove_path(ps.num_paths() - 1);
+  EXPECT_EQ(ps.num_features(), 2);
+}
+
+}  // namespace
+}  // namespace velum
