@@ -23,6 +23,14 @@ const char* auto_support_text(const BoundaryLoop& b) {
   return b.support == LoopSupport::Fixed ? "fixed (mast ring)" : "follows --edges";
 }
 
+// The seam (crease_seams) a feature line became, or null.
+const FeatureLine* seam_of(const std::vector<FeatureLine>& seams, const FeatureLine& f) {
+  for (const FeatureLine& c : seams)
+    if (std::search(c.vertices.begin(), c.vertices.end(), f.vertices.begin(), f.vertices.end()) != c.vertices.end())
+      return &c;
+  return nullptr;
+}
+
 nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
   const CleanReport& r = s.report;
   nlohmann::json j;
@@ -42,8 +50,11 @@ nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
                      {"auto_reason", b.reason}});
   j["loops"] = loops;
   nlohmann::json features = nlohmann::json::array();
+  const std::vector<FeatureLine> seams = crease_seams(s.mesh, s.topology);
   for (const FeatureLine& f : feature_lines(s.mesh, s.topology))
     features.push_back({{"kind", feature_kind_name(f.kind)},
+                        {"seam", seam_of(seams, f) != nullptr},
+                        {"extension", seam_of(seams, f) ? seam_of(seams, f)->extension : 0.0},
                         {"vertices", f.vertices.size()},
                         {"length", f.length},
                         {"mean_angle_deg", f.mean_angle_deg},
@@ -81,13 +92,20 @@ void print_text(const Surface& s, const SurfaceStats& st) {
     std::printf("    loop %d: %d vertices, length %g, %.1f%% of the diagonal across, %s; --boundary auto: %s\n",
                 b.index, b.vertices, b.length, 100.0 * b.size, b.outer ? "outer" : "inner", auto_support_text(b));
   const std::vector<FeatureLine> features = feature_lines(s.mesh, s.topology);
+  const std::vector<FeatureLine> seams = crease_seams(s.mesh, s.topology);
+
   std::printf("  feature lines:    %zu (creases over %g deg)\n", features.size(), FeatureLineOptions{}.min_angle_deg);
   const size_t shown = std::min<size_t>(features.size(), 12);
   for (size_t i = 0; i < shown; ++i) {
     const FeatureLine& f = features[i];
-    std::printf("    line %zu: %s, %zu vertices, length %g, dihedral mean %.0f max %.0f deg, %s\n", i,
+    const FeatureLine* seam = seam_of(seams, f);
+    char extended[96] = "";
+    if (seam && seam->extension > 0)
+      std::snprintf(extended, sizeof extended, ", carried on to the boundary (+%g)", seam->extension);
+    std::printf("    line %zu: %s, %zu vertices, length %g, dihedral mean %.0f max %.0f deg, %s%s; %s\n", i,
                 feature_kind_name(f.kind), f.vertices.size(), f.length, f.mean_angle_deg, f.max_angle_deg,
-                f.closed ? "closed" : f.boundary_to_boundary ? "boundary to boundary (a cabled seam)" : "ends inside");
+                f.closed ? "closed" : f.boundary_to_boundary ? "boundary to boundary" : "ends inside", extended,
+                seam ? "a cabled seam" : "no seam");
   }
   if (shown < features.size()) std::printf("    ... %zu shorter ones (--json lists all)\n", features.size() - shown);
   std::printf("  components:       %d\n", st.components);

@@ -145,7 +145,7 @@ Measured measure(const fs::path& dir, const TriMesh& input) {
 // its patterns give it; see README "Simulation"): the design stage is valid,
 // the whole design is not, and says so.
 bool moves_beyond_delta(const std::string& name) {
-  for (const char* n : {"example_hypar", "example_canopy", "bubble_shell", "hypar_quad", "xochimilco"})
+  for (const char* n : {"example_hypar", "example_canopy", "hypar_quad", "xochimilco"})
     if (name == n) return true;
   return false;
 }

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <set>
 
+#include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/mesh/feature_lines.hpp"
@@ -94,4 +95,33 @@ TEST(FeatureLines, XochimilcoHasFourValleysCrossingAtTheCentre) {
     common = both;
   }
   EXPECT_EQ(common.size(), 1u);  // the centre
+}
+
+// Aquadom's valleys end inside the surface; crease_seams carries the ends on
+// to the boundary (straight on, edge by edge) so they can be seams, and gives
+// up when that would add more than extend_length.
+TEST(FeatureLines, CreasesEndingInsideAreCarriedOnToTheBoundary) {
+  const Surface s = load_surface(std::string(VELUM_DATA_DIR) + "/aquadom.ply");
+  const Topology& t = s.topology;
+  for (const FeatureLine& f : feature_lines(s.mesh, t)) EXPECT_FALSE(f.boundary_to_boundary);
+  const std::vector<FeatureLine> seams = crease_seams(s.mesh, t);
+  ASSERT_GE(seams.size(), 1u);
+  for (const FeatureLine& f : seams) {
+    EXPECT_TRUE(f.boundary_to_boundary);
+    EXPECT_TRUE(t.boundary_vertex[f.vertices.front()] && t.boundary_vertex[f.vertices.back()]);
+    EXPECT_GT(f.extension, 0.0);
+    EXPECT_LE(f.extension, 0.5 * bbox_diagonal(s.mesh.V));
+    std::set<int> distinct(f.vertices.begin(), f.vertices.end());
+    EXPECT_EQ(distinct.size(), f.vertices.size());
+    ASSERT_EQ(f.edges.size() + 1, f.vertices.size());
+    double length = 0;
+    for (size_t i = 0; i < f.edges.size(); ++i) {
+      EXPECT_EQ(t.find_edge(f.vertices[i], f.vertices[i + 1]), f.edges[i]);
+      length += (s.mesh.vertex(f.vertices[i]) - s.mesh.vertex(f.vertices[i + 1])).norm();
+    }
+    EXPECT_NEAR(length, f.length, 1e-9 * length);
+  }
+  FeatureLineOptions o;
+  o.extend_length = 0.01;
+  EXPECT_TRUE(crease_seams(s.mesh, t, o).empty());
 }

@@ -149,4 +149,79 @@ std::vector<FeatureLine> feature_lines(const TriMesh& m, const Topology& t, cons
   return lines;
 }
 
+bool extend_to_boundary(const TriMesh& m, const Topology& t, FeatureLine& line, double max_turn_deg, double max_length,
+                        const std::vector<char>& avoid) {
+  if (line.closed || line.vertices.size() < 2) return false;
+  if (line.boundary_to_boundary) return true;
+  std::vector<char> on(m.num_vertices(), 0);
+  for (int v : line.vertices) on[v] = 1;
+  const double cos_turn = std::cos(max_turn_deg / deg);
+  double added = 0;
+  // The extension of the end at vs.back() (coming from vs[size - 2]); false when it gives up.
+  auto extend = [&](std::vector<int>& vs, std::vector<int>& es) {
+    while (!t.boundary_vertex[vs.back()]) {
+      const int v = vs.back();
+      const Vec3 dir = (m.vertex(v) - m.vertex(vs[vs.size() - 2])).normalized();
+      int best = -1, best_edge = -1;
+      double best_cos = cos_turn;
+      const auto nbrs = t.neighbors(v);
+      const auto edges = t.vertex_edges(v);
+      for (size_t k = 0; k < nbrs.size(); ++k) {
+        const Vec3 d = m.vertex(nbrs[k]) - m.vertex(v);
+        if (!(d.norm() > 0)) continue;
+        const double c = dir.dot(d) / d.norm();
+        if (c > best_cos) {
+          best_cos = c;
+          best = nbrs[k];
+          best_edge = edges[k];
+        }
+      }
+      if (best < 0 || on[best] || (!avoid.empty() && avoid[best])) return false;
+      added += (m.vertex(best) - m.vertex(v)).norm();
+      if (added > max_length) return false;
+      on[best] = 1;
+      vs.push_back(best);
+      es.push_back(best_edge);
+    }
+    return true;
+  };
+  std::vector<int> fwd = line.vertices, fwd_e = line.edges;
+  if (!extend(fwd, fwd_e)) return false;
+  std::vector<int> back(fwd.rbegin(), fwd.rend()), back_e(fwd_e.rbegin(), fwd_e.rend());
+  if (!extend(back, back_e)) return false;
+  line.vertices.assign(back.rbegin(), back.rend());
+  line.edges.assign(back_e.rbegin(), back_e.rend());
+  line.length += added;
+  line.extension += added;
+  line.boundary_to_boundary = true;
+  return true;
+}
+
+std::vector<FeatureLine> crease_seams(const TriMesh& m, const Topology& t, const FeatureLineOptions& options) {
+  std::vector<FeatureLine> lines = feature_lines(m, t, options), out;
+  std::vector<char> taken(m.num_vertices(), 0);
+  auto simple = [](const FeatureLine& f) {
+    std::vector<int> sorted = f.vertices;
+    std::sort(sorted.begin(), sorted.end());
+    return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+  };
+  auto take = [&](FeatureLine& f) {
+    for (int v : f.vertices) taken[v] = 1;
+    out.push_back(std::move(f));
+  };
+  std::vector<FeatureLine> inside;
+  for (FeatureLine& f : lines) {
+    if (f.closed || !simple(f)) continue;
+    if (f.boundary_to_boundary) take(f);
+    else inside.push_back(std::move(f));
+  }
+  const double max_length = options.extend_length * bbox_diagonal(m.V);
+  for (FeatureLine& f : inside) {
+    bool clear = true;
+    for (int v : f.vertices) clear = clear && !taken[v];
+    if (clear && extend_to_boundary(m, t, f, options.extend_turn_deg, max_length, taken)) take(f);
+  }
+  return out;
+}
+
 }  // namespace velum

@@ -176,13 +176,7 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   if (params.crease_angle_deg > 0) {
     FeatureLineOptions fo;
     fo.min_angle_deg = params.crease_angle_deg;
-    for (FeatureLine& f : feature_lines(s.work, s.topo, fo)) {
-      if (f.closed || !f.boundary_to_boundary) continue;
-      std::vector<int> sorted = f.vertices;
-      std::sort(sorted.begin(), sorted.end());
-      if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;  // not simple
-      s.creases.push_back(std::move(f));
-    }
+    s.creases = crease_seams(s.work, s.topo, fo);
     if (progress && !s.creases.empty())
       progress("working", -1, std::to_string(s.creases.size()) + " crease lines over " +
                                   std::to_string(static_cast<int>(params.crease_angle_deg)) +
