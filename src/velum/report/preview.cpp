@@ -204,6 +204,9 @@ private:
   std::vector<float> depth_;
 };
 
+/// Ridge and valley cables (seam cables) in the previews.
+constexpr std::uint32_t kCableColor = 0x9B1B30;
+
 /// What a 3D preview draws.
 struct Scene {
   const TriMesh* mesh = nullptr;
@@ -211,6 +214,7 @@ struct Scene {
   std::vector<std::uint32_t> vertex_colors;  ///< #V (interpolated)
   std::vector<std::array<int, 2>> seams;     ///< vertex pairs
   std::vector<std::array<int, 2>> boundary;  ///< vertex pairs
+  std::vector<std::array<int, 2>> cables;    ///< vertex pairs of the ridge and valley cables (drawn over the seams)
   double seam_width = 2.0;                   ///< pixels at height 800
   std::uint32_t seam_color = 0x1E1E1E;
   const std::vector<Anchor>* anchors = nullptr;
@@ -305,6 +309,10 @@ void overlay_scene(cairo_t* cr, const Raster& raster, const View& view, const Sc
   for (const auto& e : s.seams) visible_segment(cr, raster, view, m.vertex(e[0]), m.vertex(e[1]), tol);
   set_source(cr, s.seam_color);
   cairo_set_line_width(cr, s.seam_width * unit);
+  cairo_stroke(cr);
+  for (const auto& e : s.cables) visible_segment(cr, raster, view, m.vertex(e[0]), m.vertex(e[1]), tol);
+  set_source(cr, kCableColor);
+  cairo_set_line_width(cr, 2.0 * s.seam_width * unit);
   cairo_stroke(cr);
   if (s.supports) {
     for (const auto& p : s.supports->poles) visible_segment(cr, raster, view, p[0], p[1], tol);
@@ -486,6 +494,15 @@ std::vector<std::array<int, 2>> boundary_pairs(const Topology& t) {
   std::vector<std::array<int, 2>> out;
   for (int e = 0; e < t.num_edges(); ++e)
     if (t.is_boundary_edge(e)) out.push_back({t.edges(e, 0), t.edges(e, 1)});
+  return out;
+}
+
+// The segments of the seam (ridge and valley) cables.
+std::vector<std::array<int, 2>> seam_cable_pairs(const DesignResult& r) {
+  std::vector<std::array<int, 2>> out;
+  for (const CableSpan& c : r.cables)
+    if (c.seam_cable >= 0)
+      for (size_t i = 0; i + 1 < c.vertices.size(); ++i) out.push_back({c.vertices[i], c.vertices[i + 1]});
   return out;
 }
 
@@ -869,6 +886,7 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
   s.mesh = &r.membrane;
   s.face_colors = layout_face_colors(r);
   s.seams = seam_pairs(r, t);
+  s.cables = seam_cable_pairs(r);
   s.boundary = boundary_pairs(t);
   s.anchors = &r.anchors;
   s.mast_foot_z = r.ground_z;
@@ -914,6 +932,15 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
     cairo_stroke(cr);
     text(cr, x2 + 34 * unit, y2, 12 * unit, "seams (" + fmt("%.2f", r.summary.seam_length) + " diagonals)");
     x2 += 240 * unit;
+    if (r.summary.seam_cables > 0) {
+      set_source(cr, kCableColor);
+      cairo_set_line_width(cr, 4 * unit);
+      cairo_move_to(cr, x2, y2 - 4 * unit);
+      cairo_line_to(cr, x2 + 28 * unit, y2 - 4 * unit);
+      cairo_stroke(cr);
+      text(cr, x2 + 34 * unit, y2, 12 * unit, "ridge/valley cable (" + std::to_string(r.summary.seam_cables) + ")");
+      x2 += 220 * unit;
+    }
     cairo_arc(cr, x2 + 5 * unit, y2 - 4 * unit, 5 * unit, 0, 2 * kPi);
     set_source(cr, 0x101010);
     cairo_fill(cr);
