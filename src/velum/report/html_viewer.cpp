@@ -243,6 +243,7 @@ const char* const kViewerJs = R"JS(
     if (state.membrane || state.target) {
       if (state.boundary) edgeLines(D.boundary, X, Y, Z, packRGB(80, 84, 88), Math.max(1, Math.round(dpr)), tol);
       if (state.seams) edgeLines(D.seams, X, Y, Z, packRGB(30, 30, 30), Math.max(2, Math.round(2 * dpr)), tol);
+      if (state.seams && D.cables) edgeLines(D.cables, X, Y, Z, packRGB(155, 27, 48), Math.max(3, Math.round(4 * dpr)), tol);
     }
     // Mirror planes (red, never hidden).
     if (D.planes) segments(D.planes, 6, packRGB(192, 57, 43), Math.max(1, Math.round(1.5 * dpr)), 1e9);
