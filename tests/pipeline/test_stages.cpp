@@ -155,3 +155,51 @@ TEST(FitCableRatio, ScalesWithTheMesh) {
   EXPECT_LE(a, 1.0 * diag);
   std::cerr << "[ cable ] station.ply: T/p = " << a << " (" << a / diag << " diagonals)\n";
 }
+
+// Xochimilco's creases on the prepared (mirror-symmetric) working mesh: four
+// lines, a set the mirror group maps onto itself; each becomes a feature path
+// ahead of the field paths and a seam cable with a fitted tension, whose ends
+// are always anchors.
+TEST(Creases, XochimilcoGivesFourSymmetricCabledSeams) {
+  const Surface in = load_surface(std::string(VELUM_DATA_DIR) + "/xochimilco.ply");
+  const DesignParams params;
+  const PreparedSurface s = prepare_surface(in.mesh, params);
+  ASSERT_TRUE(s.symmetry);
+  ASSERT_EQ(s.creases.size(), 4u);
+  auto key = [&](const std::vector<int>& vs) {
+    std::vector<int> e;
+    for (size_t i = 0; i + 1 < vs.size(); ++i) e.push_back(s.topo.find_edge(vs[i], vs[i + 1]));
+    std::sort(e.begin(), e.end());
+    return e;
+  };
+  std::vector<std::vector<int>> keys;
+  for (const FeatureLine& f : s.creases) keys.push_back(key(f.vertices));
+  for (const SymmetryElement& g : s.symmetry->elements)
+    for (const FeatureLine& f : s.creases) {
+      std::vector<int> image = f.vertices;
+      for (int& v : image) v = g.vertex[v];
+      EXPECT_NE(std::find(keys.begin(), keys.end(), key(image)), keys.end());
+    }
+  const BoundaryConditions bc = boundary_conditions(s, params);
+  ASSERT_EQ(bc.seam_cables.size(), 4u);
+  for (const SeamCable& c : bc.seam_cables) {
+    EXPECT_GT(c.tension, 0.0);
+    EXPECT_NEAR(c.tension, bc.seam_cables[0].tension, 1e-6 * c.tension);  // the lines are images of each other
+    EXPECT_TRUE(std::binary_search(bc.cable_ends.begin(), bc.cable_ends.end(), c.vertices.front()));
+    EXPECT_TRUE(std::binary_search(bc.cable_ends.begin(), bc.cable_ends.end(), c.vertices.back()));
+  }
+  EXPECT_EQ(bc.cable_ends.size(), 8u);
+  const MembraneOptions mo = membrane_options(params, params.delta_max, bc);
+  EXPECT_EQ(mo.model.seam_cables.size(), 4u);
+  EXPECT_EQ(mo.required_anchors, bc.cable_ends);
+  const auto ps = make_path_system(s, params);
+  EXPECT_EQ(ps->num_features(), 4);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(ps->paths()[i].vertices, s.creases[i].vertices);
+  // --creases none: nothing of it.
+  DesignParams none = params;
+  none.crease_angle_deg = 0;
+  const PreparedSurface plain = prepare_surface(in.mesh, none);
+  EXPECT_TRUE(plain.creases.empty());
+  EXPECT_TRUE(boundary_conditions(plain, none).seam_cables.empty());
+  EXPECT_EQ(make_path_system(plain, none)->num_features(), 0);
+}

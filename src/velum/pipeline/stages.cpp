@@ -130,6 +130,62 @@ SymmetryGroup group_to_input(const PreparedSurface& s, const SymmetryGroup& grou
   return g;
 }
 
+namespace {
+
+// The sorted edges of a vertex chain (empty when two consecutive vertices share no edge).
+std::vector<int> chain_edges(const std::vector<int>& vertices, const Topology& t) {
+  std::vector<int> edges;
+  for (size_t i = 0; i + 1 < vertices.size(); ++i) {
+    const int e = t.find_edge(vertices[i], vertices[i + 1]);
+    if (e < 0) return {};
+    edges.push_back(e);
+  }
+  std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+}  // namespace
+
+std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creases, const SymmetryGroup& group,
+                                           const Topology& topo) {
+  std::vector<FeatureLine> out;
+  std::vector<char> used(topo.num_edges(), 0);  // edges of the lines kept so far
+  std::vector<std::vector<int>> kept;           // their sorted edges
+  for (const FeatureLine& c : creases) {
+    const std::vector<int> own = chain_edges(c.vertices, topo);
+    if (own.empty() || std::find(kept.begin(), kept.end(), own) != kept.end()) continue;  // an image already kept
+    // The line and its distinct images; all go in, or none.
+    std::vector<FeatureLine> orbit{c};
+    std::vector<std::vector<int>> keys{own};
+    bool ok = true;
+    for (const SymmetryElement& g : group.elements) {
+      FeatureLine image = c;
+      for (int& v : image.vertices) v = g.vertex[v];
+      const std::vector<int> key = chain_edges(image.vertices, topo);
+      if (key.empty()) ok = false;
+      if (!ok) break;
+      if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+      for (size_t i = 0; i + 1 < image.vertices.size(); ++i)
+        image.edges[i] = topo.find_edge(image.vertices[i], image.vertices[i + 1]);
+      orbit.push_back(std::move(image));
+      keys.push_back(key);
+    }
+    // The orbit's lines share no edge with each other or with the lines kept.
+    std::vector<int> all;
+    for (const auto& k : keys) all.insert(all.end(), k.begin(), k.end());
+    std::sort(all.begin(), all.end());
+    ok = ok && std::adjacent_find(all.begin(), all.end()) == all.end();
+    for (int e : all) ok = ok && !used[e];
+    if (!ok) continue;
+    for (int e : all) used[e] = 1;
+    for (size_t i = 0; i < orbit.size(); ++i) {
+      kept.push_back(keys[i]);
+      out.push_back(std::move(orbit[i]));
+    }
+  }
+  return out;
+}
+
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
   PreparedSurface s;
@@ -177,6 +233,7 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
     FeatureLineOptions fo;
     fo.min_angle_deg = params.crease_angle_deg;
     s.creases = crease_seams(s.work, s.topo, fo);
+    if (s.symmetry) s.creases = symmetric_creases(s.creases, *s.symmetry, s.topo);
     if (progress && !s.creases.empty())
       progress("working", -1, std::to_string(s.creases.size()) + " crease lines over " +
                                   std::to_string(static_cast<int>(params.crease_angle_deg)) +

@@ -75,6 +75,13 @@ MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& top
 /// an empty or degenerate input or bad symmetry options.
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress = {});
 
+/// The creases closed under a mirror group (of the mesh topo belongs to):
+/// each kept with its distinct images; a crease whose images are not all
+/// chains of edges, or would share an edge with another kept line, is
+/// dropped with them.
+std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creases, const SymmetryGroup& group,
+                                           const Topology& topo);
+
 /// Candidate paths on the prepared surface (params.num_seeds, params.seed),
 /// with its creases inserted first (PathSystem::insert_features).
 std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params);
