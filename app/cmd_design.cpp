@@ -29,7 +29,8 @@ struct DesignArgs {
   std::string creases = "25";
   FabricationArgs fab;
   bool no_patterns = false;
-  bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false;
+  bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false,
+       no_match_seams = false;
   bool ropes = false;        // --ropes: poles, ropes and ground anchors (support stage)
   SupportOptions supports;
   SimulationArgs sim;
@@ -99,6 +100,8 @@ void register_design(CLI::App& app, Registry& registry) {
       ->check(CLI::Range(1, 10000));
   sub->add_option("--time-limit", p.time_limit_s, "Time limit of the refinement in seconds")->capture_default_str();
   sub->add_flag("--no-simplify", a->no_simplify, "Skip the simplification (path removal)");
+  sub->add_flag("--no-match-seams", a->no_match_seams,
+                "Keep each pattern as flattened: skip matching the two cloths' lengths along every seam");
   sub->add_flag("--no-finalize", a->no_finalize, "Skip the finalization (shrinking delta)");
   sub->add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
   sub->add_option("--working-mesh", a->working, "Remesh the input: auto, force or skip")
@@ -136,6 +139,7 @@ void register_design(CLI::App& app, Registry& registry) {
     params.prestress = a->supports.prestress;
     params.anchor_solver = a->exact ? AnchorSolver::Exact : AnchorSolver::Fast;
     params.simplify = !a->no_simplify;
+    params.match_seams = !a->no_match_seams;
     params.finalize = !a->no_finalize;
     if (a->working == "auto")
       params.working.mode = WorkingMeshMode::automatic;

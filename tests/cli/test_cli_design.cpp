@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <array>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -103,7 +105,34 @@ DesignObj read_design_obj(const fs::path& p) {
 
 using velum_test::read_json;
 
+// The worst seam length mismatch between two cloths, measured on the
+// exported patterns (membrane.obj vt): per pair of groups, the sum of the
+// flat lengths of the edges on both groups' boundaries, |L_a - L_b| / mean.
+double exported_seam_mismatch_pct(const DesignObj& d) {
+  std::map<std::pair<int, int>, std::map<int, std::pair<int, double>>> edges;  // edge -> group -> (uses, length)
+  for (int f = 0; f < d.mesh.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = d.mesh.F(f, k), b = d.mesh.F(f, (k + 1) % 3);
+      auto& e = edges[{std::min(a, b), std::max(a, b)}][d.face_group[f]];
+      e.first += 1;
+      e.second = (d.uv.row(d.uv_faces(f, k)) - d.uv.row(d.uv_faces(f, (k + 1) % 3))).norm();
+    }
+  std::map<std::pair<int, int>, std::array<double, 2>> seams;
+  for (const auto& [key, groups] : edges) {
+    if (groups.size() != 2) continue;
+    const auto a = groups.begin(), b = std::next(a);
+    if (a->second.first != 1 || b->second.first != 1) continue;
+    auto& t = seams[{a->first, b->first}];
+    t[0] += a->second.second;
+    t[1] += b->second.second;
+  }
+  double worst = 0;
+  for (const auto& [pair, t] : seams) worst = std::max(worst, 100.0 * std::abs(t[0] - t[1]) / (0.5 * (t[0] + t[1])));
+  return worst;
+}
+
 struct Measured {
+  double seam_mismatch_pct = 0;
   double max_error_pct = 0, avg_d_pct = 0, max_d_pct = 0;
   int patches = 0;
   int flipped = 0;
@@ -113,6 +142,7 @@ struct Measured {
 Measured measure(const fs::path& dir, const TriMesh& input) {
   const DesignObj d = read_design_obj(dir / "membrane.obj");
   Measured m;
+  m.seam_mismatch_pct = exported_seam_mismatch_pct(d);
   const double diag = (input.V.colwise().maxCoeff() - input.V.colwise().minCoeff()).norm();
   const HausdorffResult h = two_sided_distance(d.mesh, input);
   m.max_error_pct = 100.0 * h.hausdorff / diag;
@@ -217,6 +247,15 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   EXPECT_NEAR(m.max_d_pct, s.at("max_distortion_pct").get<double>(), 1e-3) << name;
   EXPECT_EQ(m.flipped, 0) << name;
   EXPECT_EQ(m.patches, s.at("patches").get<int>()) << name;
+  // Matched seams: what design.json reports is what the exported patterns
+  // measure, and never worse than before matching.
+  const auto& sm_json = j.at("seam_match");
+  EXPECT_NEAR(m.seam_mismatch_pct, sm_json.at("worst_length_mismatch_pct").get<double>(), 1e-6) << name;
+  EXPECT_LE(sm_json.at("worst_length_mismatch_pct").get<double>(),
+            sm_json.at("worst_length_mismatch_before_pct").get<double>() + 1e-9)
+      << name;
+  std::cerr << "[ seams ] " << name << ": worst length mismatch "
+            << sm_json.at("worst_length_mismatch_before_pct").get<double>() << "% -> " << m.seam_mismatch_pct << "%\n";
   for (const char* f : {"layout.ply", "seams.obj", "anchors.csv", "patterns.svg", "patterns.dxf", "patterns.pdf"})
     EXPECT_TRUE(fs::exists(dir / f)) << name << " " << f;
   // Smooth (no pleats): the summary and every patch pass the rule, and the
@@ -261,7 +300,15 @@ class DesignRealMesh : public ::testing::TestWithParam<std::string> {};
 TEST_P(DesignRealMesh, ValidAndWithinDelta) {
   const std::string file = std::string(VELUM_DATA_DIR) + "/" + GetParam();
   const Surface s = load_surface(file);
-  check_design(velum_test::shell_quote(file), s.mesh, fs::path(GetParam()).stem().string());
+  const std::string name = fs::path(GetParam()).stem().string();
+  check_design(velum_test::shell_quote(file), s.mesh, name);
+  // Station's seams (1.1% apart as flattened) are matched to within 0.1%
+  // on the exported patterns; the matching keeps the stretch limits.
+  if (name == "station") {
+    const fs::path dir = scratch() / "station.velum";
+    EXPECT_LE(exported_seam_mismatch_pct(read_design_obj(dir / "membrane.obj")), 0.1);
+    EXPECT_GT(read_json(dir / "design.json").at("seam_match").at("worst_length_mismatch_before_pct").get<double>(), 0.5);
+  }
 }
 
 // Architectural meshes of the data folder at the default delta (2%) with edge

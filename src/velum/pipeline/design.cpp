@@ -568,6 +568,18 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.membrane = TriMesh{prep.to_input(ev.develop.V), ctx.work.F};
     result.equilibrium = TriMesh{prep.to_input(ev.membrane.positions), ctx.work.F};
     result.patterns = ev.develop.patches;
+    if (params.match_seams) {
+      // Both cloths of every seam cut to one length, edge by edge.
+      SeamMatchOptions so;
+      so.max_avg_stretch = params.max_avg_stretch;
+      so.max_max_stretch = params.max_max_stretch;
+      result.seam_match = match_seams(ev.develop.V, result.patterns, so);
+      for (SeamMatch& m : result.seam_match.seams) m.length *= diag;
+      ctx.say("patterns", -1, "seams matched: worst length mismatch between the two cloths " + fixed_pct(result.seam_match.worst_before_pct / 100) +
+                                  "% -> " + fixed_pct(result.seam_match.worst_after_pct / 100) + "% (" +
+                                  std::to_string(result.seam_match.patterns_matched) + " patterns moved, " +
+                                  std::to_string(result.seam_match.patterns_kept) + " kept)");
+    }
     for (auto& pm : result.patterns) pm.uv *= diag;
     result.anchors = ev.membrane.anchors;
     for (auto& a : result.anchors) {
@@ -606,8 +618,22 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.summary.smoothness = ev.develop.smoothness.surface;
     result.summary.crease_threshold_deg = ev.develop.smoothness.crease_threshold_deg;
     result.summary.max_displacement_pct = ev.develop.max_displacement;
-    result.summary.avg_distortion_pct = ev.develop.avg_d;
-    result.summary.max_distortion_pct = ev.develop.max_d;
+    // Distortion of the patterns as cut (seams matched): per patch, and the
+    // face-weighted mean and max as the developability loop counts them.
+    {
+      double sum = 0, worst = 0;
+      long faces = 0;
+      for (const PatchMap& pm : result.patterns) {
+        if (pm.uv.rows() == 0) continue;
+        sum += pm.avg_d * pm.F.rows();
+        worst = std::max(worst, pm.max_d);
+        faces += pm.F.rows();
+        for (PatchVerdict& v : result.patch_verdicts)
+          if (v.id == pm.id) v.avg_d = pm.avg_d, v.max_d = pm.max_d;
+      }
+      result.summary.avg_distortion_pct = faces > 0 ? sum / faces : ev.develop.avg_d;
+      result.summary.max_distortion_pct = faces > 0 ? worst : ev.develop.max_d;
+    }
     // Two-sided error of the final membrane against the input surface.
     DistanceOptions dopt;
     dopt.threads = params.threads;

@@ -16,6 +16,7 @@
 
 #include "velum/core/mesh.hpp"
 #include "velum/develop/develop.hpp"
+#include "velum/develop/match_seams.hpp"
 #include "velum/layout/layout.hpp"
 #include "velum/layout/path_system.hpp"
 #include "velum/membrane/edge_cables.hpp"
@@ -100,6 +101,9 @@ struct DesignParams {
   bool finalize = true;
   /// Bisection steps of the finalization.
   int finalize_steps = 4;
+  /// Matched seams: the two cloths of every seam get equal flat lengths,
+  /// edge by edge (match_seams), after the developability loop.
+  bool match_seams = true;
   /// Threads for flattening and distance queries (0 = all hardware threads).
   int threads = 0;
   /// Working mesh (remeshing of fine or sliver-ridden inputs).
@@ -212,7 +216,10 @@ struct DesignResult {
   TriMesh equilibrium;                ///< the membrane in equilibrium, before the developability loop
   Layout layout;
   std::vector<TracedPath> paths;
-  std::vector<PatchMap> patterns;     ///< flat maps, uv in input units
+  std::vector<PatchMap> patterns;     ///< flat maps, uv in input units, seams matched (seam_match)
+  /// The seams' flat lengths on their two cloths before and after matching
+  /// (match_seams; lengths in input units).
+  SeamMatchResult seam_match;
   std::vector<Anchor> anchors;        ///< positions in input units
   std::vector<CableSpan> cables;      ///< edge cable spans between anchors (EdgeModel::Cable), input units
   std::vector<BoundaryLoop> boundary_loops;  ///< the input's loops and their supports (length in input units)

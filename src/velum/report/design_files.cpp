@@ -94,6 +94,7 @@ json params_json(const DesignParams& p) {
       {"edges", p.edges == EdgeModel::Cable ? "cable" : "free"},
       {"boundary", boundary_spec_json(p.boundary)},
       {"crease_angle_deg", p.crease_angle_deg},
+      {"match_seams", p.match_seams},
       {"cable_tension", p.cable_tension},
       {"prestress", p.prestress},
       {"anchor_solver", p.anchor_solver == AnchorSolver::Exact ? "exact" : "fast"},
@@ -224,6 +225,20 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
                       {"sag", c.sag},
                       {"tension", c.nominal_tension},
                       {"max_tension", c.max_tension}});
+  json matched = json::array();
+  for (const SeamMatch& m : r.seam_match.seams)
+    matched.push_back({{"patches", {m.patch_a, m.patch_b}},
+                       {"edges", m.edges},
+                       {"length", m.length},
+                       {"length_mismatch_before_pct", m.length_mismatch_before_pct},
+                       {"length_mismatch_pct", m.length_mismatch_after_pct},
+                       {"edge_mismatch_before_pct", m.edge_mismatch_before_pct},
+                       {"edge_mismatch_pct", m.edge_mismatch_after_pct}});
+  const json seam_match = {{"worst_length_mismatch_before_pct", r.seam_match.worst_before_pct},
+                           {"worst_length_mismatch_pct", r.seam_match.worst_after_pct},
+                           {"patterns_matched", r.seam_match.patterns_matched},
+                           {"patterns_kept", r.seam_match.patterns_kept},
+                           {"seams", std::move(matched)}};
   json history = json::array();
   for (const auto& s : r.history)
     history.push_back({{"stage", s.stage},
@@ -264,6 +279,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
       {"patches", patches},
       {"anchors", anchors},
       {"cables", cables},
+      {"seam_match", seam_match},
       {"boundary_loops", boundary_loops_json(r.boundary_loops)},
       {"history", history},
       {"timings_s", timings},
