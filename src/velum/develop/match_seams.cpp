@@ -257,10 +257,12 @@ SeamMatchResult match_seams(const Eigen::MatrixX3d& V, std::vector<PatchMap>& pa
     reach = next;
     update_copies();
   }
+  std::vector<char> on_seam(np, 0);
+  for (const auto& [key, s] : seam_edges) on_seam[s[0].pattern] = on_seam[s[1].pattern] = 1;
   for (int p = 0; p < np; ++p) {
-    if (!fitted(p) && copy_rows[p].empty()) continue;
+    if (!has_map(patterns[p]) || !on_seam[p]) continue;
     if ((patterns[p].uv - saved[p].uv).norm() > 0) ++res.patterns_matched;
-    else if (has_map(patterns[p]) && fitted(p)) ++res.patterns_kept;
+    else ++res.patterns_kept;
   }
   const std::map<std::pair<int, int>, SeamMatch> after = mismatch(true);
   for (auto& [pair, m] : before) {

@@ -46,8 +46,8 @@ struct SeamMatchResult {
   std::vector<SeamMatch> seams;        ///< by (patch_a, patch_b)
   double worst_before_pct = 0;         ///< max length mismatch over all seams, before
   double worst_after_pct = 0;          ///< and after
-  int patterns_matched = 0;            ///< patterns moved (mirrored copies included)
-  int patterns_kept = 0;               ///< patterns left as they were (a flip or the stretch limits)
+  int patterns_matched = 0;            ///< patterns on a seam that moved (mirrored copies included)
+  int patterns_kept = 0;               ///< patterns on a seam left as they were (a flip or the stretch limits)
 };
 
 /// Matches the seams of `patterns` (a design's flat maps, uv in the units

@@ -19,7 +19,10 @@
 // Rules enforced on every path (candidate or given): it is simple, it only
 // crosses inserted paths orthogonally (at a vertex where an inserted path
 // runs in direction k it may only use k+-1), never shares an edge with one,
-// and never touches the boundary end of an inserted path.
+// and never touches the boundary end of an inserted path. Feature lines
+// (insert_features, e.g. creases) go in first and are the exception: they
+// may cross each other at any angle, and every later path ends where it
+// meets one, as at the boundary.
 #include <cstdint>
 #include <memory>
 #include <span>
