@@ -192,6 +192,8 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
           {"nesting_fallback", pr.nesting_fallback},
           {"seams", pr.num_seams},
           {"marks", pr.num_marks},
+          {"seam_mismatch_mm", pr.worst_seam_mismatch_mm},
+          {"seam_mismatch_pct", pr.worst_seam_mismatch_pct},
           {"keder_length_mm", pr.keder_length_mm},
           {"pdf_pages", pages},
           {"allowance_mm", po.allowance_mm},

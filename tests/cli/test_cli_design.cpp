@@ -308,6 +308,10 @@ TEST_P(DesignRealMesh, ValidAndWithinDelta) {
     const fs::path dir = scratch() / "station.velum";
     EXPECT_LE(exported_seam_mismatch_pct(read_design_obj(dir / "membrane.obj")), 0.1);
     EXPECT_GT(read_json(dir / "design.json").at("seam_match").at("worst_length_mismatch_before_pct").get<double>(), 0.5);
+    // And on the sewing lines cut from the roll, at real size.
+    const nlohmann::json fab = read_json(dir / "design.json").at("fabrication");
+    EXPECT_LE(fab.at("seam_mismatch_pct").get<double>(), 0.1);
+    EXPECT_LE(fab.at("seam_mismatch_mm").get<double>(), 2.0);
   }
 }
 

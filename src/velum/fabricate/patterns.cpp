@@ -588,6 +588,11 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     const int run_no = run_index[seam]++;
     const std::string name = "S" + std::to_string(seam) + (runs_of_seam[seam] > 1 ? "." + std::to_string(run_no) : "");
     const double matched = 0.5 * (runs[list[0]].length + runs[list[1]].length);
+    {
+      const double diff = std::abs(runs[list[0]].length - runs[list[1]].length);
+      result.worst_seam_mismatch_mm = std::max(result.worst_seam_mismatch_mm, diff);
+      if (matched > 0) result.worst_seam_mismatch_pct = std::max(result.worst_seam_mismatch_pct, 100.0 * diff / matched);
+    }
     const int intervals = std::max(1, static_cast<int>(std::ceil(matched / o.mark_spacing_mm - 1e-9)));
     ++result.num_seams;
     for (int side = 0; side < 2; ++side) {

@@ -229,6 +229,10 @@ struct PatternsResult {
   std::vector<std::string> warnings;
   int num_seams = 0;              ///< seam curves (each with two sides)
   int num_marks = 0;              ///< matching notches over all patterns (seams between patches)
+  /// The worst difference between the two sides' sewing-line lengths of a
+  /// seam between patches, in mm and in percent of their mean (the matched
+  /// seams of velum design keep it near 0; marks are spaced on the mean).
+  double worst_seam_mismatch_mm = 0, worst_seam_mismatch_pct = 0;
   int num_patterns = 0;           ///< input pieces (= patterns.size() when nothing was split)
   /// Distinct patterns: pieces with mirror_of == -1 (= num_patterns without symmetry).
   int num_distinct = 0;
