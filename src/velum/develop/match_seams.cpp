@@ -228,9 +228,10 @@ SeamMatchResult match_seams(const Eigen::MatrixX3d& V, std::vector<PatchMap>& pa
         const int other = s[1 - k].pattern;
         const double own = t[side.pattern == pair_of(s).first ? 0 : 1];
         const double theirs = t[side.pattern == pair_of(s).first ? 1 : 0];
-        const bool stuck = reach[original(other)] < 1.0;
-        const double goal = pass == 0 ? 0.5 * (own + theirs) : stuck ? theirs : own;
-        if (pass == 1 && stuck && reach[original(side.pattern)] == 1.0) refit[side.pattern] = 1;
+        const bool stuck = reach[original(other)] < 1.0, self_stuck = reach[original(side.pattern)] < 1.0;
+        // Pass 2: all the way to a stuck partner, half way when both are stuck.
+        const double goal = pass == 0 || (stuck && self_stuck) ? 0.5 * (own + theirs) : stuck ? theirs : own;
+        if (pass == 1 && stuck) refit[side.pattern] = 1;
         target[side.pattern][{std::min(side.a, side.b), std::max(side.a, side.b)}] =
             flat_length(patterns[side.pattern], side.a, side.b) * (own > 0 ? goal / own : 1.0);
       }
@@ -242,7 +243,7 @@ SeamMatchResult match_seams(const Eigen::MatrixX3d& V, std::vector<PatchMap>& pa
       const PatchMap before = pm;
       const Eigen::MatrixX2d full = fit(before, target[p], options);
       next[p] = 0;
-      for (const double t : {1.0, 0.5, 0.25}) {
+      for (const double t : {1.0, 0.75, 0.5, 0.35, 0.25, 0.125}) {
         pm.uv = before.uv + t * (full - before.uv);
         measure(pm, V, options);
         if (count_flipped(pm.uv, pm.F) == 0 && (!saved[p].within_limit || pm.within_limit)) {
@@ -250,9 +251,7 @@ SeamMatchResult match_seams(const Eigen::MatrixX3d& V, std::vector<PatchMap>& pa
           break;
         }
       }
-      // Pass 2 takes only what it can finish.
-      if (next[p] == 0 || (pass == 1 && next[p] < 1)) pm = before;
-      if (pass == 1) next[p] = 1;
+      if (next[p] == 0) pm = before;
     }
     reach = next;
     update_copies();

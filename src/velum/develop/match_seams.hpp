@@ -11,8 +11,9 @@
 // vectors, the seam edges at their target length (weight seam_weight) and
 // every other edge at its current vector (weight 1), a few rounds (the seam
 // edges' directions follow the fit). A pattern whose fit would flip a
-// triangle or leave the stretch limits takes it half or a quarter of the way,
-// or keeps its map. Mirrored patterns (PatchMap::mirror_of) are re-made as
+// triangle or leave the stretch limits takes it part of the way (3/4 down to
+// 1/8), or keeps its map; a second pass sends the partners of such patterns
+// the rest of the way (both half way again when both are stuck). Mirrored patterns (PatchMap::mirror_of) are re-made as
 // the images of their matched originals, so they stay exact mirror images.
 #include <vector>
 
