@@ -51,16 +51,18 @@ nlohmann::json info_json(const Surface& s, const SurfaceStats& st) {
   j["loops"] = loops;
   nlohmann::json features = nlohmann::json::array();
   const std::vector<FeatureLine> seams = crease_seams(s.mesh, s.topology);
-  for (const FeatureLine& f : feature_lines(s.mesh, s.topology))
+  for (const FeatureLine& f : feature_lines(s.mesh, s.topology)) {
+    const FeatureLine* seam = seam_of(seams, f);
     features.push_back({{"kind", feature_kind_name(f.kind)},
-                        {"seam", seam_of(seams, f) != nullptr},
-                        {"extension", seam_of(seams, f) ? seam_of(seams, f)->extension : 0.0},
+                        {"seam", seam != nullptr},
+                        {"extension", seam ? seam->extension : 0.0},
                         {"vertices", f.vertices.size()},
                         {"length", f.length},
                         {"mean_angle_deg", f.mean_angle_deg},
                         {"max_angle_deg", f.max_angle_deg},
                         {"closed", f.closed},
                         {"boundary_to_boundary", f.boundary_to_boundary}});
+  }
   j["feature_lines"] = features;
   j["components"] = st.components;
   j["euler_characteristic"] = st.euler_characteristic;
@@ -93,7 +95,6 @@ void print_text(const Surface& s, const SurfaceStats& st) {
                 b.index, b.vertices, b.length, 100.0 * b.size, b.outer ? "outer" : "inner", auto_support_text(b));
   const std::vector<FeatureLine> features = feature_lines(s.mesh, s.topology);
   const std::vector<FeatureLine> seams = crease_seams(s.mesh, s.topology);
-
   std::printf("  feature lines:    %zu (creases over %g deg)\n", features.size(), FeatureLineOptions{}.min_angle_deg);
   const size_t shown = std::min<size_t>(features.size(), 12);
   for (size_t i = 0; i < shown; ++i) {

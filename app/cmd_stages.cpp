@@ -136,11 +136,7 @@ StageRun run_membrane_stage(const StageArgs& a, DesignParams& params, const Prog
   mo.model.seam_cables = bc.seam_cables;
   mo.bound_checks = params.bound_checks;
   if (a.exact) mo.time_limit_s = 60;  // as --exact's help says
-  // As in `velum design`: the tips of ear triangles are always anchors (an
-  // unanchored tip collapses onto its chord and its patch cannot be flattened),
-  // and so are the ends of the seam cables.
-  mo.required_anchors = ear_tips(run.prep.work, run.prep.topo);
-  mo.required_anchors.insert(mo.required_anchors.end(), bc.cable_ends.begin(), bc.cable_ends.end());
+  // As in `velum design`, mo.required_anchors (ear tips, seam cable ends) are always anchors.
   run.membrane = layout_membrane_solver(run.target, run.prep.topo, run.ps->layout(), mo).solve(mo);
   run.model = mo.model;
   return run;

@@ -1,5 +1,6 @@
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <cstdio>
 #include <fstream>
@@ -42,6 +43,34 @@ void add_symmetry_option(CLI::App* sub, std::string& value) {
       ->capture_default_str();
 }
 
+namespace {
+
+// The number the whole of text spells (std::stod / std::stoi), or nothing.
+std::optional<double> whole_double(const std::string& text) {
+  size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != text.size()) return std::nullopt;
+  return x;
+}
+std::optional<int> whole_int(const std::string& text) {
+  size_t used = 0;
+  int n = 0;
+  try {
+    n = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != text.size()) return std::nullopt;
+  return n;
+}
+
+}  // namespace
+
 void parse_ground(const std::string& s, DesignParams& p) {
   if (s == "none") {
     p.ground = GroundMode::None;
@@ -49,14 +78,9 @@ void parse_ground(const std::string& s, DesignParams& p) {
     p.ground = GroundMode::Auto;
   } else if (s.rfind("z=", 0) == 0) {
     p.ground = GroundMode::Height;
-    size_t used = 0;
-    try {
-      p.ground_height = std::stod(s.substr(2), &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != s.size() - 2 || !std::isfinite(p.ground_height))
-      throw InvalidInputError("--ground " + s + ": expected z=NUMBER");
+    const std::optional<double> z = whole_double(s.substr(2));
+    if (!z || !std::isfinite(*z)) throw InvalidInputError("--ground " + s + ": expected z=NUMBER");
+    p.ground_height = *z;
   } else {
     throw InvalidInputError("--ground " + s + ": expected auto, none or z=VALUE");
   }
@@ -84,16 +108,8 @@ BoundarySpec parse_boundary(const std::string& value) {
       continue;
     }
     const size_t eq = item.find('=');
-    int index = -1;
-    size_t used = 0;
-    if (eq != std::string::npos && eq > 0) {
-      try {
-        index = std::stoi(item.substr(0, eq), &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-    }
-    if (eq == std::string::npos || used != eq || index < 0)
+    const std::optional<int> index = eq != std::string::npos ? whole_int(item.substr(0, eq)) : std::nullopt;
+    if (!index || *index < 0)
       throw InvalidInputError("--boundary " + value + ": '" + item +
                               "' is not auto, none or LOOP=free|cable|fixed (LOOP: a number from velum info)");
     LoopSupport support;
@@ -103,7 +119,7 @@ BoundarySpec parse_boundary(const std::string& value) {
       throw InvalidInputError("--boundary " + value + ": '" + item.substr(eq + 1) +
                               "' is not free, cable, fixed or default");
     }
-    spec.loops.emplace_back(index, support);
+    spec.loops.emplace_back(*index, support);
   }
   if (!any) throw InvalidInputError("--boundary: empty value; expected auto, none or LOOP=free|cable|fixed,...");
   return spec;
@@ -112,30 +128,17 @@ BoundarySpec parse_boundary(const std::string& value) {
 int parse_masts(const std::string& value) {
   if (value == "auto") return -1;
   if (value == "none") return 0;
-  size_t used = 0;
-  int n = -1;
-  try {
-    n = std::stoi(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != value.size() || n < 0)
-    throw InvalidInputError("--masts " + value + ": expected auto, none or a count");
-  return n;
+  const std::optional<int> n = whole_int(value);
+  if (!n || *n < 0) throw InvalidInputError("--masts " + value + ": expected auto, none or a count");
+  return *n;
 }
 
 double parse_creases(const std::string& value) {
   if (value == "none") return 0.0;
-  size_t used = 0;
-  double deg = -1;
-  try {
-    deg = std::stod(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != value.size() || !(deg > 0 && deg < 180))
+  const std::optional<double> deg = whole_double(value);
+  if (!deg || !(*deg > 0 && *deg < 180))
     throw InvalidInputError("--creases " + value + ": expected none or a dihedral angle in degrees in (0, 180)");
-  return deg;
+  return *deg;
 }
 
 void add_creases_option(CLI::App* sub, std::string& value) {
@@ -181,17 +184,11 @@ SymmetryOptions parse_symmetry(const std::string& value) {
       std::stringstream parts(text);
       std::string item;
       while (std::getline(parts, item, ',')) {
-        size_t used = 0;
-        double x = 0;
-        try {
-          x = std::stod(item, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != item.size() || !std::isfinite(x) || n >= 4)
+        const std::optional<double> x = whole_double(item);
+        if (!x || !std::isfinite(*x) || n >= 4)
           throw InvalidInputError("--symmetry " + value + ": expected auto, none, x, y, xy or planes nx,ny,nz,d (two "
                                   "joined by '/'); '" + text + "' is not four numbers");
-        c[n++] = x;
+        c[n++] = *x;
       }
       if (n != 4)
         throw InvalidInputError("--symmetry " + value + ": the plane '" + text + "' needs four numbers nx,ny,nz,d");

@@ -60,8 +60,7 @@ Eigen::MatrixX2d fit(const PatchMap& p, const std::map<std::pair<int, int>, doub
   // Unknowns: every vertex but 0.
   auto unknown = [](int v) { return v - 1; };
   std::vector<Eigen::Triplet<double>> trip;
-  for (const auto& [e, count] : edges) {
-    (void)count;
+  for (const auto& [e, uses] : edges) {
     const double w = target.count(e) ? o.seam_weight : 1.0;
     for (int s = 0; s < 2; ++s) {
       const int i = s ? e.second : e.first, j = s ? e.first : e.second;
@@ -77,8 +76,7 @@ Eigen::MatrixX2d fit(const PatchMap& p, const std::map<std::pair<int, int>, doub
   Eigen::MatrixX2d uv = p.uv;
   for (int round = 0; round < o.rounds; ++round) {
     Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n - 1, 2);
-    for (const auto& [e, count] : edges) {
-      (void)count;
+    for (const auto& [e, uses] : edges) {
       const auto t = target.find(e);
       Eigen::RowVector2d d = p.uv.row(e.first) - p.uv.row(e.second);  // the reference: the map as it was
       double w = 1.0;

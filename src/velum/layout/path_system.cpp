@@ -200,11 +200,13 @@ bool PathSystem::path_blocked(const TracedPath& p) const {
   return false;
 }
 
-int PathSystem::retrace(bool only_failed) {
+int PathSystem::retrace(Stale which) {
   int count = 0;
   for (Candidate& c : candidates_) {
     if (c.inserted_as >= 0 || c.status == TraceStatus::seed_on_boundary) continue;
-    const bool stale = only_failed ? c.status != TraceStatus::ok : (c.status == TraceStatus::ok && path_blocked(c.path));
+    const bool stale = which == Stale::all      ? true
+                       : which == Stale::failed ? c.status != TraceStatus::ok
+                                                : c.status == TraceStatus::ok && path_blocked(c.path);
     if (!stale) continue;
     TraceResult r = trace_path(graph_, topo_, c.seed_vertex, c.direction, constraints_, options_.trace);
     c.status = r.status;
@@ -335,17 +337,8 @@ int PathSystem::insert_features(const std::vector<std::vector<int>>& lines) {
   num_features_ = static_cast<int>(accepted.size());
   constraints_.end_vertex = feature_vertex_;  // later paths end at them as at the boundary
   const int id = next_orbit_++;
-  const bool smooth = options_.smooth;
-  options_.smooth = false;  // feature lines stay where they are
   for (size_t k = 0; k < accepted.size(); ++k) do_insert(accepted[k], -1, id, k + 1 == accepted.size(), nullptr);
-  options_.smooth = smooth;
-  // Every candidate now ends where it first meets a feature line: trace all again.
-  for (Candidate& c : candidates_) {
-    TraceResult r = trace_path(graph_, topo_, c.seed_vertex, c.direction, constraints_, options_.trace);
-    c.status = r.status;
-    c.path = std::move(r.path);
-    ++c.traces;
-  }
+  retrace(Stale::all);  // every candidate now ends where it first meets a feature line
   return num_features_;
 }
 
@@ -509,7 +502,7 @@ int PathSystem::do_insert(const TracedPath& p, int candidate, int orbit, bool fi
   std::vector<char> seen(target_.num_vertices(), 0);
   for (int v : p.vertices) seen[v] = 1;
   refresh_layout();
-  if (options_.smooth) {
+  if (options_.smooth && !is_feature(index)) {
     // The new path and the paths it crosses; corners (and so crossings) stay fixed.
     // Feature lines neither move nor let their vertices move.
     std::vector<TracedPath> group{p};
@@ -533,7 +526,7 @@ int PathSystem::do_insert(const TracedPath& p, int candidate, int orbit, bool fi
   if (!finish) return index;  // more paths of the orbit follow
   symmetrize_positions();
   update_distance();
-  const int n = retrace(false);
+  const int n = retrace(Stale::blocked);
   if (retraced) *retraced += n;
   return index;
 }
@@ -565,7 +558,7 @@ void PathSystem::remove_path(int i) {
     if (!on_path[v]) vertices_.row(v) = target_.V.row(v);
   refresh_layout();
   update_distance();
-  retrace(true);
+  retrace(Stale::failed);
 }
 
 }  // namespace velum

@@ -151,7 +151,9 @@ private:
   void update_distance();
   void refresh_layout();
   bool path_blocked(const TracedPath& p) const;
-  int retrace(bool only_failed);
+  /// Which candidates retrace() traces again.
+  enum class Stale { blocked, failed, all };
+  int retrace(Stale which);
   int do_insert(const TracedPath& p, int candidate, int orbit, bool finish, int* retraced);
 
   TriMesh target_;

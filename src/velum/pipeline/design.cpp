@@ -70,16 +70,12 @@ struct Context {
   // Warm start of the anchor selection: the anchors of the last evaluation
   // whose anchor problem was feasible (successive layouts share most of them).
   std::vector<int> warm_anchors = {};
-  // Always anchors: the tips of the ear triangles flip_ears could not remove
-  // and the ends of the seam cables.
-  std::vector<int> required_anchors = {};
   // Mirror symmetry of the working mesh (null: none): orbits of paths and
   // anchors, symmetric developability and mirrored patterns.
   std::shared_ptr<const SymmetryGroup> symmetry = {};
 
-  // The anchor problem of a layout, the ear tips required.
+  // The anchor problem of a layout (its required anchors from membrane_options).
   MembraneSolver solver(const TriMesh& target, const Layout& layout, MembraneOptions mo) const {
-    mo.required_anchors = required_anchors;
     mo.symmetry = symmetry;
     return layout_membrane_solver(target, topo, layout, mo);
   }
@@ -133,7 +129,6 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   }
   MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
-  mo.required_anchors = ctx.required_anchors;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -463,11 +458,6 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   ctx.bc = boundary_conditions(prep, params);
   result.boundary_loops = prep.input_loops;
   for (BoundaryLoop& b : result.boundary_loops) b.length *= diag;
-  ctx.required_anchors = ear_tips(ctx.work, ctx.topo);
-  ctx.required_anchors.insert(ctx.required_anchors.end(), ctx.bc.cable_ends.begin(), ctx.bc.cable_ends.end());
-  std::sort(ctx.required_anchors.begin(), ctx.required_anchors.end());
-  ctx.required_anchors.erase(std::unique(ctx.required_anchors.begin(), ctx.required_anchors.end()),
-                             ctx.required_anchors.end());
   ctx.symmetry = prep.symmetry;
   result.summary.cable_tension = ctx.bc.cable_ratio_n * diag * params.prestress;
   result.summary.seam_cables = static_cast<int>(ctx.bc.seam_cables.size());

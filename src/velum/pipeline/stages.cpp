@@ -132,7 +132,7 @@ SymmetryGroup group_to_input(const PreparedSurface& s, const SymmetryGroup& grou
 
 namespace {
 
-// The sorted edges of a vertex chain (empty when two consecutive vertices share no edge).
+// The edges of a vertex chain in order (empty when two consecutive vertices share no edge).
 std::vector<int> chain_edges(const std::vector<int>& vertices, const Topology& t) {
   std::vector<int> edges;
   for (size_t i = 0; i + 1 < vertices.size(); ++i) {
@@ -140,8 +140,12 @@ std::vector<int> chain_edges(const std::vector<int>& vertices, const Topology& t
     if (e < 0) return {};
     edges.push_back(e);
   }
-  std::sort(edges.begin(), edges.end());
   return edges;
+}
+
+std::vector<int> sorted(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  return v;
 }
 
 }  // namespace
@@ -152,7 +156,7 @@ std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creas
   std::vector<char> used(topo.num_edges(), 0);  // edges of the lines kept so far
   std::vector<std::vector<int>> kept;           // their sorted edges
   for (const FeatureLine& c : creases) {
-    const std::vector<int> own = chain_edges(c.vertices, topo);
+    const std::vector<int> own = sorted(c.edges);
     if (own.empty() || std::find(kept.begin(), kept.end(), own) != kept.end()) continue;  // an image already kept
     // The line and its distinct images; all go in, or none.
     std::vector<FeatureLine> orbit{c};
@@ -161,12 +165,11 @@ std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creas
     for (const SymmetryElement& g : group.elements) {
       FeatureLine image = c;
       for (int& v : image.vertices) v = g.vertex[v];
-      const std::vector<int> key = chain_edges(image.vertices, topo);
-      if (key.empty()) ok = false;
+      image.edges = chain_edges(image.vertices, topo);
+      ok = !image.edges.empty();
       if (!ok) break;
+      const std::vector<int> key = sorted(image.edges);
       if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
-      for (size_t i = 0; i + 1 < image.vertices.size(); ++i)
-        image.edges[i] = topo.find_edge(image.vertices[i], image.vertices[i + 1]);
       orbit.push_back(std::move(image));
       keys.push_back(key);
     }
@@ -286,7 +289,7 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
 
 BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params) {
   BoundaryConditions bc{s.height_to_normalized(params.ground_height), design_cable_ratio(s, params), s.loops, s.masts,
-                        {}, {}};
+                        {}, {}, ear_tips(s.work, s.topo)};
   if (s.creases.empty()) return bc;
   MembraneModelOptions mm;
   mm.edges = params.edges;
@@ -303,6 +306,10 @@ BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignPar
   }
   std::sort(bc.cable_ends.begin(), bc.cable_ends.end());
   bc.cable_ends.erase(std::unique(bc.cable_ends.begin(), bc.cable_ends.end()), bc.cable_ends.end());
+  std::vector<int>& req = bc.required_anchors;
+  req.insert(req.end(), bc.cable_ends.begin(), bc.cable_ends.end());
+  std::sort(req.begin(), req.end());
+  req.erase(std::unique(req.begin(), req.end()), req.end());
   return bc;
 }
 
@@ -314,7 +321,7 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, const Boun
   o.model.loops = bc.loops;
   o.model.cable_tension = bc.cable_ratio_n;
   o.model.seam_cables = bc.seam_cables;
-  o.required_anchors = bc.cable_ends;
+  o.required_anchors = bc.required_anchors;
   o.masts = bc.masts;
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;

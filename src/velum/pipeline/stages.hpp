@@ -103,13 +103,17 @@ struct BoundaryConditions {
   /// (fit_seam_cable_tension) to the working mesh; those that would need
   /// no tension are left out.
   std::vector<SeamCable> seam_cables;
-  /// Where the seam cables end (on the boundary): always anchors.
+  /// Where the seam cables end (on the boundary), sorted.
   std::vector<int> cable_ends;
+  /// Always anchors, sorted: the cable ends and the tips of the ear
+  /// triangles flip_ears could not remove (an unanchored tip collapses onto
+  /// its chord and its patch cannot be flattened).
+  std::vector<int> required_anchors;
 };
 BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params);
 
-/// Membrane options of a design at the given delta (fraction); the seam
-/// cables' ends are its required anchors.
+/// Membrane options of a design at the given delta (fraction), with
+/// bc.required_anchors.
 MembraneOptions membrane_options(const DesignParams& params, double delta, const BoundaryConditions& bc,
                                  std::shared_ptr<const SymmetryGroup> symmetry = {});
 

@@ -131,9 +131,7 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
   }
   // Ridge and valley cables: vertex pairs, drawn over the seams.
   json cables = json::array();
-  for (const CableSpan& c : r.cables)
-    if (c.seam_cable >= 0)
-      for (size_t i = 0; i + 1 < c.vertices.size(); ++i) cables.push_back(c.vertices[i]), cables.push_back(c.vertices[i + 1]);
+  for (const auto& [a, b] : seam_cable_pairs(r)) cables.push_back(a), cables.push_back(b);
   // anchor_kind: 0 selected, 1 ground, 2 rigid-edge vertex, 3 mast (html_viewer.cpp draws each its way).
   json anchor_positions = json::array(), anchor_kind = json::array();
   for (const Anchor& a : r.anchors) {

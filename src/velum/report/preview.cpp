@@ -226,6 +226,14 @@ struct Scene {
 
 }  // namespace
 
+std::vector<std::array<int, 2>> seam_cable_pairs(const DesignResult& r) {
+  std::vector<std::array<int, 2>> out;
+  for (const CableSpan& c : r.cables)
+    if (c.seam_cable >= 0)
+      for (size_t i = 0; i + 1 < c.vertices.size(); ++i) out.push_back({c.vertices[i], c.vertices[i + 1]});
+  return out;
+}
+
 std::vector<Vec3> plane_section(const TriMesh& m, const SymmetryPlane& plane) {
   const Vec3 lo = m.V.colwise().minCoeff().transpose(), hi = m.V.colwise().maxCoeff().transpose();
   std::vector<Vec3> pts;
@@ -494,15 +502,6 @@ std::vector<std::array<int, 2>> boundary_pairs(const Topology& t) {
   std::vector<std::array<int, 2>> out;
   for (int e = 0; e < t.num_edges(); ++e)
     if (t.is_boundary_edge(e)) out.push_back({t.edges(e, 0), t.edges(e, 1)});
-  return out;
-}
-
-// The segments of the seam (ridge and valley) cables.
-std::vector<std::array<int, 2>> seam_cable_pairs(const DesignResult& r) {
-  std::vector<std::array<int, 2>> out;
-  for (const CableSpan& c : r.cables)
-    if (c.seam_cable >= 0)
-      for (size_t i = 0; i + 1 < c.vertices.size(); ++i) out.push_back({c.vertices[i], c.vertices[i + 1]});
   return out;
 }
 

@@ -60,6 +60,10 @@ struct PreviewOptions {
 /// around it; empty when the plane misses the box): how previews draw it.
 std::vector<Vec3> plane_section(const TriMesh& m, const SymmetryPlane& plane);
 
+/// The segments (vertex pairs) of r's seam cables (ridge and valley cables),
+/// drawn over the seams by the previews and the report's 3D view.
+std::vector<std::array<int, 2>> seam_cable_pairs(const DesignResult& r);
+
 /// Optional supports drawn in the layout preview and the 3D view (a later
 /// stage computes them). Segments in input units.
 struct PreviewSupports {
