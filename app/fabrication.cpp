@@ -1,10 +1,12 @@
 #include "fabrication.hpp"
 
-#include <numbers>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <numbers>
 #include <tuple>
 
 #include "cli.hpp"
@@ -26,6 +28,11 @@ void add_fabrication_options(CLI::App* sub, FabricationArgs& a) {
   sub->add_option("--mark-spacing", a.mark_spacing_mm, "Matching marks along seams every N mm")
       ->capture_default_str();
   sub->add_option("--roll-width", a.roll_width_mm, "Fabric roll width in mm")->capture_default_str();
+  sub->add_option("--warp", a.warp,
+                  "Warp direction of each pattern: curvature (along the patch's principal curvature, as the main "
+                  "stress; the outline's long side where the patch is nearly isotropic), outline (the long side of "
+                  "the outline) or u (the flattening's u axis)")
+      ->capture_default_str();
   sub->add_flag("--free-rotation", a.free_rotation, "Let the nesting rotate patterns freely (warp not along the roll)");
   sub->add_option("--page-length", a.page_length_mm, "Roll length per PDF page in mm")->capture_default_str();
   sub->add_flag("--no-panels", a.no_panels,
@@ -57,6 +64,9 @@ PatternOptions pattern_options(const FabricationArgs& a) {
   if (!(a.roll_width_mm > 0)) throw InvalidInputError("--roll-width must be > 0");
   o.nesting.roll_width_mm = a.roll_width_mm;
   o.nesting.free_rotation = a.free_rotation;
+  if (a.warp != "curvature" && a.warp != "outline" && a.warp != "u")
+    throw InvalidInputError("--warp " + a.warp + ": expected curvature, outline or u");
+  o.orientation = a.warp == "u" ? PatternOrientation::as_given : PatternOrientation::min_area_rect;
   if (!(a.page_length_mm > 0)) throw InvalidInputError("--page-length must be > 0");
   o.panels = !a.no_panels;
   if (a.panel_overlap_mm != -1.0 && !(a.panel_overlap_mm >= 0))
@@ -79,7 +89,8 @@ nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces) {
                    {"corner", corner},
                    {"edge_rigid", rigid},
                    {"mirror_of", p.mirror_of},
-                   {"mirrored", p.mirrored}});
+                   {"mirrored", p.mirrored},
+                   {"warp_angle", std::isfinite(p.warp_angle) ? nlohmann::json(p.warp_angle) : nlohmann::json()}});
   }
   return {{"schema", 1}, {"pieces", arr}};
 }
@@ -105,6 +116,8 @@ std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::s
       // Symmetry (absent in older design folders: every piece its own pattern).
       p.mirror_of = jp.value("mirror_of", -1);
       p.mirrored = jp.value("mirrored", false);
+      // The warp along the curvature (absent in older folders, null where the outline chooses).
+      if (jp.contains("warp_angle") && !jp.at("warp_angle").is_null()) p.warp_angle = jp.at("warp_angle").get<double>();
       pieces.push_back(std::move(p));
     }
   } catch (const nlohmann::json::exception& e) {
@@ -121,9 +134,15 @@ std::string mm_text(double v) {
 }
 }  // namespace
 
-nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
+nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& given,
                                  const FabricationArgs& args, PatternsResult* made) {
   PatternOptions po = pattern_options(args);
+  std::vector<PatternPiece> pieces = given;  // pieces.json keeps the curvature's warp for `velum patterns`
+  int along_curvature = 0;
+  for (PatternPiece& p : pieces) {
+    if (args.warp != "curvature") p.warp_angle = std::numeric_limits<double>::quiet_NaN();
+    along_curvature += std::isfinite(p.warp_angle);
+  }
   // A patch wider than the roll is split into cloth panels (make_patterns).
   // With --no-panels it cannot be cut in one piece: widen the sheet until
   // every pattern fits, and say so.
@@ -152,7 +171,7 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
   PdfOptions pdf;
   pdf.page_length_mm = args.page_length_mm;
   const int pages = write_patterns_pdf(pr, dir + "/patterns.pdf", pdf);
-  write_json(dir + "/pieces.json", pieces_json(pieces));
+  write_json(dir + "/pieces.json", pieces_json(given));
   if (made) *made = pr;
   nlohmann::json warp_angles = nlohmann::json::array();  // [patch, degrees] of each pattern's warp in uv
   for (const Pattern& p : pr.patterns)
@@ -199,6 +218,8 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
           {"allowance_mm", po.allowance_mm},
           {"compensation_percent", {po.warp_shrink_percent, po.weft_shrink_percent}},
           {"warp_angles_deg", warp_angles},
+          {"warp", args.warp},
+          {"warp_along_curvature", along_curvature},
           {"requested_roll_width_mm", args.roll_width_mm},
           {"notes", notes},
           {"warnings", pr.warnings}};

@@ -23,6 +23,11 @@ struct FabricationArgs {
   double mark_spacing_mm = 500.0;
   double roll_width_mm = 1500.0;
   bool free_rotation = false;
+  /// Warp of each pattern: "curvature" (along its patch's principal curvature
+  /// direction, the outline's long side where the patch has none: the
+  /// pieces' warp_angle), "outline" (the long side of the outline's minimal
+  /// rectangle) or "u" (the flattening's +u).
+  std::string warp = "curvature";
   double page_length_mm = 2000.0;
   bool no_panels = false;          ///< keep whole patterns (one wider than the roll goes on a wider sheet, with a note)
   double panel_overlap_mm = -1.0;  ///< weld overlap at panel seams; negative = the seam allowance

@@ -175,7 +175,7 @@ Measured measure(const fs::path& dir, const TriMesh& input) {
 // its patterns give it; see README "Simulation"): the design stage is valid,
 // the whole design is not, and says so.
 bool moves_beyond_delta(const std::string& name) {
-  for (const char* n : {"example_hypar", "example_canopy", "hypar_quad", "xochimilco"})
+  for (const char* n : {"example_hypar", "example_canopy", "hypar_quad"})
     if (name == n) return true;
   return false;
 }
@@ -268,14 +268,28 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   const DesignObj obj = read_design_obj(dir / "membrane.obj");
   const Topology topo = build_topology(obj.mesh);
   const Eigen::VectorXd bends = edge_bends_deg(obj.mesh.V, obj.mesh.F, topo);
+  // The mean leaves out the target's features (its bend over the crease angle).
+  const TriMesh target = load_surface((dir / "layout.ply").string()).mesh;
+  ASSERT_EQ(target.num_vertices(), obj.mesh.num_vertices()) << name;
+  const Eigen::VectorXd target_bends = edge_bends_deg(target.V, obj.mesh.F, topo);
+  const double crease_angle = j.at("params").at("crease_angle_deg").get<double>();
+  const double feature_angle = crease_angle > 0 ? crease_angle : SmoothnessOptions{}.feature_angle_deg;
   double sum = 0;
-  int interior = 0;
+  int plain = 0, features = 0;
   for (int e = 0; e < topo.num_edges(); ++e)
     if (topo.edge_faces(e, 1) >= 0) {
+      if (target_bends(e) > feature_angle) {
+        ++features;
+        continue;
+      }
       sum += bends(e);
-      ++interior;
+      ++plain;
     }
-  EXPECT_NEAR(sum / std::max(1, interior), sm.at("mean_bend_deg").get<double>(), 1e-3) << name;
+  // (layout.ply is the working mesh in floats: an edge bending within a
+  // rounding of the crease angle may count on the other side.)
+  const int reported_features = sm.at("feature_edges").get<int>();
+  EXPECT_LE(std::abs(features - reported_features), 3 + reported_features / 10) << name;
+  EXPECT_NEAR(sum / std::max(1, plain), sm.at("mean_bend_deg").get<double>(), 0.02) << name;
   std::cerr << "[ design ] " << name << ": #P " << s["patches"] << " #A " << s["anchors"] << " MaxE "
             << m.max_error_pct << "% (delta " << delta_pct << "%) AvgD " << m.avg_d_pct << "% MaxD " << m.max_d_pct
             << "% bend " << sm["mean_bend_deg"] << " deg (reference " << sm["reference_mean_bend_deg"] << ") time "
@@ -328,21 +342,29 @@ INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
 
 // Xochimilco (Candela's groined hypar shell, 1480 faces): its eight sharp
 // valleys (four crease lines through the centre) become the first seams, each
-// with a valley cable anchored at its ends. Without them the design stopped
-// after 25 paths, 103 patches and 320 anchors (the membrane reached 3.3% at
-// best). At the default 2% every patch is now solved within delta, with a
-// handful of patches and anchors, but the simulated cloth moves 2.3% (exit
-// 4, said so); at 3% the design is valid through the simulation.
+// with a valley cable anchored at its ends. The lobes between them cannot be
+// made both nearly developable and smooth on this coarse mesh: the earlier
+// "solved" designs (17 patches at 2%, valid at 3%) crumpled the lobes, which
+// the smoothness rule now counts (an edge bending 10 degrees over its
+// reference is a crease, however sharp the valleys). The honest verdict is no
+// design, exit 4, with the reason naming the creased patches; the best layout,
+// marked invalid, still has the four cabled valleys.
 TEST(Design, XochimilcoValleysBecomeCabledSeams) {
   const std::string file = std::string(VELUM_DATA_DIR) + "/xochimilco.ply";
-  const Surface s = load_surface(file);
-  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco");
-  const nlohmann::json j = read_json(scratch() / "xochimilco.velum" / "design.json");
+  const fs::path dir = scratch() / "xochimilco.velum";
+  const auto r = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(dir.string()) +
+                               " --quiet --force --no-patterns --no-simulate",
+                           scratch());
+  EXPECT_EQ(r.code, 4) << r.err;
+  const nlohmann::json j = read_json(dir / "design.json");
+  EXPECT_FALSE(j.at("valid").get<bool>());
+  EXPECT_NE(j.at("reason").get<std::string>().find("unsolved patches; unsolved: "), std::string::npos) << j.at("reason");
   const auto& sum = j.at("summary");
   EXPECT_EQ(sum.at("seam_cables").get<int>(), 4);
-  EXPECT_LE(sum.at("patches").get<int>(), 20);
-  EXPECT_LE(sum.at("anchors").get<int>(), 60);
-  EXPECT_LE(sum.at("max_error_pct").get<double>(), 2.0);
+  EXPECT_FALSE(sum.at("all_patches_valid").get<bool>());
+  int creased = 0;
+  for (const auto& p : j.at("patches")) creased += !p.at("smoothness").at("smooth").get<bool>();
+  EXPECT_GT(creased, 0);
   int seam_spans = 0;
   for (const auto& c : j.at("cables"))
     if (c.at("kind") == "seam") {
@@ -351,16 +373,13 @@ TEST(Design, XochimilcoValleysBecomeCabledSeams) {
       EXPECT_EQ(c.at("loop").get<int>(), -1);
     }
   EXPECT_GE(seam_spans, 4);
-  // Without the crease cables: the old failure, with its advice.
+  // Without the crease cables: no design either, and no seam cables.
   const fs::path none = scratch() / "xochimilco_nocreases.velum";
-  const auto r = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(none.string()) +
-                               " --quiet --force --no-patterns --creases none",
+  const auto n = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(none.string()) +
+                               " --quiet --force --no-patterns --no-simulate --creases none",
                            scratch());
-  EXPECT_EQ(r.code, 4) << r.err;
-  EXPECT_NE(r.err.find("a larger delta, e.g. --delta 0."), std::string::npos) << r.err;
+  EXPECT_EQ(n.code, 4) << n.err;
   EXPECT_EQ(read_json(none / "design.json").at("summary").at("seam_cables").get<int>(), 0);
-
-  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco_3pct", "--delta 0.03");
 }
 
 // The refinement stages do something: on the dome (no symmetry) the

@@ -97,19 +97,21 @@ TEST(Develop, DomePatchBecomesNearlyDevelopable) {
 }
 
 // Dome in 4 quadrant patches (seams shared): starts near the default limit;
-// a tight limit shows the loop works across welded seams.
+// a tight limit shows the loop works across welded seams. (0.6% max stretch
+// was reached by creasing the dome; smooth, it reaches 1%.)
 TEST(Develop, DomeQuadrantsAreWeldedAndSolved) {
   const TriMesh m = make_example("dome", 16);
   const Topology t = build_topology(m);
   const Eigen::VectorXi fp = quadrants(m);
   DevelopOptions o;
-  o.max_avg_stretch = 0.002;
-  o.max_max_stretch = 0.006;
+  o.max_avg_stretch = 0.003;
+  o.max_max_stretch = 0.01;
   const DevelopResult r = develop(m, t, fp, boundary_anchors(t, 4), o);
   ASSERT_EQ(r.patches.size(), 4u);
   EXPECT_TRUE(r.converged);
+  EXPECT_TRUE(r.smoothness.surface.smooth);
   EXPECT_LT(r.max_displacement, 2.0);
-  EXPECT_LE(r.max_d, 0.6);
+  EXPECT_LE(r.max_d, 1.0);
   EXPECT_GE(r.max_d_initial / r.max_d, 2.0);
   int total_faces = 0;
   for (const auto& p : r.patches) {

@@ -121,7 +121,7 @@ TEST(Export, DxfReadsBackOneClosedPolylinePerPatternOnTheCutLayer) {
   DxfReader reader;
   DL_Dxf dxf;
   ASSERT_TRUE(dxf.in(path.string(), &reader));
-  for (const char* layer : {"CUT", "SEW", "MARKS", "LABELS"})
+  for (const char* layer : {"CUT", "SEW", "MARKS", "WARP", "LABELS"})
     EXPECT_NE(std::find(reader.layers.begin(), reader.layers.end(), layer), reader.layers.end()) << layer;
   std::map<std::string, int> closed;
   for (const auto& p : reader.polylines) {
@@ -137,6 +137,7 @@ TEST(Export, DxfReadsBackOneClosedPolylinePerPatternOnTheCutLayer) {
     labels += static_cast<int>(p.labels.size());
   }
   EXPECT_EQ(reader.lines["MARKS"], marks);
+  EXPECT_EQ(reader.lines["WARP"], 5 * static_cast<int>(r.patterns.size()));  // a shaft and four barbs each
   EXPECT_EQ(reader.texts["LABELS"], labels);
   // Coordinates in the result's unit (m): the cut polylines match the patterns.
   int k = 0;
@@ -178,7 +179,13 @@ TEST(Export, SvgIsWellFormedWithOneCutPathPerPattern) {
   const std::string cut = svg.substr(cut_begin, cut_end - cut_begin);
   EXPECT_EQ(count(cut, "<path "), static_cast<int>(r.patterns.size()));
   for (const Pattern& p : r.patterns) EXPECT_EQ(count(cut, "id=\"cut-P" + std::to_string(p.id) + "\""), 1);
-  for (const char* g : {"sew", "marks", "labels"}) EXPECT_EQ(count(svg, std::string("<g id=\"") + g + "\""), 1) << g;
+  for (const char* g : {"sew", "marks", "warp", "labels"}) EXPECT_EQ(count(svg, std::string("<g id=\"") + g + "\""), 1) << g;
+  for (const Pattern& p : r.patterns) {  // one warp path per pattern, of five segments
+    const std::size_t at = svg.find("id=\"warp-P" + std::to_string(p.id) + "\"");
+    ASSERT_NE(at, std::string::npos) << p.id;
+    const std::string path = svg.substr(at, svg.find("/>", at) - at);
+    EXPECT_EQ(count(path, "M"), 5) << p.id;
+  }
   int labels = 0;
   for (const Pattern& p : r.patterns) labels += static_cast<int>(p.labels.size());
   EXPECT_EQ(static_cast<int>(std::count(names.begin(), names.end(), "text")), labels);

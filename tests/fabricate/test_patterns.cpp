@@ -177,6 +177,42 @@ TEST(Patterns, WarpFollowsTheLongerSideOfTheMinimalRectangle) {
   }
 }
 
+// Every part carries its warp arrow: a double-headed shaft inside its sewing
+// line, along the roll (the nesting turns parts by 0 or 180 degrees only),
+// which is the uv direction warp_angle; under free rotation it turns with the
+// part. Cloth panels get their own.
+TEST(Patterns, EveryPartHasAWarpArrowAlongTheRoll) {
+  const TriMesh big = make_grid(8, 6, 4.0, 3.0);  // 4 m x 3 m: three panels on the 1.5 m roll
+  const TestPieces panels = test::cut_into_pieces(big, std::vector<int>(big.num_faces(), 0), big.V.leftCols(2));
+  for (const TestPieces& tp : {test::grid_quadrants(), test::dome_pieces(), test::grid_l_shape(), panels})
+    for (const bool free : {false, true}) {
+      PatternOptions o;
+      o.scale = tp.pieces.size() == 1 ? 1.0 : 0.3;
+      o.nesting.free_rotation = free;
+      const PatternsResult r = make_patterns(tp.pieces, o);
+      for (const Pattern& p : r.patterns) {
+        ASSERT_EQ(p.warp_arrow.size(), 5u) << p.name;
+        const auto& [a, b] = p.warp_arrow[0];
+        EXPECT_TRUE(point_in_polygon(a, p.sew) && point_in_polygon(b, p.sew)) << p.name;
+        EXPECT_TRUE(point_in_polygon(0.5 * (a + b), p.sew)) << p.name;
+        const Vec2 d = (b - a).normalized();
+        const Vec2 along(std::cos(p.roll_rotation), std::sin(p.roll_rotation));
+        EXPECT_NEAR(std::abs(d.dot(along)), 1.0, 1e-9) << p.name;
+        if (!free) {
+          EXPECT_NEAR(std::abs(d.y()), 0.0, 1e-9) << p.name;
+        }
+        // In uv the shaft is the warp direction (up to the weft/warp shrink: none here).
+        const Vec2 uv = to_uv(p, b) - to_uv(p, a);
+        EXPECT_NEAR(std::sin(std::atan2(uv.y(), uv.x()) - p.warp_angle), 0.0, 1e-9) << p.name;
+        EXPECT_GT((b - a).norm(), 0.2 * bbox_size(p.sew).x()) << p.name;  // readable, not a dot
+        for (std::size_t k = 1; k < 5; ++k) {  // barbs start at the two ends
+          const Vec2& s = p.warp_arrow[k][0];
+          EXPECT_TRUE((s - a).norm() < 1e-9 || (s - b).norm() < 1e-9) << p.name;
+        }
+      }
+    }
+}
+
 TEST(Patterns, EverySeamHasTwoSidesWithMatchingMarks) {
   for (const TestPieces& tp : {test::grid_quadrants(), test::dome_pieces(), test::grid_l_shape()}) {
     PatternOptions o;

@@ -33,7 +33,6 @@ TEST(Smoothness, TheTargetItselfIsSmooth) {
   EXPECT_TRUE(s.surface.smooth);
   EXPECT_EQ(s.surface.creased, 0);
   EXPECT_DOUBLE_EQ(s.surface.mean_deg, s.surface.reference_mean_deg);
-  EXPECT_GE(s.crease_threshold_deg, 20.0);
   int interior = 0;
   for (int e = 0; e < t.num_edges(); ++e) interior += t.edge_faces(e, 1) >= 0;
   EXPECT_EQ(s.surface.edges, interior);
@@ -114,6 +113,33 @@ TEST(Smoothness, EdgesAtExemptVerticesAreNotCreases) {
   EXPECT_EQ(measure_smoothness(X, m.V, m.F, t, {}, o).surface.creased, 0);
   o.exempt_vertices = {m.num_vertices()};
   EXPECT_THROW(measure_smoothness(X, m.V, m.F, t, {}, o), InvalidInputError);
+}
+
+// A target with a sharp valley (a 60 degree fold along x = 0): its fold
+// edges are features, left out of the means, and do not blunt the crease
+// rule, so a surface crumpled beside the valley fails (a threshold taken
+// from the target's 99th percentile bend, 2 x 60 degrees, missed it).
+TEST(Smoothness, CrumpledLobesBesideASharpValleyCrease) {
+  const TriMesh m = make_grid(20, 20);
+  const Topology t = build_topology(m);
+  TriMesh target = m;
+  for (int v = 0; v < m.num_vertices(); ++v) target.V(v, 2) = std::abs(m.V(v, 0)) * std::tan(kPi / 6);
+  const SmoothnessResult flat = measure_smoothness(target.V, target.V, m.F, t);
+  EXPECT_TRUE(flat.surface.smooth);
+  EXPECT_EQ(flat.surface.feature_edges, 20);  // the grid edges on the fold line
+  EXPECT_NEAR(flat.surface.mean_deg, 0.0, 1e-9);  // the planes beside it
+  EXPECT_GT(flat.surface.max_deg, 59.9);
+  const double h = mean_edge_length(m, t);
+  const Eigen::MatrixX3d N = vertex_normals(target);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixX3d crumpled = target.V;
+  for (int v = 0; v < m.num_vertices(); ++v)
+    if (m.V(v, 0) > 0.1) crumpled.row(v) += (h / 3) * u(rng) * N.row(v);
+  const SmoothnessResult c = measure_smoothness(crumpled, target.V, m.F, t);
+  EXPECT_FALSE(c.surface.smooth);
+  EXPECT_GT(c.surface.crease_share, 0.05);
+  EXPECT_GT(c.surface.mean_deg, c.surface.mean_limit_deg);
 }
 
 // The mean rule needs enough edges to mean something: a bump that doubles

@@ -50,7 +50,7 @@ void write_patterns_dxf(const PatternsResult& r, const std::string& path) {
     int color;
   };
   const Layer layers[] = {{"0", DL_Codes::white}, {"CUT", DL_Codes::red}, {"SEW", DL_Codes::blue},
-                          {"MARKS", DL_Codes::green}, {"LABELS", DL_Codes::white}};
+                          {"MARKS", DL_Codes::green}, {"WARP", DL_Codes::magenta}, {"LABELS", DL_Codes::white}};
   dw->tableLayers(static_cast<int>(std::size(layers)));
   for (const Layer& l : layers)
     dxf.writeLayer(*dw, DL_LayerData(l.name, 0), DL_Attributes("", l.color, 100, "CONTINUOUS", 1.0));
@@ -92,6 +92,10 @@ void write_patterns_dxf(const PatternsResult& r, const std::string& path) {
   for (const Pattern& p : r.patterns)
     for (const MarkSegment& m : p.marks)
       dxf.writeLine(*dw, DL_LineData(k * m.a.x(), k * m.a.y(), 0.0, k * m.b.x(), k * m.b.y(), 0.0), marks);
+  const DL_Attributes warp("WARP", DL_Codes::bylayer, -1, "BYLAYER", 1.0);
+  for (const Pattern& p : r.patterns)
+    for (const auto& [a, b] : p.warp_arrow)
+      dxf.writeLine(*dw, DL_LineData(k * a.x(), k * a.y(), 0.0, k * b.x(), k * b.y(), 0.0), warp);
   const DL_Attributes labels("LABELS", DL_Codes::bylayer, -1, "BYLAYER", 1.0);
   for (const Pattern& p : r.patterns)
     for (const PatternLabel& l : p.labels) {

@@ -104,6 +104,13 @@ int write_patterns_pdf(const PatternsResult& r, const std::string& path, const P
         cairo_line_to(cr, b.x(), b.y());
       }
       cairo_stroke(cr);
+      cairo_set_source_rgb(cr, 0.6, 0, 0.6);
+      for (const auto& [a0, b0] : pat.warp_arrow) {
+        const Vec2 a = to_page(a0), b = to_page(b0);
+        cairo_move_to(cr, a.x(), a.y());
+        cairo_line_to(cr, b.x(), b.y());
+      }
+      cairo_stroke(cr);
       cairo_set_source_rgb(cr, 0, 0, 0);
       for (const PatternLabel& l : pat.labels) {
         const Vec2 q = to_page(l.position);
@@ -120,7 +127,8 @@ int write_patterns_pdf(const PatternsResult& r, const std::string& path, const P
       double r, g, b;
       bool dashed;
     };
-    const Entry entries[] = {{"cut", 0.85, 0, 0, false}, {"sew / weld", 0, 0.25, 0.75, true}, {"marks", 0, 0.5, 0, false}};
+    const Entry entries[] = {{"cut", 0.85, 0, 0, false}, {"sew / weld", 0, 0.25, 0.75, true}, {"marks", 0, 0.5, 0, false},
+                             {"warp", 0.6, 0, 0.6, false}};
     double lx = m;
     cairo_set_font_size(cr, th);
     for (const Entry& e : entries) {

@@ -56,6 +56,11 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
       d.append(i ? " L" : "M").append(X(poly[i].x())).append(",").append(Y(poly[i].y()));
     return d + " Z";
   };
+  auto segment_d = [&](std::string& d, const Vec2& a, const Vec2& b) {
+    if (!d.empty()) d += ' ';
+    d.append("M").append(X(a.x())).append(",").append(Y(a.y()));
+    d.append(" L").append(X(b.x())).append(",").append(Y(b.y()));
+  };
   std::string s;
   s += "<?xml version=\"1.0\" encoding=\"UTF-8\" standalone=\"no\"?>\n";
   s += "<svg xmlns=\"http://www.w3.org/2000/svg\" "
@@ -87,13 +92,17 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
   for (const Pattern& p : r.patterns) {
     if (p.marks.empty()) continue;
     std::string d;
-    for (const MarkSegment& m : p.marks)
-    {
-      if (!d.empty()) d += ' ';
-      d.append("M").append(X(m.a.x())).append(",").append(Y(m.a.y()));
-      d.append(" L").append(X(m.b.x())).append(",").append(Y(m.b.y()));
-    }
+    for (const MarkSegment& m : p.marks) segment_d(d, m.a, m.b);
     s += "<path id=\"marks-" + part_name(p) + "\" d=\"" + d + "\"/>\n";
+  }
+  s += "</g>\n";
+  s += "<g id=\"warp\" inkscape:groupmode=\"layer\" inkscape:label=\"warp\" fill=\"none\" stroke=\"#990099\" "
+       "stroke-width=\"" + stroke + "\">\n";
+  for (const Pattern& p : r.patterns) {
+    if (p.warp_arrow.empty()) continue;
+    std::string d;
+    for (const auto& [a, b] : p.warp_arrow) segment_d(d, a, b);
+    s += "<path id=\"warp-" + part_name(p) + "\" d=\"" + d + "\"/>\n";
   }
   s += "</g>\n";
   s += "<g id=\"labels\" inkscape:groupmode=\"layer\" inkscape:label=\"labels\" fill=\"#000000\" stroke=\"none\" "

@@ -333,6 +333,27 @@ void mark_symmetry(const std::vector<PatternPiece>& pieces, const PatternOptions
   }
 }
 
+/// The warp arrow of a part before nesting (warp along +x): on the
+/// horizontal chord of the sewing line a little below the patch label (within
+/// the label's clearance circle, so inside the part), 60% of the chord long
+/// and at most 1 m, with barbs at both ends.
+std::vector<std::array<Vec2, 2>> warp_arrow(const Pattern& p) {
+  if (p.sew.size() < 3 || p.labels.empty()) return {};
+  const PatternLabel& label = p.labels[0];
+  const double clearance = distance_to_boundary(label.position, p.sew);
+  const Vec2 at = label.position - Vec2(0, std::min(0.6 * clearance, label.height_mm + 0.2 * clearance));
+  double x0 = 0, x1 = 0;
+  if (!(clearance > 0) || !horizontal_chord(p.sew, at, x0, x1)) return {};
+  const double length = std::min(0.6 * (x1 - x0), 1000.0);
+  const double mid = std::clamp(at.x(), x0 + 0.5 * length, x1 - 0.5 * length);
+  const Vec2 a(mid - 0.5 * length, at.y()), b(mid + 0.5 * length, at.y());
+  const double barb = std::min(0.15 * length, 50.0);
+  const Vec2 back = barb * Vec2(std::cos(0.45), std::sin(0.45));  // about 26 degrees off the shaft
+  return {{a, b},
+          {b, b + Vec2(-back.x(), back.y())}, {b, b + Vec2(-back.x(), -back.y())},
+          {a, a + Vec2(back.x(), back.y())}, {a, a + Vec2(back.x(), -back.y())}};
+}
+
 }  // namespace
 
 double millimetres_per(LengthUnit unit) {
@@ -717,6 +738,7 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     result.patterns = std::move(parts);
   }
   mark_symmetry(pieces, o, result);
+  for (Pattern& p : result.patterns) p.warp_arrow = warp_arrow(p);
 
   // 5. Nesting on the roll, then move everything into the roll frame.
   const std::size_t nparts = result.patterns.size();
@@ -755,6 +777,10 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     for (MarkSegment& m : pat.marks) {
       m.a = pl.apply(m.a);
       m.b = pl.apply(m.b);
+    }
+    for (auto& [a, b] : pat.warp_arrow) {
+      a = pl.apply(a);
+      b = pl.apply(b);
     }
     for (PatternLabel& l : pat.labels) {
       l.position = pl.apply(l.position);

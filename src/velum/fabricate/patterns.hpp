@@ -19,6 +19,7 @@
 // ("P2 x2"), and an automatically chosen warp direction of a reflection is
 // the mirror of its representative's, so both cloths have the warp in
 // corresponding directions on the structure.
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -187,6 +188,11 @@ struct Pattern {
   std::vector<Vec2> sew;       ///< sewing (weld) line: the compensated flattening, closed, counter-clockwise
   std::vector<Vec2> cut;       ///< cut line: sew grown by the allowance, closed, counter-clockwise
   std::vector<MarkSegment> marks;
+  /// The warp (grain) line: a double-headed arrow laid along the warp (roll x
+  /// before nesting; it turns with the part only under free rotation), inside
+  /// the sewing line below the patch label. Segments, the shaft first, then
+  /// the two barbs at each end.
+  std::vector<std::array<Vec2, 2>> warp_arrow;
   std::vector<PatternLabel> labels;  ///< labels[0] is the patch label
   std::vector<SeamSide> seams;
   std::vector<SeamSide> panel_seams;  ///< the panel seam sides of a panel (overlap edges), else empty

@@ -81,6 +81,27 @@ double distance_to_boundary(const Vec2& p, const std::vector<Vec2>& polygon) {
   return std::sqrt(best);
 }
 
+bool horizontal_chord(const std::vector<Vec2>& polygon, const Vec2& p, double& x0, double& x1) {
+  // The crossings of the line with the edges (half-open in y, as the
+  // even-odd test), sorted: p lies inside between crossings 2k and 2k+1.
+  std::vector<double> xs;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = polygon[i];
+    const Vec2& b = polygon[(i + 1) % n];
+    if ((a.y() > p.y()) == (b.y() > p.y())) continue;
+    xs.push_back(a.x() + (p.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x()));
+  }
+  std::sort(xs.begin(), xs.end());
+  for (std::size_t k = 0; k + 1 < xs.size(); k += 2)
+    if (xs[k] <= p.x() && p.x() <= xs[k + 1]) {
+      x0 = xs[k];
+      x1 = xs[k + 1];
+      return true;
+    }
+  return false;
+}
+
 std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
   std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());

@@ -20,6 +20,9 @@ void polygon_bounds(const std::vector<Vec2>& polygon, Vec2& lo, Vec2& hi);
 bool point_in_polygon(const Vec2& p, const std::vector<Vec2>& polygon);
 /// Distance from p to the boundary.
 double distance_to_boundary(const Vec2& p, const std::vector<Vec2>& polygon);
+/// The stretch [x0, x1] of the line y = p.y inside the polygon (even-odd)
+/// that holds p; false when p is not inside.
+bool horizontal_chord(const std::vector<Vec2>& polygon, const Vec2& p, double& x0, double& x1);
 /// Convex hull, counter-clockwise, starting at the lowest-x (then lowest-y)
 /// point, without collinear points (Andrew's monotone chain).
 std::vector<Vec2> convex_hull(std::vector<Vec2> points);

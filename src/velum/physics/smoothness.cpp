@@ -24,7 +24,8 @@ int third_vertex(const Eigen::MatrixX3i& F, int f, int a, int b) {
 
 
 SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& bend, const Eigen::VectorXd& reference,
-                         double threshold, const std::vector<char>& exempt, const SmoothnessOptions& o) {
+                         const std::vector<char>& exempt, const std::vector<char>& feature,
+                         const SmoothnessOptions& o) {
   SmoothnessStats s;
   s.edges = static_cast<int>(edges.size());
   if (edges.empty()) {
@@ -37,18 +38,26 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
   for (int e : edges) {
     b.push_back(bend(e));
     r.push_back(reference(e));
-    if (!exempt[e] && bend(e) > threshold && bend(e) > reference(e) + o.crease_allowance_deg) ++s.creased;
+    if (!exempt[e] && bend(e) - reference(e) > std::max(o.crease_allowance_deg, o.crease_ratio * reference(e)))
+      ++s.creased;
+    s.max_deg = std::max(s.max_deg, bend(e));
+    if (feature[e]) {
+      ++s.feature_edges;
+      continue;
+    }
     s.mean_deg += bend(e);
     s.reference_mean_deg += reference(e);
-    s.max_deg = std::max(s.max_deg, bend(e));
   }
-  s.mean_deg /= s.edges;
-  s.reference_mean_deg /= s.edges;
+  const int plain = s.edges - s.feature_edges;
+  if (plain > 0) {
+    s.mean_deg /= plain;
+    s.reference_mean_deg /= plain;
+  }
   s.p99_deg = quantile(std::move(b), 0.99);
   s.reference_p99_deg = quantile(std::move(r), 0.99);
   s.crease_share = double(s.creased) / s.edges;
   s.mean_limit_deg = o.mean_factor * s.reference_mean_deg + o.mean_slack_deg;
-  s.smooth = s.crease_share <= o.max_crease_share && (s.edges < o.min_edges_for_mean || s.mean_deg <= s.mean_limit_deg);
+  s.smooth = s.crease_share <= o.max_crease_share && (plain < o.min_edges_for_mean || s.mean_deg <= s.mean_limit_deg);
   return s;
 }
 
@@ -109,13 +118,9 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
     for (int w : t.neighbors(v)) near[w] = 1;
   }
   for (int e = 0; e < t.num_edges(); ++e) exempt[e] = near[t.edges(e, 0)] || near[t.edges(e, 1)];
-  // The threshold from the target's bends alone: the membrane's cone points
-  // at the anchors would raise it to where only folds count.
-  std::vector<double> tb;
-  tb.reserve(interior.size());
-  for (int e : interior) tb.push_back(target_bend(e));
-  r.crease_threshold_deg = std::max(o.crease_min_deg, o.crease_p99_factor * quantile(std::move(tb), 0.99));
-  r.surface = stats_of(interior, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, exempt, o);
+  std::vector<char> feature(t.num_edges(), 0);
+  for (int e : interior) feature[e] = target_bend(e) > o.feature_angle_deg;
+  r.surface = stats_of(interior, r.bend_deg, r.reference_bend_deg, exempt, feature, o);
   if (face_patch.size() == 0) return r;
   std::vector<std::vector<int>> of_patch(face_patch.maxCoeff() + 1);
   for (int e : interior) {
@@ -124,7 +129,7 @@ SmoothnessResult measure_smoothness(const Eigen::MatrixX3d& V, const Eigen::Matr
     if (q != p) of_patch[q].push_back(e);  // a seam edge belongs to both patches
   }
   for (const auto& edges : of_patch)
-    r.patches.push_back(stats_of(edges, r.bend_deg, r.reference_bend_deg, r.crease_threshold_deg, exempt, o));
+    r.patches.push_back(stats_of(edges, r.bend_deg, r.reference_bend_deg, exempt, feature, o));
   return r;
 }
 

@@ -10,18 +10,23 @@
 // edge's reference bend: its bend in the target or, when larger, in the
 // membrane in equilibrium (the shape the prestressed fabric takes between
 // its anchors: physics, not a pleat). The rule, with the defaults below: an
-// edge is creased when it bends more than
-//   max(crease_min_deg, crease_p99_factor x the target's 99th percentile bend)
-// and more than its own reference bend plus crease_allowance_deg (a crease
-// the target already has, such as a groin, is not one the relaxation made),
-// unless it touches an exempt vertex (an anchor: the membrane is pointed
-// there, as every tent is) or one of its neighbours. A set of edges (a
-// patch: its interior edges and its seam edges; the whole surface: all
-// interior edges) is smooth when
+// edge is creased when its extra bend, bend - reference bend, exceeds both
+// crease_allowance_deg and crease_ratio x the reference bend (a crease the
+// target already has is not one the relaxation made, and on a coarse mesh a
+// smooth developable surface may bend an edge twice as much as a doubly
+// curved target did; a fold or pleat the relaxation made is a crease however
+// sharp the target is elsewhere), unless it touches an exempt vertex (an anchor: the
+// membrane is pointed there, as every tent is) or one of its neighbours. A
+// set of edges (a patch: its interior edges and its seam edges; the whole
+// surface: all interior edges) is smooth when
 //   creased share <= max_crease_share   and
-//   mean bend <= mean_factor x the mean reference bend of the same edges + mean_slack_deg,
-// the mean rule only for sets of at least min_edges_for_mean edges (the mean
-// of a few edges says nothing: a small patch is judged by its creases).
+//   mean bend <= mean_factor x the mean reference bend + mean_slack_deg,
+// both means over the set's edges that are not features of the target (a
+// ridge, valley or groin: target bend over feature_angle_deg, judged by the
+// crease rule alone, so sharp valleys that the relaxation softens cannot
+// hide crumpled lobes in the mean), the mean rule only for sets of at least
+// min_edges_for_mean such edges (the mean of a few edges says nothing: a
+// small patch is judged by its creases).
 #include <vector>
 
 #include <Eigen/Core>
@@ -32,13 +37,16 @@
 namespace velum {
 
 struct SmoothnessOptions {
-  double crease_min_deg = 20.0;
-  double crease_p99_factor = 2.0;
-  double crease_allowance_deg = 5.0;
+  double crease_allowance_deg = 10.0;
+  /// ... and by more than crease_ratio x its reference bend.
+  double crease_ratio = 1.0;
   double max_crease_share = 0.005;
   double mean_factor = 1.25;
   double mean_slack_deg = 0.25;
   int min_edges_for_mean = 60;
+  /// Edges bending more than this in the target are its features (the
+  /// default is DesignParams::crease_angle_deg's, the angle of a cabled seam).
+  double feature_angle_deg = 25.0;
   /// Vertices (e.g. the anchors) around which no edge counts as creased:
   /// the edges with an end at such a vertex or at one of its neighbours.
   std::vector<int> exempt_vertices;
@@ -48,9 +56,12 @@ struct SmoothnessOptions {
 struct SmoothnessStats {
   int edges = 0;                ///< interior edges measured
   int creased = 0;              ///< of them, creased by the rule
+  int feature_edges = 0;        ///< of them, features of the target (feature_angle_deg)
   double crease_share = 0;      ///< creased / edges
-  double mean_deg = 0, p99_deg = 0, max_deg = 0;   ///< of the surface
-  double reference_mean_deg = 0, reference_p99_deg = 0;  ///< reference bends, same edges
+  double mean_deg = 0;          ///< of the surface, edges that are not features
+  double p99_deg = 0, max_deg = 0;  ///< of the surface, all edges
+  double reference_mean_deg = 0;    ///< reference bends, edges that are not features
+  double reference_p99_deg = 0;     ///< reference bends, all edges
   double mean_limit_deg = 0;    ///< mean_factor x reference_mean_deg + mean_slack_deg
   bool smooth = true;
 };
@@ -58,7 +69,6 @@ struct SmoothnessStats {
 struct SmoothnessResult {
   SmoothnessStats surface;              ///< all interior edges
   std::vector<SmoothnessStats> patches; ///< by patch id (0 .. max id); empty without face_patch
-  double crease_threshold_deg = 0;      ///< max(crease_min_deg, crease_p99_factor x the target's p99)
   Eigen::VectorXd bend_deg;             ///< #E bend of each edge of V (0 on boundary edges)
   Eigen::VectorXd reference_bend_deg;   ///< #E reference bend of each edge
 };

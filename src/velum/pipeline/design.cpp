@@ -350,9 +350,9 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
       if (!insert_through(mask)) {
         failure = ps.num_paths() >= ctx.params.max_paths
                       ? "the path cap (" + std::to_string(ctx.params.max_paths) + ") was reached with " +
-                            std::to_string(best->num_unsolved()) + " patches unsolved"
+                            std::to_string(best->num_unsolved()) + " patches unsolved" + unsolved_reasons(*best)
                       : "no candidate path is left to refine " + std::to_string(best->num_unsolved()) +
-                            " unsolved patches";
+                            " unsolved patches" + unsolved_reasons(*best);
         break;
       }
       // Topology may break (e.g. a path ending inside a patch): keep inserting.
@@ -606,7 +606,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
           equilibrium_residual(model, ev.develop.V, is_anchor, mean_edge_length(tn, ctx.topo));
     }
     result.summary.smoothness = ev.develop.smoothness.surface;
-    result.summary.crease_threshold_deg = ev.develop.smoothness.crease_threshold_deg;
+    result.summary.crease_allowance_deg = SmoothnessOptions{}.crease_allowance_deg;  // develop_options keeps it
     result.summary.max_displacement_pct = ev.develop.max_displacement;
     // Distortion of the patterns as cut (seams matched): per patch, and the
     // face-weighted mean and max as the developability loop counts them.

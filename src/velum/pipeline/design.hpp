@@ -177,7 +177,7 @@ struct DesignSummary {
   /// ... and of the same equations on the exported surface (membrane.obj, after it).
   double exported_residual = 0;
   SmoothnessStats smoothness;                          ///< of the final membrane vs the target (all interior edges)
-  double crease_threshold_deg = 0;                     ///< bend above which an edge counts as creased
+  double crease_allowance_deg = 0;                     ///< extra bend over the reference above which an edge is creased
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)

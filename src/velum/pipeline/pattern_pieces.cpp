@@ -1,14 +1,61 @@
 #include "velum/pipeline/pattern_pieces.hpp"
 
+#include <cmath>
 #include <map>
 #include <string>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
+#include "velum/field/cross_field.hpp"
 
 namespace velum {
 
-std::vector<PatternPiece> pattern_pieces(const DesignResult& r) {
+namespace {
+
+/// The uv angle of the patch's mean principal direction of the larger
+/// |curvature| (PatternPiecesOptions), or NaN.
+double curvature_warp_angle(const PatchMap& p, const TriMesh& target, const Curvature& k, double diagonal,
+                            const PatternPiecesOptions& o) {
+  Vec2 sum = Vec2::Zero();
+  double weight = 0, area = 0;
+  for (int f = 0; f < p.F.rows(); ++f) {
+    const int g = p.faces[f];
+    const Vec3 a = target.V.row(target.F(g, 0)), b = target.V.row(target.F(g, 1)), c = target.V.row(target.F(g, 2));
+    Eigen::Matrix<double, 3, 2> E;
+    E << b - a, c - a;
+    Eigen::Matrix2d U;
+    U << (p.uv.row(p.F(f, 1)) - p.uv.row(p.F(f, 0))).transpose(), (p.uv.row(p.F(f, 2)) - p.uv.row(p.F(f, 0))).transpose();
+    const Eigen::Matrix2d G = E.transpose() * E;
+    const double A = 0.5 * E.col(0).cross(E.col(1)).norm();
+    if (!(A > 0) || std::abs(G.determinant()) < 1e-300) continue;
+    area += A;
+    // The face's axis: the mean of its corners' (doubled-angle) axes in uv.
+    for (int corner = 0; corner < 3; ++corner) {
+      const int v = target.F(g, corner);
+      const bool first = std::abs(k.k1(v)) >= std::abs(k.k2(v));
+      const double aniso = std::abs(std::abs(k.k1(v)) - std::abs(k.k2(v)));
+      const Vec3 d = first ? Vec3(k.d1.row(v)) : Vec3(k.d2.row(v));
+      const Vec2 duv = U * G.inverse() * (E.transpose() * d);  // the 3D direction's image in uv
+      if (!(duv.norm() > 0)) continue;
+      const double t = std::atan2(duv.y(), duv.x());
+      const double w = A * aniso / 3;
+      sum += w * Vec2(std::cos(2 * t), std::sin(2 * t));
+      weight += w;
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(area > 0) || !(weight > 0) || weight / area * diagonal < o.min_anisotropy) return nan;
+  if (sum.norm() < o.min_coherence * weight) return nan;
+  return 0.5 * std::atan2(sum.y(), sum.x());
+}
+
+}  // namespace
+
+std::vector<PatternPiece> pattern_pieces(const DesignResult& r, const PatternPiecesOptions& options) {
   const Topology topo = build_topology(r.target);
   std::vector<char> rigid_vertex(r.target.num_vertices(), 0);  // on a rigid edge or mast ring
   for (const Anchor& a : r.anchors)
@@ -77,6 +124,13 @@ std::vector<PatternPiece> pattern_pieces(const DesignResult& r) {
       piece.mirror_of = p.mirror_of;
       piece.mirrored = p.mirrored;
     }
+  }
+  if (options.warp_along_curvature && !pieces.empty()) {
+    const Curvature k = principal_curvatures(r.target, topo);
+    const double diagonal = bbox_diagonal(r.target.V);
+    for (PatternPiece& piece : pieces)
+      if (!(piece.mirror_of >= 0 && piece.mirrored))
+        piece.warp_angle = curvature_warp_angle(*piece_patch.at(piece.id), r.target, k, diagonal, options);
   }
   return pieces;
 }

@@ -388,6 +388,8 @@ DevelopOptions develop_options(const DesignParams& p, const TriMesh& target, dou
   o.tether_centres = target.V;
   o.tether_radius = tether_share * delta * bbox_diagonal(target.V);
   o.smoothness_target = target.V;
+  // The target's features are the edges that may become cabled seams.
+  if (p.crease_angle_deg > 0) o.smoothness.feature_angle_deg = p.crease_angle_deg;
   o.bending_length = p.bending_length;
   o.bending_smoothing = p.bending_smoothing;
   return o;

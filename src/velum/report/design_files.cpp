@@ -152,6 +152,7 @@ json smoothness_json(const SmoothnessStats& s) {
           {"mean_limit_deg", s.mean_limit_deg},
           {"creased_edges", s.creased},
           {"interior_edges", s.edges},
+          {"feature_edges", s.feature_edges},
           {"creased_share", s.crease_share}};
 }
 
@@ -172,7 +173,7 @@ json summary_json(const DesignSummary& s) {
       {"equilibrium_residual", s.equilibrium_residual},
       {"exported_surface_residual", s.exported_residual},
       {"smoothness", smoothness_json(s.smoothness)},
-      {"crease_threshold_deg", s.crease_threshold_deg},
+      {"crease_allowance_deg", s.crease_allowance_deg},
       {"max_displacement_pct", s.max_displacement_pct},
       {"paths_inserted", s.paths_inserted},
       {"paths_final", s.paths_final},

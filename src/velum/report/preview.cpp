@@ -786,6 +786,14 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
     set_source(cr, 0x1E1E1E);
     cairo_set_line_width(cr, 1.5 * unit);
     cairo_stroke(cr);
+    set_source(cr, 0x990099);
+    cairo_set_line_width(cr, 1.2 * unit);
+    for (const auto& [a, b] : p.warp_arrow) {
+      const Eigen::Vector2d pa = pix(a), pb = pix(b);
+      cairo_move_to(cr, pa.x(), pa.y());
+      cairo_line_to(cr, pb.x(), pb.y());
+    }
+    cairo_stroke(cr);
     Eigen::Vector2d cen = Eigen::Vector2d::Zero();
     for (const Vec2& q : p.sew) cen += q;
     if (!p.sew.empty()) cen /= double(p.sew.size());
@@ -800,7 +808,7 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
               false);
   text(cr, fr.footer.x0 + 24 * unit, fr.footer.y0 + 40 * unit, 14 * unit,
        "utilization " + fmt("%.1f%%", 100 * roll.utilization) + "   method " + roll.nesting_method +
-           "   light = cut line (with allowance), dark = sewing line");
+           "   light = cut line (with allowance), dark = sewing line, purple arrow = warp");
   draw_scale_bar(cr, fr, unit, sc, "mm");
   }
   return img;
