@@ -32,6 +32,7 @@ void add_fabrication_options(CLI::App* sub, FabricationArgs& a) {
                   "Warp direction of each pattern: curvature (along the patch's principal curvature, as the main "
                   "stress; the outline's long side where the patch is nearly isotropic), outline (the long side of "
                   "the outline) or u (the flattening's u axis)")
+      ->check(CLI::IsMember({"curvature", "outline", "u"}))
       ->capture_default_str();
   sub->add_flag("--free-rotation", a.free_rotation, "Let the nesting rotate patterns freely (warp not along the roll)");
   sub->add_option("--page-length", a.page_length_mm, "Roll length per PDF page in mm")->capture_default_str();

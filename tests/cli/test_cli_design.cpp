@@ -8,6 +8,7 @@
 #include <array>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -624,6 +625,51 @@ TEST(Design, BadParametersAreUsageOrInputErrors) {
   EXPECT_EQ(run_velum("design --example nope -o x", scratch()).code, 3);
   EXPECT_EQ(run_velum("design --no-such-flag", scratch()).code, 2);
   EXPECT_FALSE(fs::exists("x"));
+}
+
+// The warp of each pattern: along its patch's principal curvature by default
+// (the vault curves across its axis everywhere, so every pattern gets it, and
+// the fabrication's warp angles are the pieces'), drawn as an arrow on every
+// part; --warp outline and u leave it to the outline; a bad value is exit 2.
+TEST(Design, WarpFollowsTheCurvatureAndIsDrawn) {
+  const fs::path dir = scratch() / "warp";
+  auto r = run_velum("design --example vault --quiet --force --no-simulate -o " + velum_test::shell_quote(dir.string()),
+                     scratch());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json fab = read_json(dir / "design.json").at("fabrication");
+  EXPECT_EQ(fab.at("warp").get<std::string>(), "curvature");
+  const nlohmann::json pieces = read_json(dir / "pieces.json").at("pieces");
+  int own = 0;  // the patterns that choose their own warp: all but the mirrored images
+  for (const auto& p : pieces) own += !(p.at("mirror_of").get<int>() >= 0 && p.at("mirrored").get<bool>());
+  EXPECT_EQ(fab.at("warp_along_curvature").get<int>(), own);
+  std::map<int, double> given;
+  for (const auto& p : pieces)
+    if (!p.at("warp_angle").is_null()) given[p.at("id").get<int>()] = p.at("warp_angle").get<double>();
+  int checked = 0;
+  for (const auto& w : fab.at("warp_angles_deg")) {
+    const auto it = given.find(w.at(0).get<int>());
+    if (it == given.end()) continue;  // a mirrored image follows its representative
+    // The pattern may be turned by 90 degrees to fit the roll (a warning says so).
+    const double d = std::remainder(w.at(1).get<double>() * std::numbers::pi / 180 - it->second, std::numbers::pi / 2);
+    EXPECT_NEAR(d, 0.0, 1e-9) << w;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+  const std::string svg = velum_test::slurp(dir / "patterns.svg");
+  EXPECT_NE(svg.find("<g id=\"warp\""), std::string::npos);
+  int arrows = 0;
+  for (std::size_t at = svg.find("id=\"warp-P"); at != std::string::npos; at = svg.find("id=\"warp-P", at + 1)) ++arrows;
+  EXPECT_EQ(arrows, fab.at("parts").get<int>());
+  for (const char* mode : {"outline", "u"}) {
+    r = run_velum("patterns " + velum_test::shell_quote(dir.string()) + " --warp " + mode, scratch());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("warp").get<std::string>(), mode);
+    EXPECT_EQ(j.at("warp_along_curvature").get<int>(), 0);
+  }
+  r = run_velum("patterns " + velum_test::shell_quote(dir.string()) + " --warp diagonal", scratch());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--warp"), std::string::npos) << r.err;
 }
 
 TEST(Design, PatternsAreRemadeFromTheFolder) {

@@ -17,6 +17,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/topology.hpp"
+#include "velum/fabricate/polygon2d.hpp"
 #include "velum/report/design_files.hpp"
 
 namespace velum {
@@ -746,6 +747,9 @@ void polygon_path(cairo_t* cr, const std::vector<Vec2>& poly, const std::functio
   cairo_close_path(cr);
 }
 
+/// The roll in rows: a long roll is cut into n equal stretches drawn one
+/// below the other (row k holds roll x in [k L / n, (k + 1) L / n]), n chosen
+/// for the largest scale in the frame, at most 12 rows.
 RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
   const PreviewFrame fr = preview_frame(o);
   const double unit = o.height / 800.0;
@@ -761,50 +765,73 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
     for (const Vec2& q : p.cut) len = std::max(len, q.x()), width = std::max(width, q.y());
   len = std::max(len, 1e-9), width = std::max(width, 1e-9);
   const PixelRect& rect = fr.single;
-  const double margin = 0.04;
+  const double margin = 0.04, gap = 0.25;  // between rows, in roll widths
   const double rw = (rect.x1 - rect.x0) * (1 - 2 * margin), rh = (rect.y1 - rect.y0) * (1 - 2 * margin);
-  const double sc = std::min(rw / len, rh / width);
-  const double ox = 0.5 * (rect.x0 + rect.x1) - 0.5 * sc * len, oy = 0.5 * (rect.y0 + rect.y1) + 0.5 * sc * width;
-  auto pix = [&](const Vec2& p) { return Eigen::Vector2d(ox + sc * p.x(), oy - sc * p.y()); };
-  set_source(cr, 0xFFFFFF);
-  cairo_rectangle(cr, ox, oy - sc * roll.roll_width_mm, sc * len, sc * roll.roll_width_mm);
-  cairo_fill_preserve(cr);
-  set_source(cr, 0x808488);
-  cairo_set_line_width(cr, 1.0 * unit);
-  cairo_stroke(cr);
-  for (const Pattern& p : roll.patterns) {
-    const std::uint32_t c = rgb(patch_color(p.id));
-    polygon_path(cr, p.cut, pix);
-    set_source(cr, mixed(c, 0xFFFFFF, 0.55));
+  int rows = 1;
+  double sc = 0;
+  for (int n = 1; n <= 12; ++n) {
+    const double s = std::min(rw / (len / n), rh / (n * width + (n - 1) * gap * width));
+    if (s > sc * 1.05) sc = s, rows = n;
+  }
+  const double stretch = len / rows;
+  const double block = rows * width + (rows - 1) * gap * width;
+  const double ox = 0.5 * (rect.x0 + rect.x1) - 0.5 * sc * stretch;
+  const double top = 0.5 * (rect.y0 + rect.y1) - 0.5 * sc * block;
+  for (int row = 0; row < rows; ++row) {
+    const double x0 = row * stretch, oy = top + sc * (row * (1 + gap) * width + width);
+    auto pix = [&](const Vec2& p) { return Eigen::Vector2d(ox + sc * (p.x() - x0), oy - sc * p.y()); };
+    set_source(cr, 0xFFFFFF);
+    cairo_rectangle(cr, ox, oy - sc * roll.roll_width_mm, sc * stretch, sc * roll.roll_width_mm);
     cairo_fill_preserve(cr);
-    set_source(cr, 0x505458);
+    set_source(cr, 0x808488);
     cairo_set_line_width(cr, 1.0 * unit);
     cairo_stroke(cr);
-    polygon_path(cr, p.sew, pix);
-    set_source(cr, c);
-    cairo_fill_preserve(cr);
-    set_source(cr, 0x1E1E1E);
-    cairo_set_line_width(cr, 1.5 * unit);
-    cairo_stroke(cr);
-    set_source(cr, 0x990099);
-    cairo_set_line_width(cr, 1.2 * unit);
-    for (const auto& [a, b] : p.warp_arrow) {
-      const Eigen::Vector2d pa = pix(a), pb = pix(b);
-      cairo_move_to(cr, pa.x(), pa.y());
-      cairo_line_to(cr, pb.x(), pb.y());
+    if (rows > 1)
+      text(cr, ox - 4 * unit - text_width(cr, 11 * unit, fmt("%.0f m", x0 / 1000)), oy - 0.5 * sc * width + 4 * unit,
+           11 * unit, fmt("%.0f m", x0 / 1000));
+    cairo_save(cr);
+    cairo_rectangle(cr, ox, oy - sc * width - 2, sc * stretch, sc * width + 4);
+    cairo_clip(cr);
+    for (const Pattern& p : roll.patterns) {
+      Vec2 lo, hi;
+      polygon_bounds(p.cut, lo, hi);
+      if (hi.x() < x0 || lo.x() > x0 + stretch) continue;
+      const std::uint32_t c = rgb(patch_color(p.id));
+      polygon_path(cr, p.cut, pix);
+      set_source(cr, mixed(c, 0xFFFFFF, 0.55));
+      cairo_fill_preserve(cr);
+      set_source(cr, 0x505458);
+      cairo_set_line_width(cr, 1.0 * unit);
+      cairo_stroke(cr);
+      polygon_path(cr, p.sew, pix);
+      set_source(cr, c);
+      cairo_fill_preserve(cr);
+      set_source(cr, 0x1E1E1E);
+      cairo_set_line_width(cr, 1.5 * unit);
+      cairo_stroke(cr);
+      set_source(cr, 0x990099);
+      cairo_set_line_width(cr, 1.2 * unit);
+      for (const auto& [a, b] : p.warp_arrow) {
+        const Eigen::Vector2d pa = pix(a), pb = pix(b);
+        cairo_move_to(cr, pa.x(), pa.y());
+        cairo_line_to(cr, pb.x(), pb.y());
+      }
+      cairo_stroke(cr);
+      Eigen::Vector2d cen = Eigen::Vector2d::Zero();
+      for (const Vec2& q : p.sew) cen += q;
+      if (!p.sew.empty()) cen /= double(p.sew.size());
+      if (!p.labels.empty()) cen = p.labels[0].position;
+      const Eigen::Vector2d at = pix(cen);
+      const std::string label = p.name.empty() ? patch_label(p.id) : p.name;  // "P3.2" for a cloth panel
+      const double size = std::clamp(0.25 * sc * width, 7 * unit, 13 * unit);
+      text(cr, at.x() - 0.5 * text_width(cr, size, label), at.y() + 0.4 * size, size, label);
     }
-    cairo_stroke(cr);
-    Eigen::Vector2d cen = Eigen::Vector2d::Zero();
-    for (const Vec2& q : p.sew) cen += q;
-    if (!p.sew.empty()) cen /= double(p.sew.size());
-    if (!p.labels.empty()) cen = p.labels[0].position;
-    const Eigen::Vector2d at = pix(cen);
-    const std::string label = p.name.empty() ? patch_label(p.id) : p.name;  // "P3.2" for a cloth panel
-    text(cr, at.x() - 0.5 * text_width(cr, 13 * unit, label), at.y() + 5 * unit, 13 * unit, label);
+    cairo_restore(cr);
   }
   draw_header(cr, fr, unit,
               "nested on the roll: " + plural(static_cast<int>(roll.patterns.size()), "piece") + ", roll " +
-                  fmt("%.0f", roll.roll_width_mm) + " mm wide, " + fmt("%.0f", roll.roll_length_mm) + " mm used",
+                  fmt("%.0f", roll.roll_width_mm) + " mm wide, " + fmt("%.0f", roll.roll_length_mm) + " mm used" +
+                  (rows > 1 ? " (in " + std::to_string(rows) + " rows)" : ""),
               false);
   text(cr, fr.footer.x0 + 24 * unit, fr.footer.y0 + 40 * unit, 14 * unit,
        "utilization " + fmt("%.1f%%", 100 * roll.utilization) + "   method " + roll.nesting_method +
