@@ -205,6 +205,7 @@ std::string unsolved_reasons(const Evaluation& ev) {
   for (const auto& v : ev.patches) {
     if (v.solved) continue;
     if (!v.topology_ok) ++topology;
+    else if (!ev.developed) ++error;  // the membrane alone is beyond delta there: never flattened
     else if (!v.bijective) ++flips;
     else if (v.max_error > vertex_share * ev.delta) ++error;
     else if (!v.smoothness.smooth) ++creased;
