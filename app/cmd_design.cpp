@@ -1,4 +1,5 @@
 // velum design INPUT|--example NAME [-o DIR] [--delta D] ... : the whole method.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -171,9 +172,14 @@ void register_design(CLI::App& app, Registry& registry) {
       std::vector<Vec3> sim_forces;  // kN per anchor, when simulated
       bool valid = false;
       std::string reason;
+      DesignParams used;             // the parameters it was designed with
+      double simulated_max_pct = 0;  // the simulated shape's deviation from the input (0: not simulated)
     };
+    const DesignParams requested = params;
+    // The simulation is always held to the requested delta; a retry may design tighter.
     auto attempt = [&](const DesignParams& params) -> Attempt {
       Attempt at;
+      at.used = params;
       DesignResult& r = at.r;
       nlohmann::json& doc = at.doc;
       PatternsResult& roll = at.roll;
@@ -209,11 +215,12 @@ void register_design(CLI::App& app, Registry& registry) {
         sin.target = surface.mesh;  // measured against the input, as the design's Max E
         SimulateOptions so = sim_options;
         so.prestress_reference = params.prestress;
-        so.delta = params.delta_max;  // the promise: within the requested delta (the finalization may have tightened the design's)
+        so.delta = requested.delta_max;  // the promise: within the requested delta, however tight the design
         if (!a->quiet) std::cerr << "velum design: simulating the cut patterns\n";
         const SimulationResult sr = simulate(sin, so);
         const nlohmann::json sj = simulation_json(sr, so, sin);
         if (sr.converged) sim_forces = sr.anchor_forces;
+        at.simulated_max_pct = sr.target_max_pct;
         extra.push_back(simulation_preview(sr, so));
         write_simulation_files(dir.path(), sr, sj, extra.back());
         // design.json keeps its timings under timings_s only (deterministic otherwise).
@@ -231,6 +238,10 @@ void register_design(CLI::App& app, Registry& registry) {
           doc["valid"] = false;
           doc["reason"] = reason;
         }
+      }
+      if (params.delta_max != requested.delta_max) {
+        doc["params"]["delta_max"] = requested.delta_max;
+        doc["params"]["design_delta_max"] = params.delta_max;
       }
       at.valid = valid;
       at.reason = reason;
@@ -254,6 +265,25 @@ void register_design(CLI::App& app, Registry& registry) {
         at = attempt(params);  // the symmetric one, written again
       }
     }
+    // The simulated cloth left delta although the design kept within it: the
+    // cut patterns, tensioned, move the surface. Design again with delta
+    // tightened by the overshoot (and 5% more), at most twice; keep the first
+    // valid one, else the first design (written again).
+    auto moved_out = [](const Attempt& t) {
+      return !t.valid && t.simulated_max_pct > 0 && t.reason.rfind("simulation: the simulated shape deviates", 0) == 0;
+    };
+    const DesignParams first = at.used;
+    const std::string first_reason = at.reason;
+    for (int retry = 1; retry <= 2 && moved_out(at); ++retry) {
+      DesignParams tighter = at.used;
+      tighter.delta_max *= std::clamp(0.95 * 100 * requested.delta_max / at.simulated_max_pct, 0.5, 0.9);
+      if (!a->quiet)
+        std::cerr << "velum design: the simulated cloth moved " << at.simulated_max_pct << "% from the input; designing "
+                  << "again with delta " << 100 * tighter.delta_max << "%\n";
+      at = attempt(tighter);
+      if (at.valid) at.doc["retries"] = {{"count", retry}, {"first_reason", first_reason}};
+    }
+    if (!at.valid && at.used.delta_max != first.delta_max) at = attempt(first);
     DesignResult& r = at.r;
     nlohmann::json& doc = at.doc;
     const PatternsResult& roll = at.roll;

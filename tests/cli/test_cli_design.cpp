@@ -172,11 +172,13 @@ Measured measure(const fs::path& dir, const TriMesh& input) {
 }
 
 // The meshes whose design, cut and tensioned in the simulation, moves more
-// than delta (the developed membrane is not in equilibrium under the stress
-// its patterns give it; see README "Simulation"): the design stage is valid,
-// the whole design is not, and says so.
+// than delta even when designed again with a tighter delta (the developed
+// membrane is not in equilibrium under the stress its patterns give it; see
+// README "Simulation"): the design stage is valid, the whole design is not,
+// and says so. (The canopy's first design moves 2.8% and hypar_quad's 2.06%;
+// designed again tighter both stay within 2%.)
 bool moves_beyond_delta(const std::string& name) {
-  for (const char* n : {"example_hypar", "example_canopy", "hypar_quad"})
+  for (const char* n : {"example_hypar"})
     if (name == n) return true;
   return false;
 }
@@ -237,6 +239,14 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
   const double delta_pct = s.at("delta_pct").get<double>();
   const double delta_max_pct = 100.0 * j.at("params").at("delta_max").get<double>();
   EXPECT_LE(delta_pct, delta_max_pct * (1 + 1e-9)) << name;
+  // Designed again tighter after the simulated cloth left delta: the design
+  // keeps the tighter delta, the simulation was held to the requested one.
+  if (j.contains("retries")) {
+    const double design_delta_pct = 100.0 * j.at("params").at("design_delta_max").get<double>();
+    EXPECT_LT(design_delta_pct, delta_max_pct) << name;
+    EXPECT_LE(delta_pct, design_delta_pct * (1 + 1e-9)) << name;
+    EXPECT_DOUBLE_EQ(j.at("simulation").at("delta_pct").get<double>(), delta_max_pct) << name;
+  }
   // The membrane really stays within the requested delta, measured two-sided
   // (the final delta_pct is the finalization's bound on the vertices; the
   // surface between them may reach a little beyond it).
@@ -304,6 +314,9 @@ class DesignExample : public ::testing::TestWithParam<std::string> {};
 TEST_P(DesignExample, ValidAndWithinDelta) {
   const std::string name = GetParam();
   check_design("--example " + name, make_example(name), "example_" + name);
+  if (name == "canopy") {  // valid only when designed again tighter
+    EXPECT_TRUE(read_json(scratch() / "example_canopy.velum" / "design.json").contains("retries"));
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtin, DesignExample,
