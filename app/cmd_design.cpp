@@ -242,6 +242,8 @@ void register_design(CLI::App& app, Registry& registry) {
       if (params.delta_max != requested.delta_max) {
         doc["params"]["delta_max"] = requested.delta_max;
         doc["params"]["design_delta_max"] = params.delta_max;
+        doc["params"]["max_avg_stretch"] = requested.max_avg_stretch;
+        doc["params"]["design_max_avg_stretch"] = params.max_avg_stretch;
       }
       at.valid = valid;
       at.reason = reason;
@@ -277,9 +279,11 @@ void register_design(CLI::App& app, Registry& registry) {
     for (int retry = 1; retry <= 2 && moved_out(at); ++retry) {
       DesignParams tighter = at.used;
       tighter.delta_max *= std::clamp(0.95 * 100 * requested.delta_max / at.simulated_max_pct, 0.5, 0.9);
+      tighter.max_avg_stretch *= 0.7;  // less stretch to take up: fewer wrinkles where the cloth is too long
       if (!a->quiet)
         std::cerr << "velum design: the simulated cloth moved " << at.simulated_max_pct << "% from the input; designing "
-                  << "again with delta " << 100 * tighter.delta_max << "%\n";
+                  << "again with delta " << 100 * tighter.delta_max << "% and mean stretch "
+                  << 100 * tighter.max_avg_stretch << "%\n";
       at = attempt(tighter);
       if (at.valid) at.doc["retries"] = {{"count", retry}, {"first_reason", first_reason}};
     }

@@ -171,18 +171,6 @@ Measured measure(const fs::path& dir, const TriMesh& input) {
   return m;
 }
 
-// The meshes whose design, cut and tensioned in the simulation, moves more
-// than delta even when designed again with a tighter delta (the developed
-// membrane is not in equilibrium under the stress its patterns give it; see
-// README "Simulation"): the design stage is valid, the whole design is not,
-// and says so. (The canopy's first design moves 2.8% and hypar_quad's 2.06%;
-// designed again tighter both stay within 2%.)
-bool moves_beyond_delta(const std::string& name) {
-  for (const char* n : {"example_hypar"})
-    if (name == n) return true;
-  return false;
-}
-
 void check_design(const std::string& input_args, const TriMesh& input, const std::string& name,
                   const std::string& extra = "") {
   const fs::path dir = scratch() / (name + ".velum");
@@ -202,14 +190,11 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
     EXPECT_NEAR(sim_max_pct, sim.at("deviation").at("target_max_pct").get<double>(), 0.05 * delta_max_pct) << name;
     EXPECT_TRUE(sim.at("converged").get<bool>()) << name;
     EXPECT_LE(sim.at("slack_pct").get<double>(), sim.at("max_slack_pct").get<double>()) << name;
-    if (moves_beyond_delta(name)) {
-      EXPECT_EQ(r.code, 4) << name << ": " << r.err;
-      EXPECT_GT(sim_max_pct, delta_max_pct) << name;
-      EXPECT_EQ(j.at("reason").get<std::string>().rfind("simulation: the simulated shape deviates", 0), 0u) << name;
-    } else {
-      ASSERT_EQ(r.code, 0) << name << ": " << r.err;
-      EXPECT_LE(sim_max_pct, delta_max_pct * (1 + 1e-3)) << name;
-    }
+    // Every one is valid through the simulation: the hypar, the canopy and
+    // hypar_quad only when designed again tighter (their first designs move
+    // 2.05%, 2.84% and 2.06%: the cut cloth wrinkles where it is too long).
+    ASSERT_EQ(r.code, 0) << name << ": " << r.err;
+    EXPECT_LE(sim_max_pct, delta_max_pct * (1 + 1e-3)) << name;
     std::cerr << "[ simulate ] " << name << ": Max E " << sim_max_pct << "% slack " << sim["slack_pct"]
               << "% wrinkled " << sim["wrinkled_pct"] << "% strain max " << sim["strain"]["max_pct"] << "%\n";
   }
@@ -245,6 +230,9 @@ void check_design(const std::string& input_args, const TriMesh& input, const std
     const double design_delta_pct = 100.0 * j.at("params").at("design_delta_max").get<double>();
     EXPECT_LT(design_delta_pct, delta_max_pct) << name;
     EXPECT_LE(delta_pct, design_delta_pct * (1 + 1e-9)) << name;
+    EXPECT_LT(j.at("params").at("design_max_avg_stretch").get<double>(),
+              j.at("params").at("max_avg_stretch").get<double>()) << name;
+    EXPECT_LE(m.avg_d_pct, 100.0 * j.at("params").at("design_max_avg_stretch").get<double>() + 1e-6) << name;
     EXPECT_DOUBLE_EQ(j.at("simulation").at("delta_pct").get<double>(), delta_max_pct) << name;
   }
   // The membrane really stays within the requested delta, measured two-sided
@@ -314,8 +302,8 @@ class DesignExample : public ::testing::TestWithParam<std::string> {};
 TEST_P(DesignExample, ValidAndWithinDelta) {
   const std::string name = GetParam();
   check_design("--example " + name, make_example(name), "example_" + name);
-  if (name == "canopy") {  // valid only when designed again tighter
-    EXPECT_TRUE(read_json(scratch() / "example_canopy.velum" / "design.json").contains("retries"));
+  if (name == "canopy" || name == "hypar") {  // valid only when designed again tighter
+    EXPECT_TRUE(read_json(scratch() / ("example_" + name + ".velum") / "design.json").contains("retries")) << name;
   }
 }
 
