@@ -25,7 +25,7 @@ namespace velum {
 
 struct SeamMatchOptions {
   double seam_weight = 1e4;     ///< weight of a seam edge's target length against the other edges' vectors
-  int rounds = 3;               ///< fits (the seam edges' directions updated between them)
+  int rounds = 12;              ///< fits (the seam edges' directions updated between them)
   double max_avg_stretch = 1;   ///< stretch limits (fractions) a matched pattern must keep...
   double max_max_stretch = 1;   ///< ...unless its map already broke them
 };
