@@ -9,6 +9,7 @@
 #include "simulation.hpp"
 #include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/pipeline/design.hpp"
 #include "velum/report/design_files.hpp"
 #include "velum/support/support_files.hpp"
@@ -177,7 +178,9 @@ void register_design(CLI::App& app, Registry& registry) {
     };
     const DesignParams requested = params;
     // The simulation is always held to the requested delta; a retry may design tighter.
+    int attempts = 0;
     auto attempt = [&](const DesignParams& params) -> Attempt {
+      ++attempts;
       Attempt at;
       at.used = params;
       DesignResult& r = at.r;
@@ -249,6 +252,7 @@ void register_design(CLI::App& app, Registry& registry) {
       at.reason = reason;
       return at;
     };
+    const Clock::time_point attempts_start = Clock::now();
     Attempt at = attempt(params);
     if (!at.valid && !at.r.symmetry.planes.empty() && at.reason.rfind("simulation:", 0) == 0) {
       // The symmetric anchors did not hold the simulated cloth within delta:
@@ -288,6 +292,9 @@ void register_design(CLI::App& app, Registry& registry) {
       if (at.valid) at.doc["retries"] = {{"count", retry}, {"first_reason", first_reason}};
     }
     if (!at.valid && at.used.delta_max != first.delta_max) at = attempt(first);
+    // What the whole command took, with the designs it discarded (symmetry, retries).
+    at.doc["timings_s"]["attempts"] = attempts;
+    at.doc["timings_s"]["all_attempts"] = seconds_since(attempts_start);
     DesignResult& r = at.r;
     nlohmann::json& doc = at.doc;
     const PatternsResult& roll = at.roll;
