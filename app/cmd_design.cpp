@@ -254,6 +254,7 @@ void register_design(CLI::App& app, Registry& registry) {
     };
     const Clock::time_point attempts_start = Clock::now();
     Attempt at = attempt(params);
+    bool written = true;  // the folder holds at's patterns and simulation (each attempt writes its own)
     if (!at.valid && !at.r.symmetry.planes.empty() && at.reason.rfind("simulation:", 0) == 0) {
       // The symmetric anchors did not hold the simulated cloth within delta:
       // an asymmetric design is better than none.
@@ -268,30 +269,39 @@ void register_design(CLI::App& app, Registry& registry) {
         second.r.symmetry.message = second.doc["symmetry"]["message"];
         at = std::move(second);
       } else {
-        at = attempt(params);  // the symmetric one, written again
+        written = false;
       }
     }
     // The simulated cloth left delta although the design kept within it: the
     // cut patterns, tensioned, move the surface. Design again with delta
-    // tightened by the overshoot (and 5% more), at most twice; keep the first
-    // valid one, else the first design (written again).
+    // tightened by the overshoot (and 5% more) and less mean stretch, at most
+    // twice; keep the first valid one, else the first design.
     auto moved_out = [](const Attempt& t) {
       return !t.valid && t.simulated_max_pct > 0 && t.reason.rfind("simulation: the simulated shape deviates", 0) == 0;
     };
-    const DesignParams first = at.used;
-    const std::string first_reason = at.reason;
-    for (int retry = 1; retry <= 2 && moved_out(at); ++retry) {
+    if (moved_out(at)) {
       DesignParams tighter = at.used;
-      tighter.delta_max *= std::clamp(0.95 * 100 * requested.delta_max / at.simulated_max_pct, 0.5, 0.9);
-      tighter.max_avg_stretch *= 0.7;  // less stretch to take up: fewer wrinkles where the cloth is too long
-      if (!a->quiet)
-        std::cerr << "velum design: the simulated cloth moved " << at.simulated_max_pct << "% from the input; designing "
-                  << "again with delta " << 100 * tighter.delta_max << "% and mean stretch "
-                  << 100 * tighter.max_avg_stretch << "%\n";
-      at = attempt(tighter);
-      if (at.valid) at.doc["retries"] = {{"count", retry}, {"first_reason", first_reason}};
+      double moved = at.simulated_max_pct;
+      for (int retry = 1; retry <= 2; ++retry) {
+        tighter.delta_max *= std::clamp(0.95 * 100 * requested.delta_max / moved, 0.5, 0.9);
+        tighter.max_avg_stretch *= 0.7;  // less stretch to take up: fewer wrinkles where the cloth is too long
+        if (!a->quiet)
+          std::cerr << "velum design: the simulated cloth moved " << moved << "% from the input; designing "
+                    << "again with delta " << 100 * tighter.delta_max << "% and mean stretch "
+                    << 100 * tighter.max_avg_stretch << "%\n";
+        Attempt next = attempt(tighter);
+        written = false;
+        if (next.valid) {
+          next.doc["retries"] = {{"count", retry}, {"first_reason", at.reason}};
+          at = std::move(next);
+          written = true;
+          break;
+        }
+        if (!moved_out(next)) break;
+        moved = next.simulated_max_pct;
+      }
     }
-    if (!at.valid && at.used.delta_max != first.delta_max) at = attempt(first);
+    if (!written) at = attempt(at.used);  // the design we report, written again
     // What the whole command took, with the designs it discarded (symmetry, retries).
     at.doc["timings_s"]["attempts"] = attempts;
     at.doc["timings_s"]["all_attempts"] = seconds_since(attempts_start);
