@@ -344,29 +344,21 @@ INSTANTIATE_TEST_SUITE_P(Meshes, DesignRealMesh,
 
 // Xochimilco (Candela's groined hypar shell, 1480 faces): its eight sharp
 // valleys (four crease lines through the centre) become the first seams, each
-// with a valley cable anchored at its ends. The lobes between them cannot be
-// made both nearly developable and smooth on this coarse mesh: the earlier
-// "solved" designs (17 patches at 2%, valid at 3%) crumpled the lobes, which
-// the smoothness rule now counts (an edge bending 10 degrees over its
-// reference is a crease, however sharp the valleys). The honest verdict is no
-// design, exit 4, with the reason naming the creased patches; the best layout,
-// marked invalid, still has the four cabled valleys.
+// with a valley cable anchored at its ends. The lobes between them need more
+// candidate paths than the default seeds give: the refinement runs out, and
+// designs again with twice the seeds. The design is valid at the default 2%
+// through the simulation and smooth (the earlier 17-patch design crumpled the
+// lobes, which the smoothness rule now counts). Without the cables: no design.
 TEST(Design, XochimilcoValleysBecomeCabledSeams) {
   const std::string file = std::string(VELUM_DATA_DIR) + "/xochimilco.ply";
-  const fs::path dir = scratch() / "xochimilco.velum";
-  const auto r = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(dir.string()) +
-                               " --quiet --force --no-patterns --no-simulate",
-                           scratch());
-  EXPECT_EQ(r.code, 4) << r.err;
-  const nlohmann::json j = read_json(dir / "design.json");
-  EXPECT_FALSE(j.at("valid").get<bool>());
-  EXPECT_NE(j.at("reason").get<std::string>().find("unsolved patches; unsolved: "), std::string::npos) << j.at("reason");
+  const Surface s = load_surface(file);
+  check_design(velum_test::shell_quote(file), s.mesh, "xochimilco");
+  const nlohmann::json j = read_json(scratch() / "xochimilco.velum" / "design.json");
   const auto& sum = j.at("summary");
   EXPECT_EQ(sum.at("seam_cables").get<int>(), 4);
-  EXPECT_FALSE(sum.at("all_patches_valid").get<bool>());
-  int creased = 0;
-  for (const auto& p : j.at("patches")) creased += !p.at("smoothness").at("smooth").get<bool>();
-  EXPECT_GT(creased, 0);
+  EXPECT_GT(sum.at("candidate_seeds").get<int>(), j.at("params").at("num_seeds").get<int>());
+  EXPECT_LE(sum.at("patches").get<int>(), 48);
+  EXPECT_LE(sum.at("anchors").get<int>(), 70);
   int seam_spans = 0;
   for (const auto& c : j.at("cables"))
     if (c.at("kind") == "seam") {
@@ -375,7 +367,6 @@ TEST(Design, XochimilcoValleysBecomeCabledSeams) {
       EXPECT_EQ(c.at("loop").get<int>(), -1);
     }
   EXPECT_GE(seam_spans, 4);
-  // Without the crease cables: no design either, and no seam cables.
   const fs::path none = scratch() / "xochimilco_nocreases.velum";
   const auto n = run_velum("design " + velum_test::shell_quote(file) + " -o " + velum_test::shell_quote(none.string()) +
                                " --quiet --force --no-patterns --no-simulate --creases none",

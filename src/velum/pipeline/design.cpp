@@ -307,6 +307,7 @@ struct RefineOutcome {
   std::optional<Evaluation> best;
   std::string failure;
   int inserted = 0;
+  bool exhausted = false;  ///< failed because no candidate path was left (more seeds may help)
 };
 
 // Paths until the layout is topologically valid, then one insertion through
@@ -349,6 +350,7 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
         break;
       }
       if (!insert_through(mask)) {
+        out.exhausted = ps.num_paths() < ctx.params.max_paths;
         failure = ps.num_paths() >= ctx.params.max_paths
                       ? "the path cap (" + std::to_string(ctx.params.max_paths) + ") was reached with " +
                             std::to_string(best->num_unsolved()) + " patches unsolved" + unsolved_reasons(*best)
@@ -506,18 +508,32 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
                                std::to_string(final_layout.num_patches() - best->num_unsolved()) + " solved, " +
                                std::to_string(best->membrane.num_anchors()) + " anchors");
   } else {
-    std::unique_ptr<PathSystem> ps_owner = make_path_system(prep, params);
+    // --- candidates, then the refinement: topology first, then the geometric
+    // verdict; when the candidates run out before every patch is solved, all
+    // again with twice the seeds (at most twice).
+    DesignParams layout_params = params;
+    std::unique_ptr<PathSystem> ps_owner;
+    RefineOutcome refined;
+    result.timings.candidates = result.timings.refine = 0;
+    for (int round = 0;; ++round) {
+      t = Clock::now();
+      ps_owner = make_path_system(prep, layout_params);
+      result.timings.candidates += seconds_since(t);
+      ctx.say("paths", -1,
+              std::to_string(ps_owner->candidates().size()) + " candidate paths (" +
+                  std::to_string(layout_params.num_seeds) + " seeds)");
+      t = Clock::now();
+      refined = refine_layout(ctx, *ps_owner);
+      result.timings.refine += seconds_since(t);
+      if (!refined.exhausted || round == 2 || ctx.out_of_time()) break;
+      layout_params.num_seeds *= 2;
+      ctx.say("paths", -1, refined.failure + ": again with " + std::to_string(layout_params.num_seeds) + " seeds");
+    }
     PathSystem& ps = *ps_owner;
-    result.timings.candidates = seconds_since(t);
-    ctx.say("paths", -1, std::to_string(ps.candidates().size()) + " candidate paths");
-
-    // --- refinement: topology first, then the geometric verdict
-    t = Clock::now();
-    RefineOutcome refined = refine_layout(ctx, ps);
+    result.summary.candidate_seeds = layout_params.num_seeds;
     best = std::move(refined.best);
     failure = std::move(refined.failure);
     inserted_total = refined.inserted;
-    result.timings.refine = seconds_since(t);
     result.summary.paths_inserted = inserted_total;
 
     solved = failure.empty() && best && best->all_solved;

@@ -180,6 +180,7 @@ struct DesignSummary {
   double crease_allowance_deg = 0;                     ///< extra bend over the reference above which an edge is creased
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
+  int candidate_seeds = 0;  ///< seeds of the candidate paths used (params.num_seeds, doubled when they ran out)
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)
   double cable_tension = 0;                            ///< used (EdgeModel::Cable), force units; 0 for Free
   int symmetry_planes = 0;                             ///< mirror planes the design respects

@@ -177,6 +177,7 @@ json summary_json(const DesignSummary& s) {
       {"max_displacement_pct", s.max_displacement_pct},
       {"paths_inserted", s.paths_inserted},
       {"paths_final", s.paths_final},
+      {"candidate_seeds", s.candidate_seeds},
       {"working_mesh_distance_pct", s.working_mesh_distance_pct},
       {"cable_tension", s.cable_tension},
       {"symmetry_planes", s.symmetry_planes},
