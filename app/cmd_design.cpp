@@ -200,7 +200,8 @@ void register_design(CLI::App& app, Registry& registry) {
       doc = design_json(r, in, params, VELUM_VERSION);
       if (!a->no_patterns && !r.patterns.empty() && r.valid) {
         try {
-          doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r, {.warp_along_curvature = a->fab.warp == "curvature"}), a->fab, &roll);
+          const PatternPiecesOptions pieces{.warp_along_curvature = a->fab.warp == "curvature"};
+          doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r, pieces), a->fab, &roll);
           for (const auto& note : doc["fabrication"]["notes"])
             if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
         } catch (const InvalidInputError& e) {

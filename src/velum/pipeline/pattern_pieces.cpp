@@ -1,6 +1,7 @@
 #include "velum/pipeline/pattern_pieces.hpp"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <string>
 
