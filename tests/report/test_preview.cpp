@@ -338,6 +338,20 @@ TEST(Preview, SmoothnessMapShowsOnlyTheCrumpledSpot) {
   }
   EXPECT_GT(hot, 5);
   EXPECT_EQ(hot_far, 0);
+  // The map's colour: the share of the crease limit, over 1 (red) only at
+  // the spot, 0 wherever the membrane bends as its reference.
+  const Eigen::VectorXd share = face_crease_share(r);
+  int creased = 0, creased_far = 0;
+  for (int f = 0; f < share.size(); ++f) {
+    if (b[f] == 0) EXPECT_EQ(share[f], 0.0);
+    if (share[f] <= 1) continue;
+    ++creased;
+    EXPECT_GT(b[f], SmoothnessOptions{}.crease_allowance_deg);
+    const Eigen::RowVector3d c = r.target.V.row(r.target.F(f, 0));
+    creased_far += (c.head<2>() - lo.head<2>()).norm() > reach + 2 * h;
+  }
+  EXPECT_GT(creased, 0);
+  EXPECT_EQ(creased_far, 0);
   const RgbImage img = render_smoothness_preview(r);
   EXPECT_EQ(img.width, 1600);
 }

@@ -53,8 +53,8 @@ void check_options(const PreviewOptions& o, const char* fn) {
   if (o.supersample < 1 || o.supersample > 4)
     throw InvalidInputError(std::string(fn) + ": supersample " + std::to_string(o.supersample) +
                             " outside [1, 4]");
-  if (!(o.error_red_pct > 0) || !(o.distortion_red_pct > 0) || !(o.bend_red_deg > 0))
-    throw InvalidInputError(std::string(fn) + ": error_red_pct, distortion_red_pct and bend_red_deg must be > 0");
+  if (!(o.error_red_pct > 0) || !(o.distortion_red_pct > 0))
+    throw InvalidInputError(std::string(fn) + ": error_red_pct and distortion_red_pct must be > 0");
   if (!std::isfinite(o.azimuth_deg) || !(std::fabs(o.elevation_deg) < 90))
     throw InvalidInputError(std::string(fn) + ": elevation_deg must be in (-90, 90)");
 }
@@ -1067,38 +1067,54 @@ RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& 
                       });
 }
 
-Eigen::VectorXd face_extra_bend_deg(const DesignResult& r) {
-  check_result(r, "face_extra_bend_deg");
+namespace {
+
+// Max over each face's edges of the extra bend (share = false: degrees) or of
+// its share of the edge's crease limit (share = true).
+Eigen::VectorXd face_max_extra_bend(const DesignResult& r, bool share, const char* fn) {
+  check_result(r, fn);
   const Topology t = build_topology(r.target);
   // The smoothness rule's own bends and reference (physics/smoothness.hpp).
   const bool equilibrium = r.equilibrium.num_vertices() == r.target.num_vertices();
   const SmoothnessResult sm = measure_smoothness(r.membrane.V, r.target.V, r.target.F, t, {}, {},
                                                  equilibrium ? r.equilibrium.V : Eigen::MatrixX3d());
-  const Eigen::VectorXd extra = (sm.bend_deg - sm.reference_bend_deg).cwiseMax(0.0);
+  const SmoothnessOptions rule;
   Eigen::VectorXd face = Eigen::VectorXd::Zero(r.membrane.num_faces());
-  for (int e = 0; e < t.num_edges(); ++e)
+  for (int e = 0; e < t.num_edges(); ++e) {
+    const double ref = sm.reference_bend_deg(e);
+    double v = std::max(0.0, sm.bend_deg(e) - ref);
+    if (share) v /= std::max(rule.crease_allowance_deg, rule.crease_ratio * ref);
     for (int k = 0; k < 2; ++k)
-      if (t.edge_faces(e, k) >= 0) face(t.edge_faces(e, k)) = std::max(face(t.edge_faces(e, k)), extra(e));
+      if (t.edge_faces(e, k) >= 0) face(t.edge_faces(e, k)) = std::max(face(t.edge_faces(e, k)), v);
+  }
   return face;
 }
 
+}  // namespace
+
+Eigen::VectorXd face_extra_bend_deg(const DesignResult& r) { return face_max_extra_bend(r, false, "face_extra_bend_deg"); }
+
+Eigen::VectorXd face_crease_share(const DesignResult& r) { return face_max_extra_bend(r, true, "face_crease_share"); }
+
 RgbImage render_smoothness_preview(const DesignResult& r, const PreviewOptions& o) {
   check_options(o, "render_smoothness_preview");
-  const Eigen::VectorXd b = face_extra_bend_deg(r);
+  const Eigen::VectorXd b = face_crease_share(r);
   Scene s = heat_scene(r);
   s.face_colors.resize(b.size());
-  for (int f = 0; f < b.size(); ++f) s.face_colors[f] = heat_color(b[f] / o.bend_red_deg);
+  for (int f = 0; f < b.size(); ++f) s.face_colors[f] = heat_color(b[f]);
   const SmoothnessStats& sm = r.summary.smoothness;
   return render_scene(s, o, "smoothness: extra bend of the membrane over the target or the equilibrium membrane",
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
-                        draw_heat_legend(cr, fr, unit, o.bend_red_deg, o.bend_red_deg >= 10 ? 2.0 : 1.0,
-                                         "degrees (red = " + fmt("%g", o.bend_red_deg) + ")",
+                        const SmoothnessOptions rule;
+                        draw_heat_legend(cr, fr, unit, 100.0, 25.0,
+                                         "% of the crease limit, max(" + fmt("%g", rule.crease_allowance_deg) +
+                                             " deg, the reference bend) over the reference (red = creased)",
                                          std::string(sm.smooth ? "smooth" : "CREASED") + ": mean bend " +
                                              fmt("%.2f", sm.mean_deg) + " (reference " +
                                              fmt("%.2f", sm.reference_mean_deg) + ", limit " +
                                              fmt("%.2f", sm.mean_limit_deg) + ")  creased edges " +
                                              std::to_string(sm.creased) + " of " + std::to_string(sm.edges),
-                                         "\u00b0");
+                                         "%");
                       });
 }
 
@@ -1151,8 +1167,8 @@ std::vector<PreviewFile> write_previews(const std::string& dir, const DesignResu
                    "Edge stretch of the flat patterns (red = " + fmt("%g", o.distortion_red_pct) + "%)",
                    encode_png(render_distortion_preview(r, o))});
   files.push_back({"preview-smoothness.png",
-                   "Extra bend of the membrane over the target or the membrane in equilibrium (degrees, red = " +
-                       fmt("%g", o.bend_red_deg) + ")",
+                   "Extra bend of the membrane over the target or the membrane in equilibrium, as a share of "
+                   "the crease limit (red = creased)",
                    encode_png(render_smoothness_preview(r, o))});
   files.push_back({"preview-patterns.png", roll ? "Patterns nested on the roll" : "Flat patterns",
                    encode_png(render_patterns_preview(r, o, roll))});

@@ -17,8 +17,10 @@
 //                           reference (max over its edges of the bend between
 //                           two faces' normals minus the larger of the
 //                           target's and the equilibrium membrane's: the
-//                           smoothness rule's reference), red = 10 degrees:
-//                           pleats and folds show as red speckle;
+//                           smoothness rule's reference) as a share of the
+//                           edge's crease limit, red = creased by the rule
+//                           (physics/smoothness.hpp): pleats and folds show
+//                           as red speckle;
 //   preview-patterns.png    the flat patterns side by side (or the nested roll).
 #include <array>
 #include <cstdint>
@@ -49,8 +51,6 @@ struct PreviewOptions {
   double error_red_pct = 5.0;
   /// Edge stretch (percent) drawn in full red (paper Fig. 4).
   double distortion_red_pct = 1.0;
-  /// Extra bend (degrees) drawn in full red on the smoothness map.
-  double bend_red_deg = 10.0;
   /// Direction the three-quarter view looks from: azimuth around +z from +x
   /// and elevation above the xy plane, degrees. z is up.
   double azimuth_deg = -60.0, elevation_deg = 30.0;
@@ -97,6 +97,11 @@ Eigen::VectorXd face_stretch_pct(const DesignResult& r);
 /// over its interior edges of (bend on the membrane - the larger bend on the
 /// target and on r.equilibrium when it has the target's vertices), >= 0.
 Eigen::VectorXd face_extra_bend_deg(const DesignResult& r);
+/// #F the same as a share of the crease limit: max over the triangle's
+/// interior edges of extra bend / max(crease_allowance_deg, crease_ratio x
+/// reference) (SmoothnessOptions defaults); > 1 where an edge is creased
+/// (anchors' cone points included: the rule exempts them, the map shows them).
+Eigen::VectorXd face_crease_share(const DesignResult& r);
 
 /// Colour (0xRRGGBB) of value t in [0, 1] on the error/distortion map: white
 /// at 0 through yellow and orange to red at 1 (clamped outside).
