@@ -623,7 +623,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
           equilibrium_residual(model, ev.develop.V, is_anchor, mean_edge_length(tn, ctx.topo));
     }
     result.summary.smoothness = ev.develop.smoothness.surface;
-    result.summary.crease_allowance_deg = SmoothnessOptions{}.crease_allowance_deg;  // develop_options keeps it
+    result.summary.crease_allowance_deg = SmoothnessOptions{}.crease_allowance_deg;  // develop_options keeps the default
     result.summary.max_displacement_pct = ev.develop.max_displacement;
     // Distortion of the patterns as cut (seams matched): per patch, and the
     // face-weighted mean and max as the developability loop counts them.
