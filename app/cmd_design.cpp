@@ -174,7 +174,9 @@ void register_design(CLI::App& app, Registry& registry) {
       bool valid = false;
       std::string reason;
       DesignParams used;             // the parameters it was designed with
-      double simulated_max_pct = 0;  // the simulated shape's deviation from the input (0: not simulated)
+      bool simulation_failed = false;  // a valid design whose cut patterns failed the simulation ...
+      bool moved_out = false;          // ... because the simulated shape left the requested delta
+      double simulated_max_pct = 0;    // the simulated shape's deviation from the input (0: not simulated)
     };
     const DesignParams requested = params;
     // The simulation is always held to the requested delta; a retry may design tighter.
@@ -200,8 +202,8 @@ void register_design(CLI::App& app, Registry& registry) {
       doc = design_json(r, in, params, VELUM_VERSION);
       if (!a->no_patterns && !r.patterns.empty() && r.valid) {
         try {
-          const PatternPiecesOptions pieces{.warp_along_curvature = a->fab.warp == "curvature"};
-          doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r, pieces), a->fab, &roll);
+          // The pieces carry the curvature's warp; write_fabrication applies --warp.
+          doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab, &roll);
           for (const auto& note : doc["fabrication"]["notes"])
             if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
         } catch (const InvalidInputError& e) {
@@ -237,6 +239,8 @@ void register_design(CLI::App& app, Registry& registry) {
                                         {"max_strain_pct", sr.strain_max_pct},
                                         {"max_anchor_force_kN", sj["max_anchor_force_kN"]}};
         if (!sr.valid) {
+          at.simulation_failed = true;
+          at.moved_out = sr.converged && sr.target_max_pct > 100 * requested.delta_max;
           valid = r.valid = false;
           reason = r.reason = "simulation: " + sr.reason;
           doc["valid"] = false;
@@ -256,7 +260,7 @@ void register_design(CLI::App& app, Registry& registry) {
     const Clock::time_point attempts_start = Clock::now();
     Attempt at = attempt(params);
     bool written = true;  // the folder holds at's patterns and simulation (each attempt writes its own)
-    if (!at.valid && !at.r.symmetry.planes.empty() && at.reason.rfind("simulation:", 0) == 0) {
+    if (at.simulation_failed && !at.r.symmetry.planes.empty()) {
       // The symmetric anchors did not hold the simulated cloth within delta:
       // an asymmetric design is better than none.
       if (!a->quiet) std::cerr << "velum design: the symmetric design failed its " << at.reason
@@ -277,10 +281,7 @@ void register_design(CLI::App& app, Registry& registry) {
     // cut patterns, tensioned, move the surface. Design again with delta
     // tightened by the overshoot (and 5% more) and less mean stretch, at most
     // twice; keep the first valid one, else the first design.
-    auto moved_out = [](const Attempt& t) {
-      return !t.valid && t.simulated_max_pct > 0 && t.reason.rfind("simulation: the simulated shape deviates", 0) == 0;
-    };
-    if (moved_out(at)) {
+    if (at.moved_out) {
       DesignParams tighter = at.used;
       double moved = at.simulated_max_pct;
       for (int retry = 1; retry <= 2; ++retry) {
@@ -298,7 +299,7 @@ void register_design(CLI::App& app, Registry& registry) {
           written = true;
           break;
         }
-        if (!moved_out(next)) break;
+        if (!next.moved_out) break;
         moved = next.simulated_max_pct;
       }
     }

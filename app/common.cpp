@@ -45,28 +45,23 @@ void add_symmetry_option(CLI::App* sub, std::string& value) {
 
 namespace {
 
-// The number the whole of text spells (std::stod / std::stoi), or nothing.
-std::optional<double> whole_double(const std::string& text) {
+// The number the whole of text spells (parse: std::stod or std::stoi), or nothing.
+template <class Parse>
+auto whole_number(const std::string& text, Parse parse) -> std::optional<decltype(parse(text, nullptr))> {
   size_t used = 0;
-  double x = 0;
   try {
-    x = std::stod(text, &used);
+    const auto x = parse(text, &used);
+    if (used == 0 || used != text.size()) return std::nullopt;
+    return x;
   } catch (const std::exception&) {
     return std::nullopt;
   }
-  if (used == 0 || used != text.size()) return std::nullopt;
-  return x;
+}
+std::optional<double> whole_double(const std::string& text) {
+  return whole_number(text, [](const std::string& t, size_t* used) { return std::stod(t, used); });
 }
 std::optional<int> whole_int(const std::string& text) {
-  size_t used = 0;
-  int n = 0;
-  try {
-    n = std::stoi(text, &used);
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  if (used == 0 || used != text.size()) return std::nullopt;
-  return n;
+  return whole_number(text, [](const std::string& t, size_t* used) { return std::stoi(t, used); });
 }
 
 }  // namespace

@@ -65,8 +65,6 @@ PatternOptions pattern_options(const FabricationArgs& a) {
   if (!(a.roll_width_mm > 0)) throw InvalidInputError("--roll-width must be > 0");
   o.nesting.roll_width_mm = a.roll_width_mm;
   o.nesting.free_rotation = a.free_rotation;
-  if (a.warp != "curvature" && a.warp != "outline" && a.warp != "u")
-    throw InvalidInputError("--warp " + a.warp + ": expected curvature, outline or u");
   o.orientation = a.warp == "u" ? PatternOrientation::as_given : PatternOrientation::min_area_rect;
   if (!(a.page_length_mm > 0)) throw InvalidInputError("--page-length must be > 0");
   o.panels = !a.no_panels;

@@ -343,7 +343,9 @@ TEST(Preview, SmoothnessMapShowsOnlyTheCrumpledSpot) {
   const Eigen::VectorXd share = face_crease_share(r);
   int creased = 0, creased_far = 0;
   for (int f = 0; f < share.size(); ++f) {
-    if (b[f] == 0) EXPECT_EQ(share[f], 0.0);
+    if (b[f] == 0) {
+      EXPECT_EQ(share[f], 0.0);
+    }
     if (share[f] <= 1) continue;
     ++creased;
     EXPECT_GT(b[f], SmoothnessOptions{}.crease_allowance_deg);

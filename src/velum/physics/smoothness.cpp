@@ -38,8 +38,7 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
   for (int e : edges) {
     b.push_back(bend(e));
     r.push_back(reference(e));
-    if (!exempt[e] && bend(e) - reference(e) > std::max(o.crease_allowance_deg, o.crease_ratio * reference(e)))
-      ++s.creased;
+    if (!exempt[e] && bend(e) - reference(e) > crease_limit_deg(reference(e), o)) ++s.creased;
     s.max_deg = std::max(s.max_deg, bend(e));
     if (feature[e]) {
       ++s.feature_edges;
@@ -62,6 +61,10 @@ SmoothnessStats stats_of(const std::vector<int>& edges, const Eigen::VectorXd& b
 }
 
 }  // namespace
+
+double crease_limit_deg(double reference_deg, const SmoothnessOptions& o) {
+  return std::max(o.crease_allowance_deg, o.crease_ratio * reference_deg);
+}
 
 double dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const Vec3 e = b - a;

@@ -73,6 +73,10 @@ struct SmoothnessResult {
   Eigen::VectorXd reference_bend_deg;   ///< #E reference bend of each edge
 };
 
+/// The extra bend (degrees) over a reference bend beyond which an edge is
+/// creased: max(crease_allowance_deg, crease_ratio x reference_deg).
+double crease_limit_deg(double reference_deg, const SmoothnessOptions& options);
+
 /// Angle between the normals of faces (a, b, c) and (b, a, d) on the hinge
 /// a-b, signed (positive when d lies below the plane of a, b, c), radians.
 double dihedral_angle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);

@@ -34,13 +34,14 @@ double curvature_warp_angle(const PatchMap& p, const TriMesh& target, const Curv
     const double A = 0.5 * E.col(0).cross(E.col(1)).norm();
     if (!(A > 0) || std::abs(G.determinant()) < 1e-300) continue;
     area += A;
+    const Eigen::Matrix<double, 2, 3> J = U * G.inverse() * E.transpose();  // a 3D direction's image in uv
     // The face's axis: the mean of its corners' (doubled-angle) axes in uv.
     for (int corner = 0; corner < 3; ++corner) {
       const int v = target.F(g, corner);
       const bool first = std::abs(k.k1(v)) >= std::abs(k.k2(v));
       const double aniso = std::abs(std::abs(k.k1(v)) - std::abs(k.k2(v)));
       const Vec3 d = first ? Vec3(k.d1.row(v)) : Vec3(k.d2.row(v));
-      const Vec2 duv = U * G.inverse() * (E.transpose() * d);  // the 3D direction's image in uv
+      const Vec2 duv = J * d;
       if (!(duv.norm() > 0)) continue;
       const double t = std::atan2(duv.y(), duv.x());
       const double w = A * aniso / 3;

@@ -291,9 +291,9 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
     << " &mdash; mean bend " << fmt("%.2f", s.smoothness.mean_deg) << "&deg; (reference "
     << fmt("%.2f", s.smoothness.reference_mean_deg) << "&deg;, limit " << fmt("%.2f", s.smoothness.mean_limit_deg)
     << "&deg;), p99 " << fmt("%.1f", s.smoothness.p99_deg) << "&deg;, max " << fmt("%.1f", s.smoothness.max_deg)
-    << "&deg;; " << s.smoothness.creased << " of " << s.smoothness.edges << " interior edges creased (bend more than "
-    << fmt("%.0f", s.crease_allowance_deg)
-    << "&deg; over the reference). The bend of an edge is the angle between its faces' normals; the "
+    << "&deg;; " << s.smoothness.creased << " of " << s.smoothness.edges << " interior edges creased (bend over the reference by more than max("
+    << fmt("%.0f", s.crease_allowance_deg) << "&deg;, " << fmt("%g", SmoothnessOptions{}.crease_ratio)
+    << " &times; the reference)). The bend of an edge is the angle between its faces' normals; the "
        "reference is the target's or, where larger, the equilibrium membrane's.</p>\n"
     << "</section>\n";
   if (doc.contains("simulation")) {

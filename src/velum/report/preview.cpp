@@ -1083,7 +1083,7 @@ Eigen::VectorXd face_max_extra_bend(const DesignResult& r, bool share, const cha
   for (int e = 0; e < t.num_edges(); ++e) {
     const double ref = sm.reference_bend_deg(e);
     double v = std::max(0.0, sm.bend_deg(e) - ref);
-    if (share) v /= std::max(rule.crease_allowance_deg, rule.crease_ratio * ref);
+    if (share) v /= crease_limit_deg(ref, rule);
     for (int k = 0; k < 2; ++k)
       if (t.edge_faces(e, k) >= 0) face(t.edge_faces(e, k)) = std::max(face(t.edge_faces(e, k)), v);
   }
