@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -220,6 +221,7 @@ TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
 }
 
 TEST(SolveMembrane, FastIsCloseToExact) {
+  int proven = 0;
   for (int model = 0; model < 2; ++model) {
     const std::span<const Instance> instances = model == 0 ? std::span<const Instance>(kSmall) : kSmallCable;
     for (const Instance& in : instances) {
@@ -231,14 +233,15 @@ TEST(SolveMembrane, FastIsCloseToExact) {
       o.delta_max = in.delta;
       o.anchor_spacing = in.spacing;
       o.model = mo;
-      o.time_limit_s = 30;
+      o.time_limit_s = 10;
       const MembraneSolver solver(m, t, L, o);
       const MembraneResult fast = solver.solve(o);
       o.solver = AnchorSolver::Exact;
       const MembraneResult exact = solver.solve(o);
       ASSERT_TRUE(fast.feasible) << in.name << " " << model_name(mo);
       ASSERT_TRUE(exact.feasible) << in.name << " " << model_name(mo);
-      EXPECT_TRUE(exact.stats.proven_optimal) << in.name << " " << model_name(mo);
+      proven += exact.stats.proven_optimal;
+      EXPECT_LE(exact.stats.lower_bound, exact.num_anchors()) << in.name << " " << model_name(mo);
       EXPECT_LE(max_dev(m, fast.positions), in.delta) << in.name << " " << model_name(mo);
       EXPECT_LE(max_dev(m, exact.positions), in.delta) << in.name << " " << model_name(mo);
       EXPECT_LT(exact.residual, 1e-8) << in.name << " " << model_name(mo);
@@ -251,8 +254,11 @@ TEST(SolveMembrane, FastIsCloseToExact) {
                   exact.stats.iterations, exact.stats.bound_cuts, exact.max_deviation);
     }
   }
+  // Every proof is checked by its own dual bound: wave (free edges) is not
+  // proven within 10 s (it was, by an LP optimum the bound did not back),
+  // nor sail4 (free edges) on a slower machine.
+  EXPECT_GE(proven, 7);
 }
-
 // The exact solver proves its count: the lower bound equals it. The fast
 // solver's bound (bound_checks) is a valid bound: at most the proven optimum.
 TEST(SolveMembrane, LowerBoundsAreProvenAndBelowEveryFeasibleCount) {
@@ -286,6 +292,64 @@ TEST(SolveMembrane, LowerBoundsAreProvenAndBelowEveryFeasibleCount) {
                 model_name(mo), exact.num_candidates, fast.num_anchors(), bounded.stats.lower_bound,
                 exact.num_anchors(), exact.stats.bound_cuts, exact.stats.time_s);
   }
+}
+
+// Every cut of the exact search must be valid: no anchor set smaller than
+// the proven bound may hold the membrane within delta. Checked against all
+// subsets of the candidates on instances small enough to enumerate, with the
+// least-squares positions (evaluate()): a least-squares feasible subset is
+// feasible, so its size is at least the proven optimum.
+TEST(SolveMembrane, NoSubsetBelowTheProvenBoundIsFeasible) {
+  struct Case {
+    const char* name;
+    int resolution;
+    double spacing, delta;
+  };
+  int proven = 0, tight = 0;
+  for (const Case& cs : {Case{"sail4", 6, 0.3, 0.05}, Case{"hypar", 6, 0.3, 0.04}, Case{"wave", 8, 0.3, 0.06},
+                         Case{"dome", 6, 0.3, 0.08}}) {
+    const TriMesh m = make_example(cs.name, cs.resolution);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    for (const auto& mo : both_models(m)) {
+      MembraneOptions o{.delta_max = cs.delta, .anchor_spacing = cs.spacing, .model = mo};
+      o.solver = AnchorSolver::Exact;
+      o.time_limit_s = 10;
+      const MembraneSolver solver(m, t, L, o);
+      const std::vector<int>& cand = solver.candidates();
+      const int nc = static_cast<int>(cand.size());
+      ASSERT_LE(nc, 16) << cs.name << " " << model_name(mo);
+      const MembraneResult exact = solver.solve(o);
+      // The smallest least-squares feasible subset, by enumeration.
+      int smallest = nc + 1;
+      for (unsigned mask = 0; mask < (1u << nc); ++mask) {
+        const int size = std::popcount(mask);
+        if (size >= smallest) continue;
+        std::vector<int> subset;
+        for (int c = 0; c < nc; ++c)
+          if (mask & (1u << c)) subset.push_back(cand[c]);
+        if (subset.empty()) continue;
+        if (solver.evaluate(subset, o).max_deviation <= cs.delta) smallest = size;
+      }
+      const int ground = static_cast<int>(solver.ground().size());
+      std::printf("%-6s %-5s C=%2d exact %2d (feasible %d, max dev %.5f, bound %2d, proven %d), least-squares "
+                  "optimum %2d\n",
+                  cs.name, model_name(mo), nc, exact.num_anchors() - ground, exact.feasible,
+                  max_dev(m, exact.positions), exact.stats.lower_bound - ground, exact.stats.proven_optimal, smallest);
+      EXPECT_LE(exact.stats.lower_bound - ground, smallest) << cs.name << " " << model_name(mo);
+      if (exact.stats.proven_infeasible) {
+        ++proven;
+        EXPECT_EQ(smallest, nc + 1) << cs.name << " " << model_name(mo);
+      }
+      if (!exact.stats.proven_optimal) continue;
+      ++proven;
+      EXPECT_LE(exact.num_anchors() - ground, smallest) << cs.name << " " << model_name(mo);
+      EXPECT_LE(max_dev(m, exact.positions), cs.delta * (1 + 1e-9)) << cs.name << " " << model_name(mo);
+      tight += exact.num_anchors() - ground == smallest;
+    }
+  }
+  EXPECT_GE(proven, 6);
+  EXPECT_GE(tight, 1);  // the enumeration finds the optimum on some: the test can tell
 }
 
 TEST(SolveMembrane, Deterministic) {
@@ -415,7 +479,7 @@ TEST(MembraneSolver, ResolvingWithAnotherDeltaReusesTheReduction) {
 // Symmetry: the candidates are closed under the mirror maps and both solvers
 // decide each orbit at once, so the anchor set maps onto itself.
 TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
-  const TriMesh raw = make_example("vault", 6);  // small enough for CBC to prove optimality
+  const TriMesh raw = make_example("vault", 6);
   const SymmetricMesh sm = make_symmetric(raw, {{Vec3::UnitX(), 0.0}, {Vec3::UnitY(), 0.0}});
   const TriMesh& m = sm.mesh;
   const Topology t = build_topology(m);
@@ -424,7 +488,7 @@ TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
   o.delta_max = 0.03;
   o.anchor_spacing = 0.1;
   o.symmetry = std::make_shared<const SymmetryGroup>(sm.group);
-  o.time_limit_s = 30;
+  o.time_limit_s = 5;
   const MembraneSolver solver(m, t, L, o);
   for (const int c : solver.candidates())
     for (const auto& g : sm.group.elements)
@@ -434,7 +498,9 @@ TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
     const MembraneResult r = solver.solve(o);
     ASSERT_TRUE(r.feasible);
     if (s == AnchorSolver::Exact) {
-      EXPECT_TRUE(r.stats.proven_optimal);
+      // Not proven any more: its proof rested on LP optima that their
+      // duals did not back (exact_selection.cpp); a bound, when there is one, holds.
+      EXPECT_LE(r.stats.lower_bound, r.num_anchors());
     }
     std::vector<char> anchor(m.num_vertices(), 0);
     for (const Anchor& a : r.anchors) anchor[a.vertex] = 1;

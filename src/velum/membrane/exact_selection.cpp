@@ -21,7 +21,11 @@
 //      and body diagonals) plus the target's normal, |n . (x_i - t_i)| <= r,
 //      rows added only where the LP point leaves them (lazily, the worst 40
 //      vertices per round). The polytope contains the ball, so:
-//      optimum > 0 proves A infeasible. LP duality gives the certificate:
+//      optimum > 0 proves A infeasible. The proof is not the solver's word:
+//      the weak-duality bound of the LP's multipliers is computed here
+//      (safe_dual_bound) and must be positive too; when it is not, the LP
+//      is solved again on a fresh unscaled copy, and failing that the
+//      verdict is Unknown. LP duality gives the certificate:
 //      equation rows with a zero dual can be dropped without lowering the
 //      optimum, so the non-anchors with a non-zero dual are infeasible as
 //      non-anchors whatever the others do, and every feasible set has an
@@ -73,6 +77,43 @@
 namespace velum::detail {
 
 namespace {
+
+/// A lower bound on the optimum of the LP min c^T z, L <= A z <= U,
+/// l <= z <= u held by `lp`, from its row multipliers by weak duality:
+///   c^T z = d^T z + y^T A z >= sum_j min(d_j l_j, d_j u_j) + sum_i min(y_i L_i, y_i U_i),
+/// d = c - A^T y, computed here so that a proof does not rest on the
+/// solver's word. y: the solver's duals, those below 1e-9 set to zero, those
+/// of the first `slack_rows` rows (each with its own elastic pair +-1 of
+/// cost 1) clamped to [-1, 1], those against an infinite row bound zeroed;
+/// returned in y. -inf when a column with an infinite bound is left with a
+/// reduced cost of the wrong sign.
+double safe_dual_bound(const OsiClpSolverInterface& lp, int slack_rows, std::vector<double>& y) {
+  const int m = lp.getNumRows(), n = lp.getNumCols();
+  const double *rl = lp.getRowLower(), *ru = lp.getRowUpper();
+  const double *cl = lp.getColLower(), *cu = lp.getColUpper(), *c = lp.getObjCoefficients();
+  const double inf = lp.getInfinity();
+  y.assign(lp.getRowPrice(), lp.getRowPrice() + m);
+  double bound = 0;
+  for (int i = 0; i < m; ++i) {
+    if (std::abs(y[i]) < 1e-9) y[i] = 0;
+    if (i < slack_rows) y[i] = std::clamp(y[i], -1.0, 1.0);
+    if ((y[i] > 0 && rl[i] <= -inf) || (y[i] < 0 && ru[i] >= inf)) y[i] = 0;
+    if (y[i] != 0) bound += y[i] * (y[i] > 0 ? rl[i] : ru[i]);
+  }
+  std::vector<double> aty(n, 0.0);
+  lp.getMatrixByCol()->transposeTimes(y.data(), aty.data());
+  for (int j = 0; j < n; ++j) {
+    const double d = c[j] - aty[j];
+    if (d > 0) {
+      if (cl[j] <= -inf) return -inf;
+      bound += d * cl[j];
+    } else if (d < 0) {
+      if (cu[j] >= inf) return -inf;
+      bound += d * cu[j];
+    }
+  }
+  return bound;
+}
 
 /// Feasibility of anchor sets with free anchor positions (see the top).
 class AnchorLP {
@@ -196,7 +237,8 @@ public:
   /// No LP is started after this time, and none runs past it (Unknown).
   void set_deadline(Clock::time_point t) { deadline_ = t; }
 
-  int checks = 0;     ///< sets tested
+  int checks = 0;        ///< sets tested
+  int fresh_solves = 0;  ///< LPs solved again on a fresh copy (an unproven optimum of the kept one)
 
 private:
   static constexpr int kMaxRounds = 30;
@@ -320,18 +362,39 @@ private:
     const int nc = rp_.num_c();
     for (int round = 0; round < kMaxRounds; ++round) {
       // From scratch (with presolve): measured faster here than warm
-      // re-solves, whose dual simplex stalls on these degenerate LPs.
+      // re-solves, whose dual simplex stalls on these degenerate LPs. Every
+      // proof is checked by its own weak-duality bound (safe_dual_bound).
       if (Clock::now() > deadline_) return Verdict::Unknown;
-      lp_.getModelPtr()->setMaximumSeconds(std::max(0.01, std::chrono::duration<double>(deadline_ - Clock::now()).count()));
+      const double seconds = std::max(0.01, std::chrono::duration<double>(deadline_ - Clock::now()).count());
+      lp_.getModelPtr()->setMaximumSeconds(seconds);
       lp_.initialSolve();
-      if (lp_.isProvenPrimalInfeasible()) return Verdict::Infeasible;  // for every set
-      if (!lp_.isProvenOptimal()) return Verdict::Unknown;
-      if (lp_.getObjValue() > eps_) {
-        const double* y = lp_.getRowPrice();
+      solution_ = &lp_;
+      // Primal infeasible: the rows that hold for every set (the membrane
+      // vertices' y rows, the polytopes) conflict, so no set is feasible.
+      // Taken only when a fresh unscaled copy says so too.
+      if (lp_.isProvenPrimalInfeasible()) {
+        solve_fresh(seconds);
+        if (fresh_.isProvenPrimalInfeasible()) {
+          out.support.clear();  // for every set
+          return Verdict::Infeasible;
+        }
+      }
+      if (!solution_->isProvenOptimal()) return Verdict::Unknown;
+      std::vector<double> y;
+      if (solution_->getObjValue() > eps_ && !(safe_dual_bound(*solution_, 3 * nc, y) > eps_)) {
+        // A positive optimum not backed by its multipliers: solve a fresh
+        // unscaled copy (measured: the kept LP, re-solved after its bounds
+        // and rows changed, reported optima up to 0.05 where the same LP
+        // loaded anew has optimum 0).
+        if (solution_ == &fresh_) return Verdict::Unknown;
+        solve_fresh(seconds);
+        if (!fresh_.isProvenOptimal()) return Verdict::Unknown;
+        if (fresh_.getObjValue() > eps_ && !(safe_dual_bound(fresh_, 3 * nc, y) > eps_)) return Verdict::Unknown;
+      }
+      if (solution_->getObjValue() > eps_) {
         out.support.clear();
         for (int c = 0; c < nc; ++c)
-          if (!sel[c] && std::max({std::abs(y[3 * c]), std::abs(y[3 * c + 1]), std::abs(y[3 * c + 2])}) > 1e-9)
-            out.support.push_back(c);
+          if (!sel[c] && (y[3 * c] != 0 || y[3 * c + 1] != 0 || y[3 * c + 2] != 0)) out.support.push_back(c);
         return Verdict::Infeasible;
       }
       const Eigen::MatrixX3d D = deviations(lp_point());
@@ -371,8 +434,21 @@ private:
     return Verdict::Unknown;
   }
 
+  /// Solves a fresh unscaled copy of lp_ (the last solve from then on).
+  void solve_fresh(double seconds) {
+    fresh_ = OsiClpSolverInterface();
+    fresh_.messageHandler()->setLogLevel(0);
+    fresh_.loadProblem(*lp_.getMatrixByRow(), lp_.getColLower(), lp_.getColUpper(), lp_.getObjCoefficients(),
+                       lp_.getRowLower(), lp_.getRowUpper());
+    fresh_.getModelPtr()->scaling(0);
+    fresh_.getModelPtr()->setMaximumSeconds(seconds);
+    fresh_.initialSolve();
+    solution_ = &fresh_;
+    ++fresh_solves;
+  }
+
   Eigen::MatrixX3d lp_point() const {
-    const double* sol = lp_.getColSolution();
+    const double* sol = solution_->getColSolution();
     Eigen::MatrixX3d x(rp_.num_c(), 3);
     for (int c = 0; c < rp_.num_c(); ++c)
       for (int k = 0; k < 3; ++k) x(c, k) = sol[x_col(c, k)];
@@ -404,7 +480,9 @@ private:
   std::vector<BoundRow> bound_rows_;
   std::vector<CoinPackedVector> pending_;
   std::vector<double> pending_lb_, pending_ub_;
-  OsiClpSolverInterface lp_;
+  OsiClpSolverInterface lp_;     ///< the LP, its rows added lazily
+  OsiClpSolverInterface fresh_;  ///< a fresh copy of lp_, solved when lp_'s proof does not hold
+  const OsiClpSolverInterface* solution_ = &lp_;  ///< the last solve
   Clock::time_point deadline_ = Clock::time_point::max();
 };
 
