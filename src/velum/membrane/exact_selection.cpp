@@ -250,7 +250,8 @@ private:
   /// Direction f at vertex v (zero for a normal that is missing; the
   /// candidates' axes are their column bounds).
   Eigen::RowVector3d direction(int v, int f) const {
-    if (f == 13) return normals_.row(v).squaredNorm() > 0.5 ? Eigen::RowVector3d(normals_.row(v)) : Eigen::RowVector3d::Zero();
+    if (f == 13)
+      return normals_.row(v).squaredNorm() > 0.5 ? Eigen::RowVector3d(normals_.row(v)) : Eigen::RowVector3d::Zero();
     const Eigen::RowVector3d& n = directions()[f];
     if (c_of_[v] >= 0 && (n.array() != 0).count() == 1) return Eigen::RowVector3d::Zero();
     return n;
@@ -474,14 +475,14 @@ private:
   double r_, rho_ = 0, eps_ = 0;
   Eigen::MatrixX3d normals_;
   std::vector<int> n_of_, c_of_;
-  std::vector<int> y_col_;   ///< per membrane vertex, its first y column (-1: none yet)
-  std::vector<int> with_y_;  ///< membrane vertices with y columns
+  std::vector<int> y_col_;     ///< per membrane vertex, its first y column (-1: none yet)
+  std::vector<int> with_y_;    ///< membrane vertices with y columns
   std::vector<unsigned> has_;  ///< per vertex, the directions in the LP (bits)
   std::vector<BoundRow> bound_rows_;
   std::vector<CoinPackedVector> pending_;
   std::vector<double> pending_lb_, pending_ub_;
-  OsiClpSolverInterface lp_;     ///< the LP, its rows added lazily
-  OsiClpSolverInterface fresh_;  ///< a fresh copy of lp_, solved when lp_'s proof does not hold
+  OsiClpSolverInterface lp_;                      ///< the LP, its rows added lazily
+  OsiClpSolverInterface fresh_;                   ///< a fresh copy of lp_, solved when lp_'s proof does not hold
   const OsiClpSolverInterface* solution_ = &lp_;  ///< the last solve
   Clock::time_point deadline_ = Clock::time_point::max();
 };
@@ -564,8 +565,7 @@ MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<
     ones.assign(cut.size(), 1.0);
     A.appendRow(static_cast<int>(cut.size()), cut.data(), ones.data());
   }
-  std::vector<double> collb(n, 0.0), colub(n, 1.0), obj(n), rowlb(cuts.size(), 1.0),
-      rowub(cuts.size(), COIN_DBL_MAX);
+  std::vector<double> collb(n, 0.0), colub(n, 1.0), obj(n), rowlb(cuts.size(), 1.0), rowub(cuts.size(), COIN_DBL_MAX);
   for (int o = 0; o < n; ++o) {
     obj[o] = orbits.weight(o);
     if (orbits.required[o]) collb[o] = 1;
