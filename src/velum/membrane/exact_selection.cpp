@@ -23,9 +23,8 @@
 //      vertices per round). The polytope contains the ball, so:
 //      optimum > 0 proves A infeasible. The proof is not the solver's word:
 //      the weak-duality bound of the LP's multipliers is computed here
-//      (safe_dual_bound) and must be positive too; when it is not, the LP
-//      is solved again on a fresh unscaled copy, and failing that the
-//      verdict is Unknown. LP duality gives the certificate:
+//      (safe_dual_bound) and must be positive too, else the verdict is
+//      Unknown. LP duality gives the certificate:
 //      equation rows with a zero dual can be dropped without lowering the
 //      optimum, so the non-anchors with a non-zero dual are infeasible as
 //      non-anchors whatever the others do, and every feasible set has an
@@ -55,8 +54,9 @@
 // Tolerances: r = delta (1 - 1e-5) for the rows and columns, an LP optimum
 // above 1e-6 r max_c S_cc counts as positive. A proof therefore holds for
 // delta up to a relative 1e-5, about the LP's own feasibility tolerance.
-// Each LP is solved from scratch with presolve (measured faster than warm
-// dual re-solves on these dense, degenerate LPs).
+// Each LP is solved from scratch on a fresh unscaled copy (with presolve):
+// warm dual re-solves were slower on these dense, degenerate LPs, and the
+// kept LP re-solved, or scaled, gave wrong optima (solve_polytope).
 #include <CbcModel.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <CoinPackedVector.hpp>
@@ -237,8 +237,7 @@ public:
   /// No LP is started after this time, and none runs past it (Unknown).
   void set_deadline(Clock::time_point t) { deadline_ = t; }
 
-  int checks = 0;        ///< sets tested
-  int fresh_solves = 0;  ///< LPs solved again on a fresh copy (an unproven optimum of the kept one)
+  int checks = 0;  ///< sets tested
 
 private:
   static constexpr int kMaxRounds = 30;
@@ -362,37 +361,25 @@ private:
   Verdict solve_polytope(const std::vector<char>& sel, Check& out) {
     const int nc = rp_.num_c();
     for (int round = 0; round < kMaxRounds; ++round) {
-      // From scratch (with presolve): measured faster here than warm
-      // re-solves, whose dual simplex stalls on these degenerate LPs. Every
-      // proof is checked by its own weak-duality bound (safe_dual_bound).
+      // Each solve on a fresh unscaled copy of the LP, from scratch: the
+      // kept LP, re-solved after its bounds and rows changed, reported
+      // optima up to 0.05 where the same LP loaded anew has optimum 0
+      // (measured on the hypar with edge cables: 25 of 40 of its positive
+      // optima in one search), and scaled solves stopped at wrong optima.
       if (Clock::now() > deadline_) return Verdict::Unknown;
-      const double seconds = std::max(0.01, std::chrono::duration<double>(deadline_ - Clock::now()).count());
-      lp_.getModelPtr()->setMaximumSeconds(seconds);
-      lp_.initialSolve();
-      solution_ = &lp_;
-      // Primal infeasible: the rows that hold for every set (the membrane
-      // vertices' y rows, the polytopes) conflict, so no set is feasible.
-      // Taken only when a fresh unscaled copy says so too.
-      if (lp_.isProvenPrimalInfeasible()) {
-        solve_fresh(seconds);
-        if (fresh_.isProvenPrimalInfeasible()) {
-          out.support.clear();  // for every set
-          return Verdict::Infeasible;
-        }
+      solve_fresh(std::max(0.01, std::chrono::duration<double>(deadline_ - Clock::now()).count()));
+      // The rows that hold for every set (the membrane vertices' y rows, the
+      // polytopes) conflict: no set is feasible.
+      if (fresh_.isProvenPrimalInfeasible()) {
+        out.support.clear();
+        return Verdict::Infeasible;
       }
-      if (!solution_->isProvenOptimal()) return Verdict::Unknown;
-      std::vector<double> y;
-      if (solution_->getObjValue() > eps_ && !(safe_dual_bound(*solution_, 3 * nc, y) > eps_)) {
-        // A positive optimum not backed by its multipliers: solve a fresh
-        // unscaled copy (measured: the kept LP, re-solved after its bounds
-        // and rows changed, reported optima up to 0.05 where the same LP
-        // loaded anew has optimum 0).
-        if (solution_ == &fresh_) return Verdict::Unknown;
-        solve_fresh(seconds);
-        if (!fresh_.isProvenOptimal()) return Verdict::Unknown;
-        if (fresh_.getObjValue() > eps_ && !(safe_dual_bound(fresh_, 3 * nc, y) > eps_)) return Verdict::Unknown;
-      }
-      if (solution_->getObjValue() > eps_) {
+      if (!fresh_.isProvenOptimal()) return Verdict::Unknown;
+      if (fresh_.getObjValue() > eps_) {
+        // The proof is the weak-duality bound of the multipliers, not the
+        // solver's optimum.
+        std::vector<double> y;
+        if (!(safe_dual_bound(fresh_, 3 * nc, y) > eps_)) return Verdict::Unknown;
         out.support.clear();
         for (int c = 0; c < nc; ++c)
           if (!sel[c] && (y[3 * c] != 0 || y[3 * c + 1] != 0 || y[3 * c + 2] != 0)) out.support.push_back(c);
@@ -435,7 +422,7 @@ private:
     return Verdict::Unknown;
   }
 
-  /// Solves a fresh unscaled copy of lp_ (the last solve from then on).
+  /// Solves a fresh unscaled copy of lp_.
   void solve_fresh(double seconds) {
     fresh_ = OsiClpSolverInterface();
     fresh_.messageHandler()->setLogLevel(0);
@@ -444,12 +431,10 @@ private:
     fresh_.getModelPtr()->scaling(0);
     fresh_.getModelPtr()->setMaximumSeconds(seconds);
     fresh_.initialSolve();
-    solution_ = &fresh_;
-    ++fresh_solves;
   }
 
   Eigen::MatrixX3d lp_point() const {
-    const double* sol = solution_->getColSolution();
+    const double* sol = fresh_.getColSolution();
     Eigen::MatrixX3d x(rp_.num_c(), 3);
     for (int c = 0; c < rp_.num_c(); ++c)
       for (int k = 0; k < 3; ++k) x(c, k) = sol[x_col(c, k)];
@@ -481,9 +466,8 @@ private:
   std::vector<BoundRow> bound_rows_;
   std::vector<CoinPackedVector> pending_;
   std::vector<double> pending_lb_, pending_ub_;
-  OsiClpSolverInterface lp_;                      ///< the LP, its rows added lazily
-  OsiClpSolverInterface fresh_;                   ///< a fresh copy of lp_, solved when lp_'s proof does not hold
-  const OsiClpSolverInterface* solution_ = &lp_;  ///< the last solve
+  OsiClpSolverInterface lp_;     ///< the LP, its rows added lazily (never solved itself)
+  OsiClpSolverInterface fresh_;  ///< the last solve: a fresh copy of lp_
   Clock::time_point deadline_ = Clock::time_point::max();
 };
 
