@@ -41,7 +41,8 @@
 // provably infeasible). Small cuts ("one anchor among these five
 // candidates near the sag") are what make the master's bound tight.
 // An Unknown verdict on a master's solution excludes that set without a
-// proof: the search then claims no bound.
+// proof: the search then claims only the bound it had before that (the
+// master's optimum over proven cuts).
 //
 // Master: min sum_o |o| b_o over the orbits o (a candidate and its mirror
 // images decided together; single candidates without symmetry), b binary,
@@ -599,7 +600,8 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
            (limits.checks > 0 && lp.checks >= limits.checks);
   };
   std::vector<std::vector<int>> cuts;
-  bool valid = true;  // every cut proven (no Unknown verdict turned into a no-good)
+  bool valid = true;     // every cut proven (no Unknown verdict turned into a no-good)
+  int proven_bound = 0;  // the bound when the first unproven cut came (all cuts before it proven)
   auto orbit_choice = [&](const std::vector<char>& sel) {
     std::vector<char> chosen(orbits.size(), 0);
     for (int c = 0; c < nc; ++c)
@@ -689,6 +691,7 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
       add_cut(shrink(orbits.touching(chk.support), chk.worst));
     } else if (!seed && !out_of_budget()) {
       // Undecided: exclude this set and its subsets (not a proof).
+      if (valid) proven_bound = out.lower_bound;
       valid = false;
       std::vector<int> cut;
       for (int o = 0; o < orbits.size(); ++o)
@@ -747,7 +750,7 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
       break;
     }
   }
-  if (!valid) out.lower_bound = 0;  // an unproven cut: no bound can be claimed
+  if (!valid) out.lower_bound = proven_bound;  // what the proven cuts alone gave
   out.lower_bound = std::min(out.lower_bound, best);
   out.proven = valid && !out.hit_limit && best <= nc;
   out.proven_infeasible = valid && !out.hit_limit && out.lower_bound > nc;
@@ -816,7 +819,9 @@ void set_bound(MembraneResult& res, const ReducedProblem& rp, const AnchorBound&
   const int ground = rp.num_point_ground();
   res.stats.lower_bound = ground + b.lower_bound;
   res.stats.proven_infeasible = b.proven_infeasible;
-  res.stats.proven_optimal = res.feasible && b.proven && res.num_anchors() == res.stats.lower_bound;
+  // Every bound is proven (an unproven cut leaves the bound from before it):
+  // a count that reaches it is optimal, whether or not the search finished.
+  res.stats.proven_optimal = res.feasible && res.num_anchors() == res.stats.lower_bound;
   res.stats.bound_cuts = b.cuts;
   res.stats.bound_time_s = b.time_s;
 }
