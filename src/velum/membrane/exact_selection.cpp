@@ -365,8 +365,9 @@ private:
       // Each solve on a fresh unscaled copy of the LP, from scratch: the
       // kept LP, re-solved after its bounds and rows changed, reported
       // optima up to 0.05 where the same LP loaded anew has optimum 0
-      // (measured on the hypar with edge cables: 25 of 40 of its positive
-      // optima in one search), and scaled solves stopped at wrong optima.
+      // (measured on the hypar with edge cables: 25 of the 40 positive optima
+      // its duals did not back in one search), and scaled solves stopped at
+      // wrong optima.
       if (Clock::now() > deadline_) return Verdict::Unknown;
       solve_fresh(std::max(0.01, std::chrono::duration<double>(deadline_ - Clock::now()).count()));
       // The rows that hold for every set (the membrane vertices' y rows, the
