@@ -259,6 +259,7 @@ TEST(SolveMembrane, FastIsCloseToExact) {
   // nor sail4 (free edges) on a slower machine.
   EXPECT_GE(proven, 7);
 }
+
 // The exact solver proves its count: the lower bound equals it. The fast
 // solver's bound (bound_checks) is a valid bound: at most the proven optimum.
 TEST(SolveMembrane, LowerBoundsAreProvenAndBelowEveryFeasibleCount) {
