@@ -753,7 +753,6 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
   }
   if (!valid) out.lower_bound = proven_bound;  // what the proven cuts alone gave
   out.lower_bound = std::min(out.lower_bound, best);
-  out.proven = valid && !out.hit_limit && best <= nc;
   out.proven_infeasible = valid && !out.hit_limit && out.lower_bound > nc;
   out.cuts = static_cast<int>(cuts.size());
   out.checks = lp.checks;

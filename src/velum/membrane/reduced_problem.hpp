@@ -80,7 +80,6 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
 /// The Benders search of exact_selection.cpp.
 struct AnchorBound {
   int lower_bound = 0;           ///< proven lower bound on the free anchors (#C + 1: no set is feasible)
-  bool proven = false;           ///< the search finished: lower_bound is the optimum
   bool proven_infeasible = false;  ///< the search proved that no set is feasible
   bool hit_limit = false;        ///< stopped by the budget
   std::vector<char> selection;   ///< a feasible set with lower_bound anchors when the search found one
