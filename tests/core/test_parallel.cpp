@@ -41,3 +41,18 @@ TEST(Parallel, WorkerExceptionReachesTheCaller) {
   }
   EXPECT_THROW(parallel_for(10, 1, [](int) { throw std::logic_error("serial"); }), std::logic_error);
 }
+
+TEST(Parallel, NestedLoopsAndAnInnerException) {
+  // An inner loop runs in the outer one's arena; every (i, j) exactly once.
+  const int n = 64, m = 300;
+  std::vector<std::atomic<int>> hits(n * m);
+  parallel_for(n, 2, [&](int i) { parallel_for(m, 0, [&](int j) { hits[i * m + j].fetch_add(1); }, 16); });
+  for (int k = 0; k < n * m; ++k) ASSERT_EQ(hits[k].load(), 1) << k;
+  EXPECT_THROW(parallel_for(n, 2,
+                            [&](int i) {
+                              parallel_for_blocks(m, 0, [&](int b, int) {
+                                if (i == 17 && b == 0) throw std::out_of_range("inner");
+                              });
+                            }),
+               std::out_of_range);
+}

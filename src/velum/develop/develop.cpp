@@ -6,11 +6,10 @@
 #include <utility>
 
 #include <Eigen/Geometry>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/parallel.hpp"
 #include "velum/develop/distortion.hpp"
 #include "velum/develop/patches.hpp"
 #include "velum/physics/shell.hpp"
@@ -130,16 +129,13 @@ DevelopResult develop(const TriMesh& membrane, const Topology& topo, const Eigen
   // Per-patch flattening in parallel; each patch is computed the same way
   // whatever the thread count, so the result does not depend on it.
   std::vector<FlattenResult> flat(np);
-  tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
   auto flatten_all = [&](bool warm_start) {
-    arena.execute([&] {
-      tbb::parallel_for(0, np, [&](int p) {
-        const Eigen::MatrixX3d P = subs[p].positions(X);
-        if (warm_start && flat[p].uv.rows() == P.rows())
-          flat[p] = flatten_patch(P, subs[p].F, flat[p].uv, warm);
-        else if (!warm_start)
-          flat[p] = flatten_patch(P, subs[p].F, first);
-      });
+    parallel_for(np, opt.threads, [&](int p) {
+      const Eigen::MatrixX3d P = subs[p].positions(X);
+      if (warm_start && flat[p].uv.rows() == P.rows())
+        flat[p] = flatten_patch(P, subs[p].F, flat[p].uv, warm);
+      else if (!warm_start)
+        flat[p] = flatten_patch(P, subs[p].F, first);
     });
   };
   auto within = [&](int p) {

@@ -1,6 +1,6 @@
 // Exact anchor selection and the lower bound on the anchor count (paper 4.1,
 // eq. 5), by logic-based Benders decomposition on the reduced problem
-// (select_anchors.cpp has the reduction). Open solvers only: Clp for the
+// (reduced_problem.cpp has the reduction). Open solvers only: Clp for the
 // subproblem LPs, CBC for the master.
 //
 // Feasibility is monotone: if positions within delta exist for an anchor set
@@ -73,7 +73,8 @@
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/core/timing.hpp"
-#include "velum/membrane/reduced_problem.hpp"
+#include "velum/membrane/exact_selection.hpp"
+#include "velum/membrane/fast_selection.hpp"
 
 namespace velum::detail {
 

@@ -10,7 +10,7 @@
 // w_anchor = 10 one anchor outweighs sum |v_i - t_i|^2 unless the mesh has
 // more than ~10 / delta_max^2 vertices: in practice the count is minimized
 // first and the squared error breaks ties.
-// Two solvers: a greedy on the least-squares positions (select_anchors.cpp)
+// Two solvers: a greedy on the least-squares positions (fast_selection.cpp)
 // and a Benders search that proves the smallest count with free anchor
 // positions, as eq. 5 allows (exact_selection.cpp); the second also gives
 // the first a proven lower bound (MembraneOptions::bound_checks).

@@ -1,7 +1,7 @@
 #pragma once
 // Internal: the anchor problem reduced to the candidate set, shared by the
-// fast (select_anchors.cpp) and exact (exact_selection.cpp) solvers. The
-// formulation is written out in select_anchors.cpp.
+// fast (fast_selection.hpp) and exact (exact_selection.hpp) searches. The
+// formulation is written out in reduced_problem.cpp.
 #include <Eigen/Core>
 #include <vector>
 
@@ -53,6 +53,12 @@ struct ReducedProblem {
   const std::vector<int>& orbit_of(int c) const { return orbit[c]; }
 };
 
+/// The reduced problem of a target and layout: G, C, N, the Schur complement
+/// and the energy matrices. candidates: the free candidates (mast candidates
+/// of options.masts and mirror images are added).
+void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& topo, const Layout& layout,
+                   std::vector<int> candidates, const MembraneOptions& options);
+
 /// Least-squares candidate positions (#C by 3) with candidates sel[c] != 0
 /// free anchors and the others membrane vertices.
 Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel);
@@ -64,38 +70,5 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
                            const MembraneOptions& options);
 /// Per-vertex deviations |x - t| (normalized) of all vertices for candidate positions xC.
 Eigen::VectorXd all_deviations(const ReducedProblem& rp, const Eigen::MatrixX3d& xC);
-
-MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& options);
-
-/// Budget of bound_anchors (<= 0: none).
-struct BoundLimits {
-  double seconds = 0;  ///< wall clock (results then depend on timing)
-  int checks = 0;      ///< feasibility LPs (deterministic)
-};
-
-/// The fast answer, then the bound search from it within limits; the
-/// search's set when it is smaller. Stats carry the bound.
-MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& options, const BoundLimits& limits);
-
-/// The Benders search of exact_selection.cpp.
-struct AnchorBound {
-  int lower_bound = 0;           ///< proven lower bound on the free anchors (#C + 1: no set is feasible)
-  bool proven_infeasible = false;  ///< the search proved that no set is feasible
-  bool hit_limit = false;        ///< stopped by the budget
-  std::vector<char> selection;   ///< a feasible set with lower_bound anchors when the search found one
-  Eigen::MatrixX3d positions;    ///< its candidate positions, in exact equilibrium
-  int cuts = 0, master_solves = 0, checks = 0;  ///< checks: feasibility tests of anchor sets
-  double time_s = 0;
-};
-
-/// Lower bound on the number of free anchors (options.delta_max, symmetry
-/// orbits, required anchors) and, within the budget, a smallest feasible
-/// set. incumbent: a feasible selection (per candidate) or empty.
-AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& options,
-                          const std::vector<char>& incumbent, const BoundLimits& limits);
-/// The free anchors of a result as a selection per candidate.
-std::vector<char> selection_of(const ReducedProblem& rp, const MembraneResult& res);
-/// Writes the bound into res.stats (counts with the ground anchors).
-void set_bound(MembraneResult& res, const ReducedProblem& rp, const AnchorBound& b);
 
 }  // namespace velum::detail

@@ -7,9 +7,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <tbb/parallel_for.h>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/parallel.hpp"
 #include "velum/physics/face_operator.hpp"
 
 namespace velum {
@@ -337,7 +337,7 @@ private:
   }
 
   void evaluate(const Eigen::MatrixX3d& X, bool hess) {
-    tbb::parallel_for(0, static_cast<int>(m_.F.rows()), [&](int f) {
+    parallel_for(static_cast<int>(m_.F.rows()), 0, [&](int f) {
       evals_[f] = eval_face(ops_[f], gradient_of(ops_[f], X, m_.F, f), mat_, hess);
     });
   }

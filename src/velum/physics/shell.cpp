@@ -6,10 +6,10 @@
 #include <string>
 
 #include <Eigen/Eigenvalues>
-#include <tbb/parallel_for.h>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/parallel.hpp"
 #include "velum/physics/face_operator.hpp"
 
 namespace velum {
@@ -202,7 +202,7 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   std::vector<double> face_energy(nf, 0.0);
   // Projects every face and returns the energy at X (stretch + bending - loads).
   auto local_step = [&](const Eigen::MatrixX3d& X) {
-    tbb::parallel_for(0, nf, [&](int f) {
+    parallel_for(nf, 0, [&](int f) {
       if (ops[f].area <= 0) return;
       Mat32 G = Mat32::Zero();
       for (int k = 0; k < 3; ++k) G += X.row(m.F(f, k)).transpose() * ops[f].B.row(k);

@@ -1,0 +1,491 @@
+// The fast anchor search on the reduced problem (reduced_problem.cpp).
+//
+// Feasibility of a subset is judged on these least-squares positions (when
+// they violate delta somewhere, other positions of the same anchors might
+// not: the fast path is conservative; the LPs of exact_selection.cpp let the
+// anchors move).
+//
+// Search: seed one anchor per component without ground; greedy add at the
+// worst vertex (the worst non-anchor one when the worst is an anchor) until
+// feasible; prune in reverse order of addition; swap
+// rounds (move an anchor next to the worst vertex of its removal when that
+// keeps feasibility and lowers E), each followed by a prune. Trial subsets are
+// first checked on a watch set (candidates + vertices that have been violated
+// before): a violation there is a violation, and only watch-feasible trials
+// pay for the full #N by #C product.
+#include "velum/membrane/fast_selection.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "velum/core/timing.hpp"
+
+namespace velum::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Subset evaluations with a watch set, the caps and the statistics.
+class Search {
+public:
+  Search(const ReducedProblem& rp, const MembraneOptions& opt)
+      : rp_(rp), opt_(opt), t0_(Clock::now()), in_watch_(rp.num_n(), 0) {
+    // A hair below delta so that the deviations recomputed from the returned
+    // positions (in mesh units) stay within delta_max.
+    delta_ = opt.delta_max * (1 - 1e-9);
+  }
+
+  struct Eval {
+    Eigen::MatrixX3d xC;
+    double max_dev = 0;
+    int worst = -1;      ///< vertex id of the max deviation
+    double energy = 0;   ///< sum of squared deviations (full evaluations only)
+    bool full = false;
+    Eigen::VectorXd dev;  ///< per-vertex deviations (full evaluations only)
+    bool feasible() const { return max_dev <= delta; }
+    double delta = 0;
+  };
+
+  bool out_of_budget() {
+    if (stats.evaluations >= opt_.max_evaluations ||
+        (opt_.time_limit_s > 0 && seconds_since(t0_) > opt_.time_limit_s)) {
+      stats.hit_limit = true;
+      return true;
+    }
+    return false;
+  }
+
+  /// Full evaluation: deviations on every vertex; violated vertices join the watch set.
+  Eval full(const std::vector<char>& sel) { return finish_full(solve(sel)); }
+
+  /// Deviations on the candidates and the watch set only (a lower bound of the max).
+  Eval watched(const std::vector<char>& sel) { return finish_watched(solve(sel)); }
+
+  /// Watch check, then the full check, then the repair of the positions.
+  Eval check(const std::vector<char>& sel) {
+    Eval ev = watched(sel);
+    if (ev.max_dev > repair_limit()) return ev;
+    ev = finish_full(std::move(ev));
+    if (ev.feasible()) return ev;
+    return repair(sel, std::move(ev));
+  }
+
+  /// Full evaluation followed by the repair when it is infeasible.
+  Eval full_repaired(const std::vector<char>& sel) {
+    Eval ev = full(sel);
+    if (ev.feasible()) return ev;
+    return repair(sel, std::move(ev));
+  }
+
+  double delta() const { return delta_; }
+  MembraneStats stats;
+
+private:
+  double repair_limit() const {
+    return opt_.repair_iterations > 0 ? std::max(1.0, opt_.repair_ratio) * delta_ : delta_;
+  }
+
+  Eval solve(const std::vector<char>& sel) {
+    ++stats.evaluations;
+    Eval ev;
+    ev.delta = delta_;
+    ev.xC = solve_subset(rp_, sel);
+    return ev;
+  }
+
+  Eval finish_full(Eval ev) {
+    ++stats.full_evaluations;
+    ev.full = true;
+    dev_ = all_deviations(rp_, ev.xC);
+    ev.max_dev = rp_.nv > 0 ? dev_.maxCoeff() : 0.0;
+    ev.worst = worst_of(dev_, ev.max_dev);
+    ev.energy = dev_.squaredNorm();
+    ev.dev = dev_;
+    // Watch the violated N vertices (largest first, a few per evaluation;
+    // rounded keys so that symmetric ties break by index, not round-off).
+    std::vector<std::pair<double, int>> viol;
+    for (int i = 0; i < rp_.num_n(); ++i)
+      if (!in_watch_[i] && dev_[rp_.rest[i]] > delta_) viol.emplace_back(-std::round(dev_[rp_.rest[i]] * 1e10), i);
+    const size_t keep = std::min<size_t>(viol.size(), 32);
+    std::partial_sort(viol.begin(), viol.begin() + keep, viol.end());
+    for (size_t k = 0; k < keep; ++k) {
+      in_watch_[viol[k].second] = 1;
+      watch_.push_back(viol[k].second);
+    }
+    return ev;
+  }
+
+  /// Smallest vertex id whose deviation is within round-off of the max.
+  static int worst_of(const Eigen::VectorXd& dev, double max_dev) {
+    for (int v = 0; v < dev.size(); ++v)
+      if (dev[v] >= max_dev - 1e-12) return v;
+    return -1;
+  }
+
+  Eval finish_watched(Eval ev) {
+    ev.max_dev = -1;
+    ev.full = false;
+    std::vector<std::pair<int, double>> dv;  // (vertex, deviation)
+    for (int c = 0; c < rp_.num_c(); ++c) dv.emplace_back(rp_.cand[c], (ev.xC.row(c) - rp_.TC.row(c)).norm());
+    if (!watch_.empty()) {
+      const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+      for (size_t k = 0; k < watch_.size(); ++k) dv.emplace_back(rp_.rest[watch_[k]], (XW.row(k) - rp_.TN.row(watch_[k])).norm());
+    }
+    for (const auto& [v, d] : dv) ev.max_dev = std::max(ev.max_dev, d);
+    ev.worst = rp_.nv;
+    for (const auto& [v, d] : dv)
+      if (d >= ev.max_dev - 1e-12) ev.worst = std::min(ev.worst, v);
+    return ev;
+  }
+
+  // Repair: the least-squares positions violate delta by a little; look for
+  // other positions of the same anchors that meet it (eq. 5 lets anchors
+  // move). Minimizing sum (1 + mu_i) |x_i - t_i|^2 over the same equilibrium
+  // manifold with multipliers mu_i >= 0 on the violated vertices is the KKT
+  // form of  min E s.t. |x_i - t_i| <= delta; the weights grow
+  // multiplicatively, w_i <- w_i (d_i / (0.97 delta))^2, on the vertices
+  // still violated (a Lawson-type update), the weighted energy matrices
+  // being rank-k updates of Q and q. Iterations look at the candidates and
+  // the watch set; a full check closes each outer round.
+  Eval repair(const std::vector<char>& sel, Eval ls) {
+    if (opt_.repair_iterations <= 0 || ls.max_dev > repair_limit() || !ls.full) return ls;
+    const double target = 0.97 * delta_;
+    std::vector<int> wv;           // weighted vertex ids
+    std::vector<double> weight;    // their w_i = 1 + mu_i
+    std::vector<int> slot(rp_.nv, -1);
+    auto bump = [&](int v, double d) {
+      const double f = (d / target) * (d / target);
+      if (f <= 1) return;
+      if (slot[v] < 0) {
+        slot[v] = static_cast<int>(wv.size());
+        wv.push_back(v);
+        weight.push_back(1.0);
+      }
+      weight[slot[v]] *= f;
+    };
+    for (int v = 0; v < rp_.nv; ++v)
+      if (dev_[v] > delta_) bump(v, dev_[v]);
+    std::vector<int> n_index(rp_.nv, -1), c_index(rp_.nv, -1);
+    for (int i = 0; i < rp_.num_n(); ++i) n_index[rp_.rest[i]] = i;
+    for (int c = 0; c < rp_.num_c(); ++c) c_index[rp_.cand[c]] = c;
+    for (int outer = 0; outer < 3; ++outer) {
+      Eval ev;
+      for (int it = 0; it < opt_.repair_iterations; ++it) {
+        if (out_of_budget()) return ls;
+        Eigen::MatrixXd Qw = rp_.Q;
+        Eigen::MatrixX3d qw = rp_.q;
+        std::vector<int> rows;
+        std::vector<double> mu;
+        for (size_t k = 0; k < wv.size(); ++k) {
+          const double m = weight[k] - 1;
+          if (c_index[wv[k]] >= 0) {
+            Qw(c_index[wv[k]], c_index[wv[k]]) += m;
+            qw.row(c_index[wv[k]]) += m * rp_.TC.row(c_index[wv[k]]);
+          } else if (n_index[wv[k]] >= 0) {
+            rows.push_back(n_index[wv[k]]);
+            mu.push_back(m);
+          }
+        }
+        if (!rows.empty()) {
+          const Eigen::Map<const Eigen::VectorXd> m(mu.data(), static_cast<Eigen::Index>(mu.size()));
+          const Eigen::MatrixXd Br = rp_.B(rows, Eigen::all);
+          const Eigen::MatrixXd sBr = m.cwiseSqrt().asDiagonal() * Br;
+          Qw.selfadjointView<Eigen::Lower>().rankUpdate(sBr.transpose());
+          Qw = Qw.selfadjointView<Eigen::Lower>();
+          qw += Br.transpose() * (m.asDiagonal() * (rp_.TN(rows, Eigen::all) - rp_.X0(rows, Eigen::all)));
+        }
+        ++stats.evaluations;
+        ev = Eval{};
+        ev.delta = delta_;
+        ev.xC = solve_subset(rp_, sel, Qw, qw);
+        ev = finish_watched(std::move(ev));
+        if (ev.max_dev <= delta_) break;
+        // Bump the violated watched vertices and candidates.
+        for (int c = 0; c < rp_.num_c(); ++c) bump(rp_.cand[c], (ev.xC.row(c) - rp_.TC.row(c)).norm());
+        if (!watch_.empty()) {
+          const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+          for (size_t k = 0; k < watch_.size(); ++k) bump(rp_.rest[watch_[k]], (XW.row(k) - rp_.TN.row(watch_[k])).norm());
+        }
+      }
+      if (ev.max_dev > delta_) return ls;
+      ev = finish_full(std::move(ev));
+      if (ev.feasible()) {
+        ++stats.repairs;
+        return ev;
+      }
+      for (int v = 0; v < rp_.nv; ++v)
+        if (dev_[v] > delta_) bump(v, dev_[v]);
+    }
+    return ls;
+  }
+
+  const ReducedProblem& rp_;
+  const MembraneOptions& opt_;
+  Clock::time_point t0_;
+  double delta_ = 0;
+  std::vector<char> in_watch_;
+  std::vector<int> watch_;
+  Eigen::VectorXd dev_;  ///< deviations of the last full evaluation
+};
+
+}  // namespace
+
+MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt) {
+  const auto t0 = Clock::now();
+  const int nc = rp.num_c();
+  Search search(rp, opt);
+  std::vector<char> sel(nc, 0);
+  std::vector<int> order;  // selected candidates in order of addition
+
+  std::vector<int> comp_count(*std::max_element(rp.component.begin(), rp.component.end()) + 1, 0);
+  // Every move acts on an orbit (a candidate and its mirror images; just the
+  // candidate without symmetry), so the selection stays symmetric.
+  auto set_orbit = [&](int c, char value) {
+    for (const int o : rp.orbit_of(c)) sel[o] = value;
+  };
+  auto add = [&](int c) {
+    for (const int o : rp.orbit_of(c)) {
+      if (sel[o]) continue;
+      sel[o] = 1;
+      order.push_back(o);
+      ++comp_count[rp.component[rp.cand[o]]];
+    }
+  };
+  auto remove = [&](int c) {
+    for (const int o : rp.orbit_of(c)) {
+      if (!sel[o]) continue;
+      sel[o] = 0;
+      order.erase(std::find(order.begin(), order.end(), o));
+      --comp_count[rp.component[rp.cand[o]]];
+    }
+  };
+  std::vector<char> required(nc, 0);
+  // Removing c's orbit must leave an anchor in each component it touches (else it collapses).
+  auto removable = [&](int c) {
+    std::vector<int> count = comp_count;
+    for (const int o : rp.orbit_of(c)) {
+      if (required[o]) return false;
+      --count[rp.component[rp.cand[o]]];
+    }
+    for (const int o : rp.orbit_of(c)) {
+      const int k = rp.component[rp.cand[o]];
+      if (!rp.comp_has_ground[k] && count[k] < 1) return false;
+    }
+    return true;
+  };
+  // Up to k unselected candidates nearest (in the target) to vertex w, same component.
+  auto nearest = [&](int w, int k, int exclude) {
+    std::vector<std::pair<double, int>> d;
+    for (int c = 0; c < nc; ++c)
+      if (!sel[c] && c != exclude && rp.component[rp.cand[c]] == rp.component[w])
+        // Rounded so that ties (symmetric meshes) break by index, not by round-off.
+        d.emplace_back(std::round((rp.TC.row(c) - rp.T.row(w)).squaredNorm() * 1e10), c);
+    const size_t keep = std::min<size_t>(d.size(), std::max(1, k));
+    std::partial_sort(d.begin(), d.begin() + keep, d.end());
+    std::vector<int> out;
+    for (size_t i = 0; i < keep; ++i) out.push_back(d[i].second);
+    return out;
+  };
+
+  // Seeds: a component without ground would collapse to a point (the
+  // centroid of its targets); its worst vertex is the farthest from the
+  // centroid, and the seed is the candidate nearest to it.
+  for (size_t k = 0; k < rp.comp_has_ground.size(); ++k) {
+    if (rp.comp_has_ground[k]) continue;
+    Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+    int count = 0;
+    bool has_cand = false;
+    for (int v = 0; v < rp.nv; ++v)
+      if (rp.component[v] == static_cast<int>(k)) {
+        centroid += rp.T.row(v);
+        ++count;
+      }
+    for (int c = 0; c < nc && !has_cand; ++c) has_cand = rp.component[rp.cand[c]] == static_cast<int>(k);
+    if (!has_cand || count == 0) continue;
+    centroid /= count;
+    int far = -1;
+    double best = -1;
+    for (int v = 0; v < rp.nv; ++v)
+      if (rp.component[v] == static_cast<int>(k)) {
+        const double d = (rp.T.row(v) - centroid).squaredNorm();
+        if (d > best + 1e-12) {  // ties: smallest index
+          best = d;
+          far = v;
+        }
+      }
+    add(nearest(far, 1, -1).front());
+  }
+
+  // Greedy addition where the worst violation is.
+  std::vector<int> cand_index(rp.nv, -1);
+  for (int c = 0; c < nc; ++c) cand_index[rp.cand[c]] = c;
+  for (const int v : opt.required_anchors)
+    if (v >= 0 && v < rp.nv && cand_index[v] >= 0) {
+      for (const int o : rp.orbit_of(cand_index[v])) required[o] = 1;
+      if (!sel[cand_index[v]]) add(cand_index[v]);
+    }
+  for (const int v : opt.initial_anchors)
+    if (v >= 0 && v < rp.nv && cand_index[v] >= 0 && !sel[cand_index[v]]) add(cand_index[v]);
+  // Where to add: the worst vertex, unless it is a selected anchor (pulled
+  // off its target by the least-squares placement; its unselected
+  // neighbours would help little and the greedy would crawl along the side
+  // one candidate at a time, which happens with stiff edge cables): then the
+  // worst of the other vertices when that one violates delta.
+  auto add_target = [&](const Search::Eval& ev) {
+    const int w = ev.worst;
+    if (w < 0 || cand_index[w] < 0 || !sel[cand_index[w]]) return w;
+    Eigen::VectorXd dev = ev.full ? ev.dev : all_deviations(rp, ev.xC);
+    for (int c = 0; c < nc; ++c)
+      if (sel[c]) dev[rp.cand[c]] = -1;
+    const double m = rp.nv > 0 ? dev.maxCoeff() : -1.0;
+    if (!(m > search.delta())) return w;
+    for (int v = 0; v < rp.nv; ++v)
+      if (dev[v] >= m - 1e-12) return v;  // ties: smallest index
+    return w;
+  };
+
+  auto finish = [&](const std::vector<char>& chosen, const Search::Eval& ev) {
+    MembraneResult res = make_result(rp, chosen, ev.xC, opt);
+    res.stats = search.stats;
+    res.stats.setup_time_s = rp.setup_time_s;
+    res.stats.time_s = seconds_since(t0);
+    return res;
+  };
+  // When even every candidate as an anchor cannot hold the membrane within
+  // delta, the greedy would end there after adding them one at a time (a
+  // full evaluation each): say so at once, with that best case's deviations.
+  if (std::find(sel.begin(), sel.end(), 0) != sel.end()) {
+    const std::vector<char> every(nc, 1);
+    const Search::Eval all = search.full_repaired(every);
+    if (!all.feasible()) return finish(every, all);
+  }
+
+  Search::Eval cur = search.full_repaired(sel);
+  while (!cur.feasible() && !search.out_of_budget()) {
+    const std::vector<int> near =
+        nearest(add_target(cur), opt.greedy == GreedyRule::Nearest ? 1 : opt.greedy_trials, -1);
+    if (near.empty()) break;  // every candidate of that component is an anchor
+    int pick = near.front();
+    if (near.size() > 1) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int c : near) {
+        set_orbit(c, 1);
+        const Search::Eval ev = search.watched(sel);
+        set_orbit(c, 0);
+        if (ev.max_dev < best - 1e-12) {
+          best = ev.max_dev;
+          pick = c;
+        }
+      }
+    }
+    add(pick);
+    ++search.stats.iterations;
+    cur = search.full_repaired(sel);
+  }
+
+  if (cur.feasible()) {
+    // Prune in reverse order of addition.
+    auto prune = [&]() {
+      bool any = false;
+      const std::vector<int> snapshot = order;
+      for (auto it = snapshot.rbegin(); it != snapshot.rend(); ++it) {
+        if (!sel[*it] || !removable(*it) || search.out_of_budget()) continue;
+        set_orbit(*it, 0);
+        const Search::Eval ev = search.check(sel);
+        set_orbit(*it, 1);
+        if (ev.full && ev.feasible()) {
+          remove(*it);
+          cur = ev;
+          any = true;
+          ++search.stats.iterations;
+        }
+      }
+      return any;
+    };
+    prune();
+    // Swaps: move an anchor towards the worst vertex of its removal when that
+    // stays feasible and lowers the squared error; prune after each round.
+    for (int round = 0; round < opt.swap_rounds && !search.out_of_budget(); ++round) {
+      bool changed = false;
+      const std::vector<int> snapshot = order;
+      for (int a : snapshot) {
+        if (!sel[a] || required[a] || search.out_of_budget()) continue;
+        set_orbit(a, 0);
+        const Search::Eval gone = search.full_repaired(sel);
+        if (gone.feasible() && removable(a)) {
+          set_orbit(a, 1);
+          remove(a);
+          cur = gone;
+          changed = true;
+          ++search.stats.iterations;
+          continue;
+        }
+        int best_c = -1;
+        Search::Eval best_ev;
+        for (int c : nearest(gone.worst, opt.greedy_trials, a)) {
+          if (search.out_of_budget()) break;
+          set_orbit(c, 1);
+          Search::Eval ev = search.check(sel);
+          set_orbit(c, 0);
+          const double bar = best_c < 0 ? cur.energy : best_ev.energy;
+          if (ev.full && ev.feasible() && ev.energy < bar * (1 - 1e-9)) {
+            best_c = c;
+            best_ev = std::move(ev);
+          }
+        }
+        set_orbit(a, 1);
+        if (best_c >= 0) {
+          // Replace a's orbit by best_c's.
+          remove(a);
+          add(best_c);
+          cur = best_ev;
+          changed = true;
+          ++search.stats.iterations;
+        }
+      }
+      if (prune()) changed = true;
+      if (!changed) break;
+    }
+    // The paper's objective E_approx + w_anchor |A| (eq. 3): add an anchor
+    // (orbit) near the worst vertex while one lowers the squared deviation
+    // sum by more than w_anchor per anchor it adds. With the default
+    // w_anchor = 10 (diagonal units) an anchor outweighs any E_approx, so this
+    // adds none; a small w_anchor buys a closer membrane with more anchors.
+    if (!cur.full) cur = search.full(sel);
+    // No anchor can lower the sum by more than the sum itself: skip the
+    // search when w_anchor exceeds it (always, at the default).
+    while (cur.feasible() && cur.full && opt.w_anchor < cur.energy && !search.out_of_budget()) {
+      double best_gain = 0;
+      int best_c = -1;
+      Search::Eval best_ev;
+      for (const int c : nearest(cur.worst, opt.greedy_trials, -1)) {
+        if (search.out_of_budget()) break;
+        int added = 0;
+        for (const int o : rp.orbit_of(c)) added += !sel[o];
+        set_orbit(c, 1);
+        Search::Eval ev = search.full_repaired(sel);
+        set_orbit(c, 0);
+        const double gain = cur.energy - ev.energy - opt.w_anchor * added;
+        if (ev.feasible() && gain > best_gain) {
+          best_gain = gain;
+          best_c = c;
+          best_ev = std::move(ev);
+        }
+      }
+      if (best_c < 0) break;
+      add(best_c);
+      cur = std::move(best_ev);
+      ++search.stats.iterations;
+    }
+  }
+
+  // Final positions of the chosen set (cur matches sel).
+  return finish(sel, cur);
+}
+
+}  // namespace velum::detail
