@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/field/symmetric_field.hpp"
 #include "velum/pipeline/stages.hpp"
 #include "velum/core/errors.hpp"
@@ -55,7 +56,7 @@ void register_field(CLI::App& app, Registry& registry) {
   sub->add_flag("--force", args->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
   registry.add(sub, [args]() {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     const ProgressFn progress = stderr_progress(args->quiet);
     const Surface surface = load_input(args->input);
     OutputDir out(args->output, args->force);
@@ -72,11 +73,11 @@ void register_field(CLI::App& app, Registry& registry) {
     CrossFieldOptions options;
     options.alignment = args->alignment;
     options.curvature.rings = args->rings;
-    const auto field_start = std::chrono::steady_clock::now();
+    const auto field_start = Clock::now();
     CrossField field = compute_cross_field(prep.work, t, options);
     if (prep.symmetry) symmetrize_field(field, prep.work, t, *prep.symmetry);
     for (auto& sg : field.singularities) sg.position = prep.to_input(sg.position.transpose()).row(0).transpose();
-    const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - field_start).count();
+    const double field_s = seconds_since(field_start);
     const FieldStats st = field_stats(field, t);
 
     // Crosses: two segments of 0.4 mean edge lengths through every vertex.
@@ -103,7 +104,7 @@ void register_field(CLI::App& app, Registry& registry) {
     nlohmann::json sing = nlohmann::json::array();
     for (const auto& s : field.singularities)
       sing.push_back({{"face", s.face}, {"index", s.index}, {"position", {s.position.x(), s.position.y(), s.position.z()}}});
-    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double time_s = seconds_since(start);
     nlohmann::json summary = {{"input", surface.source},
                                     {"vertices", m.num_vertices()},
                                     {"faces", m.num_faces()},

@@ -9,6 +9,7 @@
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/field/cross_field.hpp"
 #include "velum/layout/layout.hpp"
 #include "velum/layout/path_system.hpp"
@@ -68,7 +69,7 @@ void register_layout(CLI::App& app, Registry& registry) {
       std::cerr << "velum layout: give exactly one of --paths N or --voronoi K\n";
       return int(kUsage);
     }
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     const ProgressFn progress = stderr_progress(args->quiet);
     const Surface surface = load_input(args->input);
     OutputDir out(args->output, args->force);
@@ -134,7 +135,7 @@ void register_layout(CLI::App& app, Registry& registry) {
                          {"boundary_loops", p.boundary_loops},
                          {"disk", p.disk},
                          {"self_glued", p.self_glued}});
-    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double time_s = seconds_since(start);
     const nlohmann::json summary = {{"input", surface.source},
                                     {"vertices", m.num_vertices()},
                                     {"faces", m.num_faces()},

@@ -9,6 +9,7 @@
 #include "cli.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/membrane/edge_cables.hpp"
 #include "velum/pipeline/stages.hpp"
 #include "velum/report/design_files.hpp"
@@ -211,7 +212,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
     add_stage_options(sub, *a);
     add_edge_options(sub, *a);
     registry.add(sub, [a]() {
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto t0 = Clock::now();
       DesignParams params = a->params;
       OutputDir dir(a->output, a->force);
       StageRun run = run_membrane_stage(*a, params, stderr_progress(a->quiet));
@@ -244,7 +245,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
                       {"spans", static_cast<int>(spans.size())},
                       {"max_span_tension_kN", to_kN * max_tension},
                       {"max_sag_pct", 100.0 * max_sag}});
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double t = seconds_since(t0);
       nlohmann::json j = {{"feasible", m.feasible},
                           {"anchors", m.num_anchors()},
                           {"edge_vertices", m.num_edge_held()},
@@ -294,7 +295,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
     add_stage_options(sub, *a);
     add_edge_options(sub, *a);
     registry.add(sub, [a]() {
-      const auto t0 = std::chrono::steady_clock::now();
+      const auto t0 = Clock::now();
       DesignParams params = a->params;
       OutputDir dir(a->output, a->force);
       auto progress = stderr_progress(a->quiet);
@@ -326,7 +327,7 @@ void register_stage_commands(CLI::App& app, Registry& registry) {
       write_outline_svg(dir.file("patterns.svg"), r);
       bool bijective = true;
       for (const auto& pm : dev.patches) bijective = bijective && pm.bijective;
-      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double t = seconds_since(t0);
       nlohmann::json j = {{"patches", static_cast<int>(dev.patches.size())},
                           {"bijective", bijective},
                           {"converged", dev.converged},

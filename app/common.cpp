@@ -11,6 +11,7 @@
 #include "interrupt.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/mesh/remesh.hpp"
 
@@ -359,10 +360,10 @@ void replace_in_folder(const std::string& dir, const std::vector<std::string>& n
 ProgressFn stderr_progress(bool quiet) {
   // Both callbacks stop the command after SIGINT/SIGTERM (throw Interrupted).
   if (quiet) return [](std::string_view, double, std::string_view) { throw_if_interrupted(); };
-  auto start = std::chrono::steady_clock::now();
+  auto start = Clock::now();
   return [start](std::string_view stage, double fraction, std::string_view message) {
     throw_if_interrupted();
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double t = seconds_since(start);
     if (fraction >= 0)
       std::fprintf(stderr, "[%7.2fs] %-10.*s %3.0f%% %.*s\n", t, int(stage.size()), stage.data(), 100 * fraction,
                    int(message.size()), message.data());

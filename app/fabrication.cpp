@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "cli.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/fabricate/export.hpp"
 
@@ -174,7 +175,7 @@ nlohmann::json write_fabrication(const std::string& dir, const std::vector<Patte
   if (made) *made = pr;
   nlohmann::json warp_angles = nlohmann::json::array();  // [patch, degrees] of each pattern's warp in uv
   for (const Pattern& p : pr.patterns)
-    if (p.panel <= 1) warp_angles.push_back({p.id, p.warp_angle * 180 / std::numbers::pi});
+    if (p.panel <= 1) warp_angles.push_back({p.id, p.warp_angle * 180 / kPi});
   nlohmann::json mirrored_pairs = nlohmann::json::array();  // [representative, image, mirrored] by image id
   {
     std::vector<std::tuple<int, int, bool>> pairs;

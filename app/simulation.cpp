@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/mesh/io.hpp"
 #include "velum/pipeline/simulation_input.hpp"
@@ -231,7 +232,7 @@ SimulationInput read_simulation_input(const std::string& dir, const nlohmann::js
     std::map<int, double> angle;
     if (fab.contains("warp_angles_deg"))
       for (const auto& w : fab.at("warp_angles_deg"))
-        angle.emplace(w.at(0).get<int>(), w.at(1).get<double>() * std::numbers::pi / 180);
+        angle.emplace(w.at(0).get<int>(), w.at(1).get<double>() * kPi / 180);
     int np = 0;
     for (int p : in.face_patch) np = std::max(np, p + 1);
     in.rest = pattern_rest(obj.uv, obj.uv_faces, in.face_patch, warp_angles(angle, np), in.warp_shrink, in.weft_shrink);

@@ -90,7 +90,7 @@ double corner_angle(const TriMesh& m, int f, int k) {
 double min_angle_deg(const TriMesh& m) {
   double best = 180.0;
   for (int f = 0; f < m.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) best = std::min(best, corner_angle(m, f, k) * 180.0 / std::numbers::pi);
+    for (int k = 0; k < 3; ++k) best = std::min(best, corner_angle(m, f, k) * 180.0 / kPi);
   return best;
 }
 

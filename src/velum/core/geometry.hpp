@@ -4,9 +4,22 @@
 #include "velum/core/topology.hpp"
 
 #include <Eigen/SparseCore>
+#include <cmath>
+#include <numbers>
 #include <vector>
 
 namespace velum {
+
+/// The one name of pi in the code base.
+inline constexpr double kPi = std::numbers::pi;
+
+/// Angle a wrapped into (-period/2, period/2]: (-pi, pi] by default; period
+/// pi for a line's direction, pi/2 for a cross's.
+inline double wrap_angle(double a, double period = 2 * kPi) {
+  double r = std::remainder(a, period);
+  if (r <= -period / 2) r += period;
+  return r;
+}
 
 /// Length of the bounding-box diagonal of the vertices (0 for an empty mesh).
 double bbox_diagonal(const Eigen::MatrixX3d& V);

@@ -1,4 +1,5 @@
 #include "velum/develop/flatten.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -267,13 +268,13 @@ Eigen::MatrixX2d tutte_embedding(const Eigen::MatrixX3d& V, const Eigen::MatrixX
   double area = 0;
   for (int f = 0; f < F.rows(); ++f)
     area += 0.5 * (V.row(F(f, 1)) - V.row(F(f, 0))).cross(V.row(F(f, 2)) - V.row(F(f, 0))).norm();
-  const double radius = std::sqrt(area / std::numbers::pi);
+  const double radius = std::sqrt(area / kPi);
   const int nb = static_cast<int>(loop.size());
   std::vector<double> arc(nb + 1, 0.0);
   for (int i = 0; i < nb; ++i) arc[i + 1] = arc[i] + (V.row(loop[(i + 1) % nb]) - V.row(loop[i])).norm();
   std::vector<int> bindex(nv, -1);
   for (int i = 0; i < nb; ++i) {
-    const double th = 2 * std::numbers::pi * arc[i] / arc[nb];
+    const double th = 2 * kPi * arc[i] / arc[nb];
     U(loop[i], 0) = radius * std::cos(th);
     U(loop[i], 1) = radius * std::sin(th);
     bindex[loop[i]] = i;

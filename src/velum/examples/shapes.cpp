@@ -1,4 +1,5 @@
 #include "velum/examples/shapes.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,6 @@ namespace velum {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 struct Builder {
   std::vector<Vec3> V;

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <numbers>
 
+#include "velum/core/geometry.hpp"
 #include "velum/core/text.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/fabricate/export.hpp"
@@ -110,7 +111,7 @@ std::string patterns_svg(const PatternsResult& r, const SvgOptions& o) {
   for (const Pattern& p : r.patterns)
     for (const PatternLabel& l : p.labels) {
       const std::string x = X(l.position.x()), y = Y(l.position.y());
-      const double deg = -l.angle * 180 / std::numbers::pi;  // SVG rotates clockwise (y down)
+      const double deg = -l.angle * 180 / kPi;  // SVG rotates clockwise (y down)
       s += "<text x=\"" + x + "\" y=\"" + y + "\" font-size=\"" + num(l.height_mm) + "\"";
       if (std::abs(deg) > 1e-6) s += " transform=\"rotate(" + num(deg) + " " + x + " " + y + ")\"";
       s.append(">").append(escape(l.text)).append("</text>\n");

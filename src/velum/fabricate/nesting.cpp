@@ -1,6 +1,7 @@
 // Roll nesting: libnest2d on inflated convex hulls, verified with Clipper,
 // with a shelf packer as the fallback. See nesting.hpp.
 #include "velum/fabricate/nesting.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <clipper.hpp>
 
@@ -41,9 +42,9 @@ std::vector<Vec2> transformed(const std::vector<Vec2>& poly, const RollPlacement
 }
 
 std::vector<double> allowed_rotations(const NestOptions& o) {
-  if (!o.free_rotation) return {0.0, std::numbers::pi};
+  if (!o.free_rotation) return {0.0, kPi};
   std::vector<double> r;
-  for (int k = 0; k < o.rotation_steps; ++k) r.push_back(2 * std::numbers::pi * k / o.rotation_steps);
+  for (int k = 0; k < o.rotation_steps; ++k) r.push_back(2 * kPi * k / o.rotation_steps);
   return r;
 }
 

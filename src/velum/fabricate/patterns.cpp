@@ -1,6 +1,7 @@
 // Patterns from flattened pieces: outline, orientation, compensation,
 // allowance (Clipper), seams, marks, labels, nesting. See patterns.hpp.
 #include "velum/fabricate/patterns.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <clipper.hpp>
 
@@ -115,9 +116,7 @@ double choose_warp_angle(const std::vector<Vec2>& poly, PatternOrientation mode)
     }
   }
   // Canonical in (-pi/2, pi/2]: the nesting may add 180 degrees anyway.
-  while (a > std::numbers::pi / 2) a -= std::numbers::pi;
-  while (a <= -std::numbers::pi / 2) a += std::numbers::pi;
-  return a;
+  return wrap_angle(a, kPi);
 }
 
 /// A maximal run of boundary edges with one seam id on one piece.
@@ -227,8 +226,8 @@ void validate(const std::vector<PatternPiece>& pieces, const PatternOptions& o) 
 
 /// Angle in (-pi/2, pi/2], equal modulo pi.
 double canonical_angle(double a) {
-  a = std::remainder(a, std::numbers::pi);  // [-pi/2, pi/2]
-  if (a <= -std::numbers::pi / 2) a += std::numbers::pi;
+  a = std::remainder(a, kPi);  // [-pi/2, pi/2]
+  if (a <= -kPi / 2) a += kPi;
   return a;
 }
 
@@ -510,7 +509,7 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     const bool follows = !std::isfinite(piece.warp_angle) && piece.mirror_of >= 0 && piece.mirrored;
     const std::size_t rep = follows ? index_of.at(piece.mirror_of) : k;
     if (std::isfinite(piece.warp_angle)) pat.warp_angle = piece.warp_angle;
-    else if (follows) pat.warp_angle = canonical_angle(std::numbers::pi - own_angle[rep]);
+    else if (follows) pat.warp_angle = canonical_angle(kPi - own_angle[rep]);
     else pat.warp_angle = choose_warp_angle(raw, o.orientation);
     own_angle[k] = pat.warp_angle;
     const Eigen::Matrix2d shrink =
@@ -533,10 +532,10 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
                                       need.x() <= o.nesting.roll_width_mm;
       if (turn) {
         turned[k] = 1;
-        const Eigen::Matrix2d quarter = rotation(std::numbers::pi / 2);
+        const Eigen::Matrix2d quarter = rotation(kPi / 2);
         pat.linear = quarter * pat.linear;
         for (Vec2& p : pat.sew) p = quarter * p;
-        pat.warp_angle += std::numbers::pi / 2;
+        pat.warp_angle += kPi / 2;
         result.warnings.push_back("pattern P" + std::to_string(piece.id) +
                                   " turned by 90 degrees: along the warp it is wider than the roll");
       }
@@ -785,9 +784,9 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     for (PatternLabel& l : pat.labels) {
       l.position = pl.apply(l.position);
       // Readable on the roll: the patch label along the roll, seam labels never upside down.
-      l.angle = l.seam < 0 ? 0.0 : std::remainder(l.angle + pl.rotation, 2 * std::numbers::pi);
-      if (l.angle > std::numbers::pi / 2 + 1e-9) l.angle -= std::numbers::pi;
-      if (l.angle <= -std::numbers::pi / 2 + 1e-9) l.angle += std::numbers::pi;
+      l.angle = l.seam < 0 ? 0.0 : wrap_angle(l.angle + pl.rotation);
+      if (l.angle > kPi / 2 + 1e-9) l.angle -= kPi;
+      if (l.angle <= -kPi / 2 + 1e-9) l.angle += kPi;
     }
     pat.linear = rotation(pl.rotation) * pat.linear;
     pat.offset = pl.translation;

@@ -18,7 +18,6 @@ namespace velum {
 namespace {
 
 using cd = std::complex<double>;
-constexpr double kPi = std::numbers::pi;
 
 /// Angle of the vector d in the tangent frame (a, b).
 double frame_angle(const Vec3& d, const Vec3& a, const Vec3& b) { return std::atan2(d.dot(b), d.dot(a)); }
@@ -27,7 +26,7 @@ double frame_angle(const Vec3& d, const Vec3& a, const Vec3& b) { return std::at
 
 double field_edge_jump(const CrossField& field, const Topology& t, int e) {
   const int i = t.edges(e, 0), j = t.edges(e, 1);
-  return detail::wrap(field.theta[j] + field.matching[e] * kPi / 2 - field.theta[i] - field.transport[e], kPi / 2);
+  return wrap_angle(field.theta[j] + field.matching[e] * kPi / 2 - field.theta[i] - field.transport[e], kPi / 2);
 }
 
 void field_matchings(CrossField& field, const Topology& t) {
@@ -54,7 +53,7 @@ void field_singularities(CrossField& field, const TriMesh& m, const Topology& t)
     }
     // The holonomy of the discrete connection around the face (its Gaussian
     // curvature, small) turns a parallel field; the rest is the index.
-    const double holonomy = detail::wrap(sum_transport, 2 * kPi);
+    const double holonomy = wrap_angle(sum_transport, 2 * kPi);
     const int index = static_cast<int>(std::lround((sum_jump + holonomy) / (kPi / 2)));
     if (index != 0) {
       Singularity s;
@@ -112,7 +111,7 @@ CrossField compute_cross_field(const TriMesh& m, const Topology& t, const CrossF
     const Vec3 d = m.vertex(j) - m.vertex(i);
     const double ai = frame_angle(d, field.e1.row(i).transpose(), field.e2.row(i).transpose());
     const double aj = frame_angle(d, field.e1.row(j).transpose(), field.e2.row(j).transpose());
-    field.transport[e] = detail::wrap(aj - ai, 2 * kPi);
+    field.transport[e] = wrap_angle(aj - ai, 2 * kPi);
   }
 
   // --- the Hermitian system (L + Lambda + eps M) z = Lambda q
@@ -235,7 +234,7 @@ FieldStats field_stats(const CrossField& field, const Topology& t) {
     if (field.anisotropy.size() != s.vertices || field.anisotropy[v] < 0.5) continue;
     const Vec3 d1 = field.curvature.d1.row(v).transpose();
     const double phi = std::atan2(d1.dot(field.e2.row(v).transpose()), d1.dot(field.e1.row(v).transpose()));
-    dev.push_back(std::abs(detail::wrap(field.theta[v] - phi, kPi / 2)) * 180 / kPi);
+    dev.push_back(std::abs(wrap_angle(field.theta[v] - phi, kPi / 2)) * 180 / kPi);
   }
   if (s.vertices > 0) s.anisotropy_mean /= s.vertices;
   s.alignment_vertices = static_cast<int>(dev.size());

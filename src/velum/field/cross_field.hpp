@@ -4,6 +4,7 @@
 #include <numbers>
 #include <vector>
 
+#include "velum/core/geometry.hpp"
 #include "velum/core/mesh.hpp"
 #include "velum/core/topology.hpp"
 
@@ -107,7 +108,7 @@ struct CrossField {
   int fallback_components = 0;
 
   Vec3 direction(int v, int k) const {
-    const double a = theta[v] + k * std::numbers::pi / 2;
+    const double a = theta[v] + k * kPi / 2;
     return std::cos(a) * e1.row(v).transpose() + std::sin(a) * e2.row(v).transpose();
   }
   /// Sum of singularity indices in quarter turns (Poincare-Hopf: 4 x Euler characteristic on closed meshes).

@@ -22,11 +22,4 @@ Curvature curvatures_in_frames(const TriMesh& m, const Topology& t, const Eigen:
                                const Eigen::MatrixX3d& e1, const Eigen::MatrixX3d& e2,
                                const CurvatureOptions& options);
 
-/// Angle wrapped into (-period/2, period/2].
-inline double wrap(double a, double period) {
-  double r = std::remainder(a, period);
-  if (r <= -period / 2) r += period;
-  return r;
-}
-
 }  // namespace velum::detail

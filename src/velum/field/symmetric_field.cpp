@@ -1,4 +1,5 @@
 #include "velum/field/symmetric_field.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <cmath>
 #include <complex>
@@ -10,7 +11,7 @@
 namespace velum {
 
 namespace {
-constexpr double kQuarter = std::numbers::pi / 2;
+constexpr double kQuarter = kPi / 2;
 
 /// Angle of tangent vector d in the frame of vertex v.
 double angle_at(const CrossField& field, int v, const Vec3& d) {

@@ -1,6 +1,7 @@
 // Direction graph construction, path tracing (vertex-exclusive Dijkstra) and
 // the layer distance used by the greedy insertion order.
 #include "velum/layout/direction_graph.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,13 +18,7 @@ namespace velum {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kQuarter = std::numbers::pi / 2;
-
-double wrap_angle(double a) {
-  a = std::fmod(a + std::numbers::pi, 2 * std::numbers::pi);
-  if (a < 0) a += 2 * std::numbers::pi;
-  return a - std::numbers::pi;
-}
+constexpr double kQuarter = kPi / 2;
 
 // A resumable Dijkstra on the direction graph that settles at most one node
 // per vertex (so every tree path is a simple path in the mesh) and does not

@@ -94,7 +94,7 @@ Layout extract_layout(const TriMesh& m, const Topology& t, const std::vector<cha
       if (t.is_boundary_edge(e)) ++boundary_ends[t.edges(e, c)];
     }
   }
-  const double turn_limit = options.corner_angle_deg * std::numbers::pi / 180.0;
+  const double turn_limit = options.corner_angle_deg * kPi / 180.0;
   L.corner_vertex.assign(nv, 0);
   for (int v = 0; v < nv; ++v) {
     if (seam_ends[v] + boundary_ends[v] >= 3) {
@@ -102,7 +102,7 @@ Layout extract_layout(const TriMesh& m, const Topology& t, const std::vector<cha
     } else if (boundary_ends[v] == 2) {
       double angle_sum = 0;
       for (int f : t.vertex_faces(v)) angle_sum += corner_angle(m, f, corner_of(m, f, v) % 3);
-      if (std::abs(std::numbers::pi - angle_sum) > turn_limit) L.corner_vertex[v] = 1;
+      if (std::abs(kPi - angle_sum) > turn_limit) L.corner_vertex[v] = 1;
     }
   }
 

@@ -28,7 +28,6 @@ namespace velum::detail {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 /// Subset evaluations with a watch set, the caps and the statistics.
 class Search {

@@ -44,7 +44,6 @@ namespace velum::detail {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 std::vector<int> vertex_components(const TriMesh& m, const Topology& topo) {
   std::vector<int> comp(m.num_vertices(), -1);

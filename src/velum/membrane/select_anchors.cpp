@@ -60,7 +60,7 @@ MembraneResult MembraneSolver::evaluate(const std::vector<int>& free_anchors, co
       throw InvalidInputError("MembraneSolver::evaluate: vertex " + std::to_string(v) + " is not a free candidate");
     sel[it - rp.cand.begin()] = 1;
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   MembraneResult res = detail::make_result(rp, sel, detail::solve_subset(rp, sel), options);
   res.stats.evaluations = res.stats.full_evaluations = 1;
   res.stats.setup_time_s = rp.setup_time_s;

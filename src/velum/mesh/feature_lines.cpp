@@ -20,7 +20,7 @@ const char* feature_kind_name(FeatureKind k) {
 
 namespace {
 
-constexpr double deg = 180.0 / std::numbers::pi;
+constexpr double deg = 180.0 / kPi;
 
 // The vertex of face f that is not on edge (a, b).
 int opposite_vertex(const TriMesh& m, int f, int a, int b) {

@@ -79,7 +79,7 @@ TriMesh from_cgal(Mesh& mesh) {
 /// Boundary vertices where the boundary turns by more than `turn_deg`.
 std::vector<char> boundary_corners(const TriMesh& m, const Topology& t, double turn_deg) {
   std::vector<char> corner(m.num_vertices(), 0);
-  const double cos_limit = std::cos(turn_deg * std::numbers::pi / 180.0);
+  const double cos_limit = std::cos(turn_deg * kPi / 180.0);
   for (const auto& loop : t.boundary_loops) {
     const int n = static_cast<int>(loop.size());
     for (int i = 0; i < n; ++i) {
@@ -96,10 +96,10 @@ std::vector<char> boundary_corners(const TriMesh& m, const Topology& t, double t
 
 double sliver_fraction(const TriMesh& m, double angle_deg) {
   if (m.num_faces() == 0) return 0;
-  const double limit = angle_deg * std::numbers::pi / 180.0;
+  const double limit = angle_deg * kPi / 180.0;
   int bad = 0;
   for (int f = 0; f < m.num_faces(); ++f) {
-    double amin = std::numbers::pi;
+    double amin = kPi;
     for (int k = 0; k < 3; ++k) amin = std::min(amin, corner_angle(m, f, k));
     if (amin < limit) ++bad;
   }

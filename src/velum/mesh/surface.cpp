@@ -606,7 +606,7 @@ SurfaceStats surface_stats(const Surface& s, double small_angle_deg) {
   double min_angle = 180;
   for (int f = 0; f < st.faces; ++f) {
     double fmin = 180;
-    for (int k = 0; k < 3; ++k) fmin = std::min(fmin, corner_angle(m, f, k) * 180.0 / std::numbers::pi);
+    for (int k = 0; k < 3; ++k) fmin = std::min(fmin, corner_angle(m, f, k) * 180.0 / kPi);
     min_angle = std::min(min_angle, fmin);
     if (fmin < small_angle_deg) ++st.small_angle_faces;
   }

@@ -211,7 +211,7 @@ Eigen::MatrixX3d reflect_rows(const Eigen::MatrixX3d& P, const SymmetryPlane& p)
 SymmetryPlane refine_plane(const SymmetryPlane& start, const FacePoints& fp, const DistanceQuery& q, double diag,
                            int threads) {
   constexpr int kRounds = 6;
-  const double cos_limit = std::cos(10.0 * std::numbers::pi / 180.0);
+  const double cos_limit = std::cos(10.0 * kPi / 180.0);
   SymmetryPlane cur = start;
   const int n = static_cast<int>(fp.points.rows());
   if (n < 6) return cur;
@@ -675,7 +675,7 @@ SymmetryDetection detect_symmetry(const TriMesh& mesh, const SymmetryOptions& op
                                                           {Vec3(r2, r2, 0), "x+y"},
                                                           {Vec3(r2, -r2, 0), "x-y"}};
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mom.covariance);
-  const double parallel = std::cos(3.0 * std::numbers::pi / 180.0);
+  const double parallel = std::cos(3.0 * kPi / 180.0);
   for (int i = 0; i < 3; ++i) {
     const Vec3 n = es.eigenvectors().col(2 - i).normalized();  // largest variance first
     bool dup = !n.allFinite();

@@ -10,6 +10,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/parallel.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/physics/face_operator.hpp"
 
 namespace velum {
@@ -387,8 +388,8 @@ const char* fabric_state_name(FabricState s) {
 
 FabricResult solve_fabric(const FabricModel& m, const Eigen::MatrixX3d& X0, const FabricOptions& o) {
   check_model(m, X0);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const auto t0 = Clock::now();
+  const auto elapsed = [&] { return seconds_since(t0); };
   Problem prob(m, X0);
   const int nv = static_cast<int>(X0.rows());
   FabricResult r;

@@ -14,7 +14,7 @@ namespace velum {
 
 namespace {
 
-constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kDeg = 180.0 / kPi;
 
 int third_vertex(const Eigen::MatrixX3i& F, int f, int a, int b) {
   for (int k = 0; k < 3; ++k)

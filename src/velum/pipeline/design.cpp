@@ -293,14 +293,6 @@ void measure_symmetry(DesignResult& r, const Topology& topo) {
 
 namespace {
 
-// 1 for the patches of a layout that are not valid disks (where topology
-// repair inserts paths), 0 for the others.
-std::vector<char> invalid_patches(const Layout& layout) {
-  std::vector<char> mask(layout.num_patches(), 0);
-  for (int i = 0; i < layout.num_patches(); ++i) mask[i] = layout.patches[i].valid() ? 0 : 1;
-  return mask;
-}
-
 // What the refinement leaves: the best evaluation, why the design failed
 // (empty when every patch ended solved) and how many paths it inserted.
 struct RefineOutcome {
@@ -318,19 +310,9 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
   std::optional<Evaluation>& best = out.best;
   std::string& failure = out.failure;
   int& inserted_total = out.inserted;
-  auto insert_through = [&](const std::vector<char>& mask) {
-    if (ps.num_paths() >= ctx.params.max_paths) return false;
-    const int before = ps.num_paths();
-    InsertResult r = ps.insert_next(mask);
-    if (!r.inserted && !mask.empty()) r = ps.insert_next({});
-    inserted_total += ps.num_paths() - before;  // a path and its mirror images
-    return r.inserted;
-  };
-  while (!ps.layout().valid) {
-    const bool ok = insert_through(invalid_patches(ps.layout()));
-    log_step(ctx, "topology", ps, nullptr, ok);
-    if (!ok || ctx.out_of_time()) break;
-  }
+  const auto out_of_time = [&] { return ctx.out_of_time(); };
+  inserted_total += repair_topology(
+      ps, ctx.params.max_paths, [&](bool ok) { log_step(ctx, "topology", ps, nullptr, ok); }, out_of_time);
   int best_paths = 0;              // ps.num_paths() when best was evaluated
   if (!ps.layout().valid) {
     failure = "no path set cuts the surface into disk patches within " + std::to_string(ctx.params.max_paths) +
@@ -349,7 +331,9 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
         failure = "time limit of " + std::to_string(ctx.params.time_limit_s) + " s reached during refinement";
         break;
       }
-      if (!insert_through(mask)) {
+      const int added = insert_through(ps, mask, ctx.params.max_paths);
+      inserted_total += added;
+      if (added == 0) {
         out.exhausted = ps.num_paths() < ctx.params.max_paths;
         failure = ps.num_paths() >= ctx.params.max_paths
                       ? "the path cap (" + std::to_string(ctx.params.max_paths) + ") was reached with " +
@@ -359,10 +343,12 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
         break;
       }
       // Topology may break (e.g. a path ending inside a patch): keep inserting.
-      while (!ps.layout().valid && !ctx.out_of_time()) {
-        if (!insert_through(invalid_patches(ps.layout()))) break;
-        log_step(ctx, "topology", ps, nullptr, true);
-      }
+      inserted_total += repair_topology(
+          ps, ctx.params.max_paths,
+          [&](bool ok) {
+            if (ok) log_step(ctx, "topology", ps, nullptr, true);
+          },
+          out_of_time);
       if (!ps.layout().valid) {
         failure = "the layout could not be made topologically valid again";
         break;

@@ -270,19 +270,36 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
   return ps;
 }
 
-int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
+int insert_through(PathSystem& ps, const std::vector<char>& mask, int max_paths) {
+  if (ps.num_paths() >= max_paths) return 0;
+  const int before = ps.num_paths();
+  InsertResult r = ps.insert_next(mask);
+  if (!r.inserted && !mask.empty()) r = ps.insert_next({});
+  return ps.num_paths() - before;
+}
+
+int repair_topology(PathSystem& ps, int max_paths, const std::function<void(bool)>& on_insert,
+                    const std::function<bool()>& stop) {
   int inserted = 0;
-  while (!ps.layout().valid && ps.num_paths() < params.max_paths) {
-    std::vector<char> mask(ps.layout().num_patches(), 0);
-    for (int i = 0; i < ps.layout().num_patches(); ++i) mask[i] = ps.layout().patches[i].valid() ? 0 : 1;
-    InsertResult r = ps.insert_next(mask);
-    if (!r.inserted) r = ps.insert_next({});
-    if (!r.inserted) return inserted;
-    ++inserted;
+  while (!ps.layout().valid && !(stop && stop())) {
+    const Layout& layout = ps.layout();
+    std::vector<char> not_disk(layout.num_patches(), 0);
+    for (int i = 0; i < layout.num_patches(); ++i) not_disk[i] = layout.patches[i].valid() ? 0 : 1;
+    const int n = insert_through(ps, not_disk, max_paths);
+    inserted += n;
+    if (on_insert) on_insert(n > 0);
+    if (n == 0) break;
   }
-  for (int i = 0; i < extra && ps.num_paths() < params.max_paths; ++i) {
-    if (!ps.insert_next({}).inserted) break;
-    ++inserted;
+  return inserted;
+}
+
+int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
+  int inserted = repair_topology(ps, params.max_paths);
+  if (!ps.layout().valid) return inserted;
+  for (int i = 0; i < extra; ++i) {
+    const int n = insert_through(ps, {}, params.max_paths);
+    if (n == 0) break;
+    inserted += n;
   }
   return inserted;
 }
@@ -346,7 +363,7 @@ double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, const std::vec
   std::vector<double> angle_sum(nv, 0.0);
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) angle_sum[mesh.F(f, k)] += corner_angle(mesh, f, k);
-  const double corner = corner_deg * M_PI / 180.0;
+  const double corner = corner_deg * kPi / 180.0;
   double turning = 0, length = 0;
   for (size_t l = 0; l < topo.boundary_loops.size(); ++l) {
     if (!cable_loop.empty() && !cable_loop[l]) continue;
@@ -354,7 +371,7 @@ double fit_cable_ratio(const TriMesh& mesh, const Topology& topo, const std::vec
     const int n = static_cast<int>(loop.size());
     for (int i = 0; i < n; ++i) {
       const int v = loop[i], a = loop[(i + n - 1) % n], b = loop[(i + 1) % n];
-      const double turn = angle_sum[v] - M_PI;  // > 0: the boundary bends towards the surface
+      const double turn = angle_sum[v] - kPi;  // > 0: the boundary bends towards the surface
       if (std::abs(turn) > corner || turn <= 0) continue;
       turning += turn;
       length += 0.5 * ((mesh.V.row(v) - mesh.V.row(a)).norm() + (mesh.V.row(v) - mesh.V.row(b)).norm());

@@ -3,6 +3,7 @@
 // per-stage commands (`velum membrane`, `velum flatten`): normalization,
 // working mesh, cross field, candidate paths, and a fixed number of greedy
 // path insertions.
+#include <functional>
 #include <memory>
 
 #include "velum/field/cross_field.hpp"
@@ -86,9 +87,23 @@ std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creas
 /// with its creases inserted first (PathSystem::insert_features).
 std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params);
 
-/// Inserts paths greedily until the layout is topologically valid, then `extra`
-/// more (all patches allowed). Returns the number inserted; stops early when
-/// no candidate is left or params.max_paths is reached.
+/// The one topology repair: inserts paths through the patches that are not
+/// disks (through any patch when no candidate crosses them) until the layout
+/// is topologically valid, max_paths is reached, no candidate is left or
+/// stop() says so (checked before each insertion). on_insert(inserted) is
+/// called after each attempt. Returns the paths inserted, mirror images
+/// included.
+int repair_topology(PathSystem& ps, int max_paths, const std::function<void(bool)>& on_insert = {},
+                    const std::function<bool()>& stop = {});
+
+/// One insertion through the patches of mask (through any patch when no
+/// candidate crosses them; an empty mask allows all) unless max_paths is
+/// reached. Returns the paths inserted, mirror images included (0: none).
+int insert_through(PathSystem& ps, const std::vector<char>& mask, int max_paths);
+
+/// repair_topology, then `extra` more insertions (all patches allowed).
+/// Returns the paths inserted; stops early when no candidate is left or
+/// params.max_paths is reached.
 int insert_paths(PathSystem& ps, int extra, const DesignParams& params);
 
 /// How a design's working mesh is held besides the selected anchors, in

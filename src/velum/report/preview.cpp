@@ -1,4 +1,5 @@
 #include "velum/report/preview.hpp"
+#include "velum/core/geometry.hpp"
 
 #include "velum/physics/smoothness.hpp"
 
@@ -27,7 +28,6 @@ namespace {
 constexpr std::uint32_t kBackground = 0xECEEF1;
 constexpr std::uint32_t kNoMap = 0xB4B4B4;   // faces without a flat map
 constexpr std::uint32_t kText = 0x202428;
-constexpr double kPi = std::numbers::pi;
 
 std::uint32_t rgb(int r, int g, int b) {
   auto c = [](int v) { return static_cast<std::uint32_t>(std::clamp(v, 0, 255)); };

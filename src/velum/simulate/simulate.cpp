@@ -9,6 +9,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/mesh/distance.hpp"
 #include "velum/physics/shell.hpp"
@@ -128,7 +129,7 @@ Eigen::MatrixXd pattern_rest(const Eigen::MatrixX2d& uv, const Eigen::MatrixX3i&
 
 SimulationResult simulate(const SimulationInput& in, const SimulateOptions& o) {
   check_input(in, o);
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   const Material& mat = o.material;
   const double s = in.metres_per_unit;
   const TriMesh& D = in.design;
@@ -264,7 +265,7 @@ SimulationResult simulate(const SimulationInput& in, const SimulateOptions& o) {
                    o.max_slack_pct);
   }
   r.valid = r.reason.empty();
-  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.time_s = seconds_since(t0);
   return r;
 }
 

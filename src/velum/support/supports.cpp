@@ -9,6 +9,7 @@
 // which is tried on its own). Poles are added greedily, scored with one NNLS
 // over all options per anchor (the same optimum residual, by Caratheodory).
 #include "velum/support/supports.hpp"
+#include "velum/core/geometry.hpp"
 
 #include <numbers>
 #include <algorithm>
@@ -24,6 +25,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/parallel.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/mesh/distance.hpp"
 
@@ -292,7 +294,7 @@ void validate(const SupportOptions& o) {
 
 SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>& anchors,
                               const SupportOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   const char* fn = "design_supports: ";
   auto bad = [&](const std::string& what) { throw InvalidInputError(fn + what); };
   validate(o);
@@ -594,7 +596,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     sp.clear_height = p.cap;
     res.poles.push_back(sp);
   }
-  const double cos_pillar = std::cos(o.pillar_angle_deg * std::numbers::pi / 180.0);
+  const double cos_pillar = std::cos(o.pillar_angle_deg * kPi / 180.0);
   // Symmetry: anchor i is the image of the lower-numbered anchor image_of[i].first
   // under element image_of[i].second; it gets that anchor's ropes, mirrored.
   std::vector<std::pair<int, int>> image_of(na, {-1, -1});
@@ -752,7 +754,7 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
   res.poles = std::move(kept);
   for (auto& r : res.ropes) r.pole = new_index[r.pole];
   res.clearance_tests = cache_tests.load();
-  res.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.time_s = seconds_since(t0);
   return res;
 }
 
