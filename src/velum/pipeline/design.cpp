@@ -432,23 +432,13 @@ void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& bes
     }
 }
 
-DesignResult design_once(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
-  if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
-  Context ctx{params, progress, Clock::now(), {}, {}, {}};
-  DesignResult result;
-
-  // --- normalize, working mesh, cross field, candidate paths
-  const PreparedSurface prep = prepare_surface(input, params, progress);
-  const TriMesh& input_n = prep.input_n;
+// The prepared surface's facts in the result: boundary loops, working mesh,
+// symmetry, supports (input units).
+void describe_surface(const PreparedSurface& prep, const Context& ctx, DesignResult& result) {
   const double diag = prep.diag;
-  const Eigen::RowVector3d centre = prep.centre;
-  ctx.work = prep.work;
-  ctx.topo = prep.topo;
-  ctx.bc = boundary_conditions(prep, params);
   result.boundary_loops = prep.input_loops;
   for (BoundaryLoop& b : result.boundary_loops) b.length *= diag;
-  ctx.symmetry = prep.symmetry;
-  result.summary.cable_tension = ctx.bc.cable_ratio_n * diag * params.prestress;
+  result.summary.cable_tension = ctx.bc.cable_ratio_n * diag * ctx.params.prestress;
   result.summary.seam_cables = static_cast<int>(ctx.bc.seam_cables.size());
   result.bbox_diagonal = diag;
   result.remeshed = prep.remeshed;
@@ -465,181 +455,203 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.summary.symmetry_planes = static_cast<int>(result.symmetry.planes.size());
   }
   result.timings.field = prep.time_field_s;
+}
 
-  // What the layout search leaves: the best evaluation and its layout.
+// What the layout search leaves: the best evaluation and its layout.
+struct SearchOutcome {
   std::optional<Evaluation> best;
-  std::string failure;           // empty when every patch ended solved
-  Eigen::MatrixX3d final_vertices;  // target positions of the final layout (normalized)
-  Layout final_layout;
-  std::vector<TracedPath> final_paths;
-  int inserted_total = 0;
+  std::string failure;        // empty when every patch ended solved
+  Eigen::MatrixX3d vertices;  // target positions of the final layout (normalized)
+  Layout layout;
+  std::vector<TracedPath> paths;
   bool solved = false;
+};
+
+// Baseline of the paper's Figure 9: a geodesic Voronoi partition with the
+// same membrane derivation, no refinement.
+SearchOutcome voronoi_search(Context& ctx, DesignResult& result) {
+  SearchOutcome out;
   auto t = Clock::now();
-  if (params.voronoi_regions > 0) {
-    // Baseline of the paper's Figure 9: a geodesic Voronoi partition with the
-    // same membrane derivation, no refinement.
-    VoronoiOptions vo;
-    vo.regions = params.voronoi_regions;
-    vo.seed = params.seed;
-    final_layout = voronoi_layout(ctx.work, ctx.topo, vo);
-    final_vertices = ctx.work.V;
-    result.timings.candidates = seconds_since(t);
-    t = Clock::now();
-    best = evaluate_layout(ctx, ctx.work, final_layout, nullptr, params.delta_max, true);
-    result.timings.refine = seconds_since(t);
-    solved = best->all_solved;
-    if (!final_layout.valid) failure = "the Voronoi layout has patches that are not disks";
-    else if (!solved) failure = std::to_string(best->num_unsolved()) + " Voronoi patches are not solved";
-    ctx.say("voronoi", -1, std::to_string(final_layout.num_patches()) + " patches, " +
-                               std::to_string(final_layout.num_patches() - best->num_unsolved()) + " solved, " +
-                               std::to_string(best->membrane.num_anchors()) + " anchors");
-  } else {
-    // --- candidates, then the refinement: topology first, then the geometric
-    // verdict; when the candidates run out before every patch is solved, all
-    // again with twice the seeds (at most twice).
-    DesignParams layout_params = params;
-    std::unique_ptr<PathSystem> ps_owner;
-    RefineOutcome refined;
-    result.timings.candidates = result.timings.refine = 0;
-    for (int round = 0;; ++round) {
-      t = Clock::now();
-      ps_owner = make_path_system(prep, layout_params);
-      result.timings.candidates += seconds_since(t);
-      ctx.say("paths", -1,
-              std::to_string(ps_owner->candidates().size()) + " candidate paths (" +
-                  std::to_string(layout_params.num_seeds) + " seeds)");
-      t = Clock::now();
-      refined = refine_layout(ctx, *ps_owner);
-      result.timings.refine += seconds_since(t);
-      if (!refined.exhausted || round == 2 || ctx.out_of_time()) break;
-      layout_params.num_seeds *= 2;
-      ctx.say("paths", -1, refined.failure + ": again with " + std::to_string(layout_params.num_seeds) + " seeds");
-    }
-    PathSystem& ps = *ps_owner;
-    result.summary.candidate_seeds = layout_params.num_seeds;
-    best = std::move(refined.best);
-    failure = std::move(refined.failure);
-    inserted_total = refined.inserted;
-    result.summary.paths_inserted = inserted_total;
-
-    solved = failure.empty() && best && best->all_solved;
-
-    // --- simplification: remove paths in reverse insertion order while valid
-    t = Clock::now();
-    if (solved && params.simplify) simplify_layout(ctx, ps, best);
-    result.timings.simplify = seconds_since(t);
-
-    // --- finalization: shrink delta_max by bisection while the design stays valid
-    t = Clock::now();
-    if (solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, best);
-    result.timings.finalize = seconds_since(t);
-    final_vertices = ps.vertices();
-    final_layout = ps.layout();
-    final_paths = ps.paths();
-  }  // field layout
-
-  // --- how far the anchor count can be from the best for this layout
-  if (params.bound_checks > 0 && best && best->membrane_feasible && final_layout.valid) {
-    MembraneOptions mo = membrane_options(params, best->delta, ctx.bc, ctx.symmetry);
-    mo.bound_checks = params.bound_checks;
-    const MembraneSolver solver = ctx.solver(TriMesh{final_vertices, ctx.work.F}, final_layout, mo);
-    const MembraneStats st = solver.bound(best->membrane, mo);
-    result.summary.anchor_lower_bound = st.lower_bound;
-    result.summary.anchors_proven_optimal = st.proven_optimal;
-    ctx.say("anchors", -1, "at least " + std::to_string(st.lower_bound) + " anchors for this layout (" +
-                               std::to_string(best->membrane.num_anchors()) + " used)");
-  }
-
-  // --- the result, back in input units
+  VoronoiOptions vo;
+  vo.regions = ctx.params.voronoi_regions;
+  vo.seed = ctx.params.seed;
+  out.layout = voronoi_layout(ctx.work, ctx.topo, vo);
+  out.vertices = ctx.work.V;
+  result.timings.candidates = seconds_since(t);
   t = Clock::now();
-  result.target = TriMesh{prep.to_input(final_vertices), ctx.work.F};
-  result.layout = std::move(final_layout);
+  out.best = evaluate_layout(ctx, ctx.work, out.layout, nullptr, ctx.params.delta_max, true);
+  result.timings.refine = seconds_since(t);
+  const Evaluation& best = *out.best;
+  out.solved = best.all_solved;
+  if (!out.layout.valid) out.failure = "the Voronoi layout has patches that are not disks";
+  else if (!out.solved) out.failure = std::to_string(best.num_unsolved()) + " Voronoi patches are not solved";
+  ctx.say("voronoi", -1, std::to_string(out.layout.num_patches()) + " patches, " +
+                             std::to_string(out.layout.num_patches() - best.num_unsolved()) + " solved, " +
+                             std::to_string(best.membrane.num_anchors()) + " anchors");
+  return out;
+}
+
+// The field-guided layout: candidates, then the refinement (topology first,
+// then the geometric verdict; when the candidates run out before every
+// patch is solved, all again with twice the seeds, at most twice), the
+// simplification (paths removed in reverse insertion order while valid) and
+// the finalization (delta_max shrunk by bisection while valid).
+SearchOutcome field_search(Context& ctx, const PreparedSurface& prep, DesignResult& result) {
+  const DesignParams& params = ctx.params;
+  DesignParams layout_params = params;
+  std::unique_ptr<PathSystem> ps_owner;
+  RefineOutcome refined;
+  result.timings.candidates = result.timings.refine = 0;
+  for (int round = 0;; ++round) {
+    auto t = Clock::now();
+    ps_owner = make_path_system(prep, layout_params);
+    result.timings.candidates += seconds_since(t);
+    ctx.say("paths", -1,
+            std::to_string(ps_owner->candidates().size()) + " candidate paths (" +
+                std::to_string(layout_params.num_seeds) + " seeds)");
+    t = Clock::now();
+    refined = refine_layout(ctx, *ps_owner);
+    result.timings.refine += seconds_since(t);
+    if (!refined.exhausted || round == 2 || ctx.out_of_time()) break;
+    layout_params.num_seeds *= 2;
+    ctx.say("paths", -1, refined.failure + ": again with " + std::to_string(layout_params.num_seeds) + " seeds");
+  }
+  PathSystem& ps = *ps_owner;
+  result.summary.candidate_seeds = layout_params.num_seeds;
+  result.summary.paths_inserted = refined.inserted;
+  SearchOutcome out;
+  out.best = std::move(refined.best);
+  out.failure = std::move(refined.failure);
+  out.solved = out.failure.empty() && out.best && out.best->all_solved;
+
+  auto t = Clock::now();
+  if (out.solved && params.simplify) simplify_layout(ctx, ps, out.best);
+  result.timings.simplify = seconds_since(t);
+  t = Clock::now();
+  if (out.solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, out.best);
+  result.timings.finalize = seconds_since(t);
+  out.vertices = ps.vertices();
+  out.layout = ps.layout();
+  out.paths = ps.paths();
+  return out;
+}
+
+// How far the anchor count can be from the best for this layout.
+void bound_anchor_count(const Context& ctx, const SearchOutcome& found, DesignResult& result) {
+  const DesignParams& params = ctx.params;
+  if (params.bound_checks <= 0 || !found.best || !found.best->membrane_feasible || !found.layout.valid) return;
+  MembraneOptions mo = membrane_options(params, found.best->delta, ctx.bc, ctx.symmetry);
+  mo.bound_checks = params.bound_checks;
+  const MembraneSolver solver = ctx.solver(TriMesh{found.vertices, ctx.work.F}, found.layout, mo);
+  const MembraneStats st = solver.bound(found.best->membrane, mo);
+  result.summary.anchor_lower_bound = st.lower_bound;
+  result.summary.anchors_proven_optimal = st.proven_optimal;
+  ctx.say("anchors", -1, "at least " + std::to_string(st.lower_bound) + " anchors for this layout (" +
+                             std::to_string(found.best->membrane.num_anchors()) + " used)");
+}
+
+// Both cloths of every seam cut to one length, edge by edge (normalized units).
+void match_seam_lengths(const Context& ctx, const Evaluation& ev, DesignResult& result) {
+  SeamMatchOptions so;
+  so.max_avg_stretch = ctx.params.max_avg_stretch;
+  so.max_max_stretch = ctx.params.max_max_stretch;
+  result.seam_match = match_seams(ev.develop.V, result.patterns, so);
+  for (SeamMatch& m : result.seam_match.seams) m.length *= result.bbox_diagonal;
+  ctx.say("patterns", -1,
+          "seams matched: worst length mismatch between the two cloths " +
+              fixed_pct(result.seam_match.worst_before_pct / 100) + "% -> " +
+              fixed_pct(result.seam_match.worst_after_pct / 100) + "% (" +
+              std::to_string(result.seam_match.patterns_matched) + " patterns moved, " +
+              std::to_string(result.seam_match.patterns_kept) + " kept)");
+}
+
+// The final membrane's equations on the normalized target tn: its cables
+// (input units) and the residual of the surface we export (after the
+// developability loop) next to the membrane stage's.
+void membrane_equations(const Context& ctx, const Evaluation& ev, const TriMesh& tn, DesignResult& result) {
+  const double diag = result.bbox_diagonal, force = diag * ctx.params.prestress;
+  const MembraneOptions final_mo = membrane_options(ctx.params, ev.delta, ctx.bc);
+  std::vector<int> anchor_ids;
+  for (const auto& a : ev.membrane.anchors) anchor_ids.push_back(a.vertex);
+  result.cables = cable_spans(tn, ctx.topo, final_mo.model, anchor_ids, ev.develop.V);
+  for (auto& c : result.cables) {
+    c.length *= diag;
+    c.chord *= diag;
+    c.sag *= diag;
+    c.nominal_tension *= force;
+    c.max_tension *= force;
+    c.mean_tension *= force;
+    for (double& x : c.tension) x *= force;
+  }
+  result.summary.equilibrium_residual = ev.membrane.residual;
+  const MembraneModel model = build_membrane_model(tn, ctx.topo, final_mo.model);
+  std::vector<char> is_anchor(tn.num_vertices(), 0);
+  for (const auto& a : ev.membrane.anchors) is_anchor[a.vertex] = 1;
+  result.summary.exported_residual = equilibrium_residual(model, ev.develop.V, is_anchor, mean_edge_length(tn, ctx.topo));
+}
+
+// Distortion of the patterns as cut (seams matched): per patch, and the
+// face-weighted mean and max as the developability loop counts them.
+void measure_distortion(const Evaluation& ev, DesignResult& result) {
+  double sum = 0, worst = 0;
+  long faces = 0;
+  for (const PatchMap& pm : result.patterns) {
+    if (pm.uv.rows() == 0) continue;
+    sum += pm.avg_d * pm.F.rows();
+    worst = std::max(worst, pm.max_d);
+    faces += pm.F.rows();
+    for (PatchVerdict& v : result.patch_verdicts)
+      if (v.id == pm.id) v.avg_d = pm.avg_d, v.max_d = pm.max_d;
+  }
+  result.summary.avg_distortion_pct = faces > 0 ? sum / faces : ev.develop.avg_d;
+  result.summary.max_distortion_pct = faces > 0 ? worst : ev.develop.max_d;
+}
+
+// The best evaluation back in input units: membrane, patterns, anchors,
+// cables, and what they measure (distortion, two-sided error).
+void export_design(const Context& ctx, const PreparedSurface& prep, const SearchOutcome& found, DesignResult& result) {
+  const DesignParams& params = ctx.params;
+  const double diag = prep.diag;
+  result.target = TriMesh{prep.to_input(found.vertices), ctx.work.F};
+  result.layout = found.layout;
   result.layout.seam_length *= diag;
-  result.paths = std::move(final_paths);
-  if (best && best->membrane.positions.rows() > 0) {
-    const Evaluation& ev = *best;
-    result.membrane = TriMesh{prep.to_input(ev.develop.V), ctx.work.F};
-    result.equilibrium = TriMesh{prep.to_input(ev.membrane.positions), ctx.work.F};
-    result.patterns = ev.develop.patches;
-    if (params.match_seams) {
-      // Both cloths of every seam cut to one length, edge by edge.
-      SeamMatchOptions so;
-      so.max_avg_stretch = params.max_avg_stretch;
-      so.max_max_stretch = params.max_max_stretch;
-      result.seam_match = match_seams(ev.develop.V, result.patterns, so);
-      for (SeamMatch& m : result.seam_match.seams) m.length *= diag;
-      ctx.say("patterns", -1, "seams matched: worst length mismatch between the two cloths " + fixed_pct(result.seam_match.worst_before_pct / 100) +
-                                  "% -> " + fixed_pct(result.seam_match.worst_after_pct / 100) + "% (" +
-                                  std::to_string(result.seam_match.patterns_matched) + " patterns moved, " +
-                                  std::to_string(result.seam_match.patterns_kept) + " kept)");
-    }
-    for (auto& pm : result.patterns) pm.uv *= diag;
-    result.anchors = ev.membrane.anchors;
-    for (auto& a : result.anchors) {
-      a.position = (a.position * diag + centre.transpose()).eval();
-      a.force *= diag;
-    }
-    result.patch_verdicts = ev.patches;
-    // The final membrane's equations on the normalized target: its cables
-    // and the residual of the surface we export.
-    const MembraneOptions final_mo = membrane_options(params, ev.delta, ctx.bc);
-    const TriMesh tn{final_vertices, ctx.work.F};
-    {
-      std::vector<int> anchor_ids;
-      for (const auto& a : ev.membrane.anchors) anchor_ids.push_back(a.vertex);
-      result.cables = cable_spans(tn, ctx.topo, final_mo.model, anchor_ids, ev.develop.V);
-      for (auto& c : result.cables) {
-        c.length *= diag;
-        c.chord *= diag;
-        c.sag *= diag;
-        c.nominal_tension *= diag * params.prestress;
-        c.max_tension *= diag * params.prestress;
-        c.mean_tension *= diag * params.prestress;
-        for (double& x : c.tension) x *= diag * params.prestress;
-      }
-    }
-    result.summary.delta_pct = 100.0 * ev.delta;
-    result.summary.equilibrium_residual = ev.membrane.residual;
-    {
-      // The same equations on the surface we export (after developability).
-      const MembraneModel model = build_membrane_model(tn, ctx.topo, final_mo.model);
-      std::vector<char> is_anchor(tn.num_vertices(), 0);
-      for (const auto& a : ev.membrane.anchors) is_anchor[a.vertex] = 1;
-      result.summary.exported_residual =
-          equilibrium_residual(model, ev.develop.V, is_anchor, mean_edge_length(tn, ctx.topo));
-    }
-    result.summary.smoothness = ev.develop.smoothness.surface;
-    result.summary.crease_allowance_deg = SmoothnessOptions{}.crease_allowance_deg;  // develop_options keeps the default
-    result.summary.max_displacement_pct = ev.develop.max_displacement;
-    // Distortion of the patterns as cut (seams matched): per patch, and the
-    // face-weighted mean and max as the developability loop counts them.
-    {
-      double sum = 0, worst = 0;
-      long faces = 0;
-      for (const PatchMap& pm : result.patterns) {
-        if (pm.uv.rows() == 0) continue;
-        sum += pm.avg_d * pm.F.rows();
-        worst = std::max(worst, pm.max_d);
-        faces += pm.F.rows();
-        for (PatchVerdict& v : result.patch_verdicts)
-          if (v.id == pm.id) v.avg_d = pm.avg_d, v.max_d = pm.max_d;
-      }
-      result.summary.avg_distortion_pct = faces > 0 ? sum / faces : ev.develop.avg_d;
-      result.summary.max_distortion_pct = faces > 0 ? worst : ev.develop.max_d;
-    }
-    // Two-sided error of the final membrane against the input surface.
-    DistanceOptions dopt;
-    dopt.threads = params.threads;
-    const HausdorffResult h = two_sided_distance(TriMesh{ev.develop.V, ctx.work.F}, input_n, dopt);
-    result.summary.avg_error_pct = 100.0 * 0.5 * (h.a_to_b.mean + h.b_to_a.mean);
-    result.summary.max_error_pct = 100.0 * h.hausdorff;
-    result.summary.all_patches_valid = ev.all_solved;
-  } else {
+  result.paths = found.paths;
+  if (!found.best || found.best->membrane.positions.rows() == 0) {
     result.membrane = result.target;
     result.equilibrium = result.target;
-    result.patch_verdicts = best ? best->patches : std::vector<PatchVerdict>{};
+    result.patch_verdicts = found.best ? found.best->patches : std::vector<PatchVerdict>{};
+    return;
   }
-  result.timings.measure = seconds_since(t);
+  const Evaluation& ev = *found.best;
+  result.membrane = TriMesh{prep.to_input(ev.develop.V), ctx.work.F};
+  result.equilibrium = TriMesh{prep.to_input(ev.membrane.positions), ctx.work.F};
+  result.patterns = ev.develop.patches;
+  if (params.match_seams) match_seam_lengths(ctx, ev, result);
+  for (auto& pm : result.patterns) pm.uv *= diag;
+  result.anchors = ev.membrane.anchors;
+  for (auto& a : result.anchors) {
+    a.position = (a.position * diag + prep.centre.transpose()).eval();
+    a.force *= diag;
+  }
+  result.patch_verdicts = ev.patches;
+  membrane_equations(ctx, ev, TriMesh{found.vertices, ctx.work.F}, result);
+  result.summary.delta_pct = 100.0 * ev.delta;
+  result.summary.smoothness = ev.develop.smoothness.surface;
+  result.summary.crease_allowance_deg = SmoothnessOptions{}.crease_allowance_deg;  // develop_options keeps the default
+  result.summary.max_displacement_pct = ev.develop.max_displacement;
+  measure_distortion(ev, result);
+  // Two-sided error of the final membrane against the input surface.
+  DistanceOptions dopt;
+  dopt.threads = params.threads;
+  const HausdorffResult h = two_sided_distance(TriMesh{ev.develop.V, ctx.work.F}, prep.input_n, dopt);
+  result.summary.avg_error_pct = 100.0 * 0.5 * (h.a_to_b.mean + h.b_to_a.mean);
+  result.summary.max_error_pct = 100.0 * h.hausdorff;
+  result.summary.all_patches_valid = ev.all_solved;
+}
+
+// The counts, the verdict and its reason.
+void summarize(const Context& ctx, const TriMesh& input, const SearchOutcome& found, DesignResult& result) {
+  const DesignParams& params = ctx.params;
   result.summary.patches = result.layout.num_patches();
   if (!result.symmetry.group.empty()) measure_symmetry(result, ctx.topo);
   result.summary.distinct_patterns = 0;
@@ -650,17 +662,38 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   result.summary.masts = 0;
   for (const Anchor& a : result.anchors) result.summary.masts += a.kind == AnchorKind::Mast;
   result.ground_z = params.ground == GroundMode::Height ? params.ground_height : input.V.col(2).minCoeff();
-  result.summary.seam_length = result.layout.seam_length / diag;
+  result.summary.seam_length = result.layout.seam_length / result.bbox_diagonal;
   result.summary.paths_final = static_cast<int>(result.paths.size());
-  result.valid = solved && result.summary.all_patches_valid &&
+  result.valid = found.solved && result.summary.all_patches_valid &&
                  result.summary.max_error_pct <= 100.0 * params.delta_max * (1 + 1e-9);
   if (!result.valid) {
-    result.reason = !failure.empty() ? failure
+    result.reason = !found.failure.empty() ? found.failure
                     : !result.summary.all_patches_valid
                         ? "some patches are not solved after simplification"
                         : "the membrane deviates " + std::to_string(result.summary.max_error_pct) +
                               "% from the input, more than delta_max";
   }
+}
+
+// One design: prepare the surface, search a layout (refine, simplify,
+// finalize), bound the anchor count, export the result in input units.
+DesignResult design_once(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
+  if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
+  Context ctx{params, progress, Clock::now(), {}, {}, {}};
+  DesignResult result;
+  const PreparedSurface prep = prepare_surface(input, params, progress);
+  ctx.work = prep.work;
+  ctx.topo = prep.topo;
+  ctx.bc = boundary_conditions(prep, params);
+  ctx.symmetry = prep.symmetry;
+  describe_surface(prep, ctx, result);
+
+  const SearchOutcome found = params.voronoi_regions > 0 ? voronoi_search(ctx, result) : field_search(ctx, prep, result);
+  bound_anchor_count(ctx, found, result);
+  const auto t = Clock::now();
+  export_design(ctx, prep, found, result);
+  result.timings.measure = seconds_since(t);
+  summarize(ctx, input, found, result);
   result.history = std::move(ctx.history);
   result.timings.total = seconds_since(ctx.start);
   result.summary.time_s = result.timings.total;
