@@ -232,206 +232,225 @@ private:
   Eigen::VectorXd dev_;  ///< deviations of the last full evaluation
 };
 
-}  // namespace
+// The greedy's state: the selection (per candidate), the order of addition,
+// the anchors per component and the required anchors. Every move acts on an
+// orbit (a candidate and its mirror images; just the candidate without
+// symmetry), so the selection stays symmetric.
+class Greedy {
+public:
+  Greedy(const ReducedProblem& rp, const MembraneOptions& opt)
+      : rp_(rp),
+        opt_(opt),
+        t0_(Clock::now()),
+        nc_(rp.num_c()),
+        search_(rp, opt),
+        sel_(nc_, 0),
+        comp_count_(*std::max_element(rp.component.begin(), rp.component.end()) + 1, 0),
+        required_(nc_, 0),
+        cand_index_(rp.nv, -1) {
+    for (int c = 0; c < nc_; ++c) cand_index_[rp.cand[c]] = c;
+  }
 
-MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt) {
-  const auto t0 = Clock::now();
-  const int nc = rp.num_c();
-  Search search(rp, opt);
-  std::vector<char> sel(nc, 0);
-  std::vector<int> order;  // selected candidates in order of addition
+  MembraneResult run() {
+    seed_components();
+    add_given_anchors();
+    // When even every candidate as an anchor cannot hold the membrane within
+    // delta, the greedy would end there after adding them one at a time (a
+    // full evaluation each): say so at once, with that best case's deviations.
+    if (std::find(sel_.begin(), sel_.end(), 0) != sel_.end()) {
+      const std::vector<char> every(nc_, 1);
+      const Search::Eval all = search_.full_repaired(every);
+      if (!all.feasible()) return finish(every, all);
+    }
+    cur_ = search_.full_repaired(sel_);
+    grow();
+    if (cur_.feasible()) {
+      prune();
+      swap_rounds();
+      buy_anchors();
+    }
+    return finish(sel_, cur_);  // cur_ matches sel_
+  }
 
-  std::vector<int> comp_count(*std::max_element(rp.component.begin(), rp.component.end()) + 1, 0);
-  // Every move acts on an orbit (a candidate and its mirror images; just the
-  // candidate without symmetry), so the selection stays symmetric.
-  auto set_orbit = [&](int c, char value) {
-    for (const int o : rp.orbit_of(c)) sel[o] = value;
-  };
-  auto add = [&](int c) {
-    for (const int o : rp.orbit_of(c)) {
-      if (sel[o]) continue;
-      sel[o] = 1;
-      order.push_back(o);
-      ++comp_count[rp.component[rp.cand[o]]];
+private:
+  void set_orbit(int c, char value) {
+    for (const int o : rp_.orbit_of(c)) sel_[o] = value;
+  }
+  void add(int c) {
+    for (const int o : rp_.orbit_of(c)) {
+      if (sel_[o]) continue;
+      sel_[o] = 1;
+      order_.push_back(o);
+      ++comp_count_[rp_.component[rp_.cand[o]]];
     }
-  };
-  auto remove = [&](int c) {
-    for (const int o : rp.orbit_of(c)) {
-      if (!sel[o]) continue;
-      sel[o] = 0;
-      order.erase(std::find(order.begin(), order.end(), o));
-      --comp_count[rp.component[rp.cand[o]]];
+  }
+  void remove(int c) {
+    for (const int o : rp_.orbit_of(c)) {
+      if (!sel_[o]) continue;
+      sel_[o] = 0;
+      order_.erase(std::find(order_.begin(), order_.end(), o));
+      --comp_count_[rp_.component[rp_.cand[o]]];
     }
-  };
-  std::vector<char> required(nc, 0);
+  }
   // Removing c's orbit must leave an anchor in each component it touches (else it collapses).
-  auto removable = [&](int c) {
-    std::vector<int> count = comp_count;
-    for (const int o : rp.orbit_of(c)) {
-      if (required[o]) return false;
-      --count[rp.component[rp.cand[o]]];
+  bool removable(int c) const {
+    std::vector<int> count = comp_count_;
+    for (const int o : rp_.orbit_of(c)) {
+      if (required_[o]) return false;
+      --count[rp_.component[rp_.cand[o]]];
     }
-    for (const int o : rp.orbit_of(c)) {
-      const int k = rp.component[rp.cand[o]];
-      if (!rp.comp_has_ground[k] && count[k] < 1) return false;
+    for (const int o : rp_.orbit_of(c)) {
+      const int k = rp_.component[rp_.cand[o]];
+      if (!rp_.comp_has_ground[k] && count[k] < 1) return false;
     }
     return true;
-  };
+  }
   // Up to k unselected candidates nearest (in the target) to vertex w, same component.
-  auto nearest = [&](int w, int k, int exclude) {
+  std::vector<int> nearest(int w, int k, int exclude) const {
     std::vector<std::pair<double, int>> d;
-    for (int c = 0; c < nc; ++c)
-      if (!sel[c] && c != exclude && rp.component[rp.cand[c]] == rp.component[w])
+    for (int c = 0; c < nc_; ++c)
+      if (!sel_[c] && c != exclude && rp_.component[rp_.cand[c]] == rp_.component[w])
         // Rounded so that ties (symmetric meshes) break by index, not by round-off.
-        d.emplace_back(std::round((rp.TC.row(c) - rp.T.row(w)).squaredNorm() * 1e10), c);
+        d.emplace_back(std::round((rp_.TC.row(c) - rp_.T.row(w)).squaredNorm() * 1e10), c);
     const size_t keep = std::min<size_t>(d.size(), std::max(1, k));
     std::partial_sort(d.begin(), d.begin() + keep, d.end());
     std::vector<int> out;
     for (size_t i = 0; i < keep; ++i) out.push_back(d[i].second);
     return out;
-  };
+  }
 
   // Seeds: a component without ground would collapse to a point (the
   // centroid of its targets); its worst vertex is the farthest from the
   // centroid, and the seed is the candidate nearest to it.
-  for (size_t k = 0; k < rp.comp_has_ground.size(); ++k) {
-    if (rp.comp_has_ground[k]) continue;
-    Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
-    int count = 0;
-    bool has_cand = false;
-    for (int v = 0; v < rp.nv; ++v)
-      if (rp.component[v] == static_cast<int>(k)) {
-        centroid += rp.T.row(v);
-        ++count;
-      }
-    for (int c = 0; c < nc && !has_cand; ++c) has_cand = rp.component[rp.cand[c]] == static_cast<int>(k);
-    if (!has_cand || count == 0) continue;
-    centroid /= count;
-    int far = -1;
-    double best = -1;
-    for (int v = 0; v < rp.nv; ++v)
-      if (rp.component[v] == static_cast<int>(k)) {
-        const double d = (rp.T.row(v) - centroid).squaredNorm();
-        if (d > best + 1e-12) {  // ties: smallest index
-          best = d;
-          far = v;
+  void seed_components() {
+    for (size_t k = 0; k < rp_.comp_has_ground.size(); ++k) {
+      if (rp_.comp_has_ground[k]) continue;
+      Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+      int count = 0;
+      bool has_cand = false;
+      for (int v = 0; v < rp_.nv; ++v)
+        if (rp_.component[v] == static_cast<int>(k)) {
+          centroid += rp_.T.row(v);
+          ++count;
         }
-      }
-    add(nearest(far, 1, -1).front());
+      for (int c = 0; c < nc_ && !has_cand; ++c) has_cand = rp_.component[rp_.cand[c]] == static_cast<int>(k);
+      if (!has_cand || count == 0) continue;
+      centroid /= count;
+      int far = -1;
+      double best = -1;
+      for (int v = 0; v < rp_.nv; ++v)
+        if (rp_.component[v] == static_cast<int>(k)) {
+          const double d = (rp_.T.row(v) - centroid).squaredNorm();
+          if (d > best + 1e-12) {  // ties: smallest index
+            best = d;
+            far = v;
+          }
+        }
+      add(nearest(far, 1, -1).front());
+    }
   }
 
-  // Greedy addition where the worst violation is.
-  std::vector<int> cand_index(rp.nv, -1);
-  for (int c = 0; c < nc; ++c) cand_index[rp.cand[c]] = c;
-  for (const int v : opt.required_anchors)
-    if (v >= 0 && v < rp.nv && cand_index[v] >= 0) {
-      for (const int o : rp.orbit_of(cand_index[v])) required[o] = 1;
-      if (!sel[cand_index[v]]) add(cand_index[v]);
-    }
-  for (const int v : opt.initial_anchors)
-    if (v >= 0 && v < rp.nv && cand_index[v] >= 0 && !sel[cand_index[v]]) add(cand_index[v]);
+  // The required anchors (never removed) and the warm start's.
+  void add_given_anchors() {
+    for (const int v : opt_.required_anchors)
+      if (v >= 0 && v < rp_.nv && cand_index_[v] >= 0) {
+        for (const int o : rp_.orbit_of(cand_index_[v])) required_[o] = 1;
+        if (!sel_[cand_index_[v]]) add(cand_index_[v]);
+      }
+    for (const int v : opt_.initial_anchors)
+      if (v >= 0 && v < rp_.nv && cand_index_[v] >= 0 && !sel_[cand_index_[v]]) add(cand_index_[v]);
+  }
+
   // Where to add: the worst vertex, unless it is a selected anchor (pulled
   // off its target by the least-squares placement; its unselected
   // neighbours would help little and the greedy would crawl along the side
   // one candidate at a time, which happens with stiff edge cables): then the
   // worst of the other vertices when that one violates delta.
-  auto add_target = [&](const Search::Eval& ev) {
+  int add_target(const Search::Eval& ev) const {
     const int w = ev.worst;
-    if (w < 0 || cand_index[w] < 0 || !sel[cand_index[w]]) return w;
-    Eigen::VectorXd dev = ev.full ? ev.dev : all_deviations(rp, ev.xC);
-    for (int c = 0; c < nc; ++c)
-      if (sel[c]) dev[rp.cand[c]] = -1;
-    const double m = rp.nv > 0 ? dev.maxCoeff() : -1.0;
-    if (!(m > search.delta())) return w;
-    for (int v = 0; v < rp.nv; ++v)
+    if (w < 0 || cand_index_[w] < 0 || !sel_[cand_index_[w]]) return w;
+    Eigen::VectorXd dev = ev.full ? ev.dev : all_deviations(rp_, ev.xC);
+    for (int c = 0; c < nc_; ++c)
+      if (sel_[c]) dev[rp_.cand[c]] = -1;
+    const double m = rp_.nv > 0 ? dev.maxCoeff() : -1.0;
+    if (!(m > search_.delta())) return w;
+    for (int v = 0; v < rp_.nv; ++v)
       if (dev[v] >= m - 1e-12) return v;  // ties: smallest index
     return w;
-  };
-
-  auto finish = [&](const std::vector<char>& chosen, const Search::Eval& ev) {
-    MembraneResult res = make_result(rp, chosen, ev.xC, opt);
-    res.stats = search.stats;
-    res.stats.setup_time_s = rp.setup_time_s;
-    res.stats.time_s = seconds_since(t0);
-    return res;
-  };
-  // When even every candidate as an anchor cannot hold the membrane within
-  // delta, the greedy would end there after adding them one at a time (a
-  // full evaluation each): say so at once, with that best case's deviations.
-  if (std::find(sel.begin(), sel.end(), 0) != sel.end()) {
-    const std::vector<char> every(nc, 1);
-    const Search::Eval all = search.full_repaired(every);
-    if (!all.feasible()) return finish(every, all);
   }
 
-  Search::Eval cur = search.full_repaired(sel);
-  while (!cur.feasible() && !search.out_of_budget()) {
-    const std::vector<int> near =
-        nearest(add_target(cur), opt.greedy == GreedyRule::Nearest ? 1 : opt.greedy_trials, -1);
-    if (near.empty()) break;  // every candidate of that component is an anchor
-    int pick = near.front();
-    if (near.size() > 1) {
-      double best = std::numeric_limits<double>::infinity();
-      for (int c : near) {
-        set_orbit(c, 1);
-        const Search::Eval ev = search.watched(sel);
-        set_orbit(c, 0);
-        if (ev.max_dev < best - 1e-12) {
-          best = ev.max_dev;
-          pick = c;
+  // Greedy addition where the worst violation is, until feasible: of the
+  // greedy_trials candidates nearest to it, the one that lowers the worst
+  // deviation most (the nearest with GreedyRule::Nearest).
+  void grow() {
+    while (!cur_.feasible() && !search_.out_of_budget()) {
+      const std::vector<int> near =
+          nearest(add_target(cur_), opt_.greedy == GreedyRule::Nearest ? 1 : opt_.greedy_trials, -1);
+      if (near.empty()) break;  // every candidate of that component is an anchor
+      int pick = near.front();
+      if (near.size() > 1) {
+        double best = std::numeric_limits<double>::infinity();
+        for (int c : near) {
+          set_orbit(c, 1);
+          const Search::Eval ev = search_.watched(sel_);
+          set_orbit(c, 0);
+          if (ev.max_dev < best - 1e-12) {
+            best = ev.max_dev;
+            pick = c;
+          }
         }
+      }
+      add(pick);
+      ++search_.stats.iterations;
+      cur_ = search_.full_repaired(sel_);
+    }
+  }
+
+  // Removes anchors in reverse order of addition while feasible.
+  bool prune() {
+    bool any = false;
+    const std::vector<int> snapshot = order_;
+    for (auto it = snapshot.rbegin(); it != snapshot.rend(); ++it) {
+      if (!sel_[*it] || !removable(*it) || search_.out_of_budget()) continue;
+      set_orbit(*it, 0);
+      const Search::Eval ev = search_.check(sel_);
+      set_orbit(*it, 1);
+      if (ev.full && ev.feasible()) {
+        remove(*it);
+        cur_ = ev;
+        any = true;
+        ++search_.stats.iterations;
       }
     }
-    add(pick);
-    ++search.stats.iterations;
-    cur = search.full_repaired(sel);
+    return any;
   }
 
-  if (cur.feasible()) {
-    // Prune in reverse order of addition.
-    auto prune = [&]() {
-      bool any = false;
-      const std::vector<int> snapshot = order;
-      for (auto it = snapshot.rbegin(); it != snapshot.rend(); ++it) {
-        if (!sel[*it] || !removable(*it) || search.out_of_budget()) continue;
-        set_orbit(*it, 0);
-        const Search::Eval ev = search.check(sel);
-        set_orbit(*it, 1);
-        if (ev.full && ev.feasible()) {
-          remove(*it);
-          cur = ev;
-          any = true;
-          ++search.stats.iterations;
-        }
-      }
-      return any;
-    };
-    prune();
-    // Swaps: move an anchor towards the worst vertex of its removal when that
-    // stays feasible and lowers the squared error; prune after each round.
-    for (int round = 0; round < opt.swap_rounds && !search.out_of_budget(); ++round) {
+  // Swaps: move an anchor towards the worst vertex of its removal when that
+  // stays feasible and lowers the squared error; prune after each round.
+  void swap_rounds() {
+    for (int round = 0; round < opt_.swap_rounds && !search_.out_of_budget(); ++round) {
       bool changed = false;
-      const std::vector<int> snapshot = order;
+      const std::vector<int> snapshot = order_;
       for (int a : snapshot) {
-        if (!sel[a] || required[a] || search.out_of_budget()) continue;
+        if (!sel_[a] || required_[a] || search_.out_of_budget()) continue;
         set_orbit(a, 0);
-        const Search::Eval gone = search.full_repaired(sel);
+        const Search::Eval gone = search_.full_repaired(sel_);
         if (gone.feasible() && removable(a)) {
           set_orbit(a, 1);
           remove(a);
-          cur = gone;
+          cur_ = gone;
           changed = true;
-          ++search.stats.iterations;
+          ++search_.stats.iterations;
           continue;
         }
         int best_c = -1;
         Search::Eval best_ev;
-        for (int c : nearest(gone.worst, opt.greedy_trials, a)) {
-          if (search.out_of_budget()) break;
+        for (int c : nearest(gone.worst, opt_.greedy_trials, a)) {
+          if (search_.out_of_budget()) break;
           set_orbit(c, 1);
-          Search::Eval ev = search.check(sel);
+          Search::Eval ev = search_.check(sel_);
           set_orbit(c, 0);
-          const double bar = best_c < 0 ? cur.energy : best_ev.energy;
+          const double bar = best_c < 0 ? cur_.energy : best_ev.energy;
           if (ev.full && ev.feasible() && ev.energy < bar * (1 - 1e-9)) {
             best_c = c;
             best_ev = std::move(ev);
@@ -442,34 +461,37 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
           // Replace a's orbit by best_c's.
           remove(a);
           add(best_c);
-          cur = best_ev;
+          cur_ = best_ev;
           changed = true;
-          ++search.stats.iterations;
+          ++search_.stats.iterations;
         }
       }
       if (prune()) changed = true;
       if (!changed) break;
     }
-    // The paper's objective E_approx + w_anchor |A| (eq. 3): add an anchor
-    // (orbit) near the worst vertex while one lowers the squared deviation
-    // sum by more than w_anchor per anchor it adds. With the default
-    // w_anchor = 10 (diagonal units) an anchor outweighs any E_approx, so this
-    // adds none; a small w_anchor buys a closer membrane with more anchors.
-    if (!cur.full) cur = search.full(sel);
+  }
+
+  // The paper's objective E_approx + w_anchor |A| (eq. 3): add an anchor
+  // (orbit) near the worst vertex while one lowers the squared deviation
+  // sum by more than w_anchor per anchor it adds. With the default
+  // w_anchor = 10 (diagonal units) an anchor outweighs any E_approx, so this
+  // adds none; a small w_anchor buys a closer membrane with more anchors.
+  void buy_anchors() {
+    if (!cur_.full) cur_ = search_.full(sel_);
     // No anchor can lower the sum by more than the sum itself: skip the
     // search when w_anchor exceeds it (always, at the default).
-    while (cur.feasible() && cur.full && opt.w_anchor < cur.energy && !search.out_of_budget()) {
+    while (cur_.feasible() && cur_.full && opt_.w_anchor < cur_.energy && !search_.out_of_budget()) {
       double best_gain = 0;
       int best_c = -1;
       Search::Eval best_ev;
-      for (const int c : nearest(cur.worst, opt.greedy_trials, -1)) {
-        if (search.out_of_budget()) break;
+      for (const int c : nearest(cur_.worst, opt_.greedy_trials, -1)) {
+        if (search_.out_of_budget()) break;
         int added = 0;
-        for (const int o : rp.orbit_of(c)) added += !sel[o];
+        for (const int o : rp_.orbit_of(c)) added += !sel_[o];
         set_orbit(c, 1);
-        Search::Eval ev = search.full_repaired(sel);
+        Search::Eval ev = search_.full_repaired(sel_);
         set_orbit(c, 0);
-        const double gain = cur.energy - ev.energy - opt.w_anchor * added;
+        const double gain = cur_.energy - ev.energy - opt_.w_anchor * added;
         if (ev.feasible() && gain > best_gain) {
           best_gain = gain;
           best_c = c;
@@ -478,13 +500,34 @@ MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt)
       }
       if (best_c < 0) break;
       add(best_c);
-      cur = std::move(best_ev);
-      ++search.stats.iterations;
+      cur_ = std::move(best_ev);
+      ++search_.stats.iterations;
     }
   }
 
-  // Final positions of the chosen set (cur matches sel).
-  return finish(sel, cur);
-}
+  MembraneResult finish(const std::vector<char>& chosen, const Search::Eval& ev) const {
+    MembraneResult res = make_result(rp_, chosen, ev.xC, opt_);
+    res.stats = search_.stats;
+    res.stats.setup_time_s = rp_.setup_time_s;
+    res.stats.time_s = seconds_since(t0_);
+    return res;
+  }
+
+  const ReducedProblem& rp_;
+  const MembraneOptions& opt_;
+  Clock::time_point t0_;
+  int nc_ = 0;
+  Search search_;
+  std::vector<char> sel_;         ///< per candidate: selected as an anchor
+  std::vector<int> order_;        ///< selected candidates in order of addition
+  std::vector<int> comp_count_;   ///< selected anchors per component
+  std::vector<char> required_;    ///< per candidate: may not be removed
+  std::vector<int> cand_index_;   ///< per vertex: its candidate index, or -1
+  Search::Eval cur_;              ///< the evaluation of sel_
+};
+
+}  // namespace
+
+MembraneResult select_fast(const ReducedProblem& rp, const MembraneOptions& opt) { return Greedy(rp, opt).run(); }
 
 }  // namespace velum::detail
