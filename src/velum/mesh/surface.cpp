@@ -194,272 +194,307 @@ struct Half {
   bool forward;  // the face goes lo -> hi
 };
 
-}  // namespace
+struct EdgeGroup {
+  size_t begin, end;
+};
 
-Surface make_surface(const PolygonMesh& raw, const std::string& source, const CleanOptions& options) {
-  const std::string where = "make_surface: " + source + ": ";
-  const Eigen::MatrixX3d& V = raw.V;
-  const int nv = static_cast<int>(V.rows());
-  const int np = static_cast<int>(raw.faces.size());
+// The cleaning of make_surface, one method per step, in order; each step
+// reads what the earlier ones left and throws on what it cannot repair.
+struct Cleaning {
+  const PolygonMesh& raw;
+  const CleanOptions& options;
+  const std::string where;
+  const Eigen::MatrixX3d& V;
+  const int nv, np;
   Surface s;
-  s.source = source;
-  CleanReport& rep = s.report;
-  rep.input_vertices = nv;
-  rep.input_faces = np;
-
-  // 1. cheap checks
-  if (nv == 0 || np == 0)
-    throw InvalidInputError(where + "empty mesh (" + plural(nv, "vertex", "vertices") + ", " + plural(np, "face", "faces") + ")");
-  for (int v = 0; v < nv; ++v)
-    for (int c = 0; c < 3; ++c)
-      if (!std::isfinite(V(v, c)))
-        throw InvalidInputError(where + "vertex " + std::to_string(v) + " has a coordinate that is not finite (NaN or infinite)");
-  std::vector<char> used(nv, 0);
-  for (int f = 0; f < np; ++f) {
-    const auto& poly = raw.faces[f];
-    if (poly.size() < 3)
-      throw InvalidInputError(where + "face " + std::to_string(f) + " has " + std::to_string(poly.size()) +
-                              " vertices (at least 3 are needed)");
-    for (int i : poly) {
-      if (i < 0 || i >= nv)
-        throw InvalidInputError(where + "face " + std::to_string(f) + " has vertex index " + std::to_string(i) +
-                                " out of range [0, " + std::to_string(nv) + ")");
-      used[i] = 1;
-    }
-  }
-  Eigen::MatrixX3d Vu(std::count(used.begin(), used.end(), 1), 3);
-  for (int v = 0, k = 0; v < nv; ++v)
-    if (used[v]) Vu.row(k++) = V.row(v);
-  const double diag = bbox_diagonal(Vu);
-
-  // 2. weld
-  const double tol = options.weld_tolerance * diag;
-  const std::vector<int> weld_rep = weld(V, used, tol, rep.merged_vertices);
-  if (rep.merged_vertices > 0) {
-    // Groups of many copies at one point are worth naming (a collapsed row of
-    // vertices, as at the poles of sinclastic_pinched.ply).
-    std::unordered_map<int, int> group_size;
-    for (int v = 0; v < nv; ++v)
-      if (used[v]) ++group_size[weld_rep[v]];
-    int pinched = 0, largest = -1;
-    for (const auto& [r, n] : group_size)
-      if (n >= kPinched) {
-        ++pinched;
-        if (largest < 0 || n > group_size[largest] || (n == group_size[largest] && r < largest)) largest = r;
-      }
-    std::string detail;
-    if (pinched > 0)
-      detail = "; " + plural(pinched, "point", "points") + " had " + std::to_string(kPinched) +
-               " or more copies each, the largest " + std::to_string(group_size[largest]) + " copies at " +
-               fmt_point(V, largest) + ", a collapsed row of vertices that leaves a high-valence vertex";
-    rep.warnings.push_back("welded " + plural(rep.merged_vertices, "vertex", "vertices") +
-                           " into coincident ones (closer than " + fmt_num(options.weld_tolerance) +
-                           " of the bbox diagonal" + (raw.format == "stl" ? "; STL stores each triangle separately" : "") +
-                           ")" + detail + ".");
-  }
-
-  // 3. triangulate
+  CleanReport& rep;
+  std::vector<char> used;               // per input vertex: some face uses it
+  double diag = 0;                      // bbox diagonal of the used vertices
+  std::vector<int> weld_rep;            // per input vertex: the vertex it is welded to
   std::vector<std::array<int, 3>> tris;
-  std::vector<int> tri_src;  // input polygon of each triangle
-  tris.reserve(np * 2);
-  int polygons = 0, ear_clipped = 0, collapsed_polygons = 0;
-  std::vector<int> poly;
-  for (int f = 0; f < np; ++f) {
-    poly.clear();
-    for (int i : raw.faces[f]) {
-      const int r = weld_rep[i];
-      if (poly.empty() || poly.back() != r) poly.push_back(r);
-    }
-    while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
-    if (raw.faces[f].size() > 3) ++polygons;
-    if (poly.size() < 3) {
-      ++collapsed_polygons;
-      continue;
-    }
-    if (triangulate(V, poly, tris)) ++ear_clipped;
-    tri_src.resize(tris.size(), f);
-  }
-  if (polygons > 0)
-    rep.warnings.push_back("triangulated " + plural(polygons, "polygon", "polygons") + " with more than 3 vertices" +
-                           (ear_clipped > 0 ? " (" + std::to_string(ear_clipped) + " non-convex by ear clipping, the rest as fans)"
-                                            : " (all convex, as fans)") +
-                           ".");
+  std::vector<int> tri_src;             // input polygon of each triangle
+  int collapsed_polygons = 0, repeated = 0, zero_area = 0;
+  int nt = 0;                           // triangles left after 4b
+  std::vector<Half> halves;             // sorted by edge, then face
+  std::vector<EdgeGroup> groups;        // the halves of each edge
+  std::vector<int> face_comp;           // per triangle: its component
+  int ncomp = 0;
+  std::vector<char> keep_face;
 
-  // 4. degenerate and duplicate triangles
-  int repeated = collapsed_polygons, zero_area = 0;
-  {
-    const double min_area = options.degenerate_area * diag * diag;
-    std::vector<std::array<int, 3>> keep;
-    std::vector<int> keep_src;
-    keep.reserve(tris.size());
-    for (size_t t = 0; t < tris.size(); ++t) {
-      const auto& T = tris[t];
-      if (T[0] == T[1] || T[1] == T[2] || T[2] == T[0]) {
-        ++repeated;
+  Cleaning(const PolygonMesh& raw, const std::string& source, const CleanOptions& options)
+      : raw(raw),
+        options(options),
+        where("make_surface: " + source + ": "),
+        V(raw.V),
+        nv(static_cast<int>(raw.V.rows())),
+        np(static_cast<int>(raw.faces.size())),
+        rep(s.report) {
+    s.source = source;
+    rep.input_vertices = nv;
+    rep.input_faces = np;
+  }
+
+  // 1. cheap checks: not empty, finite coordinates, faces of 3+ valid indices; the used vertices and their diagonal
+  void check_input() {
+    if (nv == 0 || np == 0)
+      throw InvalidInputError(where + "empty mesh (" + plural(nv, "vertex", "vertices") + ", " + plural(np, "face", "faces") + ")");
+    for (int v = 0; v < nv; ++v)
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(V(v, c)))
+          throw InvalidInputError(where + "vertex " + std::to_string(v) + " has a coordinate that is not finite (NaN or infinite)");
+    used.assign(nv, 0);
+    for (int f = 0; f < np; ++f) {
+      const auto& poly = raw.faces[f];
+      if (poly.size() < 3)
+        throw InvalidInputError(where + "face " + std::to_string(f) + " has " + std::to_string(poly.size()) +
+                                " vertices (at least 3 are needed)");
+      for (int i : poly) {
+        if (i < 0 || i >= nv)
+          throw InvalidInputError(where + "face " + std::to_string(f) + " has vertex index " + std::to_string(i) +
+                                  " out of range [0, " + std::to_string(nv) + ")");
+        used[i] = 1;
+      }
+    }
+    Eigen::MatrixX3d Vu(std::count(used.begin(), used.end(), 1), 3);
+    for (int v = 0, k = 0; v < nv; ++v)
+      if (used[v]) Vu.row(k++) = V.row(v);
+    diag = bbox_diagonal(Vu);
+  }
+
+  // 2. weld coincident vertices
+  void weld_vertices() {
+    const double tol = options.weld_tolerance * diag;
+    weld_rep = weld(V, used, tol, rep.merged_vertices);
+    if (rep.merged_vertices > 0) {
+      // Groups of many copies at one point are worth naming (a collapsed row of
+      // vertices, as at the poles of sinclastic_pinched.ply).
+      std::unordered_map<int, int> group_size;
+      for (int v = 0; v < nv; ++v)
+        if (used[v]) ++group_size[weld_rep[v]];
+      int pinched = 0, largest = -1;
+      for (const auto& [r, n] : group_size)
+        if (n >= kPinched) {
+          ++pinched;
+          if (largest < 0 || n > group_size[largest] || (n == group_size[largest] && r < largest)) largest = r;
+        }
+      std::string detail;
+      if (pinched > 0)
+        detail = "; " + plural(pinched, "point", "points") + " had " + std::to_string(kPinched) +
+                 " or more copies each, the largest " + std::to_string(group_size[largest]) + " copies at " +
+                 fmt_point(V, largest) + ", a collapsed row of vertices that leaves a high-valence vertex";
+      rep.warnings.push_back("welded " + plural(rep.merged_vertices, "vertex", "vertices") +
+                             " into coincident ones (closer than " + fmt_num(options.weld_tolerance) +
+                             " of the bbox diagonal" + (raw.format == "stl" ? "; STL stores each triangle separately" : "") +
+                             ")" + detail + ".");
+    }
+  }
+
+  // 3. triangulate the polygons (fans, or ear clipping when not convex)
+  void triangulate_faces() {
+    tris.reserve(np * 2);
+    int polygons = 0, ear_clipped = 0;
+    std::vector<int> poly;
+    for (int f = 0; f < np; ++f) {
+      poly.clear();
+      for (int i : raw.faces[f]) {
+        const int r = weld_rep[i];
+        if (poly.empty() || poly.back() != r) poly.push_back(r);
+      }
+      while (poly.size() > 1 && poly.front() == poly.back()) poly.pop_back();
+      if (raw.faces[f].size() > 3) ++polygons;
+      if (poly.size() < 3) {
+        ++collapsed_polygons;
         continue;
       }
-      const Vec3 a = V.row(T[0]).transpose(), b = V.row(T[1]).transpose(), c = V.row(T[2]).transpose();
-      if (!(0.5 * (b - a).cross(c - a).norm() > min_area)) {
-        ++zero_area;
-        continue;
-      }
-      keep.push_back(T);
-      keep_src.push_back(tri_src[t]);
+      if (triangulate(V, poly, tris)) ++ear_clipped;
+      tri_src.resize(tris.size(), f);
     }
-    tris.swap(keep);
-    tri_src.swap(keep_src);
+    if (polygons > 0)
+      rep.warnings.push_back("triangulated " + plural(polygons, "polygon", "polygons") + " with more than 3 vertices" +
+                             (ear_clipped > 0 ? " (" + std::to_string(ear_clipped) + " non-convex by ear clipping, the rest as fans)"
+                                              : " (all convex, as fans)") +
+                             ".");
   }
-  rep.degenerate_faces = repeated + zero_area;
-  if (rep.degenerate_faces > 0) {
-    std::string why;
-    if (repeated > 0) why += std::to_string(repeated) + " with a repeated vertex after welding";
-    if (zero_area > 0) why += std::string(why.empty() ? "" : ", ") + std::to_string(zero_area) + " of zero or near-zero area";
-    rep.warnings.push_back("removed " + plural(rep.degenerate_faces, "degenerate face", "degenerate faces") + " (" + why + ").");
-  }
-  {
-    std::vector<std::pair<std::array<int, 3>, int>> keys(tris.size());
-    for (size_t t = 0; t < tris.size(); ++t) {
-      auto k = tris[t];
-      std::sort(k.begin(), k.end());
-      keys[t] = {k, static_cast<int>(t)};
-    }
-    std::sort(keys.begin(), keys.end());
-    std::vector<char> dup(tris.size(), 0);
-    for (size_t i = 1; i < keys.size(); ++i)
-      if (keys[i].first == keys[i - 1].first) {
-        dup[keys[i].second] = 1;
-        ++rep.duplicate_faces;
-      }
-    if (rep.duplicate_faces > 0) {
+
+  // 4a. triangles with a repeated vertex or of (near) zero area
+  void remove_degenerate() {
+    repeated = collapsed_polygons;
+    {
+      const double min_area = options.degenerate_area * diag * diag;
       std::vector<std::array<int, 3>> keep;
       std::vector<int> keep_src;
-      for (size_t t = 0; t < tris.size(); ++t)
-        if (!dup[t]) {
-          keep.push_back(tris[t]);
-          keep_src.push_back(tri_src[t]);
+      keep.reserve(tris.size());
+      for (size_t t = 0; t < tris.size(); ++t) {
+        const auto& T = tris[t];
+        if (T[0] == T[1] || T[1] == T[2] || T[2] == T[0]) {
+          ++repeated;
+          continue;
         }
+        const Vec3 a = V.row(T[0]).transpose(), b = V.row(T[1]).transpose(), c = V.row(T[2]).transpose();
+        if (!(0.5 * (b - a).cross(c - a).norm() > min_area)) {
+          ++zero_area;
+          continue;
+        }
+        keep.push_back(T);
+        keep_src.push_back(tri_src[t]);
+      }
       tris.swap(keep);
       tri_src.swap(keep_src);
-      rep.warnings.push_back("removed " + plural(rep.duplicate_faces, "duplicate face", "duplicate faces") +
-                             " (same vertices as an earlier face).");
+    }
+    rep.degenerate_faces = repeated + zero_area;
+    if (rep.degenerate_faces > 0) {
+      std::string why;
+      if (repeated > 0) why += std::to_string(repeated) + " with a repeated vertex after welding";
+      if (zero_area > 0) why += std::string(why.empty() ? "" : ", ") + std::to_string(zero_area) + " of zero or near-zero area";
+      rep.warnings.push_back("removed " + plural(rep.degenerate_faces, "degenerate face", "degenerate faces") + " (" + why + ").");
     }
   }
-  const int nt = static_cast<int>(tris.size());
-  if (nt == 0)
-    throw InvalidInputError(where + "nothing left after cleaning: all " + plural(np, "face is", "faces are") +
-                            " degenerate or duplicates (" + std::to_string(repeated) + " with repeated vertices, " +
-                            std::to_string(zero_area) + " of zero area)");
 
-  // 5a. non-manifold edges
-  std::vector<Half> halves;
-  halves.reserve(3 * static_cast<size_t>(nt));
-  for (int t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int a = tris[t][k], b = tris[t][(k + 1) % 3];
-      halves.push_back({std::min(a, b), std::max(a, b), t, a < b});
-    }
-  std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
-    if (x.lo != y.lo) return x.lo < y.lo;
-    if (x.hi != y.hi) return x.hi < y.hi;
-    return x.face < y.face;
-  });
-  struct EdgeGroup {
-    size_t begin, end;
-  };
-  std::vector<EdgeGroup> groups;
-  {
-    int bad = 0;
-    std::string list;
-    for (size_t i = 0; i < halves.size();) {
-      size_t j = i;
-      while (j < halves.size() && halves[j].lo == halves[i].lo && halves[j].hi == halves[i].hi) ++j;
-      groups.push_back({i, j});
-      if (j - i > 2) {
-        if (bad < kShow) {
-          std::string faces;
-          for (size_t h = i; h < j && h < i + 4; ++h) faces += (h > i ? ", " : "") + std::to_string(tri_src[halves[h].face]);
-          if (j - i > 4) faces += ", ...";
-          list += std::string(bad ? "; " : "") + "edge (" + std::to_string(halves[i].lo) + ", " + std::to_string(halves[i].hi) +
-                  ") from " + fmt_point(V, halves[i].lo) + " to " + fmt_point(V, halves[i].hi) + " has " +
-                  std::to_string(j - i) + " faces (input faces " + faces + ")";
-        }
-        ++bad;
+  // 4b. duplicate triangles; nothing left is an error
+  void remove_duplicates() {
+    {
+      std::vector<std::pair<std::array<int, 3>, int>> keys(tris.size());
+      for (size_t t = 0; t < tris.size(); ++t) {
+        auto k = tris[t];
+        std::sort(k.begin(), k.end());
+        keys[t] = {k, static_cast<int>(t)};
       }
-      i = j;
-    }
-    if (bad > 0)
-      throw TopologyError(where + plural(bad, "non-manifold edge", "non-manifold edges") +
-                          " (shared by more than 2 faces; vertices numbered from 0 in file order): " + list +
-                          (bad > kShow ? "; ..." : ""));
-  }
-
-  // 5b. consistent orientation: BFS over faces through the manifold edges.
-  std::vector<std::vector<std::pair<int, bool>>> adj(nt);  // (neighbour, same direction)
-  for (const auto& g : groups)
-    if (g.end - g.begin == 2) {
-      const Half &x = halves[g.begin], &y = halves[g.begin + 1];
-      const bool same = x.forward == y.forward;
-      adj[x.face].push_back({y.face, same});
-      adj[y.face].push_back({x.face, same});
-    }
-  std::vector<signed char> flip(nt, -1);
-  std::vector<int> face_comp(nt, -1);
-  int ncomp = 0;
-  std::vector<int> queue;
-  for (int seed = 0; seed < nt; ++seed) {
-    if (flip[seed] >= 0) continue;
-    queue.clear();
-    queue.push_back(seed);
-    flip[seed] = 0;
-    face_comp[seed] = ncomp;
-    for (size_t qi = 0; qi < queue.size(); ++qi) {
-      const int f = queue[qi];
-      for (auto [g, same] : adj[f]) {
-        const signed char want = static_cast<signed char>(flip[f] ^ (same ? 1 : 0));
-        if (flip[g] < 0) {
-          flip[g] = want;
-          face_comp[g] = ncomp;
-          queue.push_back(g);
-        } else if (flip[g] != want) {
-          int a = -1, b = -1;
-          for (int k = 0; k < 3 && a < 0; ++k) {
-            const int p = tris[f][k], q = tris[f][(k + 1) % 3];
-            const auto& G = tris[g];
-            const bool has_p = G[0] == p || G[1] == p || G[2] == p, has_q = G[0] == q || G[1] == q || G[2] == q;
-            if (has_p && has_q) {
-              a = std::min(p, q);
-              b = std::max(p, q);
-            }
+      std::sort(keys.begin(), keys.end());
+      std::vector<char> dup(tris.size(), 0);
+      for (size_t i = 1; i < keys.size(); ++i)
+        if (keys[i].first == keys[i - 1].first) {
+          dup[keys[i].second] = 1;
+          ++rep.duplicate_faces;
+        }
+      if (rep.duplicate_faces > 0) {
+        std::vector<std::array<int, 3>> keep;
+        std::vector<int> keep_src;
+        for (size_t t = 0; t < tris.size(); ++t)
+          if (!dup[t]) {
+            keep.push_back(tris[t]);
+            keep_src.push_back(tri_src[t]);
           }
-          throw TopologyError(where + "the surface is not orientable (like a Moebius band): no choice of face "
-                              "orientations is consistent; the contradiction closes at edge (" + std::to_string(a) + ", " +
-                              std::to_string(b) + ") from " + fmt_point(V, a) + " to " + fmt_point(V, b) +
-                              (tri_src[f] == tri_src[g]
-                                   ? " inside input face " + std::to_string(tri_src[f]) + ", a polygon split into triangles"
-                                   : " between input faces " + std::to_string(tri_src[f]) + " and " + std::to_string(tri_src[g])) +
-                              "; vertices and faces are numbered from 0 in file order");
-        }
+        tris.swap(keep);
+        tri_src.swap(keep_src);
+        rep.warnings.push_back("removed " + plural(rep.duplicate_faces, "duplicate face", "duplicate faces") +
+                               " (same vertices as an earlier face).");
       }
     }
-    // Keep the orientation of the majority of the component's faces.
-    long long flipped = 0;
-    for (int f : queue) flipped += flip[f];
-    if (2 * flipped > static_cast<long long>(queue.size()))
-      for (int f : queue) flip[f] = static_cast<signed char>(1 - flip[f]);
-    ++ncomp;
+    nt = static_cast<int>(tris.size());
+    if (nt == 0)
+      throw InvalidInputError(where + "nothing left after cleaning: all " + plural(np, "face is", "faces are") +
+                              " degenerate or duplicates (" + std::to_string(repeated) + " with repeated vertices, " +
+                              std::to_string(zero_area) + " of zero area)");
   }
-  for (int t = 0; t < nt; ++t)
-    if (flip[t] == 1) {
-      std::swap(tris[t][1], tris[t][2]);
-      ++rep.flipped_faces;
+
+  // 5a. non-manifold edges (the edge groups, kept for 5b and 5c)
+  void check_edges() {
+    halves.reserve(3 * static_cast<size_t>(nt));
+    for (int t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const int a = tris[t][k], b = tris[t][(k + 1) % 3];
+        halves.push_back({std::min(a, b), std::max(a, b), t, a < b});
+      }
+    std::sort(halves.begin(), halves.end(), [](const Half& x, const Half& y) {
+      if (x.lo != y.lo) return x.lo < y.lo;
+      if (x.hi != y.hi) return x.hi < y.hi;
+      return x.face < y.face;
+    });
+    {
+      int bad = 0;
+      std::string list;
+      for (size_t i = 0; i < halves.size();) {
+        size_t j = i;
+        while (j < halves.size() && halves[j].lo == halves[i].lo && halves[j].hi == halves[i].hi) ++j;
+        groups.push_back({i, j});
+        if (j - i > 2) {
+          if (bad < kShow) {
+            std::string faces;
+            for (size_t h = i; h < j && h < i + 4; ++h) faces += (h > i ? ", " : "") + std::to_string(tri_src[halves[h].face]);
+            if (j - i > 4) faces += ", ...";
+            list += std::string(bad ? "; " : "") + "edge (" + std::to_string(halves[i].lo) + ", " + std::to_string(halves[i].hi) +
+                    ") from " + fmt_point(V, halves[i].lo) + " to " + fmt_point(V, halves[i].hi) + " has " +
+                    std::to_string(j - i) + " faces (input faces " + faces + ")";
+          }
+          ++bad;
+        }
+        i = j;
+      }
+      if (bad > 0)
+        throw TopologyError(where + plural(bad, "non-manifold edge", "non-manifold edges") +
+                            " (shared by more than 2 faces; vertices numbered from 0 in file order): " + list +
+                            (bad > kShow ? "; ..." : ""));
     }
-  if (rep.flipped_faces > 0)
-    rep.warnings.push_back("flipped " + plural(rep.flipped_faces, "face", "faces") +
-                           " to make the orientation consistent with their neighbours.");
+  }
+
+  // 5b. consistent orientation and the components
+  void orient() {
+    std::vector<std::vector<std::pair<int, bool>>> adj(nt);  // (neighbour, same direction)
+    for (const auto& g : groups)
+      if (g.end - g.begin == 2) {
+        const Half &x = halves[g.begin], &y = halves[g.begin + 1];
+        const bool same = x.forward == y.forward;
+        adj[x.face].push_back({y.face, same});
+        adj[y.face].push_back({x.face, same});
+      }
+    std::vector<signed char> flip(nt, -1);
+    face_comp.assign(nt, -1);
+    std::vector<int> queue;
+    for (int seed = 0; seed < nt; ++seed) {
+      if (flip[seed] >= 0) continue;
+      queue.clear();
+      queue.push_back(seed);
+      flip[seed] = 0;
+      face_comp[seed] = ncomp;
+      for (size_t qi = 0; qi < queue.size(); ++qi) {
+        const int f = queue[qi];
+        for (auto [g, same] : adj[f]) {
+          const signed char want = static_cast<signed char>(flip[f] ^ (same ? 1 : 0));
+          if (flip[g] < 0) {
+            flip[g] = want;
+            face_comp[g] = ncomp;
+            queue.push_back(g);
+          } else if (flip[g] != want) {
+            int a = -1, b = -1;
+            for (int k = 0; k < 3 && a < 0; ++k) {
+              const int p = tris[f][k], q = tris[f][(k + 1) % 3];
+              const auto& G = tris[g];
+              const bool has_p = G[0] == p || G[1] == p || G[2] == p, has_q = G[0] == q || G[1] == q || G[2] == q;
+              if (has_p && has_q) {
+                a = std::min(p, q);
+                b = std::max(p, q);
+              }
+            }
+            throw TopologyError(where + "the surface is not orientable (like a Moebius band): no choice of face "
+                                "orientations is consistent; the contradiction closes at edge (" + std::to_string(a) + ", " +
+                                std::to_string(b) + ") from " + fmt_point(V, a) + " to " + fmt_point(V, b) +
+                                (tri_src[f] == tri_src[g]
+                                     ? " inside input face " + std::to_string(tri_src[f]) + ", a polygon split into triangles"
+                                     : " between input faces " + std::to_string(tri_src[f]) + " and " + std::to_string(tri_src[g])) +
+                                "; vertices and faces are numbered from 0 in file order");
+          }
+        }
+      }
+      // Keep the orientation of the majority of the component's faces.
+      long long flipped = 0;
+      for (int f : queue) flipped += flip[f];
+      if (2 * flipped > static_cast<long long>(queue.size()))
+        for (int f : queue) flip[f] = static_cast<signed char>(1 - flip[f]);
+      ++ncomp;
+    }
+    for (int t = 0; t < nt; ++t)
+      if (flip[t] == 1) {
+        std::swap(tris[t][1], tris[t][2]);
+        ++rep.flipped_faces;
+      }
+    if (rep.flipped_faces > 0)
+      rep.warnings.push_back("flipped " + plural(rep.flipped_faces, "face", "faces") +
+                             " to make the orientation consistent with their neighbours.");
+  }
 
   // 5c. non-manifold vertices: the corners at a vertex must form one fan
   // (corners of two faces sharing an edge at that vertex are joined).
-  {
+  void check_vertices() {
     std::vector<int> parent(3 * static_cast<size_t>(nt));
     std::iota(parent.begin(), parent.end(), 0);
     auto corner = [&](int t, int v) {
@@ -509,60 +544,83 @@ Surface make_surface(const PolygonMesh& raw, const std::string& source, const Cl
   }
 
   // 6. components, optionally only the largest
-  rep.components = ncomp;
-  std::vector<char> keep_face(nt, 1);
-  if (ncomp > 1) {
-    std::vector<int> size(ncomp, 0);
-    for (int t = 0; t < nt; ++t) ++size[face_comp[t]];
-    const int largest = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
-    if (options.largest_component) {
-      for (int t = 0; t < nt; ++t) keep_face[t] = face_comp[t] == largest;
-      rep.warnings.push_back("kept only the largest of " + std::to_string(ncomp) + " connected components (" +
-                             plural(size[largest], "face", "faces") + " of " + std::to_string(nt) + ").");
-    } else {
-      rep.warnings.push_back("the surface has " + std::to_string(ncomp) + " connected components (the largest has " +
-                             plural(size[largest], "face", "faces") + " of " + std::to_string(nt) +
-                             "); all are kept (use the largest-component option to keep only the largest).");
+  void keep_components() {
+    rep.components = ncomp;
+    keep_face.assign(nt, 1);
+    if (ncomp > 1) {
+      std::vector<int> size(ncomp, 0);
+      for (int t = 0; t < nt; ++t) ++size[face_comp[t]];
+      const int largest = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+      if (options.largest_component) {
+        for (int t = 0; t < nt; ++t) keep_face[t] = face_comp[t] == largest;
+        rep.warnings.push_back("kept only the largest of " + std::to_string(ncomp) + " connected components (" +
+                               plural(size[largest], "face", "faces") + " of " + std::to_string(nt) + ").");
+      } else {
+        rep.warnings.push_back("the surface has " + std::to_string(ncomp) + " connected components (the largest has " +
+                               plural(size[largest], "face", "faces") + " of " + std::to_string(nt) +
+                               "); all are kept (use the largest-component option to keep only the largest).");
+      }
     }
   }
 
-  // Compact vertices and faces.
-  std::vector<int> new_index(nv, -1);
-  int nv_out = 0, nf_out = 0;
-  for (int t = 0; t < nt; ++t) {
-    if (!keep_face[t]) continue;
-    ++nf_out;
-    for (int v : tris[t])
-      if (new_index[v] < 0) new_index[v] = nv_out++;
+  // vertices and faces compacted, in input order
+  void compact() {
+    std::vector<int> new_index(nv, -1);
+    int nv_out = 0, nf_out = 0;
+    for (int t = 0; t < nt; ++t) {
+      if (!keep_face[t]) continue;
+      ++nf_out;
+      for (int v : tris[t])
+        if (new_index[v] < 0) new_index[v] = nv_out++;
+    }
+    // Keep the input order of the vertices.
+    nv_out = 0;
+    for (int v = 0; v < nv; ++v)
+      if (new_index[v] >= 0) new_index[v] = nv_out++;
+    s.mesh.V.resize(nv_out, 3);
+    for (int v = 0; v < nv; ++v)
+      if (new_index[v] >= 0) s.mesh.V.row(new_index[v]) = V.row(v);
+    s.mesh.F.resize(nf_out, 3);
+    for (int t = 0, r = 0; t < nt; ++t) {
+      if (!keep_face[t]) continue;
+      for (int k = 0; k < 3; ++k) s.mesh.F(r, k) = new_index[tris[t][k]];
+      ++r;
+    }
+    const int unref_input = nv - static_cast<int>(std::count(used.begin(), used.end(), 1));
+    rep.unreferenced_vertices = nv - rep.merged_vertices - nv_out;
+    if (unref_input > 0)
+      rep.warnings.push_back("dropped " + plural(unref_input, "vertex", "vertices") + " that no face uses.");
+    const int orphaned = rep.unreferenced_vertices - unref_input;
+    if (orphaned > 0 && !options.largest_component)
+      rep.warnings.push_back("dropped " + plural(orphaned, "vertex", "vertices") + " left without faces by the cleaning.");
   }
-  // Keep the input order of the vertices.
-  nv_out = 0;
-  for (int v = 0; v < nv; ++v)
-    if (new_index[v] >= 0) new_index[v] = nv_out++;
-  s.mesh.V.resize(nv_out, 3);
-  for (int v = 0; v < nv; ++v)
-    if (new_index[v] >= 0) s.mesh.V.row(new_index[v]) = V.row(v);
-  s.mesh.F.resize(nf_out, 3);
-  for (int t = 0, r = 0; t < nt; ++t) {
-    if (!keep_face[t]) continue;
-    for (int k = 0; k < 3; ++k) s.mesh.F(r, k) = new_index[tris[t][k]];
-    ++r;
-  }
-  const int unref_input = nv - static_cast<int>(std::count(used.begin(), used.end(), 1));
-  rep.unreferenced_vertices = nv - rep.merged_vertices - nv_out;
-  if (unref_input > 0)
-    rep.warnings.push_back("dropped " + plural(unref_input, "vertex", "vertices") + " that no face uses.");
-  const int orphaned = rep.unreferenced_vertices - unref_input;
-  if (orphaned > 0 && !options.largest_component)
-    rep.warnings.push_back("dropped " + plural(orphaned, "vertex", "vertices") + " left without faces by the cleaning.");
 
   // 7. connectivity (cannot fail after the checks above)
-  try {
-    s.topology = build_topology(s.mesh);
-  } catch (const TopologyError& e) {
-    throw TopologyError(where + e.what());
+  void connect() {
+    try {
+      s.topology = build_topology(s.mesh);
+    } catch (const TopologyError& e) {
+      throw TopologyError(where + e.what());
+    }
   }
-  return s;
+};
+
+}  // namespace
+
+Surface make_surface(const PolygonMesh& raw, const std::string& source, const CleanOptions& options) {
+  Cleaning c(raw, source, options);
+  c.check_input();
+  c.weld_vertices();
+  c.triangulate_faces();
+  c.remove_degenerate();
+  c.remove_duplicates();
+  c.check_edges();
+  c.orient();
+  c.check_vertices();
+  c.keep_components();
+  c.compact();
+  c.connect();
+  return std::move(c.s);
 }
 
 Surface make_surface(const TriMesh& mesh, const std::string& source, const CleanOptions& options) {
