@@ -375,8 +375,18 @@ private:
   bool swap_;
 };
 
-PolygonMesh read_ply(const std::string& text, const Reader& r) {
-  // Header, line by line.
+enum class PlyFormat { ascii, le, be };
+
+struct PlyHeader {
+  PlyFormat format = PlyFormat::ascii;
+  std::vector<PlyElement> elements;
+  size_t data = 0;   ///< offset of the first byte after the header
+  int lines = 0;     ///< lines of the header
+};
+
+// The header, line by line.
+PlyHeader read_ply_header(const std::string& text, const Reader& r) {
+  PlyHeader h;
   size_t pos = 0;
   int line_no = 0;
   auto next_line = [&]() -> std::optional<std::string_view> {
@@ -391,9 +401,8 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
   };
   auto first = next_line();
   if (!first || *first != "ply") r.fail(1, "expected 'ply' as the first line");
-  enum class Format { ascii, le, be } format = Format::ascii;
   bool have_format = false, have_end = false;
-  std::vector<PlyElement> elements;
+  std::vector<PlyElement>& elements = h.elements;
   while (auto l = next_line()) {
     Lexer lex(*l, false, 0, line_no);
     const std::string_view key = lex.next();
@@ -404,9 +413,9 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
     }
     if (key == "format") {
       const std::string_view f = lex.next();
-      if (f == "ascii") format = Format::ascii;
-      else if (f == "binary_little_endian") format = Format::le;
-      else if (f == "binary_big_endian") format = Format::be;
+      if (f == "ascii") h.format = PlyFormat::ascii;
+      else if (f == "binary_little_endian") h.format = PlyFormat::le;
+      else if (f == "binary_big_endian") h.format = PlyFormat::be;
       else r.fail(line_no, "unknown PLY format " + quote(f));
       have_format = true;
     } else if (key == "element") {
@@ -441,32 +450,44 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
   }
   if (!have_end) r.fail("header has no 'end_header' line (truncated file?)");
   if (!have_format) r.fail("header has no 'format' line");
+  h.data = pos;
+  h.lines = line_no;
+  return h;
+}
 
-  // Which element / property holds what.
+// Which element and property holds what.
+struct PlyLayout {
   int vertex_el = -1, face_el = -1;
+  std::array<int, 3> xyz{-1, -1, -1};  ///< the x, y, z properties of the vertex element
+  int index_prop = -1;                 ///< the vertex index list of the face element
+  int nv = 0;
+};
+
+PlyLayout locate_ply_properties(const PlyHeader& h, const std::string& text, const Reader& r) {
+  const std::vector<PlyElement>& elements = h.elements;
+  PlyLayout L;
   for (int i = 0; i < static_cast<int>(elements.size()); ++i) {
-    if (elements[i].name == "vertex" && vertex_el < 0) vertex_el = i;
-    if (elements[i].name == "face" && face_el < 0) face_el = i;
+    if (elements[i].name == "vertex" && L.vertex_el < 0) L.vertex_el = i;
+    if (elements[i].name == "face" && L.face_el < 0) L.face_el = i;
   }
-  if (vertex_el < 0) r.fail("has no 'vertex' element");
-  if (face_el < 0) r.fail("has no 'face' element (a point cloud is not a surface)");
-  std::array<int, 3> xyz{-1, -1, -1};
-  for (int p = 0; p < static_cast<int>(elements[vertex_el].props.size()); ++p) {
-    const auto& pr = elements[vertex_el].props[p];
+  if (L.vertex_el < 0) r.fail("has no 'vertex' element");
+  if (L.face_el < 0) r.fail("has no 'face' element (a point cloud is not a surface)");
+  for (int p = 0; p < static_cast<int>(elements[L.vertex_el].props.size()); ++p) {
+    const auto& pr = elements[L.vertex_el].props[p];
     for (int c = 0; c < 3; ++c)
-      if (!pr.is_list && pr.name == std::string(1, char('x' + c))) xyz[c] = p;
+      if (!pr.is_list && pr.name == std::string(1, char('x' + c))) L.xyz[c] = p;
   }
   for (int c = 0; c < 3; ++c)
-    if (xyz[c] < 0) r.fail("vertex element has no '" + std::string(1, char('x' + c)) + "' property");
-  int index_prop = -1;
-  for (int p = 0; p < static_cast<int>(elements[face_el].props.size()); ++p) {
-    const auto& pr = elements[face_el].props[p];
-    if (pr.is_list && (pr.name == "vertex_indices" || pr.name == "vertex_index")) index_prop = p;
+    if (L.xyz[c] < 0) r.fail("vertex element has no '" + std::string(1, char('x' + c)) + "' property");
+  for (int p = 0; p < static_cast<int>(elements[L.face_el].props.size()); ++p) {
+    const auto& pr = elements[L.face_el].props[p];
+    if (pr.is_list && (pr.name == "vertex_indices" || pr.name == "vertex_index")) L.index_prop = p;
   }
-  if (index_prop < 0) r.fail("face element has no 'vertex_indices' (or 'vertex_index') list property");
-  if (elements[vertex_el].count > std::numeric_limits<int>::max() || elements[face_el].count > std::numeric_limits<int>::max())
+  if (L.index_prop < 0) r.fail("face element has no 'vertex_indices' (or 'vertex_index') list property");
+  const PlyElement &ve = elements[L.vertex_el], &fe = elements[L.face_el];
+  if (ve.count > std::numeric_limits<int>::max() || fe.count > std::numeric_limits<int>::max())
     r.fail("element counts are too large");
-  const int nv = static_cast<int>(elements[vertex_el].count);
+  L.nv = static_cast<int>(ve.count);
   // Every record takes at least its smallest encoding (ascii: one digit and a
   // separator per value; binary: the value sizes, a list at least its length),
   // and at least one byte: a lying header can neither allocate nor loop far
@@ -475,115 +496,107 @@ PolygonMesh read_ply(const std::string& text, const Reader& r) {
   for (const PlyElement& e : elements) {
     double rec = 0;
     for (const PlyProperty& pr : e.props)
-      rec += format == Format::ascii ? 2.0 : static_cast<double>(ply_size(pr.is_list ? pr.count_type : pr.type));
+      rec += h.format == PlyFormat::ascii ? 2.0 : static_cast<double>(ply_size(pr.is_list ? pr.count_type : pr.type));
     need += static_cast<double>(e.count) * std::max(rec, 1.0);
   }
-  if (need > static_cast<double>(text.size() - std::min(pos, text.size())) + 1.0)
-    r.fail("element counts in the header (" + std::to_string(elements[vertex_el].count) + " vertices, " +
-           std::to_string(elements[face_el].count) + " faces) need at least " + std::to_string(static_cast<long long>(need)) +
-           " bytes, more than the " + std::to_string(text.size() - std::min(pos, text.size())) + " bytes after the header (truncated file?)");
+  const size_t left = text.size() - std::min(h.data, text.size());
+  if (need > static_cast<double>(left) + 1.0)
+    r.fail("element counts in the header (" + std::to_string(ve.count) + " vertices, " + std::to_string(fe.count) +
+           " faces) need at least " + std::to_string(static_cast<long long>(need)) + " bytes, more than the " +
+           std::to_string(left) + " bytes after the header (truncated file?)");
+  return L;
+}
 
+std::string ply_record(const PlyElement& e, long long i) {
+  return "element '" + e.name + "' record " + std::to_string(i) + " of " + std::to_string(e.count);
+}
+
+// The values of an ASCII body: value() reads one, fail() says where (the line).
+struct PlyAsciiValues {
+  Lexer lex;
+  const Reader& r;
+  double value(const PlyElement& e, long long i, const PlyProperty& p, PlyType t) {
+    const std::string_view tok = lex.next();
+    if (tok.empty()) fail("file ends inside " + ply_record(e, i) + " (truncated)");
+    auto x = parse_double(tok);
+    if (!x) fail("bad number " + quote(tok) + " for property '" + p.name + "' of " + ply_record(e, i));
+    if (ply_is_integer(t) && *x != std::floor(*x))
+      fail("non-integer value " + quote(tok) + " for integer property '" + p.name + "' of " + ply_record(e, i));
+    return *x;
+  }
+  [[noreturn]] void fail(const std::string& why) const { r.fail(lex.line(), why); }
+};
+
+// The values of a binary body: fail() says where (the byte).
+struct PlyBinaryValues {
+  BinaryCursor cur;
+  const Reader& r;
+  double value(const PlyElement& e, long long i, const PlyProperty&, PlyType t) {
+    double x = 0;
+    if (!cur.read(t, x))
+      fail("binary data ends inside " + ply_record(e, i) + " (truncated file, byte " + std::to_string(cur.pos()) + ")");
+    return x;
+  }
+  [[noreturn]] void fail(const std::string& why) const { r.fail(why); }
+};
+
+// The records of every element, in order: the vertices' x, y, z and the
+// faces' index lists kept, the rest read and dropped.
+template <class Values>
+PolygonMesh read_ply_records(const PlyHeader& h, const PlyLayout& L, Values& in) {
   std::vector<std::array<double, 3>> pts;
-  pts.reserve(nv);
+  pts.reserve(L.nv);
   std::vector<std::vector<int>> faces;
-  faces.reserve(static_cast<size_t>(elements[face_el].count));
-
-  auto where = [&](const PlyElement& e, long long i) {
-    return "element '" + e.name + "' record " + std::to_string(i) + " of " + std::to_string(e.count);
-  };
-
-  if (format == Format::ascii) {
-    Lexer lex(text, false, pos, line_no + 1);
-    auto value = [&](const PlyElement& e, long long i, const PlyProperty& p, PlyType t) {
-      const std::string_view tok = lex.next();
-      if (tok.empty()) r.fail(lex.line(), "file ends inside " + where(e, i) + " (truncated)");
-      auto x = parse_double(tok);
-      if (!x) r.fail(lex.line(), "bad number " + quote(tok) + " for property '" + p.name + "' of " + where(e, i));
-      if (ply_is_integer(t) && *x != std::floor(*x))
-        r.fail(lex.line(), "non-integer value " + quote(tok) + " for integer property '" + p.name + "' of " + where(e, i));
-      return *x;
-    };
-    for (int ei = 0; ei < static_cast<int>(elements.size()); ++ei) {
-      const PlyElement& e = elements[ei];
-      for (long long i = 0; i < e.count; ++i) {
-        std::array<double, 3> p{};
-        std::vector<int> face;
-        for (int pi = 0; pi < static_cast<int>(e.props.size()); ++pi) {
-          const PlyProperty& pr = e.props[pi];
-          if (pr.is_list) {
-            const double n = value(e, i, pr, pr.count_type);
-            if (!(n >= 0 && n < 1e9)) r.fail(lex.line(), "bad list length " + std::to_string(n) + " for '" + pr.name + "' of " + where(e, i));
-            const bool indices = ei == face_el && pi == index_prop;
-            for (long long k = 0; k < static_cast<long long>(n); ++k) {
-              const double x = value(e, i, pr, pr.type);
-              if (indices) {
-                if (!(x >= 0 && x < nv))  // also NaN; no cast of huge values (UB) in the message
-                  r.fail(lex.line(), "vertex index " + (std::fabs(x) < 1e18 ? std::to_string(static_cast<long long>(x)) : std::to_string(x)) + " of " + where(e, i) +
-                                         " is out of range [0, " + std::to_string(nv) + ")");
-                face.push_back(static_cast<int>(x));
-              }
-            }
-            if (indices && face.size() < 3)
-              r.fail(lex.line(), where(e, i) + " has " + std::to_string(face.size()) + " vertices (at least 3 are needed)");
-          } else {
-            const double x = value(e, i, pr, pr.type);
-            if (ei == vertex_el)
-              for (int c = 0; c < 3; ++c)
-                if (pi == xyz[c]) {
-                  if (!std::isfinite(x)) r.fail(lex.line(), "coordinate of " + where(e, i) + " is not finite (NaN or infinite)");
-                  p[c] = x;
-                }
+  faces.reserve(static_cast<size_t>(h.elements[L.face_el].count));
+  for (int ei = 0; ei < static_cast<int>(h.elements.size()); ++ei) {
+    const PlyElement& e = h.elements[ei];
+    for (long long i = 0; i < e.count; ++i) {
+      std::array<double, 3> p{};
+      std::vector<int> face;
+      for (int pi = 0; pi < static_cast<int>(e.props.size()); ++pi) {
+        const PlyProperty& pr = e.props[pi];
+        if (pr.is_list) {
+          const double n = in.value(e, i, pr, pr.count_type);
+          if (!(n >= 0 && n < 1e9))
+            in.fail("bad list length " + std::to_string(n) + " for '" + pr.name + "' of " + ply_record(e, i));
+          const bool indices = ei == L.face_el && pi == L.index_prop;
+          for (long long k = 0; k < static_cast<long long>(n); ++k) {
+            const double x = in.value(e, i, pr, pr.type);
+            if (!indices) continue;
+            if (!(x >= 0 && x < L.nv))  // also NaN; no cast of huge values (UB) in the message
+              in.fail("vertex index " +
+                      (std::fabs(x) < 1e18 ? std::to_string(static_cast<long long>(x)) : std::to_string(x)) + " of " +
+                      ply_record(e, i) + " is out of range [0, " + std::to_string(L.nv) + ")");
+            face.push_back(static_cast<int>(x));
           }
-        }
-        if (ei == vertex_el) pts.push_back(p);
-        if (ei == face_el) faces.push_back(std::move(face));
-      }
-    }
-  } else {
-    BinaryCursor cur(text, pos, format == Format::be);
-    for (int ei = 0; ei < static_cast<int>(elements.size()); ++ei) {
-      const PlyElement& e = elements[ei];
-      for (long long i = 0; i < e.count; ++i) {
-        std::array<double, 3> p{};
-        std::vector<int> face;
-        for (int pi = 0; pi < static_cast<int>(e.props.size()); ++pi) {
-          const PlyProperty& pr = e.props[pi];
-          double x = 0;
-          if (pr.is_list) {
-            if (!cur.read(pr.count_type, x))
-              r.fail("binary data ends inside " + where(e, i) + " (truncated file, byte " + std::to_string(cur.pos()) + ")");
-            if (!(x >= 0 && x < 1e9)) r.fail("bad list length " + std::to_string(x) + " for '" + pr.name + "' in " + where(e, i));
-            const bool indices = ei == face_el && pi == index_prop;
-            const long long n = static_cast<long long>(x);
-            for (long long k = 0; k < n; ++k) {
-              if (!cur.read(pr.type, x))
-                r.fail("binary data ends inside " + where(e, i) + " (truncated file, byte " + std::to_string(cur.pos()) + ")");
-              if (indices) {
-                if (!(x >= 0 && x < nv))
-                  r.fail("vertex index " + (std::fabs(x) < 1e18 ? std::to_string(static_cast<long long>(x)) : std::to_string(x)) + " of " + where(e, i) +
-                         " is out of range [0, " + std::to_string(nv) + ")");
-                face.push_back(static_cast<int>(x));
+          if (indices && face.size() < 3)
+            in.fail(ply_record(e, i) + " has " + std::to_string(face.size()) + " vertices (at least 3 are needed)");
+        } else {
+          const double x = in.value(e, i, pr, pr.type);
+          if (ei == L.vertex_el)
+            for (int c = 0; c < 3; ++c)
+              if (pi == L.xyz[c]) {
+                if (!std::isfinite(x)) in.fail("coordinate of " + ply_record(e, i) + " is not finite (NaN or infinite)");
+                p[c] = x;
               }
-            }
-            if (indices && face.size() < 3)
-              r.fail(where(e, i) + " has " + std::to_string(face.size()) + " vertices (at least 3 are needed)");
-          } else {
-            if (!cur.read(pr.type, x))
-              r.fail("binary data ends inside " + where(e, i) + " (truncated file, byte " + std::to_string(cur.pos()) + ")");
-            if (ei == vertex_el)
-              for (int c = 0; c < 3; ++c)
-                if (pi == xyz[c]) {
-                  if (!std::isfinite(x)) r.fail("coordinate of " + where(e, i) + " is not finite (NaN or infinite)");
-                  p[c] = x;
-                }
-          }
         }
-        if (ei == vertex_el) pts.push_back(p);
-        if (ei == face_el) faces.push_back(std::move(face));
       }
+      if (ei == L.vertex_el) pts.push_back(p);
+      if (ei == L.face_el) faces.push_back(std::move(face));
     }
   }
   return to_mesh(pts, std::move(faces), "ply");
+}
+
+PolygonMesh read_ply(const std::string& text, const Reader& r) {
+  const PlyHeader h = read_ply_header(text, r);
+  const PlyLayout L = locate_ply_properties(h, text, r);
+  if (h.format == PlyFormat::ascii) {
+    PlyAsciiValues in{Lexer(text, false, h.data, h.lines + 1), r};
+    return read_ply_records(h, L, in);
+  }
+  PlyBinaryValues in{BinaryCursor(text, h.data, h.format == PlyFormat::be), r};
+  return read_ply_records(h, L, in);
 }
 
 // ---------------------------------------------------------------- STL
