@@ -43,7 +43,8 @@ add_library(SuiteSparse::CHOLMOD UNKNOWN IMPORTED)
 set_target_properties(SuiteSparse::CHOLMOD PROPERTIES IMPORTED_LOCATION "${CHOLMOD_LIBRARY}"
   INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 
-set(VELUM_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare)
+# -Wno-restrict: GCC 12 warns falsely on "literal" + std::string (its bug 105651).
+set(VELUM_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare -Wno-restrict)
 set(VELUM_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH "Real test meshes")
 
 # --- one static library per pipeline stage: src/velum/<stage>/*.cpp

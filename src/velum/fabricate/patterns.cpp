@@ -457,19 +457,15 @@ std::vector<Vec2> grow_by_allowance(const std::vector<Vec2>& sew, const std::vec
 }
 
 
-PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& o) {
-  validate(pieces, o);
-  PatternsResult result;
-  result.units = o.units;
-  result.scale = o.scale;
-  result.roll_width_mm = o.nesting.roll_width_mm;
-  const double to_mm = o.scale * millimetres_per(o.units);
-  const double hem = o.hem_mm < 0 ? o.allowance_mm : o.hem_mm;
-  const std::size_t np = pieces.size();
-  result.patterns.resize(np);
+namespace {
 
-  // Symmetry: representatives first, so an image can follow its
-  // representative's warp direction (mirrored) and its quarter turn.
+// 1. Every pattern's outline in mm with the warp along x, compensated, turned
+// by 90 degrees when too wide for the roll along the warp; its cut line.
+// Symmetry: representatives first, so an image can follow its
+// representative's warp direction (mirrored) and its quarter turn.
+void outline_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& o, double hem, PatternsResult& result) {
+  const double to_mm = o.scale * millimetres_per(o.units);
+  const std::size_t np = pieces.size();
   std::map<int, std::size_t> index_of;
   for (std::size_t k = 0; k < np; ++k) index_of[pieces[k].id] = k;
   std::vector<std::size_t> order;
@@ -545,8 +541,12 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     pat.cut_area_mm2 = polygon_area(pat.cut);
     pat.sew_perimeter_mm = polygon_perimeter(pat.sew);
   }
+}
 
-  // 2. Seam runs and their pairing.
+// 2. Seam runs and their pairing: both sides of each seam, their matching
+// marks, names and labels.
+void mark_seams(const std::vector<PatternPiece>& pieces, const PatternOptions& o, PatternsResult& result) {
+  const std::size_t np = pieces.size();
   std::vector<Run> runs;
   for (std::size_t k = 0; k < np; ++k) {
     const PatternPiece& piece = pieces[k];
@@ -654,8 +654,11 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
       result.num_marks += ss.num_marks;
     }
   }
+}
 
-  // 2b. Rigid edges: a "keder" label at the middle of each run of them.
+// 2b. Rigid edges: a "keder" label at the middle of each run of them.
+void label_rigid_edges(const std::vector<PatternPiece>& pieces, const PatternOptions& o, PatternsResult& result) {
+  const std::size_t np = pieces.size();
   for (std::size_t k = 0; k < np; ++k) {
     const PatternPiece& piece = pieces[k];
     Pattern& pat = result.patterns[k];
@@ -688,8 +691,11 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
       pat.labels.push_back(label);
     }
   }
+}
 
-  // 3. Corner marks and the patch label.
+// 3. Corner marks and the patch label.
+void mark_corners(const std::vector<PatternPiece>& pieces, const PatternOptions& o, double hem, PatternsResult& result) {
+  const std::size_t np = pieces.size();
   for (std::size_t k = 0; k < np; ++k) {
     const PatternPiece& piece = pieces[k];
     Pattern& pat = result.patterns[k];
@@ -716,9 +722,12 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     label.text = pat.name;
     pat.labels.insert(pat.labels.begin(), label);
   }
+}
 
-  // 4. Cloth panels of the patterns that do not fit across the roll; then the
-  // symmetry of the parts (copies, labels).
+// 4. Cloth panels of the patterns that do not fit across the roll; then the
+// symmetry of the parts (copies, labels) and the warp arrows.
+void split_wide_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& o, double hem, PatternsResult& result) {
+  const std::size_t np = pieces.size();
   result.num_patterns = static_cast<int>(np);
   result.panel_overlap_mm = o.panel_overlap_mm < 0 ? o.allowance_mm : o.panel_overlap_mm;
   if (o.nest && o.panels) {
@@ -738,8 +747,10 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
   }
   mark_symmetry(pieces, o, result);
   for (Pattern& p : result.patterns) p.warp_arrow = warp_arrow(p);
+}
 
-  // 5. Nesting on the roll, then move everything into the roll frame.
+// 5. Nesting on the roll, then everything moved into the roll frame.
+void place_on_roll(const PatternOptions& o, PatternsResult& result) {
   const std::size_t nparts = result.patterns.size();
   std::vector<RollPlacement> placements(nparts);
   if (o.nest && nparts > 0) {
@@ -792,6 +803,24 @@ PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const Patt
     pat.offset = pl.translation;
     pat.roll_rotation = pl.rotation;
   }
+}
+
+}  // namespace
+
+PatternsResult make_patterns(const std::vector<PatternPiece>& pieces, const PatternOptions& o) {
+  validate(pieces, o);
+  PatternsResult result;
+  result.units = o.units;
+  result.scale = o.scale;
+  result.roll_width_mm = o.nesting.roll_width_mm;
+  const double hem = o.hem_mm < 0 ? o.allowance_mm : o.hem_mm;
+  result.patterns.resize(pieces.size());
+  outline_patterns(pieces, o, hem, result);
+  mark_seams(pieces, o, result);
+  label_rigid_edges(pieces, o, result);
+  mark_corners(pieces, o, hem, result);
+  split_wide_patterns(pieces, o, hem, result);
+  place_on_roll(o, result);
   return result;
 }
 
