@@ -241,10 +241,10 @@ double notch_length(const PatternOptions& o, double allowance) {
   return allowance > 0 ? std::min(o.notch_length_mm, 0.6 * allowance) : -o.notch_length_mm;
 }
 
-}  // namespace
-
-std::vector<Pattern> split_into_panels(const Pattern& pat, const PatternPiece& piece, const PatternOptions& o,
-                                       double hem, double overlap, PatternsResult& result) {
+// The band split of a pattern too wide for the roll: the fewest bands whose
+// parts all fit across it (from the height over the usable width up).
+Split choose_split(const Pattern& pat, const PatternPiece& piece, const PatternOptions& o, double hem, double overlap,
+                   PatternsResult& result) {
   const std::vector<Vec2>& S = pat.sew;
   const int b = static_cast<int>(S.size());
   std::vector<double> allowance(b);
@@ -281,227 +281,262 @@ std::vector<Pattern> split_into_panels(const Pattern& pat, const PatternPiece& p
   if (sp.dropped > 0)
     result.warnings.push_back("pattern " + pat.name + ": " + std::to_string(sp.dropped) +
                               " sliver(s) of " + mm(sp.dropped_area) + " mm^2 in all dropped between panels");
+  return sp;
+}
 
+// A piece of one of the pattern's seam sides on a panel.
+struct Chain {
+  int first, count, side;  // side: index in pat.seams
+  int seam_side;           // index in the panel's seams
+};
+
+// The panels of one pattern, made step by step (split_into_panels).
+struct Paneling {
+  const Pattern& pat;
+  const PatternOptions& o;
+  const Split& sp;
   const int np = static_cast<int>(sp.parts.size());
-  std::vector<Pattern> panels(np);
-  std::vector<int> side_of_edge(b, -1);  // pattern edge -> index in pat.seams
-  for (int s = 0; s < static_cast<int>(pat.seams.size()); ++s)
-    for (int i = 0; i < pat.seams[s].num_edges; ++i) side_of_edge[(pat.seams[s].first_edge + i) % b] = s;
-  auto owner = [&](const Part& p, int i) { return p.edge[i].orig >= 0 ? side_of_edge[p.edge[i].orig] : -1; };
+  std::vector<Pattern> panels = std::vector<Pattern>(np);
+  std::vector<std::vector<Chain>> chains = std::vector<std::vector<Chain>>(np);
+  std::vector<int> side_of_edge = std::vector<int>(pat.sew.size(), -1);  // pattern edge -> index in pat.seams
+
+  Paneling(const Pattern& pat, const PatternOptions& o, const Split& sp) : pat(pat), o(o), sp(sp) {
+    const int b = static_cast<int>(pat.sew.size());
+    for (int s = 0; s < static_cast<int>(pat.seams.size()); ++s)
+      for (int i = 0; i < pat.seams[s].num_edges; ++i) side_of_edge[(pat.seams[s].first_edge + i) % b] = s;
+  }
+
+  int owner(const Part& p, int i) const { return p.edge[i].orig >= 0 ? side_of_edge[p.edge[i].orig] : -1; }
 
   // Geometry and the pieces of the pattern's seam sides on each panel.
-  struct Chain {
-    int first, count, side;  // side: index in pat.seams
-    int seam_side;           // index in the panel's seams
-  };
-  std::vector<std::vector<Chain>> chains(np);
-  for (int p = 0; p < np; ++p) {
-    const Part& part = sp.parts[p];
-    Pattern& q = panels[p];
-    q.id = pat.id;
-    q.piece = pat.piece;
-    q.panel = p + 1;
-    q.num_panels = np;
-    q.name = pat.name + "." + std::to_string(p + 1);
-    q.sew = part.sew;
-    q.cut = part.cut;
-    q.sew_area_mm2 = polygon_area(q.sew);
-    q.cut_area_mm2 = polygon_area(q.cut);
-    q.sew_perimeter_mm = polygon_perimeter(q.sew);
-    q.linear = pat.linear;
-    q.offset = pat.offset;
-    q.warp_angle = pat.warp_angle;
-    const int m = static_cast<int>(q.sew.size());
-    int start = 0;
-    while (start < m && owner(part, start) == owner(part, (start + m - 1) % m)) ++start;
-    if (start == m) start = 0;
-    for (int k = 0; k < m;) {
-      const int i0 = (start + k) % m, ow = owner(part, i0);
-      int len = 0;
-      while (k + len < m && owner(part, (start + k + len) % m) == ow) ++len;
-      k += len;
-      if (ow < 0) continue;
-      SeamSide ss = pat.seams[ow];
-      ss.first_edge = i0;
-      ss.num_edges = len;
-      ss.length_mm = 0;
-      for (int i = 0; i < len; ++i) ss.length_mm += (q.sew[(i0 + i + 1) % m] - q.sew[(i0 + i) % m]).norm();
-      ss.num_marks = 0;
-      chains[p].push_back({i0, len, ow, static_cast<int>(q.seams.size())});
-      q.seams.push_back(ss);
+  void make_panels() {
+    for (int p = 0; p < np; ++p) {
+      const Part& part = sp.parts[p];
+      Pattern& q = panels[p];
+      q.id = pat.id;
+      q.piece = pat.piece;
+      q.panel = p + 1;
+      q.num_panels = np;
+      q.name = pat.name + "." + std::to_string(p + 1);
+      q.sew = part.sew;
+      q.cut = part.cut;
+      q.sew_area_mm2 = polygon_area(q.sew);
+      q.cut_area_mm2 = polygon_area(q.cut);
+      q.sew_perimeter_mm = polygon_perimeter(q.sew);
+      q.linear = pat.linear;
+      q.offset = pat.offset;
+      q.warp_angle = pat.warp_angle;
+      const int m = static_cast<int>(q.sew.size());
+      int start = 0;
+      while (start < m && owner(part, start) == owner(part, (start + m - 1) % m)) ++start;
+      if (start == m) start = 0;
+      for (int k = 0; k < m;) {
+        const int i0 = (start + k) % m, ow = owner(part, i0);
+        int len = 0;
+        while (k + len < m && owner(part, (start + k + len) % m) == ow) ++len;
+        k += len;
+        if (ow < 0) continue;
+        SeamSide ss = pat.seams[ow];
+        ss.first_edge = i0;
+        ss.num_edges = len;
+        ss.length_mm = 0;
+        for (int i = 0; i < len; ++i) ss.length_mm += (q.sew[(i0 + i + 1) % m] - q.sew[(i0 + i) % m]).norm();
+        ss.num_marks = 0;
+        chains[p].push_back({i0, len, ow, static_cast<int>(q.seams.size())});
+        q.seams.push_back(ss);
+      }
     }
   }
 
   // The pattern's marks go to the panel edge they lie on.
-  for (const MarkSegment& mk : pat.marks) {
-    int bp = -1, be = -1;
-    double bd = std::numeric_limits<double>::infinity();
-    for (int p = 0; p < np; ++p) {
-      const Part& part = sp.parts[p];
-      const int m = static_cast<int>(part.sew.size());
-      for (int i = 0; i < m; ++i) {
-        if (part.edge[i].orig < 0) continue;
-        if (mk.kind == MarkSegment::Kind::notch) {
-          const int ow = owner(part, i);
-          if (ow < 0 || pat.seams[ow].seam != mk.seam) continue;
+  void move_marks() {
+    for (const MarkSegment& mk : pat.marks) {
+      int bp = -1, be = -1;
+      double bd = std::numeric_limits<double>::infinity();
+      for (int p = 0; p < np; ++p) {
+        const Part& part = sp.parts[p];
+        const int m = static_cast<int>(part.sew.size());
+        for (int i = 0; i < m; ++i) {
+          if (part.edge[i].orig < 0) continue;
+          if (mk.kind == MarkSegment::Kind::notch) {
+            const int ow = owner(part, i);
+            if (ow < 0 || pat.seams[ow].seam != mk.seam) continue;
+          }
+          const double d = segment_distance(mk.a, part.sew[i], part.sew[(i + 1) % m]);
+          if (d < bd) bd = d, bp = p, be = i;
         }
-        const double d = segment_distance(mk.a, part.sew[i], part.sew[(i + 1) % m]);
-        if (d < bd) bd = d, bp = p, be = i;
       }
-    }
-    if (bp < 0) continue;  // cannot happen: the panels cover the pattern's outline
-    MarkSegment copy = mk;
-    if (mk.kind == MarkSegment::Kind::corner) {  // index: the panel's vertex
-      const auto& sew = panels[bp].sew;
-      const int m = static_cast<int>(sew.size());
-      copy.index = (mk.a - sew[be]).norm() <= (mk.a - sew[(be + 1) % m]).norm() ? be : (be + 1) % m;
-    } else {
-      for (const Chain& c : chains[bp]) {
-        const int m = static_cast<int>(panels[bp].sew.size());
-        if ((be - c.first + m) % m < c.count) ++panels[bp].seams[c.seam_side].num_marks;
+      if (bp < 0) continue;  // cannot happen: the panels cover the pattern's outline
+      MarkSegment copy = mk;
+      if (mk.kind == MarkSegment::Kind::corner) {  // index: the panel's vertex
+        const auto& sew = panels[bp].sew;
+        const int m = static_cast<int>(sew.size());
+        copy.index = (mk.a - sew[be]).norm() <= (mk.a - sew[(be + 1) % m]).norm() ? be : (be + 1) % m;
+      } else {
+        for (const Chain& c : chains[bp]) {
+          const int m = static_cast<int>(panels[bp].sew.size());
+          if ((be - c.first + m) % m < c.count) ++panels[bp].seams[c.seam_side].num_marks;
+        }
       }
+      panels[bp].marks.push_back(copy);
     }
-    panels[bp].marks.push_back(copy);
   }
 
   // Panel seams: the sub-edges of the parts below and above each band line pair up exactly.
-  const double h = o.seam_label_height_mm;
-  const double notch = notch_length(o, overlap);
-  const int n = static_cast<int>(sp.line.size()) - 1;
-  for (int k = 1; k < n; ++k) {
-    std::map<std::pair<double, double>, std::pair<int, int>> below, above;  // (x0, x1) -> (part, edge)
-    for (int p = 0; p < np; ++p) {
-      const Part& part = sp.parts[p];
-      if (part.band != k - 1 && part.band != k) continue;
-      const int m = static_cast<int>(part.sew.size());
-      for (int i = 0; i < m; ++i) {
-        if (part.edge[i].line != k) continue;
-        const double xa = part.sew[i].x(), xc = part.sew[(i + 1) % m].x();
-        (part.band == k - 1 ? below : above)[{std::min(xa, xc), std::max(xa, xc)}] = {p, i};
-      }
-    }
-    int matched = 0;
-    struct Segment {
-      double x0, x1;
-      int lower, upper;
-      std::vector<int> lower_edges, upper_edges;
-    };
-    std::vector<Segment> segments;
-    for (const auto& [key, lower] : below) {
-      auto it = above.find(key);
-      if (it == above.end()) continue;
-      ++matched;
-      const auto upper = it->second;
-      if (!segments.empty() && segments.back().x1 == key.first && segments.back().lower == lower.first &&
-          segments.back().upper == upper.first) {
-        segments.back().x1 = key.second;
-      } else {
-        segments.push_back({key.first, key.second, lower.first, upper.first, {}, {}});
-      }
-      segments.back().lower_edges.push_back(lower.second);
-      segments.back().upper_edges.push_back(upper.second);
-    }
-    const int unmatched = static_cast<int>(below.size() + above.size()) - 2 * matched;
-    if (unmatched > 0)
-      result.warnings.push_back("pattern " + pat.name + ": " + std::to_string(unmatched) +
-                                " panel seam edge(s) on y = " + mm(sp.line[k]) + " mm without a partner");
-    const double y = sp.line[k];
-    for (const Segment& sg : segments) {
-      const int index = static_cast<int>(result.panel_seams.size());
-      PanelSeam ps;
-      ps.name = "W";
-      ps.name += std::to_string(index + 1);
-      ps.patch = pat.id;
-      ps.lower = sg.lower + 1;
-      ps.upper = sg.upper + 1;
-      ps.length_mm = sg.x1 - sg.x0;
-      const int intervals = std::max(1, static_cast<int>(std::ceil(ps.length_mm / o.mark_spacing_mm - 1e-9)));
-      ps.num_marks = intervals - 1;
-      for (int side = 0; side < 2; ++side) {
-        const bool low = side == 0;
-        Pattern& q = panels[low ? sg.lower : sg.upper];
-        const std::vector<int>& edges = low ? sg.lower_edges : sg.upper_edges;  // by increasing x
-        SeamSide ss;
-        ss.seam = index;
-        ss.name = ps.name;
-        ss.partner = pat.id;
-        ss.partner_panel = low ? ps.upper : ps.lower;
-        ss.first_edge = low ? edges.back() : edges.front();  // counter-clockwise: -x below, +x above
-        ss.num_edges = static_cast<int>(edges.size());
-        ss.forward = !low;  // seam direction +x
-        ss.length_mm = ss.matched_length_mm = ps.length_mm;
-        ss.num_marks = ps.num_marks;
-        q.panel_seams.push_back(ss);
-        const double out = low ? 1.0 : -1.0;  // outward normal of the panel: +y below the seam
-        for (int i = 1; i < intervals; ++i) {
-          const Vec2 a(sg.x0 + ps.length_mm * i / intervals, y);
-          q.marks.push_back({a, a + Vec2(0, out * notch), MarkSegment::Kind::panel, index, i});
+  void weld_seams(double overlap, PatternsResult& result) {
+    const double h = o.seam_label_height_mm;
+    const double notch = notch_length(o, overlap);
+    const int n = static_cast<int>(sp.line.size()) - 1;
+    for (int k = 1; k < n; ++k) {
+      std::map<std::pair<double, double>, std::pair<int, int>> below, above;  // (x0, x1) -> (part, edge)
+      for (int p = 0; p < np; ++p) {
+        const Part& part = sp.parts[p];
+        if (part.band != k - 1 && part.band != k) continue;
+        const int m = static_cast<int>(part.sew.size());
+        for (int i = 0; i < m; ++i) {
+          if (part.edge[i].line != k) continue;
+          const double xa = part.sew[i].x(), xc = part.sew[(i + 1) % m].x();
+          (part.band == k - 1 ? below : above)[{std::min(xa, xc), std::max(xa, xc)}] = {p, i};
         }
-        PatternLabel label;
-        label.position = Vec2(0.5 * (sg.x0 + sg.x1), y - out * (0.9 * h + std::max(0.0, -notch)));
-        label.height_mm = h;
-        label.text = ps.name + " (" + pat.name + "." + std::to_string(ss.partner_panel) + ")";
-        label.panel_seam = index;
-        q.labels.push_back(label);
       }
-      result.num_panel_marks += 2 * ps.num_marks;
-      result.panel_seams.push_back(ps);
+      int matched = 0;
+      struct Segment {
+        double x0, x1;
+        int lower, upper;
+        std::vector<int> lower_edges, upper_edges;
+      };
+      std::vector<Segment> segments;
+      for (const auto& [key, lower] : below) {
+        auto it = above.find(key);
+        if (it == above.end()) continue;
+        ++matched;
+        const auto upper = it->second;
+        if (!segments.empty() && segments.back().x1 == key.first && segments.back().lower == lower.first &&
+            segments.back().upper == upper.first) {
+          segments.back().x1 = key.second;
+        } else {
+          segments.push_back({key.first, key.second, lower.first, upper.first, {}, {}});
+        }
+        segments.back().lower_edges.push_back(lower.second);
+        segments.back().upper_edges.push_back(upper.second);
+      }
+      const int unmatched = static_cast<int>(below.size() + above.size()) - 2 * matched;
+      if (unmatched > 0)
+        result.warnings.push_back("pattern " + pat.name + ": " + std::to_string(unmatched) +
+                                  " panel seam edge(s) on y = " + mm(sp.line[k]) + " mm without a partner");
+      const double y = sp.line[k];
+      for (const Segment& sg : segments) {
+        const int index = static_cast<int>(result.panel_seams.size());
+        PanelSeam ps;
+        ps.name = "W";
+        ps.name += std::to_string(index + 1);
+        ps.patch = pat.id;
+        ps.lower = sg.lower + 1;
+        ps.upper = sg.upper + 1;
+        ps.length_mm = sg.x1 - sg.x0;
+        const int intervals = std::max(1, static_cast<int>(std::ceil(ps.length_mm / o.mark_spacing_mm - 1e-9)));
+        ps.num_marks = intervals - 1;
+        for (int side = 0; side < 2; ++side) {
+          const bool low = side == 0;
+          Pattern& q = panels[low ? sg.lower : sg.upper];
+          const std::vector<int>& edges = low ? sg.lower_edges : sg.upper_edges;  // by increasing x
+          SeamSide ss;
+          ss.seam = index;
+          ss.name = ps.name;
+          ss.partner = pat.id;
+          ss.partner_panel = low ? ps.upper : ps.lower;
+          ss.first_edge = low ? edges.back() : edges.front();  // counter-clockwise: -x below, +x above
+          ss.num_edges = static_cast<int>(edges.size());
+          ss.forward = !low;  // seam direction +x
+          ss.length_mm = ss.matched_length_mm = ps.length_mm;
+          ss.num_marks = ps.num_marks;
+          q.panel_seams.push_back(ss);
+          const double out = low ? 1.0 : -1.0;  // outward normal of the panel: +y below the seam
+          for (int i = 1; i < intervals; ++i) {
+            const Vec2 a(sg.x0 + ps.length_mm * i / intervals, y);
+            q.marks.push_back({a, a + Vec2(0, out * notch), MarkSegment::Kind::panel, index, i});
+          }
+          PatternLabel label;
+          label.position = Vec2(0.5 * (sg.x0 + sg.x1), y - out * (0.9 * h + std::max(0.0, -notch)));
+          label.height_mm = h;
+          label.text = ps.name + " (" + pat.name + "." + std::to_string(ss.partner_panel) + ")";
+          label.panel_seam = index;
+          q.labels.push_back(label);
+        }
+        result.num_panel_marks += 2 * ps.num_marks;
+        result.panel_seams.push_back(ps);
+      }
     }
   }
 
   // Corner marks where a panel seam meets the outline; seam labels on the
   // pieces of the seam sides; the panel label.
-  for (int p = 0; p < np; ++p) {
-    const Part& part = sp.parts[p];
-    Pattern& q = panels[p];
-    const int m = static_cast<int>(q.sew.size());
-    for (int i = 0; i < m; ++i) {
-      const int prev = (i + m - 1) % m;
-      if ((part.edge[prev].line >= 0) == (part.edge[i].line >= 0)) continue;
-      const Vec2& v = q.sew[i];
-      if (std::any_of(q.marks.begin(), q.marks.end(), [&](const MarkSegment& mk) {
-            return mk.kind == MarkSegment::Kind::corner && (mk.a - v).norm() < 1e-6;
-          }))
-        continue;
-      const Vec2 t0 = (v - q.sew[prev]).normalized(), t1 = (q.sew[(i + 1) % m] - v).normalized();
-      Vec2 nrm = Vec2(t0.y(), -t0.x()) + Vec2(t1.y(), -t1.x());
-      if (nrm.norm() < 1e-9) nrm = Vec2(t0.y(), -t0.x());
-      nrm.normalize();
-      const double len = notch_length(o, std::max(part.edge[prev].allowance, part.edge[i].allowance));
-      q.marks.push_back({v, v + len * nrm, MarkSegment::Kind::corner, -1, i});
-    }
-    std::map<int, double> longest;  // pattern seam side -> its longest piece on this panel
-    for (const Chain& c : chains[p])
-      longest[c.side] = std::max(longest[c.side], q.seams[c.seam_side].length_mm);
-    std::vector<PatternLabel> seam_labels;
-    for (const Chain& c : chains[p]) {
-      const SeamSide& ss = q.seams[c.seam_side];
-      if (ss.length_mm < 2 * h && ss.length_mm < longest[c.side]) continue;
-      Vec2 at, tan;
-      point_on_chain(q.sew, c.first, c.count, 0.5 * ss.length_mm, at, tan);
-      const Vec2 in(-tan.y(), tan.x());
+  void label_panels() {
+    const double h = o.seam_label_height_mm;
+    for (int p = 0; p < np; ++p) {
+      const Part& part = sp.parts[p];
+      Pattern& q = panels[p];
+      const int m = static_cast<int>(q.sew.size());
+      for (int i = 0; i < m; ++i) {
+        const int prev = (i + m - 1) % m;
+        if ((part.edge[prev].line >= 0) == (part.edge[i].line >= 0)) continue;
+        const Vec2& v = q.sew[i];
+        if (std::any_of(q.marks.begin(), q.marks.end(), [&](const MarkSegment& mk) {
+              return mk.kind == MarkSegment::Kind::corner && (mk.a - v).norm() < 1e-6;
+            }))
+          continue;
+        const Vec2 t0 = (v - q.sew[prev]).normalized(), t1 = (q.sew[(i + 1) % m] - v).normalized();
+        Vec2 nrm = Vec2(t0.y(), -t0.x()) + Vec2(t1.y(), -t1.x());
+        if (nrm.norm() < 1e-9) nrm = Vec2(t0.y(), -t0.x());
+        nrm.normalize();
+        const double len = notch_length(o, std::max(part.edge[prev].allowance, part.edge[i].allowance));
+        q.marks.push_back({v, v + len * nrm, MarkSegment::Kind::corner, -1, i});
+      }
+      std::map<int, double> longest;  // pattern seam side -> its longest piece on this panel
+      for (const Chain& c : chains[p])
+        longest[c.side] = std::max(longest[c.side], q.seams[c.seam_side].length_mm);
+      std::vector<PatternLabel> seam_labels;
+      for (const Chain& c : chains[p]) {
+        const SeamSide& ss = q.seams[c.seam_side];
+        if (ss.length_mm < 2 * h && ss.length_mm < longest[c.side]) continue;
+        Vec2 at, tan;
+        point_on_chain(q.sew, c.first, c.count, 0.5 * ss.length_mm, at, tan);
+        const Vec2 in(-tan.y(), tan.x());
+        PatternLabel label;
+        label.position = at + (0.9 * h + std::max(0.0, -notch_length(o, o.allowance_mm))) * in;
+        label.angle = std::atan2(tan.y(), tan.x());
+        label.height_mm = h;
+        label.text = ss.name;
+        label.text.append(" (P").append(std::to_string(ss.partner)).append(")");
+        label.seam = ss.seam;
+        seam_labels.push_back(label);
+      }
+      double clearance = 0;
       PatternLabel label;
-      label.position = at + (0.9 * h + std::max(0.0, -notch_length(o, o.allowance_mm))) * in;
-      label.angle = std::atan2(tan.y(), tan.x());
-      label.height_mm = h;
-      label.text = ss.name;
-      label.text.append(" (P").append(std::to_string(ss.partner)).append(")");
-      label.seam = ss.seam;
-      seam_labels.push_back(label);
+      label.position = pole_of_inaccessibility(q.sew, 0.5, &clearance);
+      label.height_mm = o.patch_label_height_mm > 0 ? o.patch_label_height_mm : std::clamp(0.6 * clearance, 5.0, 100.0);
+      label.text = q.name;
+      seam_labels.insert(seam_labels.begin(), label);
+      q.labels.insert(q.labels.begin(), seam_labels.begin(), seam_labels.end());
+      // The pattern's rigid-edge labels on the panel they fall on.
+      for (const PatternLabel& l : pat.labels)
+        if (l.rigid_edge && point_in_polygon(l.position, q.sew))
+          q.labels.push_back(l);
     }
-    double clearance = 0;
-    PatternLabel label;
-    label.position = pole_of_inaccessibility(q.sew, 0.5, &clearance);
-    label.height_mm = o.patch_label_height_mm > 0 ? o.patch_label_height_mm : std::clamp(0.6 * clearance, 5.0, 100.0);
-    label.text = q.name;
-    seam_labels.insert(seam_labels.begin(), label);
-    q.labels.insert(q.labels.begin(), seam_labels.begin(), seam_labels.end());
-    // The pattern's rigid-edge labels on the panel they fall on.
-    for (const PatternLabel& l : pat.labels)
-      if (l.rigid_edge && point_in_polygon(l.position, q.sew))
-        q.labels.push_back(l);
   }
-  return panels;
+};
+
+}  // namespace
+
+std::vector<Pattern> split_into_panels(const Pattern& pat, const PatternPiece& piece, const PatternOptions& o,
+                                       double hem, double overlap, PatternsResult& result) {
+  const Split sp = choose_split(pat, piece, o, hem, overlap, result);
+  Paneling pn(pat, o, sp);
+  pn.make_panels();
+  pn.move_marks();
+  pn.weld_seams(overlap, result);
+  pn.label_panels();
+  return std::move(pn.panels);
 }
 
 }  // namespace velum
