@@ -292,134 +292,177 @@ void validate(const SupportOptions& o) {
   if (!std::isfinite(o.max_height)) bad("max_height must be finite");
 }
 
-SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>& anchors,
-                              const SupportOptions& o) {
-  const auto t0 = Clock::now();
-  const char* fn = "design_supports: ";
-  auto bad = [&](const std::string& what) { throw InvalidInputError(fn + what); };
-  validate(o);
-  if (membrane.num_faces() == 0) bad("the membrane has no faces");
+namespace {
+
+// The supports of one membrane, designed step by step (design_supports).
+struct SupportDesign {
+  const TriMesh& membrane;
+  const std::vector<Anchor>& anchors;
+  const SupportOptions& o;
   const int nv = membrane.num_vertices();
-  for (size_t i = 0; i < anchors.size(); ++i)
-    if (anchors[i].vertex < 0 || anchors[i].vertex >= nv)
-      bad("anchor " + std::to_string(i) + " has vertex " + std::to_string(anchors[i].vertex) + " outside [0, " +
-          std::to_string(nv) + ")");
-
-  const Topology topo = build_topology(membrane);
-  std::vector<char> on_boundary(nv, 0);
-  for (const auto& loop : topo.boundary_loops)
-    for (int v : loop) on_boundary[v] = 1;
-  for (int v : o.poles)
-    if (v < 0 || v >= nv || !on_boundary[v]) bad("pole vertex " + std::to_string(v) + " is not a boundary vertex");
-
-  SupportResult res;
-  const Vec3 lo = membrane.V.colwise().minCoeff(), hi = membrane.V.colwise().maxCoeff();
-  const double diag = (hi - lo).norm();
-  double ground = std::numeric_limits<double>::infinity();
-  for (const auto& loop : topo.boundary_loops)
-    for (int v : loop) ground = std::min(ground, membrane.V(v, 2));
-  if (!std::isfinite(ground)) ground = lo.z();
-  res.ground_z = ground;
-  res.max_height = o.max_height > 0 ? o.max_height
-                                    : o.max_height_factor * std::max(hi.z() - ground, 0.1 * diag);
-  const double trim = o.trim * diag;
-  const double thr = o.residual;
-
-  // --- forces, and which anchors need ropes
   const int na = static_cast<int>(anchors.size());
-  res.anchors.resize(na);
-  std::vector<char> needs(na, 0);
-  double fmax = 0;
-  for (const auto& a : anchors) fmax = std::max(fmax, o.prestress * a.force.norm());
-  double fsum = 0;
-  int nneed = 0;
-  for (int i = 0; i < na; ++i) {
-    AnchorSupport& s = res.anchors[i];
-    s.vertex = anchors[i].vertex;
-    s.position = anchors[i].position;
-    s.force = o.prestress * anchors[i].force;
-    const bool on_ground = anchors[i].kind == AnchorKind::Fixed ||
-                           std::abs(s.position.z() - ground) <= o.ground_tolerance * diag;
-    if (anchors[i].kind == AnchorKind::Edge || anchors[i].kind == AnchorKind::Mast) {
-      s.kind = anchors[i].kind == AnchorKind::Edge ? SupportKind::Edge : SupportKind::Mast;
-    } else if (on_ground) {
-      s.kind = SupportKind::Ground;
-      s.on_ground = true;
-      s.ground_force = -s.force;
-    } else if (s.force.norm() > 1e-12 * fmax) {
-      needs[i] = 1;
-      fsum += s.force.norm();
-      ++nneed;
-    }
-  }
-  res.force_scale = nneed > 0 ? fsum / nneed : 0;
-  std::vector<Vec3> g(na, Vec3::Zero());    // unit reactions -f/|f|
-  std::vector<double> weight(na, 0);        // (|f| / s)^2
-  for (int i = 0; i < na; ++i) {
-    if (!needs[i]) continue;
-    const double fn_i = res.anchors[i].force.norm();
-    g[i] = -res.anchors[i].force / fn_i;
-    const double s = o.scale == ForceScale::MeanForce ? res.force_scale : fn_i;
-    weight[i] = (fn_i / s) * (fn_i / s);
+  const bool symmetric = o.symmetry && !o.symmetry->empty();
+  Topology topo;
+  SupportResult res;
+  double diag = 0, ground = 0, trim = 0, thr = 0;
+  std::vector<char> needs = std::vector<char>(na, 0);         // per anchor: needs ropes
+  std::vector<Vec3> g = std::vector<Vec3>(na, Vec3::Zero());  // unit reactions -f/|f|
+  std::vector<double> weight = std::vector<double>(na, 0);    // (|f| / s)^2
+  std::vector<int> need_list;                                 // the anchors that need ropes
+  const DistanceQuery query{membrane};
+  std::vector<PoleSpec> poles;
+  int boundary_poles = 0, first_greedy_pole = 0;
+  std::vector<int> cand_all;  // candidate pole vertices (with their mirror images)
+  int ncand = 0;
+  std::vector<int> cand_index;  // per vertex: its index in cand_all, or -1
+  // options[i]: all rope options of anchor i on the current poles (before pruning)
+  std::vector<std::vector<RopeOption>> options = std::vector<std::vector<RopeOption>>(na);
+  // Options of (anchor, candidate pole) pairs, computed once (pole index set on use).
+  std::vector<std::vector<RopeOption>> cache;
+  std::vector<char> cached;
+  std::atomic<long> cache_tests{0};
+  std::vector<double> ratio;  // per anchor: the best residual ratio on the current poles
+  std::vector<SubsetChoice> choice;
+  std::vector<std::vector<RopeOption>> final_opts;
+  // Symmetry: anchor i is the image of the lower-numbered anchor image_of[i].first
+  // under element image_of[i].second; it gets that anchor's ropes, mirrored.
+  std::vector<std::pair<int, int>> image_of;
+  std::vector<int> pole_at;  // per vertex: the pole there, or -1
+
+  SupportDesign(const TriMesh& membrane, const std::vector<Anchor>& anchors, const SupportOptions& o)
+      : membrane(membrane), anchors(anchors), o(o) {
+    if (membrane.num_faces() == 0) bad("the membrane has no faces");
+    for (size_t i = 0; i < anchors.size(); ++i)
+      if (anchors[i].vertex < 0 || anchors[i].vertex >= nv)
+        bad("anchor " + std::to_string(i) + " has vertex " + std::to_string(anchors[i].vertex) + " outside [0, " +
+            std::to_string(nv) + ")");
+    topo = build_topology(membrane);
+    std::vector<char> on_boundary(nv, 0);
+    for (const auto& loop : topo.boundary_loops)
+      for (int v : loop) on_boundary[v] = 1;
+    for (int v : o.poles)
+      if (v < 0 || v >= nv || !on_boundary[v]) bad("pole vertex " + std::to_string(v) + " is not a boundary vertex");
+    if (symmetric)
+      for (const auto& el : o.symmetry->elements)
+        if (static_cast<int>(el.vertex.size()) != nv) bad("the symmetry maps do not fit the membrane");
+    const Vec3 lo = membrane.V.colwise().minCoeff(), hi = membrane.V.colwise().maxCoeff();
+    diag = (hi - lo).norm();
+    ground = std::numeric_limits<double>::infinity();
+    for (const auto& loop : topo.boundary_loops)
+      for (int v : loop) ground = std::min(ground, membrane.V(v, 2));
+    if (!std::isfinite(ground)) ground = lo.z();
+    res.ground_z = ground;
+    res.max_height = o.max_height > 0 ? o.max_height : o.max_height_factor * std::max(hi.z() - ground, 0.1 * diag);
+    trim = o.trim * diag;
+    thr = o.residual;
   }
 
-  // --- poles
-  const DistanceQuery query(membrane);
+  [[noreturn]] void bad(const std::string& what) const { throw InvalidInputError("design_supports: " + what); }
+
+  // Forces, and which anchors need ropes.
+  void classify_anchors() {
+    res.anchors.resize(na);
+    double fmax = 0;
+    for (const auto& a : anchors) fmax = std::max(fmax, o.prestress * a.force.norm());
+    double fsum = 0;
+    int nneed = 0;
+    for (int i = 0; i < na; ++i) {
+      AnchorSupport& s = res.anchors[i];
+      s.vertex = anchors[i].vertex;
+      s.position = anchors[i].position;
+      s.force = o.prestress * anchors[i].force;
+      const bool on_ground = anchors[i].kind == AnchorKind::Fixed ||
+                             std::abs(s.position.z() - ground) <= o.ground_tolerance * diag;
+      if (anchors[i].kind == AnchorKind::Edge || anchors[i].kind == AnchorKind::Mast) {
+        s.kind = anchors[i].kind == AnchorKind::Edge ? SupportKind::Edge : SupportKind::Mast;
+      } else if (on_ground) {
+        s.kind = SupportKind::Ground;
+        s.on_ground = true;
+        s.ground_force = -s.force;
+      } else if (s.force.norm() > 1e-12 * fmax) {
+        needs[i] = 1;
+        fsum += s.force.norm();
+        ++nneed;
+      }
+    }
+    res.force_scale = nneed > 0 ? fsum / nneed : 0;
+    for (int i = 0; i < na; ++i) {
+      if (!needs[i]) continue;
+      const double fn_i = res.anchors[i].force.norm();
+      g[i] = -res.anchors[i].force / fn_i;
+      const double s = o.scale == ForceScale::MeanForce ? res.force_scale : fn_i;
+      weight[i] = (fn_i / s) * (fn_i / s);
+    }
+    for (int i = 0; i < na; ++i)
+      if (needs[i]) need_list.push_back(i);
+  }
+
   // A pole at boundary vertex v: its ropes attach no higher than it clears the membrane.
-  auto boundary_pole = [&](int v) {
+  PoleSpec boundary_pole(int v) const {
     const Vec3 at = membrane.V.row(v).transpose();
     const Vec2 xy = at.head<2>();
     return PoleSpec{v, xy, false, pole_clear_height(query, xy, ground, res.max_height, &at, trim)};
-  };
-  std::vector<PoleSpec> poles;
-  if (o.centre_pole) {
-    Vec2 c = Vec2::Zero();
-    int cnt = 0;
-    for (int i = 0; i < na; ++i)
-      if (needs[i]) {
-        c += res.anchors[i].position.head<2>();
-        ++cnt;
-      }
-    if (cnt == 0)
-      for (int i = 0; i < na; ++i) {
-        c += res.anchors[i].position.head<2>();
-        ++cnt;
-      }
-    if (cnt > 0) c /= cnt;
-    poles.push_back({-1, c, true, res.max_height});
   }
-  int boundary_poles = 0;
-  for (int v : o.poles) {
-    bool dup = false;
-    for (const auto& p : poles) dup = dup || p.vertex == v;
-    if (dup) continue;
-    poles.push_back(boundary_pole(v));
-    ++boundary_poles;
-  }
-  if (boundary_poles > o.max_poles) bad("more given poles than max_poles");
-  const int first_greedy_pole = static_cast<int>(poles.size());
-  const bool symmetric = o.symmetry && !o.symmetry->empty();
-  if (symmetric)
-    for (const auto& el : o.symmetry->elements)
-      if (static_cast<int>(el.vertex.size()) != nv) bad("the symmetry maps do not fit the membrane");
+
   // The images of v under the group, v first (just v without symmetry).
-  auto orbit_of = [&](int v) {
+  std::vector<int> orbit_of(int v) const {
     std::vector<int> orbit{v};
     if (symmetric)
       for (const auto& el : o.symmetry->elements)
         if (std::find(orbit.begin(), orbit.end(), el.vertex[v]) == orbit.end()) orbit.push_back(el.vertex[v]);
     return orbit;
-  };
-  std::vector<int> cand_all = pole_candidates(membrane, topo, o.max_candidates);
-  if (symmetric) {
-    const size_t given = cand_all.size();
-    for (size_t k = 0; k < given; ++k)
-      for (const int w : orbit_of(cand_all[k]))
-        if (std::find(cand_all.begin(), cand_all.end(), w) == cand_all.end()) cand_all.push_back(w);
   }
-  res.num_candidates = static_cast<int>(cand_all.size());
 
-  auto pair_options = [&](int i, const PoleSpec& p, int pole_index) {
+  // The centre pole and the given ones, then the candidates for more and
+  // the rope options on the poles so far.
+  void place_given_poles() {
+    if (o.centre_pole) {
+      Vec2 c = Vec2::Zero();
+      int cnt = 0;
+      for (int i = 0; i < na; ++i)
+        if (needs[i]) {
+          c += res.anchors[i].position.head<2>();
+          ++cnt;
+        }
+      if (cnt == 0)
+        for (int i = 0; i < na; ++i) {
+          c += res.anchors[i].position.head<2>();
+          ++cnt;
+        }
+      if (cnt > 0) c /= cnt;
+      poles.push_back({-1, c, true, res.max_height});
+    }
+    for (int v : o.poles) {
+      bool dup = false;
+      for (const auto& p : poles) dup = dup || p.vertex == v;
+      if (dup) continue;
+      poles.push_back(boundary_pole(v));
+      ++boundary_poles;
+    }
+    if (boundary_poles > o.max_poles) bad("more given poles than max_poles");
+    first_greedy_pole = static_cast<int>(poles.size());
+    if (symmetric)
+      for (const auto& el : o.symmetry->elements)
+        if (static_cast<int>(el.vertex.size()) != nv) bad("the symmetry maps do not fit the membrane");
+    cand_all = pole_candidates(membrane, topo, o.max_candidates);
+    if (symmetric) {
+      const size_t given = cand_all.size();
+      for (size_t k = 0; k < given; ++k)
+        for (const int w : orbit_of(cand_all[k]))
+          if (std::find(cand_all.begin(), cand_all.end(), w) == cand_all.end()) cand_all.push_back(w);
+    }
+    res.num_candidates = static_cast<int>(cand_all.size());
+    ncand = static_cast<int>(cand_all.size());
+    cand_index.assign(nv, -1);
+    for (int c = 0; c < ncand; ++c) cand_index[cand_all[c]] = c;
+    cache.resize(static_cast<size_t>(na) * ncand);
+    cached.assign(static_cast<size_t>(na) * ncand, 0);
+    for (int p = 0; p < static_cast<int>(poles.size()); ++p) add_pole_options(p, need_list);
+    ratio.assign(na, 0);
+    for (int i : need_list) ratio[i] = best_ratio(pruned(options[i], i), g[i], o.max_ropes);
+  }
+
+  std::vector<RopeOption> pair_options(int i, const PoleSpec& p, int pole_index) const {
     const std::vector<HeightInterval> ivs = rope_height_intervals(
         query, res.anchors[i].position, p.xy, ground, res.max_height, o.height_samples, trim);
     std::vector<RopeOption> out;
@@ -452,18 +495,9 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       }
     }
     return out;
-  };
+  }
 
-  // options[i]: all rope options of anchor i on the current poles (before pruning)
-  std::vector<std::vector<RopeOption>> options(na);
-  // Options of (anchor, candidate pole) pairs, computed once (pole index set on use).
-  const int ncand = static_cast<int>(cand_all.size());
-  std::vector<int> cand_index(nv, -1);
-  for (int c = 0; c < ncand; ++c) cand_index[cand_all[c]] = c;
-  std::vector<std::vector<RopeOption>> cache(static_cast<size_t>(na) * ncand);
-  std::vector<char> cached(static_cast<size_t>(na) * ncand, 0);
-  std::atomic<long> cache_tests{0};
-  auto candidate_options = [&](int i, int v) {
+  std::vector<RopeOption> candidate_options(int i, int v) {
     const int c = cand_index[v];
     const PoleSpec p = boundary_pole(v);
     if (c < 0) {  // a given pole outside the candidate sample
@@ -477,8 +511,9 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       cache_tests += o.height_samples;
     }
     return cache[slot];
-  };
-  auto add_pole_options = [&](int pole_index, const std::vector<int>& which) {
+  }
+
+  void add_pole_options(int pole_index, const std::vector<int>& which) {
     std::vector<std::vector<RopeOption>> extra(which.size());
     const PoleSpec& p = poles[pole_index];
     parallel_for(static_cast<int>(which.size()), o.threads, [&](int k) {
@@ -492,128 +527,102 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     });
     for (size_t k = 0; k < which.size(); ++k)
       options[which[k]].insert(options[which[k]].end(), extra[k].begin(), extra[k].end());
-  };
-  std::vector<int> need_list;
-  for (int i = 0; i < na; ++i)
-    if (needs[i]) need_list.push_back(i);
-  for (int p = 0; p < static_cast<int>(poles.size()); ++p) add_pole_options(p, need_list);
+  }
 
-  auto pruned = [&](std::vector<RopeOption> v, int i) {
+  std::vector<RopeOption> pruned(std::vector<RopeOption> v, int i) const {
     prune(v, g[i], o.max_options);
     return v;
-  };
-  std::vector<double> ratio(na, 0);
-  for (int i : need_list) ratio[i] = best_ratio(pruned(options[i], i), g[i], o.max_ropes);
+  }
 
-  // --- greedy pole addition
-  while (boundary_poles < o.max_poles) {
-    std::vector<int> failing;
-    double cur_sum = 0;
-    for (int i : need_list)
-      if (ratio[i] > thr + 1e-12) {
-        failing.push_back(i);
-        cur_sum += ratio[i];
+  // Greedy pole addition: the candidate (with its mirror images) that leaves
+  // the fewest anchors failing, then the lowest sum of their ratios.
+  void add_greedy_poles() {
+    while (boundary_poles < o.max_poles) {
+      std::vector<int> failing;
+      double cur_sum = 0;
+      for (int i : need_list)
+        if (ratio[i] > thr + 1e-12) {
+          failing.push_back(i);
+          cur_sum += ratio[i];
+        }
+      if (failing.empty()) break;
+      std::vector<int> cands;
+      for (int v : cand_all) {
+        bool used = false;
+        for (const auto& p : poles) used = used || p.vertex == v;
+        // With symmetry a candidate brings its images: the orbit must fit.
+        if (!used && boundary_poles + static_cast<int>(orbit_of(v).size()) <= o.max_poles) cands.push_back(v);
       }
-    if (failing.empty()) break;
-    std::vector<int> cands;
-    for (int v : cand_all) {
-      bool used = false;
-      for (const auto& p : poles) used = used || p.vertex == v;
-      // With symmetry a candidate brings its images: the orbit must fit.
-      if (!used && boundary_poles + static_cast<int>(orbit_of(v).size()) <= o.max_poles) cands.push_back(v);
-    }
-    if (cands.empty()) break;
-    // new ratios of every failing anchor with each candidate pole (and its images) added
-    const int nc = static_cast<int>(cands.size()), nf = static_cast<int>(failing.size());
-    std::vector<double> new_ratio(static_cast<size_t>(nc) * nf);
-    // Fill the cache first, one job per (anchor, candidate) slot, so that the
-    // loop below only reads it: mirror images make jobs share slots, and two
-    // threads filling one slot is a data race.
-    std::vector<std::pair<int, int>> fill;  // (anchor, pole vertex)
-    std::vector<char> queued(cached.size(), 0);
-    for (int c = 0; c < nc; ++c)
-      for (const int v : orbit_of(cands[c])) {
-        if (cand_index[v] < 0) continue;  // not cached (a given pole)
-        for (const int i : failing) {
-          const size_t slot = static_cast<size_t>(i) * ncand + cand_index[v];
-          if (!cached[slot] && !queued[slot]) {
-            queued[slot] = 1;
-            fill.emplace_back(i, v);
+      if (cands.empty()) break;
+      // new ratios of every failing anchor with each candidate pole (and its images) added
+      const int nc = static_cast<int>(cands.size()), nf = static_cast<int>(failing.size());
+      std::vector<double> new_ratio(static_cast<size_t>(nc) * nf);
+      // Fill the cache first, one job per (anchor, candidate) slot, so that the
+      // loop below only reads it: mirror images make jobs share slots, and two
+      // threads filling one slot is a data race.
+      std::vector<std::pair<int, int>> fill;  // (anchor, pole vertex)
+      std::vector<char> queued(cached.size(), 0);
+      for (int c = 0; c < nc; ++c)
+        for (const int v : orbit_of(cands[c])) {
+          if (cand_index[v] < 0) continue;  // not cached (a given pole)
+          for (const int i : failing) {
+            const size_t slot = static_cast<size_t>(i) * ncand + cand_index[v];
+            if (!cached[slot] && !queued[slot]) {
+              queued[slot] = 1;
+              fill.emplace_back(i, v);
+            }
           }
         }
+      parallel_for(static_cast<int>(fill.size()), o.threads,
+                   [&](int j) { candidate_options(fill[j].first, fill[j].second); });
+      parallel_for(nc * nf, o.threads, [&](int job) {
+        const int c = job / nf, i = failing[job % nf];
+        std::vector<RopeOption> opts = options[i];
+        for (const int v : orbit_of(cands[c])) {
+          const std::vector<RopeOption> more = candidate_options(i, v);
+          opts.insert(opts.end(), more.begin(), more.end());
+        }
+        new_ratio[job] = best_ratio(pruned(std::move(opts), i), g[i], o.max_ropes);
+      });
+      int best = -1, best_count = nf;
+      double best_sum = cur_sum;  // a pole must lower the sum by more than 1e-9
+      for (int c = 0; c < nc; ++c) {
+        int count = 0;
+        double sum = 0;
+        for (int k = 0; k < nf; ++k) {
+          const double r = new_ratio[static_cast<size_t>(c) * nf + k];
+          sum += r;
+          count += r > thr + 1e-12;
+        }
+        // ties (sums within 1e-9, e.g. several candidates that balance everything) keep the earlier candidate
+        if (count < best_count || (count == best_count && sum < best_sum - 1e-9)) {
+          best = c;
+          best_count = count;
+          best_sum = sum;
+        }
       }
-    parallel_for(static_cast<int>(fill.size()), o.threads,
-                 [&](int j) { candidate_options(fill[j].first, fill[j].second); });
-    parallel_for(nc * nf, o.threads, [&](int job) {
-      const int c = job / nf, i = failing[job % nf];
-      std::vector<RopeOption> opts = options[i];
-      for (const int v : orbit_of(cands[c])) {
-        const std::vector<RopeOption> more = candidate_options(i, v);
-        opts.insert(opts.end(), more.begin(), more.end());
+      if (best < 0) break;  // no candidate helps
+      for (const int v : orbit_of(cands[best])) {
+        poles.push_back(boundary_pole(v));
+        ++boundary_poles;
+        add_pole_options(static_cast<int>(poles.size()) - 1, need_list);
       }
-      new_ratio[job] = best_ratio(pruned(std::move(opts), i), g[i], o.max_ropes);
+      for (int i : need_list) ratio[i] = best_ratio(pruned(options[i], i), g[i], o.max_ropes);
+    }
+  }
+
+  // The exact per-anchor choice of ropes (eq. 6) on the final poles.
+  void choose_ropes() {
+    choice.resize(na);
+    final_opts.resize(na);
+    parallel_for(static_cast<int>(need_list.size()), o.threads, [&](int k) {
+      const int i = need_list[k];
+      final_opts[i] = pruned(options[i], i);
+      choice[i] = exhaustive(final_opts[i], g[i], weight[i], o.lambda, thr, o.max_ropes);
     });
-    int best = -1, best_count = nf;
-    double best_sum = cur_sum;  // a pole must lower the sum by more than 1e-9
-    for (int c = 0; c < nc; ++c) {
-      int count = 0;
-      double sum = 0;
-      for (int k = 0; k < nf; ++k) {
-        const double r = new_ratio[static_cast<size_t>(c) * nf + k];
-        sum += r;
-        count += r > thr + 1e-12;
-      }
-      // ties (sums within 1e-9, e.g. several candidates that balance everything) keep the earlier candidate
-      if (count < best_count || (count == best_count && sum < best_sum - 1e-9)) {
-        best = c;
-        best_count = count;
-        best_sum = sum;
-      }
-    }
-    if (best < 0) break;  // no candidate helps
-    for (const int v : orbit_of(cands[best])) {
-      poles.push_back(boundary_pole(v));
-      ++boundary_poles;
-      add_pole_options(static_cast<int>(poles.size()) - 1, need_list);
-    }
-    for (int i : need_list) ratio[i] = best_ratio(pruned(options[i], i), g[i], o.max_ropes);
   }
 
-  // --- the exact per-anchor choice of ropes (eq. 6) on the final poles
-  std::vector<SubsetChoice> choice(na);
-  std::vector<std::vector<RopeOption>> final_opts(na);
-  parallel_for(static_cast<int>(need_list.size()), o.threads, [&](int k) {
-    const int i = need_list[k];
-    final_opts[i] = pruned(options[i], i);
-    choice[i] = exhaustive(final_opts[i], g[i], weight[i], o.lambda, thr, o.max_ropes);
-  });
-
-  for (const auto& p : poles) {
-    SupportPole sp;
-    sp.vertex = p.vertex;
-    sp.centre = p.centre;
-    sp.foot = Vec3(p.xy.x(), p.xy.y(), ground);
-    sp.clear_height = p.cap;
-    res.poles.push_back(sp);
-  }
-  const double cos_pillar = std::cos(o.pillar_angle_deg * kPi / 180.0);
-  // Symmetry: anchor i is the image of the lower-numbered anchor image_of[i].first
-  // under element image_of[i].second; it gets that anchor's ropes, mirrored.
-  std::vector<std::pair<int, int>> image_of(na, {-1, -1});
-  std::vector<int> pole_at(nv, -1);
-  for (size_t k = 0; k < poles.size(); ++k)
-    if (poles[k].vertex >= 0) pole_at[poles[k].vertex] = static_cast<int>(k);
-  if (symmetric) {
-    std::vector<int> anchor_at(nv, -1);
-    for (int i = 0; i < na; ++i) anchor_at[res.anchors[i].vertex] = i;
-    for (int i = 0; i < na; ++i)
-      for (int e = 0; e < static_cast<int>(o.symmetry->elements.size()); ++e) {
-        const int j = anchor_at[o.symmetry->elements[e].vertex[res.anchors[i].vertex]];
-        if (j > i && image_of[j].first < 0 && needs[i] && needs[j]) image_of[j] = {i, e};
-      }
-  }
-  // Gives rope anchor i these ropes and books its residual and objective.
-  auto attach = [&](int i, const std::vector<SupportRope>& ropes) {
+  void attach(int i, const std::vector<SupportRope>& ropes) {
     AnchorSupport& s = res.anchors[i];
     const double fn_i = s.force.norm();
     for (const SupportRope& r : ropes) {
@@ -628,8 +637,9 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
     res.total_residual += s.residual.norm();
     res.max_residual_ratio = std::max(res.max_residual_ratio, s.residual_ratio);
     ++res.num_rope_anchors;
-  };
-  auto mirrored = [&](int i) {
+  }
+
+  void mirrored(int i) {
     const auto [r, e] = image_of[i];
     const SymmetryElement& el = o.symmetry->elements[e];
     AnchorSupport& s = res.anchors[i];
@@ -658,104 +668,152 @@ SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>
       ropes.push_back(rope);
     }
     attach(i, ropes);
-  };
-  for (int i = 0; i < na; ++i) {
-    AnchorSupport& s = res.anchors[i];
-    if (image_of[i].first >= 0) {
-      mirrored(i);
-      continue;
+  }
+
+  // Every anchor's support: ropes, mirrored ropes, a pillar or the ground.
+  void assign_supports() {
+    const double cos_pillar = std::cos(o.pillar_angle_deg * kPi / 180.0);
+    for (const auto& p : poles) {
+      SupportPole sp;
+      sp.vertex = p.vertex;
+      sp.centre = p.centre;
+      sp.foot = Vec3(p.xy.x(), p.xy.y(), ground);
+      sp.clear_height = p.cap;
+      res.poles.push_back(sp);
     }
-    if (!needs[i]) {
-      if (s.kind == SupportKind::Rope) ++res.num_rope_anchors;  // zero force
-      else ++res.num_ground;
-      continue;
+    // Symmetry: anchor i is the image of the lower-numbered anchor image_of[i].first
+    // under element image_of[i].second; it gets that anchor's ropes, mirrored.
+    image_of.assign(na, {-1, -1});
+    pole_at.assign(nv, -1);
+    for (size_t k = 0; k < poles.size(); ++k)
+      if (poles[k].vertex >= 0) pole_at[poles[k].vertex] = static_cast<int>(k);
+    if (symmetric) {
+      std::vector<int> anchor_at(nv, -1);
+      for (int i = 0; i < na; ++i) anchor_at[res.anchors[i].vertex] = i;
+      for (int i = 0; i < na; ++i)
+        for (int e = 0; e < static_cast<int>(o.symmetry->elements.size()); ++e) {
+          const int j = anchor_at[o.symmetry->elements[e].vertex[res.anchors[i].vertex]];
+          if (j > i && image_of[j].first < 0 && needs[i] && needs[j]) image_of[j] = {i, e};
+        }
     }
-    const double fn_i = s.force.norm();
-    const SubsetChoice& c = choice[i];
-    s.best_residual_ratio = c.best_ratio;
-    res.total_best_residual += fn_i * c.best_ratio;
-    if (c.feasible) {
-      s.kind = SupportKind::Rope;
-      std::vector<SupportRope> mine;
-      for (size_t k = 0; k < c.options.size(); ++k) {
-        const RopeOption& op = final_opts[i][c.options[k]];
-        SupportRope r;
-        r.anchor = i;
-        r.pole = op.pole;
-        r.height = op.height;
-        r.interval = op.interval;
-        r.tension = c.tensions[k] * fn_i;
-        r.direction = op.dir;
-        r.start = s.position;
-        r.end = op.end;
-        mine.push_back(r);
+    for (int i = 0; i < na; ++i) {
+      AnchorSupport& s = res.anchors[i];
+      if (image_of[i].first >= 0) {
+        mirrored(i);
+        continue;
       }
-      // An anchor on a mirror plane is its own image: share each rope's
-      // tension with its mirror rope, so the set is symmetric (the residual
-      // becomes the mean of the residual and its image: no larger).
-      if (symmetric)
-        for (const auto& el : o.symmetry->elements) {
-          if (el.vertex[s.vertex] != s.vertex || !el.reflection()) continue;
-          const size_t n = mine.size();
-          for (size_t k = 0; k < n; ++k) {
-            const int pv = res.poles[mine[k].pole].vertex;
-            const int mp = pv >= 0 ? pole_at[el.vertex[pv]] : mine[k].pole;
-            if (mp < 0 || mp == mine[k].pole) continue;  // on the plane too
-            auto twin = std::find_if(mine.begin(), mine.end(), [&](const SupportRope& q) {
-              return q.pole == mp && std::abs(q.height - mine[k].height) <= 1e-9 * res.max_height;
-            });
-            if (twin == mine.end()) {
-              SupportRope m = mine[k];
-              m.pole = mp;
-              m.end = el.apply(m.end);
-              m.direction = (m.end - m.start).normalized();
-              m.tension *= 0.5;
-              mine[k].tension *= 0.5;
-              mine.push_back(m);
-            } else if (twin - mine.begin() > static_cast<long>(k)) {
-              const double t = 0.5 * (mine[k].tension + twin->tension);
-              mine[k].tension = twin->tension = t;
+      if (!needs[i]) {
+        if (s.kind == SupportKind::Rope) ++res.num_rope_anchors;  // zero force
+        else ++res.num_ground;
+        continue;
+      }
+      const double fn_i = s.force.norm();
+      const SubsetChoice& c = choice[i];
+      s.best_residual_ratio = c.best_ratio;
+      res.total_best_residual += fn_i * c.best_ratio;
+      if (c.feasible) {
+        s.kind = SupportKind::Rope;
+        std::vector<SupportRope> mine;
+        for (size_t k = 0; k < c.options.size(); ++k) {
+          const RopeOption& op = final_opts[i][c.options[k]];
+          SupportRope r;
+          r.anchor = i;
+          r.pole = op.pole;
+          r.height = op.height;
+          r.interval = op.interval;
+          r.tension = c.tensions[k] * fn_i;
+          r.direction = op.dir;
+          r.start = s.position;
+          r.end = op.end;
+          mine.push_back(r);
+        }
+        // An anchor on a mirror plane is its own image: share each rope's
+        // tension with its mirror rope, so the set is symmetric (the residual
+        // becomes the mean of the residual and its image: no larger).
+        if (symmetric)
+          for (const auto& el : o.symmetry->elements) {
+            if (el.vertex[s.vertex] != s.vertex || !el.reflection()) continue;
+            const size_t n = mine.size();
+            for (size_t k = 0; k < n; ++k) {
+              const int pv = res.poles[mine[k].pole].vertex;
+              const int mp = pv >= 0 ? pole_at[el.vertex[pv]] : mine[k].pole;
+              if (mp < 0 || mp == mine[k].pole) continue;  // on the plane too
+              auto twin = std::find_if(mine.begin(), mine.end(), [&](const SupportRope& q) {
+                return q.pole == mp && std::abs(q.height - mine[k].height) <= 1e-9 * res.max_height;
+              });
+              if (twin == mine.end()) {
+                SupportRope m = mine[k];
+                m.pole = mp;
+                m.end = el.apply(m.end);
+                m.direction = (m.end - m.start).normalized();
+                m.tension *= 0.5;
+                mine[k].tension *= 0.5;
+                mine.push_back(m);
+              } else if (twin - mine.begin() > static_cast<long>(k)) {
+                const double t = 0.5 * (mine[k].tension + twin->tension);
+                mine[k].tension = twin->tension = t;
+              }
             }
           }
-        }
-      attach(i, mine);
-    } else {
-      Vec3 best_force = Vec3::Zero();
-      for (size_t k = 0; k < c.best_options.size(); ++k)
-        best_force += c.best_tensions[k] * fn_i * final_opts[i][c.best_options[k]].dir;
-      s.residual = best_force + s.force;
-      s.residual_ratio = s.residual.norm() / fn_i;
-      s.ground_force = -s.force;
-      const bool up = (-s.force).z() >= cos_pillar * fn_i;
-      s.kind = up ? SupportKind::Pillar : SupportKind::Ground;
-      if (up) ++res.num_pillars;
-      else ++res.num_ground;
+        attach(i, mine);
+      } else {
+        Vec3 best_force = Vec3::Zero();
+        for (size_t k = 0; k < c.best_options.size(); ++k)
+          best_force += c.best_tensions[k] * fn_i * final_opts[i][c.best_options[k]].dir;
+        s.residual = best_force + s.force;
+        s.residual_ratio = s.residual.norm() / fn_i;
+        s.ground_force = -s.force;
+        const bool up = (-s.force).z() >= cos_pillar * fn_i;
+        s.kind = up ? SupportKind::Pillar : SupportKind::Ground;
+        if (up) ++res.num_pillars;
+        else ++res.num_ground;
+      }
     }
   }
-  for (const auto& r : res.ropes) {
-    SupportPole& p = res.poles[r.pole];
-    p.height = std::max(p.height, r.height);
-    ++p.num_ropes;
-    res.total_tension += r.tension;
-    res.total_rope_length += r.length();
-  }
-  // drop the greedy poles that ended up without ropes (their options lost to others)
-  std::vector<int> new_index(res.poles.size(), -1);
-  std::vector<SupportPole> kept;
-  for (size_t k = 0; k < res.poles.size(); ++k) {
-    const bool given = res.poles[k].centre || static_cast<int>(k) < first_greedy_pole;
-    if (given || res.poles[k].num_ropes > 0) {
-      new_index[k] = static_cast<int>(kept.size());
-      kept.push_back(res.poles[k]);
-    } else {
-      ++res.dropped_poles;
+
+  // The poles' heights and counts; the greedy poles that ended up without
+  // ropes (their options lost to others) dropped.
+  void finish() {
+    for (const auto& r : res.ropes) {
+      SupportPole& p = res.poles[r.pole];
+      p.height = std::max(p.height, r.height);
+      ++p.num_ropes;
+      res.total_tension += r.tension;
+      res.total_rope_length += r.length();
     }
+    // drop the greedy poles that ended up without ropes (their options lost to others)
+    std::vector<int> new_index(res.poles.size(), -1);
+    std::vector<SupportPole> kept;
+    for (size_t k = 0; k < res.poles.size(); ++k) {
+      const bool given = res.poles[k].centre || static_cast<int>(k) < first_greedy_pole;
+      if (given || res.poles[k].num_ropes > 0) {
+        new_index[k] = static_cast<int>(kept.size());
+        kept.push_back(res.poles[k]);
+      } else {
+        ++res.dropped_poles;
+      }
+    }
+    res.poles = std::move(kept);
+    for (auto& r : res.ropes) r.pole = new_index[r.pole];
+    res.clearance_tests = cache_tests.load();
   }
-  res.poles = std::move(kept);
-  for (auto& r : res.ropes) r.pole = new_index[r.pole];
-  res.clearance_tests = cache_tests.load();
-  res.time_s = seconds_since(t0);
-  return res;
+};
+
+}  // namespace
+
+SupportResult design_supports(const TriMesh& membrane, const std::vector<Anchor>& anchors,
+                              const SupportOptions& o) {
+  const auto t0 = Clock::now();
+  validate(o);
+  SupportDesign d(membrane, anchors, o);
+  d.classify_anchors();
+  d.place_given_poles();
+  d.add_greedy_poles();
+  d.choose_ropes();
+  d.assign_supports();
+  d.finish();
+  d.res.time_s = seconds_since(t0);
+  return std::move(d.res);
 }
 
 }  // namespace velum
