@@ -584,105 +584,138 @@ MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<
 
 }  // namespace
 
-AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, const std::vector<char>& incumbent,
-                          const BoundLimits& limits) {
-  const auto t0 = Clock::now();
-  const int nc = rp.num_c();
-  AnchorBound out;
-  const Orbits orbits(rp, opt.required_anchors);
-  AnchorLP lp(rp, opt.delta_max * (1 - 1e-5));
-  if (limits.seconds > 0)
-    lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
-  const bool have_incumbent = !incumbent.empty();
-  int best = nc + 1;  // anchors of the incumbent (free candidates)
-  if (have_incumbent) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
+namespace {
 
-  auto out_of_budget = [&]() {
+// The logic-based Benders search of bound_anchors: a master over orbit sets
+// (CBC) proposes the fewest anchors the cuts allow, the LP checks them, and
+// an infeasible set adds its shrunk support as a cut.
+struct BendersSearch {
+  BendersSearch(const ReducedProblem& rp, const MembraneOptions& opt, const std::vector<char>& incumbent,
+                const BoundLimits& limits)
+      : rp(rp),
+        limits(limits),
+        t0(Clock::now()),
+        nc(rp.num_c()),
+        orbits(rp, opt.required_anchors),
+        lp(rp, opt.delta_max * (1 - 1e-5)),
+        incumbent(incumbent) {
+    if (limits.seconds > 0)
+      lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
+    if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
+  }
+
+  AnchorBound run() {
+    seed_cuts();
+    master_loop();
+    if (!valid) out.lower_bound = proven_bound;  // what the proven cuts alone gave
+    out.lower_bound = std::min(out.lower_bound, best);
+    out.proven_infeasible = valid && !out.hit_limit && out.lower_bound > nc;
+    out.cuts = static_cast<int>(cuts.size());
+    out.checks = lp.checks;
+    out.time_s = seconds_since(t0);
+    return out;
+  }
+
+  bool out_of_budget() const {
     return (limits.seconds > 0 && seconds_since(t0) > limits.seconds) ||
            (limits.checks > 0 && lp.checks >= limits.checks);
-  };
-  std::vector<std::vector<int>> cuts;
-  bool valid = true;     // every cut proven (no Unknown verdict turned into a no-good)
-  int proven_bound = 0;  // the bound when the first unproven cut came (all cuts before it proven)
-  auto orbit_choice = [&](const std::vector<char>& sel) {
+  }
+
+  std::vector<char> orbit_choice(const std::vector<char>& sel) const {
     std::vector<char> chosen(orbits.size(), 0);
     for (int c = 0; c < nc; ++c)
       if (sel[c]) chosen[orbits.of[c]] = 1;
     return chosen;
-  };
+  }
+
   // Distance of an orbit (its nearest member) to a vertex, in the target.
-  auto distance = [&](int o, int v) {
+  double distance(int o, int v) const {
     double d = std::numeric_limits<double>::infinity();
     for (const int c : orbits.members[o]) d = std::min(d, (rp.TC.row(c) - rp.T.row(v)).squaredNorm());
     return d;
-  };
-  auto infeasible_without = [&](const std::vector<int>& support) {
+  }
+
+  AnchorLP::Check infeasible_without(const std::vector<int>& support) {
     std::vector<char> chosen(orbits.size(), 1);
     for (const int s : support) chosen[s] = 0;
     return lp.check(orbits.selection(chosen, nc), false);
-  };
-  // Shrinks an infeasible support (orbits) to an irreducible one. The sag
-  // that makes a set infeasible is local: first the nearest 4, 8, 16, ...
-  // orbits to the worst vertex alone as non-anchors, then the deletion
-  // filter from the farthest member on.
-  auto shrink = [&](std::vector<int> support, int worst) {
-    auto by_distance = [&](std::vector<int>& list, bool nearest_first) {
-      if (worst < 0) return;
-      std::vector<std::pair<double, int>> key;
-      for (const int o : list) key.emplace_back(std::round(distance(o, worst) * 1e10) * (nearest_first ? 1 : -1), o);
-      std::sort(key.begin(), key.end());
-      for (size_t q = 0; q < list.size(); ++q) list[q] = key[q].second;
-    };
-    if (worst >= 0 && support.size() > 8) {
-      std::vector<int> near = support;
-      by_distance(near, true);
-      for (size_t k = 4; k < near.size() && !out_of_budget(); k *= 2) {
-        std::vector<int> prefix(near.begin(), near.begin() + k);
-        std::sort(prefix.begin(), prefix.end());
-        const AnchorLP::Check chk = infeasible_without(prefix);
-        if (chk.verdict == AnchorLP::Verdict::Infeasible) {
-          support = orbits.touching(chk.support);
-          break;
-        }
-      }
-    }
-    // Deletion filter in chunks, farthest first: a chunk whose members may
-    // all become anchors with the set still infeasible leaves at once; a
-    // chunk that makes it feasible is halved, down to single members.
-    std::vector<int> order = support;
-    by_distance(order, false);
-    size_t chunk = std::max<size_t>(1, order.size() / 2);
-    size_t q = 0;
-    while (q < order.size() && !out_of_budget()) {
-      std::vector<int> drop;
-      for (size_t k = q; k < order.size() && drop.size() < chunk; ++k)
-        if (std::binary_search(support.begin(), support.end(), order[k])) drop.push_back(order[k]);
-      if (drop.empty()) break;
-      std::vector<int> rest;
-      for (const int s : support)
-        if (std::find(drop.begin(), drop.end(), s) == drop.end()) rest.push_back(s);
-      const AnchorLP::Check chk = infeasible_without(rest);
+  }
+
+  // Orders orbits by their distance to vertex worst (nearest or farthest first; none for worst < 0).
+  void by_distance(std::vector<int>& list, int worst, bool nearest_first) const {
+    if (worst < 0) return;
+    std::vector<std::pair<double, int>> key;
+    for (const int o : list) key.emplace_back(std::round(distance(o, worst) * 1e10) * (nearest_first ? 1 : -1), o);
+    std::sort(key.begin(), key.end());
+    for (size_t q = 0; q < list.size(); ++q) list[q] = key[q].second;
+  }
+
+  // The nearest 4, 8, 16, ... orbits to the worst vertex alone as
+  // non-anchors: the first infeasible prefix's support.
+  std::vector<int> shrink_near(std::vector<int> support, int worst) {
+  if (worst >= 0 && support.size() > 8) {
+    std::vector<int> near = support;
+    by_distance(near, worst, true);
+    for (size_t k = 4; k < near.size() && !out_of_budget(); k *= 2) {
+      std::vector<int> prefix(near.begin(), near.begin() + k);
+      std::sort(prefix.begin(), prefix.end());
+      const AnchorLP::Check chk = infeasible_without(prefix);
       if (chk.verdict == AnchorLP::Verdict::Infeasible) {
-        support = orbits.touching(chk.support);  // without the chunk
-      } else if (chunk > 1) {
-        chunk = std::max<size_t>(1, chunk / 2);
-        continue;
-      }
-      // Past the chunk (kept when it was a single member that is needed).
-      size_t passed = 0;
-      while (q < order.size() && passed < drop.size()) {
-        if (std::find(drop.begin(), drop.end(), order[q]) != drop.end()) ++passed;
-        ++q;
+        support = orbits.touching(chk.support);
+        break;
       }
     }
+  }
     return support;
-  };
-  auto add_cut = [&](std::vector<int> cut) {
+  }
+
+  // Deletion filter in chunks, farthest first: a chunk whose members may
+  // all become anchors with the set still infeasible leaves at once; a
+  // chunk that makes it feasible is halved, down to single members.
+  std::vector<int> deletion_filter(std::vector<int> support, int worst) {
+  std::vector<int> order = support;
+  by_distance(order, worst, false);
+  size_t chunk = std::max<size_t>(1, order.size() / 2);
+  size_t q = 0;
+  while (q < order.size() && !out_of_budget()) {
+    std::vector<int> drop;
+    for (size_t k = q; k < order.size() && drop.size() < chunk; ++k)
+      if (std::binary_search(support.begin(), support.end(), order[k])) drop.push_back(order[k]);
+    if (drop.empty()) break;
+    std::vector<int> rest;
+    for (const int s : support)
+      if (std::find(drop.begin(), drop.end(), s) == drop.end()) rest.push_back(s);
+    const AnchorLP::Check chk = infeasible_without(rest);
+    if (chk.verdict == AnchorLP::Verdict::Infeasible) {
+      support = orbits.touching(chk.support);  // without the chunk
+    } else if (chunk > 1) {
+      chunk = std::max<size_t>(1, chunk / 2);
+      continue;
+    }
+    // Past the chunk (kept when it was a single member that is needed).
+    size_t passed = 0;
+    while (q < order.size() && passed < drop.size()) {
+      if (std::find(drop.begin(), drop.end(), order[q]) != drop.end()) ++passed;
+      ++q;
+    }
+  }
+    return support;
+  }
+
+  // Shrinks an infeasible support (orbits) to an irreducible one. The sag
+  // that makes a set infeasible is local: first the nearest orbits to the
+  // worst vertex, then the deletion filter from the farthest member on.
+  std::vector<int> shrink(const std::vector<int>& support, int worst) {
+    return deletion_filter(shrink_near(support, worst), worst);
+  }
+
+  void add_cut(std::vector<int> cut) {
     if (std::find(cuts.begin(), cuts.end(), cut) == cuts.end()) cuts.push_back(std::move(cut));
-  };
+  }
+
   // Tests a set of orbits; an infeasible one adds its (shrunk) cut. True when feasible.
   // seed: a cut when it is proven, nothing otherwise.
-  auto test = [&](const std::vector<char>& chosen, Eigen::MatrixX3d* x, bool seed = false) {
+  bool test(const std::vector<char>& chosen, Eigen::MatrixX3d* x, bool seed = false) {
     const std::vector<char> sel = orbits.selection(chosen, nc);
     AnchorLP::Check chk = lp.check(sel);
     if (chk.verdict == AnchorLP::Verdict::Feasible) {
@@ -701,64 +734,83 @@ AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, 
       add_cut(std::move(cut));
     }
     return false;
-  };
+  }
 
   // Seed cuts: the incumbent without each of its anchors (orbits) in turn.
-  if (have_incumbent) {
-    const std::vector<char> inc = orbit_choice(incumbent);
-    for (int o = 0; o < orbits.size() && !out_of_budget(); ++o) {
-      if (!inc[o] || orbits.required[o]) continue;
-      std::vector<char> without = inc;
-      without[o] = 0;
-      test(without, nullptr, true);
+  void seed_cuts() {
+    if (!incumbent.empty()) {
+      const std::vector<char> inc = orbit_choice(incumbent);
+      for (int o = 0; o < orbits.size() && !out_of_budget(); ++o) {
+        if (!inc[o] || orbits.required[o]) continue;
+        std::vector<char> without = inc;
+        without[o] = 0;
+        test(without, nullptr, true);
+      }
     }
   }
 
-  out.lower_bound = 0;
-  for (int o = 0; o < orbits.size(); ++o)
-    if (orbits.required[o]) out.lower_bound += orbits.weight(o);
-  while (true) {
-    // Out of budget: one last master for the bound of the cuts so far.
-    const bool last = out_of_budget();
-    const double left = limits.seconds > 0 ? std::max(1.0, limits.seconds - seconds_since(t0)) : 1e9;
-    // Cutoff half an anchor above the incumbent: CBC may lower a cutoff by
-    // up to 1 on an integral objective, so this keeps every set of best - 1;
-    // a returned set of the incumbent's size means nothing smaller exists.
-    MasterSolution ms = solve_master(orbits, cuts, best + 0.5, left);
-    if (ms.status == MasterSolution::Status::Optimal && ms.value > best - 0.5)
-      ms.status = MasterSolution::Status::NoneBelowCutoff;
-    ++out.master_solves;
-    if (last && ms.status == MasterSolution::Status::Optimal) {
-      out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::lround(ms.value)));
-      out.hit_limit = true;
-      break;
-    }
-    if (ms.status == MasterSolution::Status::NoneBelowCutoff) {
-      out.lower_bound = std::max(out.lower_bound, best);
-      break;
-    }
-    if (ms.status == MasterSolution::Status::Limit) {
-      out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::ceil(ms.bound - 1e-6)));
-      out.hit_limit = true;
-      break;
-    }
-    const int value = static_cast<int>(std::lround(ms.value));
-    out.lower_bound = std::max(out.lower_bound, value);
-    Eigen::MatrixX3d x;
-    if (test(ms.chosen, &x)) {
-      out.selection = orbits.selection(ms.chosen, nc);
-      out.positions = project(rp, out.selection, x);
-      best = value;
-      break;
+  // Masters until one proposes a feasible set, none is left below the
+  // incumbent, or the budget ends (one last master for the bound).
+  void master_loop() {
+    out.lower_bound = 0;
+    for (int o = 0; o < orbits.size(); ++o)
+      if (orbits.required[o]) out.lower_bound += orbits.weight(o);
+    while (true) {
+      // Out of budget: one last master for the bound of the cuts so far.
+      const bool last = out_of_budget();
+      const double left = limits.seconds > 0 ? std::max(1.0, limits.seconds - seconds_since(t0)) : 1e9;
+      // Cutoff half an anchor above the incumbent: CBC may lower a cutoff by
+      // up to 1 on an integral objective, so this keeps every set of best - 1;
+      // a returned set of the incumbent's size means nothing smaller exists.
+      MasterSolution ms = solve_master(orbits, cuts, best + 0.5, left);
+      if (ms.status == MasterSolution::Status::Optimal && ms.value > best - 0.5)
+        ms.status = MasterSolution::Status::NoneBelowCutoff;
+      ++out.master_solves;
+      if (last && ms.status == MasterSolution::Status::Optimal) {
+        out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::lround(ms.value)));
+        out.hit_limit = true;
+        break;
+      }
+      if (ms.status == MasterSolution::Status::NoneBelowCutoff) {
+        out.lower_bound = std::max(out.lower_bound, best);
+        break;
+      }
+      if (ms.status == MasterSolution::Status::Limit) {
+        out.lower_bound = std::max(out.lower_bound, static_cast<int>(std::ceil(ms.bound - 1e-6)));
+        out.hit_limit = true;
+        break;
+      }
+      const int value = static_cast<int>(std::lround(ms.value));
+      out.lower_bound = std::max(out.lower_bound, value);
+      Eigen::MatrixX3d x;
+      if (test(ms.chosen, &x)) {
+        out.selection = orbits.selection(ms.chosen, nc);
+        out.positions = project(rp, out.selection, x);
+        best = value;
+        break;
+      }
     }
   }
-  if (!valid) out.lower_bound = proven_bound;  // what the proven cuts alone gave
-  out.lower_bound = std::min(out.lower_bound, best);
-  out.proven_infeasible = valid && !out.hit_limit && out.lower_bound > nc;
-  out.cuts = static_cast<int>(cuts.size());
-  out.checks = lp.checks;
-  out.time_s = seconds_since(t0);
-  return out;
+
+  const ReducedProblem& rp;
+  const BoundLimits& limits;
+  const Clock::time_point t0;
+  const int nc;
+  const Orbits orbits;
+  AnchorLP lp;
+  const std::vector<char>& incumbent;
+  int best = nc + 1;  // anchors of the incumbent (free candidates)
+  std::vector<std::vector<int>> cuts;
+  bool valid = true;     // every cut proven (no Unknown verdict turned into a no-good)
+  int proven_bound = 0;  // the bound when the first unproven cut came (all cuts before it proven)
+  AnchorBound out;
+};
+
+}  // namespace
+
+AnchorBound bound_anchors(const ReducedProblem& rp, const MembraneOptions& opt, const std::vector<char>& incumbent,
+                          const BoundLimits& limits) {
+  return BendersSearch(rp, opt, incumbent, limits).run();
 }
 
 MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt, const BoundLimits& limits) {

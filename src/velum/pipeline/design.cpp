@@ -268,7 +268,7 @@ void measure_symmetry(DesignResult& r, const Topology& topo) {
   std::vector<int> seam;
   std::vector<char> on(r.membrane.num_vertices(), 0);
   for (int e = 0; e < topo.num_edges(); ++e)
-    if (r.layout.seam_edge.size() == topo.num_edges() && r.layout.seam_edge[e])
+    if (static_cast<int>(r.layout.seam_edge.size()) == topo.num_edges() && r.layout.seam_edge[e])
       for (int c = 0; c < 2; ++c) on[topo.edges(e, c)] = 1;
   for (int v = 0; v < r.membrane.num_vertices(); ++v)
     if (on[v]) seam.push_back(v);
