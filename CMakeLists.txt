@@ -44,7 +44,7 @@ set_target_properties(SuiteSparse::CHOLMOD PROPERTIES IMPORTED_LOCATION "${CHOLM
   INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}")
 
 # -Wno-restrict: GCC 12 warns falsely on "literal" + std::string (its bug 105651).
-set(VELUM_WARNINGS -Wall -Wextra -Wpedantic -Wno-sign-compare -Wno-restrict)
+set(VELUM_WARNINGS -Wall -Wextra -Wpedantic -Wno-restrict)
 set(VELUM_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/meshes" CACHE PATH "Real test meshes")
 
 # --- one static library per pipeline stage: src/velum/<stage>/*.cpp

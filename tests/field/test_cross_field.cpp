@@ -19,7 +19,6 @@ using namespace velum;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 /// Angle (degrees, 0..45) between the cross at v and the tangent projection of d.
 double cross_deviation_deg(const CrossField& f, int v, Vec3 d) {

@@ -12,7 +12,6 @@ using namespace velum;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 /// A one-patch design on a grid bent by `bend` (x, y) -> (x, y, z): the target
 /// and its flat map uv = grid coordinates turned by `turn` in the uv plane
