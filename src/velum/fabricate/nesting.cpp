@@ -3,8 +3,6 @@
 #include "velum/fabricate/nesting.hpp"
 #include "velum/core/geometry.hpp"
 
-#include <clipper.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -12,26 +10,16 @@
 #include <string>
 
 #include "velum/core/errors.hpp"
+#include "velum/fabricate/clipper_units.hpp"
 #include "velum/fabricate/nesting/nest.hpp"
 #include "velum/fabricate/polygon2d.hpp"
 
 namespace velum {
 namespace {
 
-constexpr double kScale = 1000.0;  // Clipper units per mm (1 um)
-
 Vec2 rotate(const Vec2& p, double r) {
   const double c = std::cos(r), s = std::sin(r);
   return {c * p.x() - s * p.y(), s * p.x() + c * p.y()};
-}
-
-ClipperLib::Path to_path(const std::vector<Vec2>& poly) {
-  ClipperLib::Path path;
-  path.reserve(poly.size());
-  for (const Vec2& p : poly)
-    path.emplace_back(static_cast<ClipperLib::cInt>(std::llround(p.x() * kScale)),
-                      static_cast<ClipperLib::cInt>(std::llround(p.y() * kScale)));
-  return path;
 }
 
 std::vector<Vec2> transformed(const std::vector<Vec2>& poly, const RollPlacement& pl) {
@@ -113,11 +101,11 @@ std::string verify(const std::vector<std::vector<Vec2>>& outlines, const std::ve
         lo[i].x() < -tol)
       return "part " + std::to_string(i) + " leaves the roll";
     ClipperLib::ClipperOffset off;
-    off.ArcTolerance = 0.005 * kScale;
+    off.ArcTolerance = 0.005 * kClipperUnitsPerMm;
     ClipperLib::Path path = to_path(placed);
     if (!ClipperLib::Orientation(path)) ClipperLib::ReversePath(path);
     off.AddPath(path, ClipperLib::jtRound, ClipperLib::etClosedPolygon);
-    off.Execute(grown[i], (0.5 * o.spacing_mm - tol) * kScale);
+    off.Execute(grown[i], (0.5 * o.spacing_mm - tol) * kClipperUnitsPerMm);
   }
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
@@ -223,7 +211,7 @@ NestResult nest_on_roll(const std::vector<std::vector<Vec2>>& outlines, const Ne
     off.MiterLimit = 2.0;
     off.AddPath(to_path(hulls[i]), ClipperLib::jtMiter, ClipperLib::etClosedPolygon);
     ClipperLib::Paths grown;
-    off.Execute(grown, 0.5 * o.spacing_mm * kScale + 2.0);
+    off.Execute(grown, 0.5 * o.spacing_mm * kClipperUnitsPerMm + 2.0);
     std::vector<Vec2> pts;
     for (const auto& path : grown)
       for (const auto& p : path) pts.emplace_back(static_cast<double>(p.X), static_cast<double>(p.Y));
@@ -236,8 +224,8 @@ NestResult nest_on_roll(const std::vector<std::vector<Vec2>>& outlines, const Ne
     total_length += (hi - lo).norm();
   }
   nesting::Libnest2dOptions lo;
-  lo.bin_width = static_cast<long long>(std::floor(o.roll_width_mm * kScale));
-  lo.bin_length = static_cast<long long>(std::ceil(total_length + o.roll_width_mm * kScale));
+  lo.bin_width = static_cast<long long>(std::floor(o.roll_width_mm * kClipperUnitsPerMm));
+  lo.bin_length = static_cast<long long>(std::ceil(total_length + o.roll_width_mm * kClipperUnitsPerMm));
   lo.rotations = allowed_rotations(o);
   lo.accuracy = o.accuracy;
   std::vector<nesting::Placement> raw;
@@ -257,7 +245,7 @@ NestResult nest_on_roll(const std::vector<std::vector<Vec2>>& outlines, const Ne
       RollPlacement& pl = r.placements[i];
       pl.rotation = raw[i].rotation;
       const Vec2 d(static_cast<double>(raw[i].dx), static_cast<double>(raw[i].dy));
-      pl.translation = (d - rotate(centre[i], pl.rotation)) / kScale;
+      pl.translation = (d - rotate(centre[i], pl.rotation)) / kClipperUnitsPerMm;
     }
     if (message.empty()) message = verify(outlines, r.placements, o);
     if (!message.empty()) message = "libnest2d result rejected: " + message;

@@ -2,8 +2,6 @@
 // onto the pattern, panel seams with overlap, marks and labels. See panels.hpp.
 #include "velum/fabricate/panels.hpp"
 
-#include <clipper.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,27 +11,18 @@
 #include <utility>
 
 #include "velum/core/errors.hpp"
+#include "velum/fabricate/clipper_units.hpp"
 #include "velum/fabricate/nesting.hpp"
 #include "velum/fabricate/polygon2d.hpp"
 
 namespace velum {
 namespace {
 
-constexpr double kScale = 1000.0;  // Clipper units per mm (1 um), as in patterns.cpp
 constexpr double kSnap = 0.002;    // mm: Clipper rounds each coordinate to 0.5 um
 constexpr double kProbe = 0.05;    // mm off a band line: is the pattern on both sides of an edge on it?
 constexpr double kMinArea = 1.0;   // mm^2: smaller parts are Clipper slivers
 constexpr int kExtraBands = 8;     // band counts tried beyond the first
 constexpr int kMaxPanels = 100;    // band count at most (a 147 m wide pattern on a 1.5 m roll)
-
-ClipperLib::cInt to_int(double v) { return static_cast<ClipperLib::cInt>(std::llround(v * kScale)); }
-
-ClipperLib::Path to_path(const std::vector<Vec2>& poly) {
-  ClipperLib::Path path;
-  path.reserve(poly.size());
-  for (const Vec2& p : poly) path.emplace_back(to_int(p.x()), to_int(p.y()));
-  return path;
-}
 
 std::string mm(double v) {
   char buf[32];
@@ -78,7 +67,7 @@ Split split_bands(const std::vector<Vec2>& S, int n, const std::vector<double>& 
   polygon_bounds(S, lo, hi);
   const double H = hi.y() - lo.y();
   sp.line.assign(n + 1, 0.0);
-  for (int k = 1; k < n; ++k) sp.line[k] = static_cast<double>(to_int(lo.y() + H * k / n)) / kScale;
+  for (int k = 1; k < n; ++k) sp.line[k] = static_cast<double>(to_clipper(lo.y() + H * k / n)) / kClipperUnitsPerMm;
 
   // Back onto the pattern: its own vertices (onto the band line when within
   // rounding of it: a pattern vertex on a line is common at real sizes, and
@@ -115,10 +104,10 @@ Split split_bands(const std::vector<Vec2>& S, int n, const std::vector<double>& 
   };
 
   const ClipperLib::Path subject = to_path(S);
-  const ClipperLib::cInt x0 = to_int(lo.x() - 1), x1 = to_int(hi.x() + 1);
+  const ClipperLib::cInt x0 = to_clipper(lo.x() - 1), x1 = to_clipper(hi.x() + 1);
   for (int j = 0; j < n; ++j) {
-    const ClipperLib::cInt y0 = j == 0 ? to_int(lo.y() - 1) : to_int(sp.line[j]);
-    const ClipperLib::cInt y1 = j == n - 1 ? to_int(hi.y() + 1) : to_int(sp.line[j + 1]);
+    const ClipperLib::cInt y0 = j == 0 ? to_clipper(lo.y() - 1) : to_clipper(sp.line[j]);
+    const ClipperLib::cInt y1 = j == n - 1 ? to_clipper(hi.y() + 1) : to_clipper(sp.line[j + 1]);
     const ClipperLib::Path rect{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
     ClipperLib::Clipper c;
     c.PreserveCollinear(true);
@@ -132,7 +121,7 @@ Split split_bands(const std::vector<Vec2>& S, int n, const std::vector<double>& 
       Part part;
       part.band = j;
       for (const auto& q : path) {
-        const Vec2 v = snap(Vec2(static_cast<double>(q.X) / kScale, static_cast<double>(q.Y) / kScale));
+        const Vec2 v = snap(Vec2(static_cast<double>(q.X) / kClipperUnitsPerMm, static_cast<double>(q.Y) / kClipperUnitsPerMm));
         if (part.sew.empty() || v != part.sew.back()) part.sew.push_back(v);
       }
       while (part.sew.size() > 1 && part.sew.front() == part.sew.back()) part.sew.pop_back();

@@ -3,8 +3,6 @@
 #include "velum/fabricate/patterns.hpp"
 #include "velum/core/geometry.hpp"
 
-#include <clipper.hpp>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
@@ -16,12 +14,11 @@
 #include <tuple>
 
 #include "velum/core/errors.hpp"
+#include "velum/fabricate/clipper_units.hpp"
 #include "velum/fabricate/panels.hpp"
 
 namespace velum {
 namespace {
-
-constexpr double kScale = 1000.0;  // Clipper units per mm (1 um)
 
 std::string piece_name(const PatternPiece& p) { return "piece P" + std::to_string(p.id); }
 
@@ -29,22 +26,6 @@ Eigen::Matrix2d rotation(double a) {
   Eigen::Matrix2d r;
   r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
   return r;
-}
-
-ClipperLib::Path to_path(const std::vector<Vec2>& poly) {
-  ClipperLib::Path path;
-  path.reserve(poly.size());
-  for (const Vec2& p : poly)
-    path.emplace_back(static_cast<ClipperLib::cInt>(std::llround(p.x() * kScale)),
-                      static_cast<ClipperLib::cInt>(std::llround(p.y() * kScale)));
-  return path;
-}
-
-std::vector<Vec2> from_path(const ClipperLib::Path& path) {
-  std::vector<Vec2> poly;
-  poly.reserve(path.size());
-  for (const auto& p : path) poly.emplace_back(static_cast<double>(p.X) / kScale, static_cast<double>(p.Y) / kScale);
-  return poly;
 }
 
 /// The outer polygon of largest area among Clipper's output, counter-clockwise.
@@ -399,10 +380,10 @@ std::vector<Vec2> grow_by_allowance(const std::vector<Vec2>& sew, const std::vec
   ClipperLib::Paths out;
   if (uniform) {
     ClipperLib::ClipperOffset off;
-    off.ArcTolerance = 0.001 * kScale;
+    off.ArcTolerance = 0.001 * kClipperUnitsPerMm;
     off.MiterLimit = 3.0;
     off.AddPath(poly, join_type(join), ClipperLib::etClosedPolygon);
-    off.Execute(out, amax * kScale);
+    off.Execute(out, amax * kClipperUnitsPerMm);
     return largest_outer(out);
   }
   // Per edge class: union of the polygon, one rectangle per edge (pushed out
@@ -455,7 +436,6 @@ std::vector<Vec2> grow_by_allowance(const std::vector<Vec2>& sew, const std::vec
   uni.Execute(ClipperLib::ctUnion, out, ClipperLib::pftNonZero, ClipperLib::pftNonZero);
   return largest_outer(out);
 }
-
 
 namespace {
 
