@@ -9,6 +9,7 @@
 #include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/membrane.hpp"
 
 using namespace velum;

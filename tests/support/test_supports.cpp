@@ -19,6 +19,7 @@
 #include "velum/core/geometry.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/membrane.hpp"
 #include "velum/membrane/membrane_model.hpp"
 #include "velum/mesh/distance.hpp"

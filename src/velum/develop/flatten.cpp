@@ -1,5 +1,4 @@
 #include "velum/develop/flatten.hpp"
-#include "velum/core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +12,7 @@
 #include <Eigen/SparseLU>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 #include "velum/core/mesh.hpp"
 #include "velum/core/topology.hpp"
 

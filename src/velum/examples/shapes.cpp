@@ -1,5 +1,4 @@
 #include "velum/examples/shapes.hpp"
-#include "velum/core/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +6,7 @@
 #include <numbers>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 
 namespace velum {
 

@@ -1,5 +1,7 @@
 // DXF exporter through dxflib (DEPENDENCIES.md pitfall 8: out() returns an
 // owning writer, and every section has to be written by hand).
+#include "velum/fabricate/export_dxf.hpp"
+
 #include <dl_dxf.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <memory>
 
 #include "velum/core/errors.hpp"
-#include "velum/fabricate/export.hpp"
 
 namespace velum {
 namespace {

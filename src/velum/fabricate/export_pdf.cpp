@@ -1,4 +1,6 @@
 // PDF exporter through Cairo: the roll cut into pages of a fixed length.
+#include "velum/fabricate/export_pdf.hpp"
+
 #include <cairo-pdf.h>
 #include <cairo.h>
 
@@ -8,7 +10,6 @@
 #include <numbers>
 
 #include "velum/core/errors.hpp"
-#include "velum/fabricate/export.hpp"
 
 namespace velum {
 namespace {

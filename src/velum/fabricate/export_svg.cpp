@@ -1,4 +1,6 @@
 // SVG exporter: plain XML text (labels stay <text>, unlike Cairo's glyph paths).
+#include "velum/fabricate/export_svg.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -7,7 +9,6 @@
 #include "velum/core/geometry.hpp"
 #include "velum/core/text.hpp"
 #include "velum/core/errors.hpp"
-#include "velum/fabricate/export.hpp"
 
 namespace velum {
 namespace {

@@ -12,7 +12,7 @@
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
 #include "velum/field/cross_field.hpp"
-#include "velum/field/detail.hpp"
+#include "velum/field/curvature.hpp"
 
 namespace velum {
 namespace {

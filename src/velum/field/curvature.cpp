@@ -1,5 +1,7 @@
 // Principal curvatures from a weighted least-squares quadric fit in the local
-// frame of each vertex (see cross_field.hpp).
+// frame of each vertex (see curvature.hpp).
+#include "velum/field/curvature.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -9,8 +11,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
-#include "velum/field/cross_field.hpp"
-#include "velum/field/detail.hpp"
+#include "velum/core/parallel.hpp"
 
 namespace velum {
 namespace {

@@ -1,5 +1,4 @@
 #include "velum/field/symmetric_field.hpp"
-#include "velum/core/geometry.hpp"
 
 #include <cmath>
 #include <complex>
@@ -7,6 +6,7 @@
 #include <string>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/geometry.hpp"
 
 namespace velum {
 

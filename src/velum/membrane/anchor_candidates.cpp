@@ -1,5 +1,7 @@
 // Anchor candidates along the patch sides and ground vertices (paper 4.1,
 // last paragraph of "Optimization Loop").
+#include "velum/membrane/anchor_candidates.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>

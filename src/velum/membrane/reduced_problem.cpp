@@ -28,6 +28,7 @@
 // One evaluation is a dense Cholesky of S_UU (|U| <= #C) and of E^T Q E
 // (|P|), then x_N = B x_C + X0 for the deviations. delta_max enters only in
 // the feasibility test, so re-solving with another delta reuses everything.
+#include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/reduced_problem.hpp"
 
 #include <Eigen/Cholesky>

@@ -7,6 +7,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/core/timing.hpp"
+#include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/exact_selection.hpp"
 #include "velum/membrane/fast_selection.hpp"
 #include "velum/membrane/membrane.hpp"

@@ -11,6 +11,7 @@
 #include "velum/core/timing.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/field/symmetric_field.hpp"
+#include "velum/membrane/anchor_candidates.hpp"
 #include "velum/mesh/surface.hpp"
 
 namespace velum {

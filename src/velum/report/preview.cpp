@@ -1,6 +1,6 @@
 #include "velum/report/preview.hpp"
-#include "velum/core/geometry.hpp"
 
+#include "velum/core/geometry.hpp"
 #include "velum/physics/smoothness.hpp"
 
 #include <numbers>
