@@ -58,9 +58,11 @@ std::vector<int> vertex_components(const TriMesh& m, const Topology& topo) {
 
 }  // namespace
 
-void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& topo, const Layout& layout,
-                   std::vector<int> candidates, const MembraneOptions& options) {
-  const auto t0 = Clock::now();
+namespace {
+
+// The targets, normalized (diagonal 1), the layout's patches and the membrane model.
+void set_targets(ReducedProblem& rp, const TriMesh& target, const Topology& topo, const Layout& layout,
+                 const MembraneOptions& options) {
   const int nv = target.num_vertices();
   if (layout.face_patch.size() != 0 && layout.face_patch.size() != target.num_faces())
     throw InvalidInputError("MembraneSolver: layout has " + std::to_string(layout.face_patch.size()) +
@@ -79,7 +81,13 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
   for (int f = 0; f < layout.face_patch.size(); ++f) rp.num_patches = std::max(rp.num_patches, layout.face_patch[f] + 1);
   rp.model = build_membrane_model(target, topo, options.model);
   rp.mean_edge = mean_edge_length(TriMesh{rp.T, target.F}, topo);
+}
 
+// Ground (G), free candidates (C: given, masts, mirror images) and the rest
+// (N); the candidates' orbits. Returns per vertex 0 (N), 1 (G) or 2 (C).
+std::vector<char> assign_roles(ReducedProblem& rp, const TriMesh& target, const Topology& topo,
+                               std::vector<int> candidates, const MembraneOptions& options) {
+  const int nv = rp.nv;
   rp.ground = ground_vertices(target, topo, options);
   rp.on_fixed_loop.assign(nv, 0);
   for (int v : fixed_loop_vertices(topo, options.model)) rp.on_fixed_loop[v] = 1;
@@ -143,7 +151,12 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
       for (const int w : options.symmetry->vertex_orbit(rp.cand[c]))
         if (w != rp.cand[c] && index[w] >= 0) rp.orbit[c].push_back(index[w]);
   }
+  return role;
+}
 
+// The connected components; each needs an anchor candidate or a ground vertex.
+void check_components(ReducedProblem& rp, const TriMesh& target, const Topology& topo, const std::vector<char>& role) {
+  const int nv = rp.nv;
   rp.component = vertex_components(target, topo);
   const int ncomp = nv > 0 ? *std::max_element(rp.component.begin(), rp.component.end()) + 1 : 0;
   rp.comp_has_ground.assign(ncomp, 0);
@@ -157,7 +170,12 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
     if (!comp_has_any[rp.component[v]])
       throw InvalidInputError("MembraneSolver: the mesh component of vertex " + std::to_string(v) +
                               " has no anchor candidate and no ground vertex");
+}
 
+// The Schur complement on C: N eliminated through one factorization of
+// K_NN (B, X0), then S, g and the energy matrices Q, q.
+void eliminate_rest(ReducedProblem& rp, const MembraneOptions& options) {
+  const int nv = rp.nv;
   const int nc = rp.num_c(), nn = rp.num_n();
   std::vector<int> idx(nv, -1);
   for (int i = 0; i < nn; ++i) idx[rp.rest[i]] = i;
@@ -216,6 +234,17 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
   rp.Q = rp.Q.selfadjointView<Eigen::Lower>();
   rp.q = rp.TC;
   if (nn > 0) rp.q += rp.B.transpose() * (rp.TN - rp.X0);
+}
+
+}  // namespace
+
+void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& topo, const Layout& layout,
+                   std::vector<int> candidates, const MembraneOptions& options) {
+  const auto t0 = Clock::now();
+  set_targets(rp, target, topo, layout, options);
+  const std::vector<char> role = assign_roles(rp, target, topo, std::move(candidates), options);
+  check_components(rp, target, topo, role);
+  eliminate_rest(rp, options);
   rp.setup_time_s = seconds_since(t0);
 }
 
