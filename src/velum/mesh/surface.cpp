@@ -319,28 +319,26 @@ struct Cleaning {
   // 4a. triangles with a repeated vertex or of (near) zero area
   void remove_degenerate() {
     repeated = collapsed_polygons;
-    {
-      const double min_area = options.degenerate_area * diag * diag;
-      std::vector<std::array<int, 3>> keep;
-      std::vector<int> keep_src;
-      keep.reserve(tris.size());
-      for (size_t t = 0; t < tris.size(); ++t) {
-        const auto& T = tris[t];
-        if (T[0] == T[1] || T[1] == T[2] || T[2] == T[0]) {
-          ++repeated;
-          continue;
-        }
-        const Vec3 a = V.row(T[0]).transpose(), b = V.row(T[1]).transpose(), c = V.row(T[2]).transpose();
-        if (!(0.5 * (b - a).cross(c - a).norm() > min_area)) {
-          ++zero_area;
-          continue;
-        }
-        keep.push_back(T);
-        keep_src.push_back(tri_src[t]);
+    const double min_area = options.degenerate_area * diag * diag;
+    std::vector<std::array<int, 3>> keep;
+    std::vector<int> keep_src;
+    keep.reserve(tris.size());
+    for (size_t t = 0; t < tris.size(); ++t) {
+      const auto& T = tris[t];
+      if (T[0] == T[1] || T[1] == T[2] || T[2] == T[0]) {
+        ++repeated;
+        continue;
       }
-      tris.swap(keep);
-      tri_src.swap(keep_src);
+      const Vec3 a = V.row(T[0]).transpose(), b = V.row(T[1]).transpose(), c = V.row(T[2]).transpose();
+      if (!(0.5 * (b - a).cross(c - a).norm() > min_area)) {
+        ++zero_area;
+        continue;
+      }
+      keep.push_back(T);
+      keep_src.push_back(tri_src[t]);
     }
+    tris.swap(keep);
+    tri_src.swap(keep_src);
     rep.degenerate_faces = repeated + zero_area;
     if (rep.degenerate_faces > 0) {
       std::string why;
@@ -352,33 +350,31 @@ struct Cleaning {
 
   // 4b. duplicate triangles; nothing left is an error
   void remove_duplicates() {
-    {
-      std::vector<std::pair<std::array<int, 3>, int>> keys(tris.size());
-      for (size_t t = 0; t < tris.size(); ++t) {
-        auto k = tris[t];
-        std::sort(k.begin(), k.end());
-        keys[t] = {k, static_cast<int>(t)};
+    std::vector<std::pair<std::array<int, 3>, int>> keys(tris.size());
+    for (size_t t = 0; t < tris.size(); ++t) {
+      auto k = tris[t];
+      std::sort(k.begin(), k.end());
+      keys[t] = {k, static_cast<int>(t)};
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<char> dup(tris.size(), 0);
+    for (size_t i = 1; i < keys.size(); ++i)
+      if (keys[i].first == keys[i - 1].first) {
+        dup[keys[i].second] = 1;
+        ++rep.duplicate_faces;
       }
-      std::sort(keys.begin(), keys.end());
-      std::vector<char> dup(tris.size(), 0);
-      for (size_t i = 1; i < keys.size(); ++i)
-        if (keys[i].first == keys[i - 1].first) {
-          dup[keys[i].second] = 1;
-          ++rep.duplicate_faces;
+    if (rep.duplicate_faces > 0) {
+      std::vector<std::array<int, 3>> keep;
+      std::vector<int> keep_src;
+      for (size_t t = 0; t < tris.size(); ++t)
+        if (!dup[t]) {
+          keep.push_back(tris[t]);
+          keep_src.push_back(tri_src[t]);
         }
-      if (rep.duplicate_faces > 0) {
-        std::vector<std::array<int, 3>> keep;
-        std::vector<int> keep_src;
-        for (size_t t = 0; t < tris.size(); ++t)
-          if (!dup[t]) {
-            keep.push_back(tris[t]);
-            keep_src.push_back(tri_src[t]);
-          }
-        tris.swap(keep);
-        tri_src.swap(keep_src);
-        rep.warnings.push_back("removed " + plural(rep.duplicate_faces, "duplicate face", "duplicate faces") +
-                               " (same vertices as an earlier face).");
-      }
+      tris.swap(keep);
+      tri_src.swap(keep_src);
+      rep.warnings.push_back("removed " + plural(rep.duplicate_faces, "duplicate face", "duplicate faces") +
+                             " (same vertices as an earlier face).");
     }
     nt = static_cast<int>(tris.size());
     if (nt == 0)
