@@ -99,6 +99,9 @@ set_target_properties(velum_cli PROPERTIES OUTPUT_NAME velum)
 target_compile_options(velum_cli PRIVATE ${VELUM_WARNINGS})
 target_compile_definitions(velum_cli PRIVATE VELUM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(velum_cli PRIVATE velum CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+# CLI11 2.1 is header-only and costs ~8 s of compile per translation unit that includes it:
+# the commands build as two unity batches, so ./run compiles it twice, not 14 times.
+set_target_properties(velum_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
 
 # --- tests: one executable per folder tests/<name>/*.cpp. It links the stage
 # library of the same name (when there is one) plus mesh/ and examples/, so a
