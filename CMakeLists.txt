@@ -88,9 +88,11 @@ target_link_libraries(velum_nesting PRIVATE libnest2d)
 set_target_properties(velum_nesting PROPERTIES CXX_STANDARD 17)
 target_link_libraries(velum_fabricate PUBLIC velum_nesting)
 velum_stage(report   DEPS velum_pipeline velum_simulate PkgConfig::CAIRO nlohmann_json::nlohmann_json)
+# The whole of `velum design`: the design, its patterns, the simulation check, the supports, the folder.
+velum_stage(run      DEPS velum_report velum_support velum_fabricate nlohmann_json::nlohmann_json)
 
 add_library(velum INTERFACE)
-target_link_libraries(velum INTERFACE velum_pipeline velum_simulate velum_support velum_fabricate velum_report velum_examples)
+target_link_libraries(velum INTERFACE velum_run velum_pipeline velum_simulate velum_support velum_fabricate velum_report velum_examples)
 
 # --- the command line
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)

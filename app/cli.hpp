@@ -12,6 +12,7 @@
 #include "velum/mesh/surface.hpp"
 #include "velum/mesh/symmetry.hpp"
 #include "velum/pipeline/design.hpp"
+#include "velum/report/design_files.hpp"  // write_json
 
 namespace velum::app {
 
@@ -98,8 +99,6 @@ private:
   bool force_ = false, committed_ = false;
 };
 
-/// Writes a JSON document to a file (pretty) or throws IOError.
-void write_json(const std::string& path, const nlohmann::json& j);
 /// Prints a JSON document on stdout.
 void print_json(const nlohmann::json& j);
 /// Reads dir/name of a design folder; InvalidInputError naming the file when

@@ -1,19 +1,13 @@
 // velum design INPUT|--example NAME [-o DIR] [--delta D] ... : the whole method.
-#include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 
 #include "cli.hpp"
 #include "fabrication.hpp"
 #include "simulation.hpp"
-#include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/core/errors.hpp"
-#include "velum/core/timing.hpp"
 #include "velum/pipeline/design.hpp"
-#include "velum/report/design_files.hpp"
-#include "velum/support/support_files.hpp"
-#include "velum/report/html.hpp"
+#include "velum/run/checked_design.hpp"
 
 namespace velum::app {
 
@@ -151,199 +145,36 @@ void register_design(CLI::App& app, Registry& registry) {
       params.working.mode = WorkingMeshMode::skip;
     else
       throw InvalidInputError("--working-mesh " + a->working + ": expected auto, force or skip");
-    validate(params);
-    if (a->ropes) validate(a->supports);
-    // Check the simulation and fabrication options before the long work; the
-    // automatic compensation is the strain of the prestress in the material.
-    const SimulateOptions sim_options = simulate_options(a->sim, params.delta_max, params.threads);
-    const Shrink shrink = prestress_shrink(sim_options.material, params.prestress);
-    a->fab.auto_compensation_percent[0] = 100 * shrink.warp;
-    a->fab.auto_compensation_percent[1] = 100 * shrink.weft;
-    const double mpu = metres_per_unit(a->fab.units, a->fab.scale);
-    if (!a->no_patterns) pattern_options(a->fab);
+    CheckedDesignOptions o;
+    o.params = params;
+    o.input.path = a->input.example.empty() ? a->input.file : "example:" + a->input.example;
+    o.input.units = a->fab.units;
+    o.version = VELUM_VERSION;
+    o.patterns = !a->no_patterns;
+    o.fabrication = fabrication_options(a->fab);
+    o.auto_compensation = a->fab.compensation == "auto";
+    o.simulate = !a->no_simulate;
+    o.simulation = simulate_options(a->sim, params.delta_max, params.threads);
+    o.supports = a->ropes;
+    o.support = a->supports;
+    validate(o);  // before the long work
 
     const Surface surface = load_input(a->input);
+    o.input.warnings = surface.report.warnings;
     const std::string out_dir = a->output.empty() ? input_stem(a->input) + ".velum" : a->output;
     OutputDir dir(out_dir, a->force);  // fails early when the folder exists
-
-    // One design with its patterns and simulation, into the output folder.
-    struct Attempt {
-      DesignResult r;
-      nlohmann::json doc;
-      PatternsResult roll;           // as nested by write_fabrication, drawn in preview-patterns.png
-      std::vector<PreviewFile> extra;
-      std::vector<Vec3> sim_forces;  // kN per anchor, when simulated
-      bool valid = false;
-      std::string reason;
-      DesignParams used;             // the parameters it was designed with
-      bool simulation_failed = false;  // a valid design whose cut patterns failed the simulation ...
-      bool moved_out = false;          // ... because the simulated shape left the requested delta
-      double simulated_max_pct = 0;    // the simulated shape's deviation from the input (0: not simulated)
-    };
-    const DesignParams requested = params;
-    // The simulation is always held to the requested delta; a retry may design tighter.
-    int attempts = 0;
-    auto attempt = [&](const DesignParams& params) -> Attempt {
-      ++attempts;
-      Attempt at;
-      at.used = params;
-      DesignResult& r = at.r;
-      nlohmann::json& doc = at.doc;
-      PatternsResult& roll = at.roll;
-      std::vector<PreviewFile>& extra = at.extra;
-      std::vector<Vec3>& sim_forces = at.sim_forces;
-      r = design(surface.mesh, params, stderr_progress(a->quiet));
-
-      DesignInput in;
-      in.path = a->input.example.empty() ? a->input.file : "example:" + a->input.example;
-      in.vertices = surface.mesh.num_vertices();
-      in.faces = surface.mesh.num_faces();
-      in.bbox_diagonal = r.bbox_diagonal;
-      in.units = a->fab.units;
-      in.warnings = surface.report.warnings;
-      doc = design_json(r, in, params, VELUM_VERSION);
-      if (!a->no_patterns && !r.patterns.empty() && r.valid) {
-        try {
-          // The pieces carry the curvature's warp; write_fabrication applies --warp.
-          doc["fabrication"] = write_fabrication(dir.path(), pattern_pieces(r), a->fab, &roll);
-          for (const auto& note : doc["fabrication"]["notes"])
-            if (!a->quiet) std::cerr << "velum design: note: " << note.get<std::string>() << "\n";
-        } catch (const InvalidInputError& e) {
-          doc["fabrication"] = {{"error", e.what()}};
-          std::cerr << "velum design: warning: no cutting patterns: " << e.what() << "\n";
-        }
-      }
-      // The check: the cut patterns welded, pinned, tensioned and loaded.
-      bool valid = r.valid;
-      std::string reason = r.reason;
-      if (r.valid && !a->no_simulate && !r.anchors.empty()) {
-        const PatternOptions po = pattern_options(a->fab);
-        SimulationInput sin = simulation_input(r, roll.patterns.empty() ? nullptr : &roll, po.warp_shrink_percent,
-                                               po.weft_shrink_percent, params.prestress, mpu);
-        sin.target = surface.mesh;  // measured against the input, as the design's Max E
-        SimulateOptions so = sim_options;
-        so.prestress_reference = params.prestress;
-        so.delta = requested.delta_max;  // the promise: within the requested delta, however tight the design
-        if (!a->quiet) std::cerr << "velum design: simulating the cut patterns\n";
-        const SimulationResult sr = simulate(sin, so);
-        const nlohmann::json sj = simulation_json(sr, so, sin);
-        if (sr.converged) sim_forces = sr.anchor_forces;
-        at.simulated_max_pct = sr.target_max_pct;
-        extra.push_back(simulation_preview(sr, so));
-        write_simulation_files(dir.path(), sr, sj, extra.back());
-        // design.json keeps its timings under timings_s only (deterministic otherwise).
-        doc["simulation"] = sj;
-        doc["simulation"]["solver"].erase("time_s");
-        doc["timings_s"]["simulation"] = sr.time_s;
-        doc["summary"]["simulation"] = {{"valid", sr.valid},
-                                        {"max_error_pct", sr.target_max_pct},
-                                        {"slack_pct", sr.slack_pct},
-                                        {"max_strain_pct", sr.strain_max_pct},
-                                        {"max_anchor_force_kN", sj["max_anchor_force_kN"]}};
-        if (!sr.valid) {
-          at.simulation_failed = true;
-          at.moved_out = sr.converged && sr.target_max_pct > 100 * requested.delta_max;
-          valid = r.valid = false;
-          reason = r.reason = "simulation: " + sr.reason;
-          doc["valid"] = false;
-          doc["reason"] = reason;
-        }
-      }
-      if (params.delta_max != requested.delta_max) {
-        doc["params"]["delta_max"] = requested.delta_max;
-        doc["params"]["design_delta_max"] = params.delta_max;
-        doc["params"]["max_avg_stretch"] = requested.max_avg_stretch;
-        doc["params"]["design_max_avg_stretch"] = params.max_avg_stretch;
-      }
-      at.valid = valid;
-      at.reason = reason;
-      return at;
-    };
-    const Clock::time_point attempts_start = Clock::now();
-    Attempt at = attempt(params);
-    bool written = true;  // the folder holds at's patterns and simulation (each attempt writes its own)
-    if (at.simulation_failed && !at.r.symmetry.planes.empty()) {
-      // The symmetric anchors did not hold the simulated cloth within delta:
-      // an asymmetric design is better than none.
-      if (!a->quiet) std::cerr << "velum design: the symmetric design failed its " << at.reason
-                               << "; designing without symmetry\n";
-      DesignParams plain = params;
-      plain.symmetry.mode = SymmetryMode::None;
-      Attempt second = attempt(plain);
-      if (second.valid) {
-        second.doc["symmetry"]["message"] = at.r.symmetry.message + "; not used: the symmetric design failed (" +
-                                            at.reason + ")";
-        second.r.symmetry.message = second.doc["symmetry"]["message"];
-        at = std::move(second);
-      } else {
-        written = false;
-      }
-    }
-    // The simulated cloth left delta although the design kept within it: the
-    // cut patterns, tensioned, move the surface. Design again with delta
-    // tightened by the overshoot (and 5% more) and less mean stretch, at most
-    // twice; keep the first valid one, else the first design.
-    if (at.moved_out) {
-      DesignParams tighter = at.used;
-      double moved = at.simulated_max_pct;
-      for (int retry = 1; retry <= 2; ++retry) {
-        tighter.delta_max *= std::clamp(0.95 * 100 * requested.delta_max / moved, 0.5, 0.9);
-        tighter.max_avg_stretch *= 0.7;  // less stretch to take up: fewer wrinkles where the cloth is too long
-        if (!a->quiet)
-          std::cerr << "velum design: the simulated cloth moved " << moved << "% from the input; designing "
-                    << "again with delta " << 100 * tighter.delta_max << "% and mean stretch "
-                    << 100 * tighter.max_avg_stretch << "%\n";
-        Attempt next = attempt(tighter);
-        written = false;
-        if (next.valid) {
-          next.doc["retries"] = {{"count", retry}, {"first_reason", at.reason}};
-          at = std::move(next);
-          written = true;
-          break;
-        }
-        if (!next.moved_out) break;
-        moved = next.simulated_max_pct;
-      }
-    }
-    if (!written) at = attempt(at.used);  // the design we report, written again
-    // What the whole command took, with the designs it discarded (symmetry, retries).
-    at.doc["timings_s"]["attempts"] = attempts;
-    at.doc["timings_s"]["all_attempts"] = seconds_since(attempts_start);
-    DesignResult& r = at.r;
-    nlohmann::json& doc = at.doc;
-    const PatternsResult& roll = at.roll;
-    std::vector<PreviewFile>& extra = at.extra;
-    const std::vector<Vec3>& sim_forces = at.sim_forces;
-    const bool valid = at.valid;
-    const std::string reason = at.reason;
-    if (a->ropes && !r.anchors.empty()) {
-      SupportOptions so = a->supports;
-      so.threads = params.threads;
-      if (!r.symmetry.group.empty()) so.symmetry = std::make_shared<const SymmetryGroup>(r.symmetry.group);
-      // The ropes balance the forces the simulated cloth puts on its anchors
-      // (else those of the membrane stage's equilibrium).
-      std::vector<Anchor> held = r.anchors;
-      if (sim_forces.size() == held.size())
-        for (size_t i = 0; i < held.size(); ++i) held[i].force = sim_forces[i] / (params.prestress * mpu);
-      const SupportResult sr = design_supports(r.membrane, held, so);
-      for (const auto& [name, text] : {std::pair{"ropes.csv", ropes_csv(sr)}, std::pair{"poles.csv", poles_csv(sr)},
-                                       std::pair{"ropes.obj", ropes_obj(sr)}}) {
-        std::ofstream out(dir.file(name));
-        out << text;
-        out.flush();
-        if (!out) throw IOError("velum design: cannot write " + dir.file(name));
-      }
-      doc["supports"] = supports_json(sr, so);
-      doc["supports"]["anchor_forces_from"] = sim_forces.empty() ? "membrane equilibrium" : "simulation";
-    }
-    write_design_files(dir.path(), r, doc);
-    write_report(dir.path(), r, doc, {}, {}, roll.patterns.empty() ? nullptr : &roll, extra);  // preview-*.png, report.html
+    const bool quiet = a->quiet;
+    const CheckedDesign d = design_and_check(surface.mesh, o, stderr_progress(quiet), [quiet](bool warning, const std::string& line) {
+      if (warning || !quiet) std::cerr << "velum design: " << (warning ? "warning: " : "") << line << "\n";
+    });
+    write_design_folder(dir.path(), d);
     dir.commit();
 
+    const nlohmann::json& doc = d.doc;
     if (a->json) {
       print_json(doc["summary"]);
     } else if (!a->quiet) {
-      print_table_row(r.summary, stdout);
+      print_table_row(d.result.summary, stdout);
       if (doc.contains("simulation")) {
         const auto& sim = doc["simulation"];
         std::printf("simulation (%s): %s, Max E %.2f%% (delta %.2f%%), slack %.2f%%, wrinkled %.1f%%, strain max %.2f%%, "
@@ -354,8 +185,8 @@ void register_design(CLI::App& app, Registry& registry) {
                     sim["strain"]["max_pct"].get<double>(), sim["max_anchor_force_kN"].get<double>());
       }
     }
-    if (!valid) {
-      std::cerr << "velum design: no valid design: " << reason << " (the best layout is in " << out_dir
+    if (!d.result.valid) {
+      std::cerr << "velum design: no valid design: " << d.result.reason << " (the best layout is in " << out_dir
                 << ", marked invalid)\n";
       return int(kNoDesign);
     }

@@ -262,13 +262,6 @@ void OutputDir::commit() {
   if (!backup.empty()) fs::remove_all(backup, ec);
 }
 
-void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  out.flush();
-  if (!out) throw IOError("cannot write " + path);
-}
-
 void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; }
 
 nlohmann::json read_folder_json(const std::string& dir, const std::string& name) {

@@ -1,13 +1,12 @@
 #pragma once
-// Fabrication outputs of a design folder, shared by `velum design` and
-// `velum patterns`: options, pieces.json (the flat pieces, so patterns can be
-// re-made without recomputing the design) and patterns.svg/.dxf/.pdf.
+// The fabrication flags of `velum design` and `velum patterns` (the outputs
+// themselves are made by run/fabrication.hpp).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "velum/fabricate/patterns.hpp"
+#include "velum/run/fabrication.hpp"
 
 namespace velum::app {
 
@@ -34,15 +33,7 @@ struct FabricationArgs {
 };
 
 void add_fabrication_options(CLI::App* sub, FabricationArgs& args);
-PatternOptions pattern_options(const FabricationArgs& args);
-
-nlohmann::json pieces_json(const std::vector<PatternPiece>& pieces);
-std::vector<PatternPiece> pieces_from_json(const nlohmann::json& j, const std::string& source);
-
-/// Makes the patterns and writes patterns.svg, patterns.dxf, patterns.pdf into
-/// dir (file names joined with '/'). Returns the "fabrication" summary; when
-/// made is given it receives the patterns as nested (for preview-patterns.png).
-nlohmann::json write_fabrication(const std::string& dir, const std::vector<PatternPiece>& pieces,
-                                 const FabricationArgs& args, PatternsResult* made = nullptr);
+/// The library's options from the flags; throws InvalidInputError naming a bad one.
+FabricationOptions fabrication_options(const FabricationArgs& args);
 
 }  // namespace velum::app

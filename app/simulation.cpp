@@ -12,19 +12,12 @@
 #include "velum/core/geometry.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/mesh/io.hpp"
-#include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/pipeline/simulation_input.hpp"
 #include "velum/report/design_files.hpp"
 
 namespace velum::app {
 
 namespace {
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 Vec3 parse_vec3(const std::string& s, const char* option) {
   Vec3 v;
@@ -199,18 +192,6 @@ double metres_per_unit(const std::string& units, double scale) {
   return scale * millimetres_per(parse_length_unit(units)) / 1000.0;
 }
 
-SimulationInput simulation_input(const DesignResult& r, const PatternsResult* roll, double warp_pct, double weft_pct,
-                                 double prestress, double mpu) {
-  std::map<int, double> angle;
-  if (roll) {
-    for (const Pattern& p : roll->patterns) angle.emplace(p.id, p.warp_angle);
-  } else {  // no patterns cut (--no-patterns): the curvature warp they would get, where a patch has one
-    for (const PatternPiece& p : pattern_pieces(r))
-      if (std::isfinite(p.warp_angle)) angle.emplace(p.id, p.warp_angle);
-  }
-  return velum::simulation_input(r, angle, warp_pct / 100, weft_pct / 100, prestress, mpu);
-}
-
 SimulationInput read_simulation_input(const std::string& dir, const nlohmann::json& doc) {
   namespace fs = std::filesystem;
   SimulationInput in;
@@ -264,43 +245,6 @@ SimulationInput read_simulation_input(const std::string& dir, const nlohmann::js
                             ": missing or malformed field for the simulation (" + e.what() + ")");
   }
   return in;
-}
-
-PreviewFile simulation_preview(const SimulationResult& r, const SimulateOptions& o) {
-  const int nf = r.simulated.num_faces();
-  std::vector<std::uint32_t> colors(nf);
-  const double red = 100 * o.delta;
-  for (int f = 0; f < nf; ++f) {
-    const FabricState s = r.recovered_state[f];
-    if (s == FabricState::Slack) {
-      colors[f] = 0x2F6FE0;
-    } else if (s == FabricState::Wrinkled) {
-      colors[f] = 0x9CC8F0;
-    } else {
-      double d = 0;
-      for (int k = 0; k < 3; ++k) d += r.vertex_deviation_pct(r.simulated.F(f, k)) / 3;
-      colors[f] = heat_color(d / red);
-    }
-  }
-  FaceMapLegend legend;
-  legend.title = "simulation: the cut patterns welded, pinned and tensioned; deviation from the target";
-  legend.caption = "% of the diagonal (red = delta " + fmt("%.2f", red) + "%); blue: slack, light blue: wrinkled";
-  legend.stats = std::string(r.valid ? "valid" : "INVALID") + ": Max E " + fmt("%.2f%%", r.target_max_pct) +
-                 "  Avg E " + fmt("%.2f%%", r.target_avg_pct) + "  slack " + fmt("%.2f%%", r.slack_pct) +
-                 "  wrinkled " + fmt("%.1f%%", r.wrinkled_pct) + "  stress max " + fmt("%.2f kN/m", r.stress_max);
-  legend.red_value = red;
-  legend.step = red >= 2 ? 1.0 : 0.5;
-  return {"preview-simulation.png", "Simulation", encode_png(render_face_map(r.simulated, colors, legend))};
-}
-
-void write_simulation_files(const std::string& dir, const SimulationResult& r, const nlohmann::json& doc,
-                            const PreviewFile& preview) {
-  write_obj(dir + "/simulated.obj", r.simulated);
-  write_json(dir + "/simulation.json", doc);
-  std::ofstream out(dir + "/" + preview.name, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(preview.png.data()), static_cast<std::streamsize>(preview.png.size()));
-  out.flush();
-  if (!out) throw IOError("cannot write " + dir + "/" + preview.name);
 }
 
 }  // namespace velum::app

@@ -1,7 +1,6 @@
 #pragma once
-// The simulation check of a design, shared by `velum simulate` and `velum
-// design`: options, the model from an in-memory design or from a design
-// folder's files, simulation.json, simulated.obj and preview-simulation.png.
+// The simulation flags of `velum simulate` and `velum design`, and the model
+// of a design folder's files (the check itself: run/simulation_check.hpp).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -9,6 +8,7 @@
 #include "velum/fabricate/patterns.hpp"
 #include "velum/pipeline/design.hpp"
 #include "velum/report/preview.hpp"
+#include "velum/run/simulation_check.hpp"
 #include "velum/simulate/simulate.hpp"
 
 namespace velum::app {
@@ -39,25 +39,9 @@ SimulateOptions simulate_options(const SimulationArgs& args, double delta, int t
 /// Metres per model unit for --units and --scale.
 double metres_per_unit(const std::string& units, double scale);
 
-/// The model of a design just computed: rest shapes from r.patterns with the
-/// warp directions of the nested patterns (roll) and the compensation
-/// (percent, warp and weft). Without a roll (no patterns cut): the curvature
-/// warp pattern_pieces gives each patch that has one, else along u.
-SimulationInput simulation_input(const DesignResult& r, const PatternsResult* roll, double warp_pct, double weft_pct,
-                                 double prestress, double metres_per_unit);
-
 /// The model of a design folder (membrane.obj with its vt patterns and
 /// patch groups, layout.ply as the target, design.json for anchors, cables,
 /// units and compensation). Throws InvalidInputError naming the file.
 SimulationInput read_simulation_input(const std::string& dir, const nlohmann::json& design_doc);
-
-
-/// The heat map: deviation of the simulated shape from the target (red =
-/// delta), slack faces blue, wrinkled faces light blue.
-PreviewFile simulation_preview(const SimulationResult& r, const SimulateOptions& o);
-
-/// Writes simulated.obj, simulation.json and preview-simulation.png into dir.
-void write_simulation_files(const std::string& dir, const SimulationResult& r, const nlohmann::json& doc,
-                            const PreviewFile& preview);
 
 }  // namespace velum::app

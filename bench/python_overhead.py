@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The cost of calling the core from Python (issue 22): velum.design() wall
-time against the design time the core measured itself (summary.time_s), on
-the built-in examples of about 2k faces, best of R runs each.
+time against the time the core measured itself (timings_s.all_attempts: the
+designs, their patterns and simulation checks), on the built-in examples of
+about 2k faces, best of R runs each.
 
     PYTHONPATH=build/python python3 bench/python_overhead.py [R (default 5)]
 
@@ -25,7 +26,7 @@ def main():
             t = time.perf_counter()
             d = velum.design(m.V, m.F)
             wall = time.perf_counter() - t
-            core = d.summary["time_s"]
+            core = d.to_json()["timings_s"]["all_attempts"]
             if best is None or wall - core < best[1] - best[0]:
                 best = (core, wall)
         core, wall = best

@@ -31,6 +31,8 @@
 #include "velum/pipeline/stage_runs.hpp"
 #include "velum/pipeline/stages.hpp"
 #include "velum/report/design_files.hpp"
+#include "velum/run/checked_design.hpp"
+#include "velum/run/simulation_check.hpp"
 
 namespace py = pybind11;
 using namespace velum;
@@ -106,13 +108,13 @@ py::object mesh_object(const TriMesh& m) {
   return py::module_::import("velum").attr("Mesh")(to_numpy(m.V), to_numpy(m.F));
 }
 
-// The result of design(): the C++ result and design.json (for save()), the
-// cleaned input and the parameters (for simulate()).
+// The result of design(): the checked design as `velum design` makes it (for
+// save()), the cleaned input and the parameters (for simulate()).
 struct Design {
-  DesignResult r;
-  nlohmann::json doc;
+  CheckedDesign c;
   TriMesh input;
   DesignParams params;
+  const DesignResult& r() const { return c.result; }
 };
 
 // The result of Design.simulate(): the C++ result and simulation.json.
@@ -161,17 +163,26 @@ py::dict anchors_dict(const std::vector<Anchor>& anchors, Place place, double fo
 
 Design run_design(const py::handle& V, const py::handle& F, double delta, const std::string& edges,
                   const std::string& symmetry, std::uint64_t seed, int threads, const py::object& progress,
-                  const std::string& source, const std::string& units) {
-  DesignParams params;
+                  const std::string& source, const std::string& units, bool patterns, bool simulate,
+                  const std::string& material) {
+  CheckedDesignOptions o;
+  DesignParams& params = o.params;
   params.delta_max = delta;
   if (edges != "cable" && edges != "free") throw InvalidInputError("edges '" + edges + "': expected cable or free");
   params.edges = edges == "free" ? EdgeModel::Free : EdgeModel::Cable;
   params.symmetry = parse_symmetry(symmetry);
   params.seed = seed;
   params.threads = threads;
-  validate(params);
-  const TriMesh raw = to_mesh(V, F);
-  const Surface surface = make_surface(raw, source);
+  o.input.path = source;
+  o.input.units = units;
+  o.version = VELUM_VERSION;
+  o.patterns = patterns;
+  o.fabrication.patterns.units = parse_length_unit(units);
+  o.simulate = simulate;
+  o.simulation.material = find_material(material);
+  validate(o);
+  const Surface surface = make_surface(to_mesh(V, F), source);
+  o.input.warnings = surface.report.warnings;
   // Progress: under the GIL on this thread; a pending Ctrl-C or a raise in
   // the callback stops the design.
   const ProgressFn report = [&progress](std::string_view stage, double fraction, std::string_view message) {
@@ -185,34 +196,32 @@ Design run_design(const py::handle& V, const py::handle& F, double delta, const 
       throw PythonErrorPending{};
     }
   };
+  // Notes and warnings (a wider sheet, the retries) go to Python's warnings.
+  std::vector<std::pair<bool, std::string>> lines;
   Design d;
   try {
     py::gil_scoped_release release;
-    d.r = design(surface.mesh, params, report);
+    d.c = design_and_check(surface.mesh, o, report, [&lines](bool warning, const std::string& line) {
+      lines.emplace_back(warning, line);
+    });
   } catch (const PythonErrorPending&) {
     throw py::error_already_set();
   }
-  DesignInput in;
-  in.path = source;
-  in.vertices = surface.mesh.num_vertices();
-  in.faces = surface.mesh.num_faces();
-  in.bbox_diagonal = d.r.bbox_diagonal;
-  in.units = units;
-  in.warnings = surface.report.warnings;
-  d.doc = design_json(d.r, in, params, VELUM_VERSION);
+  for (const auto& [warning, line] : lines)
+    if (warning && PyErr_WarnEx(PyExc_UserWarning, ("velum: " + line).c_str(), 1) < 0) throw py::error_already_set();
   d.input = surface.mesh;
   d.params = params;
   return d;
 }
 
 // The check of velum design: the cut patterns (compensated for the material
-// along each pattern's curvature warp) welded, pinned, tensioned and loaded.
+// along each pattern's warp) welded, pinned, tensioned and loaded.
 Simulation run_simulation(const Design& d, const std::string& material, std::optional<double> prestress, bool gravity,
                           double snow, double wind_pressure, const std::array<double, 3>& wind_direction,
                           double metres_per_unit) {
-  if (d.r.anchors.empty() || d.r.patterns.empty())
+  if (d.r().anchors.empty() || d.r().patterns.empty())
     throw InvalidInputError("the design has no anchors or no patterns: nothing to simulate (" +
-                            (d.r.reason.empty() ? std::string("no anchors") : d.r.reason) + ")");
+                            (d.r().reason.empty() ? std::string("no anchors") : d.r().reason) + ")");
   SimulateOptions o;
   o.material = find_material(material);
   o.gravity = gravity;
@@ -224,10 +233,8 @@ Simulation run_simulation(const Design& d, const std::string& material, std::opt
   const double p = prestress.value_or(d.params.prestress);
   o.prestress_reference = p;
   const Shrink shrink = prestress_shrink(o.material, p);
-  std::map<int, double> warp;
-  for (const PatternPiece& piece : pattern_pieces(d.r))
-    if (std::isfinite(piece.warp_angle)) warp.emplace(piece.id, piece.warp_angle);
-  SimulationInput in = simulation_input(d.r, warp, shrink.warp, shrink.weft, p, metres_per_unit);
+  const PatternsResult* roll = d.c.fabrication ? &d.c.fabrication->patterns : nullptr;
+  SimulationInput in = cut_simulation_input(d.r(), roll, shrink.warp, shrink.weft, p, metres_per_unit);
   in.target = d.input;  // measured against the input, as the design's Max E
   Simulation s;
   {
@@ -397,7 +404,7 @@ void save(const Design& d, const std::string& folder, bool force) {
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp);
   try {
-    write_design_files(tmp.string(), d.r, d.doc);
+    write_design_folder(tmp.string(), d.c);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
@@ -439,26 +446,27 @@ PYBIND11_MODULE(_velum, m) {
   m.def("example_names", &example_names, "The names of the built-in examples.");
 
   py::class_<Design>(m, "Design", "A designed tensile structure (the result of velum.design).")
-      .def_property_readonly("valid", [](const Design& d) { return d.r.valid; })
-      .def_property_readonly("reason", [](const Design& d) { return d.r.reason; })
-      .def_property_readonly("membrane", [](const Design& d) { return mesh_object(d.r.membrane); },
+      .def_property_readonly("valid", [](const Design& d) { return d.r().valid; })
+      .def_property_readonly("reason", [](const Design& d) { return d.r().reason; })
+      .def_property_readonly("membrane", [](const Design& d) { return mesh_object(d.r().membrane); },
                              "The final membrane: Mesh(V, F), input units.")
-      .def_property_readonly("target", [](const Design& d) { return mesh_object(d.r.target); },
+      .def_property_readonly("target", [](const Design& d) { return mesh_object(d.r().target); },
                              "The working mesh the layout lives on (same faces as the membrane).")
       .def_property_readonly("patches", [](const Design& d) { return to_numpy(std::vector<int>(
-                                                                  d.r.layout.face_patch.data(),
-                                                                  d.r.layout.face_patch.data() + d.r.layout.face_patch.size())); },
+                                                                  d.r().layout.face_patch.data(),
+                                                                  d.r().layout.face_patch.data() + d.r().layout.face_patch.size())); },
                              "Patch id of every face (int array).")
-      .def_property_readonly("patterns", [](const Design& d) { return patterns_of(d.r); },
+      .def_property_readonly("patterns", [](const Design& d) { return patterns_of(d.r()); },
                              "Flat patterns by patch id: vertices (membrane ids), faces, F (local), uv (input units).")
-      .def_property_readonly("anchors", [](const Design& d) { return anchors_dict(d.r.anchors, [](const Vec3& p) { return p; }, 1.0, "forces"); },
+      .def_property_readonly("anchors", [](const Design& d) { return anchors_dict(d.r().anchors, [](const Vec3& p) { return p; }, 1.0, "forces"); },
                              "Anchors: positions, forces (per unit prestress), vertices, kinds.")
-      .def_property_readonly("summary", [](const Design& d) { return to_python(d.doc.at("summary")); },
+      .def_property_readonly("summary", [](const Design& d) { return to_python(d.c.doc.at("summary")); },
                              "The summary of design.json (the same keys).")
-      .def("to_json", [](const Design& d) { return to_python(d.doc); }, "design.json as a dict.")
+      .def("to_json", [](const Design& d) { return to_python(d.c.doc); }, "design.json as a dict.")
       .def("save", &save, py::arg("folder"), py::arg("force") = false,
-           "Writes design.json, membrane.obj, layout.ply, seams.obj, anchors.csv and edges.obj into folder, all or "
-           "nothing.")
+           "Writes into folder what `velum design` writes, all or nothing: design.json, membrane.obj, layout.ply, "
+           "seams.obj, anchors.csv, edges.obj, the cutting patterns (patterns.svg, .dxf, .pdf, pieces.json), the "
+           "simulation (simulation.json, simulated.obj), the previews (preview-*.png) and report.html.")
       .def("simulate", &run_simulation, py::kw_only(), py::arg("material") = "pvc", py::arg("prestress") = py::none(),
            py::arg("gravity") = true, py::arg("snow") = 0.0, py::arg("wind_pressure") = 0.0,
            py::arg("wind_direction") = std::array<double, 3>{1, 0, 0}, py::arg("metres_per_unit") = 1.0,
@@ -513,9 +521,13 @@ PYBIND11_MODULE(_velum, m) {
   m.def("design", &run_design, py::arg("V"), py::arg("F"), py::kw_only(), py::arg("delta") = 0.02,
         py::arg("edges") = "cable", py::arg("symmetry") = "auto", py::arg("seed") = 1, py::arg("threads") = 0,
         py::arg("progress") = py::none(), py::arg("source") = "python", py::arg("units") = "m",
-        "Designs a tensile structure for the surface (V, F): the same pipeline as `velum design "
-        "--no-patterns --no-simulate`. delta: delta_max, a fraction of the bounding box diagonal; edges: "
-        "cable or free; symmetry: auto, none, x, y, xy or planes nx,ny,nz,d joined by '/' (as velum design "
-        "--symmetry); progress(stage, fraction, message) is called on "
-        "this thread (fraction < 0: none); source and units are what design.json says of the input.");
+        py::arg("patterns") = true, py::arg("simulate") = true, py::arg("material") = "pvc",
+        "Designs a tensile structure for the surface (V, F) as `velum design` does: the design, its cutting "
+        "patterns (patterns=False: none, as --no-patterns) and the simulation check of those patterns in the "
+        "material (simulate=False: none, as --no-simulate), with its retries; valid and reason include the "
+        "check's verdict. delta: delta_max, a fraction of the bounding box diagonal; edges: cable or free; "
+        "symmetry: auto, none, x, y, xy or planes nx,ny,nz,d joined by '/' (as velum design --symmetry); "
+        "progress(stage, fraction, message) is called on this thread (fraction < 0: none); source is what "
+        "design.json says of the input and units the real unit of its coordinates (mm, cm, m or in). "
+        "Warnings (no cutting patterns) are Python UserWarnings.");
 }

@@ -19,9 +19,11 @@ jobs=$(nproc 2>/dev/null || echo 2)
 # and those of VELUM_SANITIZE_SKIP (default: report, whose tests render the
 # report in a browser and draw previews: 145 s of CPU under the sanitizers,
 # the largest share, for writers of text and pixels that the normal build
-# tests; VELUM_SANITIZE_SKIP='' keeps them). VELUM_SANITIZE_STAGES="core mesh ..."
+# tests; and run, the whole of `velum design` over the other stages, which
+# links the report stage and draws its previews too; VELUM_SANITIZE_SKIP=''
+# keeps them). VELUM_SANITIZE_STAGES="core mesh ..."
 # picks a subset, e.g. to save CI time.
-skip=${VELUM_SANITIZE_SKIP-report}
+skip=${VELUM_SANITIZE_SKIP-report run}
 stages=()
 for d in "$root"/tests/*/; do
   s=$(basename "$d")

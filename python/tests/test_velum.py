@@ -1,6 +1,6 @@
 """The Python module against the command line (issue 22): arrays in and out,
-the same design and files as `velum design --no-patterns --no-simulate`,
-errors as Python exceptions, the progress callback, Ctrl-C."""
+the same design and files as `velum design` (patterns, simulation check,
+previews, report), errors as Python exceptions, the progress callback, Ctrl-C."""
 import json
 import os
 import pathlib
@@ -17,7 +17,11 @@ import velum
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 CLI = os.environ.get("VELUM_CLI", str(ROOT / "build" / "velum"))
 DATA = pathlib.Path(os.environ.get("VELUM_DATA_DIR", str(ROOT.parent / "shared" / "data" / "meshes")))
-FILES = ["anchors.csv", "edges.obj", "layout.ply", "membrane.obj", "seams.obj"]
+# Files of a design folder that are the same byte for byte from run to run (patterns.dxf and
+# patterns.pdf carry creation dates; report.html and the JSON files carry timings).
+FILES = ["anchors.csv", "edges.obj", "layout.ply", "membrane.obj", "seams.obj", "patterns.svg", "pieces.json",
+         "simulated.obj", "preview-layout.png", "preview-error.png", "preview-distortion.png",
+         "preview-smoothness.png", "preview-patterns.png", "preview-simulation.png"]
 
 
 def without_timings(x):
@@ -36,8 +40,7 @@ def dome():
 @pytest.fixture(scope="module")
 def cli_dome(tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "dome.velum"
-    subprocess.run([CLI, "design", "--example", "dome", "--no-patterns", "--no-simulate", "--quiet", "-o", str(out)],
-                   check=True)
+    subprocess.run([CLI, "design", "--example", "dome", "--quiet", "-o", str(out)], check=True)
     return out
 
 
@@ -72,25 +75,58 @@ def test_float32_vertices_and_int64_faces_are_accepted(dome):
 
 
 def test_design_is_the_command_lines(dome, cli_dome, tmp_path):
+    # Another design saved first: what a folder holds must not depend on what the process drew before.
+    sail = velum.example("sail4")
+    velum.design(sail.V, sail.F, delta=0.03).save(str(tmp_path / "sail4.velum"))
     calls = []
     d = velum.design(dome.V, dome.F, source="example:dome", progress=lambda s, f, m: calls.append((s, f, m)))
     cli = json.loads((cli_dome / "design.json").read_text())
     assert d.valid and d.reason == ""
     assert without_timings(d.summary) == without_timings(cli["summary"])
     assert without_timings(d.to_json()) == without_timings(cli)
-    # The progress callback saw the stages, with strings and numbers.
+    assert d.summary["simulation"]["valid"] and d.to_json()["fabrication"]["seam_mismatch_pct"] < 0.1
+    # The progress callback saw the stages and the simulation, with strings and numbers.
     stages = {s for s, _, _ in calls}
-    assert {"refine", "patterns"} <= stages
+    assert {"refine", "patterns", "simulate"} <= stages
     assert all(isinstance(f, float) and isinstance(m, str) for _, f, m in calls)
-    # What save() writes is what velum design writes, byte for byte (design.json: apart from timings).
+    # What save() writes is what velum design writes: the same files, byte for byte where deterministic.
     out = tmp_path / "py.velum"
     d.save(str(out))
+    assert sorted(p.name for p in out.iterdir()) == sorted(p.name for p in cli_dome.iterdir())
     for f in FILES:
         assert (out / f).read_bytes() == (cli_dome / f).read_bytes(), f
     assert without_timings(json.loads((out / "design.json").read_text())) == without_timings(cli)
+    assert (without_timings(json.loads((out / "simulation.json").read_text()))
+            == without_timings(json.loads((cli_dome / "simulation.json").read_text())))
+    assert (out / "patterns.pdf").read_bytes()[:5] == b"%PDF-" and (out / "report.html").stat().st_size > 10000
     with pytest.raises(OSError, match="exists already"):
         d.save(str(out))
     d.save(str(out), force=True)
+
+
+def test_design_without_patterns_or_simulation_is_the_command_lines(dome, tmp_path):
+    out = tmp_path / "cli.velum"
+    subprocess.run([CLI, "design", "--example", "dome", "--no-patterns", "--no-simulate", "--quiet", "-o", str(out)],
+                   check=True)
+    d = velum.design(dome.V, dome.F, source="example:dome", patterns=False, simulate=False)
+    assert without_timings(d.to_json()) == without_timings(json.loads((out / "design.json").read_text()))
+    assert "simulation" not in d.summary and "fabrication" not in d.to_json()
+    saved = tmp_path / "py.velum"
+    d.save(str(saved))
+    assert sorted(p.name for p in saved.iterdir()) == sorted(p.name for p in out.iterdir())
+    assert not (saved / "patterns.svg").exists() and not (saved / "simulation.json").exists()
+
+
+def test_a_failed_check_is_retried_as_the_command_line_does(tmp_path):
+    # canopy's first design moves out of delta when its cut patterns are tensioned: designed again tighter.
+    out = tmp_path / "canopy.velum"
+    subprocess.run([CLI, "design", "--example", "canopy", "--quiet", "-o", str(out)], check=True)
+    cli = json.loads((out / "design.json").read_text())
+    canopy = velum.example("canopy")
+    d = velum.design(canopy.V, canopy.F, source="example:canopy")
+    assert d.valid and d.to_json()["retries"]["count"] == cli["retries"]["count"] >= 1
+    assert d.to_json()["params"]["design_delta_max"] < d.to_json()["params"]["delta_max"] == 0.02
+    assert without_timings(d.to_json()) == without_timings(cli)
 
 
 def test_results_as_arrays(dome):
@@ -158,6 +194,26 @@ def test_ctrl_c_interrupts_cleanly(dome):
     assert velum.design(dome.V, dome.F).valid
 
 
+def test_the_gil_is_released_while_designing(dome):
+    # Python keeps running beside a design in another thread: the core does not hold the GIL.
+    done = threading.Event()
+    result = {}
+
+    def work():
+        result["design"] = velum.design(dome.V, dome.F, threads=1, simulate=False)
+        done.set()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    ticks = 0
+    while not done.is_set():
+        ticks += 1
+    worker.join()
+    assert result["design"].valid
+    # About 10^6 per second here; with the GIL held for the whole design (~1 s) a few thousand at most.
+    assert ticks > 100_000
+
+
 def test_threads_do_not_change_the_design(dome):
     one = velum.design(dome.V, dome.F, threads=1).to_json()
     two = velum.design(dome.V, dome.F, threads=2).to_json()
@@ -165,12 +221,10 @@ def test_threads_do_not_change_the_design(dome):
     assert without_timings(one) == without_timings(two)
 
 
-def test_simulation_is_the_command_lines(dome, tmp_path):
-    out = tmp_path / "dome_sim.velum"
-    subprocess.run([CLI, "design", "--example", "dome", "--no-patterns", "--quiet", "-o", str(out)], check=True)
-    cli = json.loads((out / "design.json").read_text())["simulation"]
+def test_simulation_is_the_command_lines(dome, cli_dome):
+    cli = json.loads((cli_dome / "design.json").read_text())["simulation"]
     d = velum.design(dome.V, dome.F, source="example:dome")
-    s = d.simulate()
+    s = d.simulate()  # the defaults: the design's own check again
     assert s.valid and s.reason == ""
     assert without_timings(s.to_json()) == without_timings(cli)
     assert s.simulated.V.shape == d.membrane.V.shape
@@ -181,6 +235,8 @@ def test_simulation_is_the_command_lines(dome, tmp_path):
     assert -snow.anchor_forces[:, 2].sum() == pytest.approx(snow.to_json()["loads"]["total_vertical_kN"], rel=0.01)
     with pytest.raises(velum.InvalidInputError, match="unknown material 'silk'"):
         d.simulate(material="silk")
+    with pytest.raises(velum.InvalidInputError, match="unknown material 'silk'"):
+        velum.design(dome.V, dome.F, material="silk")
 
 
 @pytest.mark.parametrize("name", ["dome", "two_peak"])

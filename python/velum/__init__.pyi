@@ -90,4 +90,7 @@ def design(
     progress: Optional[Callable[[str, float, str], None]] = None,
     source: str = "python",
     units: str = "m",
+    patterns: bool = True,
+    simulate: bool = True,
+    material: str = "pvc",
 ) -> Design: ...

@@ -1,5 +1,6 @@
 #include "velum/core/text.hpp"
 
+#include <cstdio>
 #include <exception>
 
 namespace velum {
@@ -27,6 +28,12 @@ std::optional<double> whole_double(const std::string& text) {
 
 std::optional<int> whole_int(const std::string& text) {
   return whole_number(text, [](const std::string& t, size_t* used) { return std::stoi(t, used); });
+}
+
+std::string format_double(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
 }
 
 std::string xml_escape(std::string_view s) {

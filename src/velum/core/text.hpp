@@ -10,6 +10,9 @@ namespace velum {
 /// s with & < > " ' replaced by their XML/HTML character references.
 std::string xml_escape(std::string_view s);
 
+/// v printed with a printf format for one double ("%.2f", "%g").
+std::string format_double(const char* format, double v);
+
 /// The number the whole of text spells ("1.5", "-2e3"; not "1.5abc", "" or
 /// " 1"), or nothing.
 std::optional<double> whole_double(const std::string& text);

@@ -24,6 +24,9 @@ struct DesignInput {
 nlohmann::json design_json(const DesignResult& r, const DesignInput& input, const DesignParams& params,
                            const std::string& version);
 
+/// Writes j (indented by 2, a newline at the end) to path; throws IOError when it cannot.
+void write_json(const std::string& path, const nlohmann::json& j);
+
 /// [x, y, z].
 nlohmann::json vec_json(const Vec3& v);
 

@@ -35,12 +35,6 @@ std::string script_safe(const std::string& s) {
   return out;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 std::string hex_color(int i) {
   const Eigen::Vector3i c = patch_color(i);
   char buf[8];
@@ -51,7 +45,7 @@ std::string hex_color(int i) {
 std::string cell(const json& v) {
   if (v.is_string()) return escape_html(v.get<std::string>());
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
-  if (v.is_number_float()) return escape_html(fmt("%.6g", v.get<double>()));
+  if (v.is_number_float()) return escape_html(format_double("%.6g", v.get<double>()));
   return escape_html(v.dump());
 }
 
@@ -186,8 +180,8 @@ namespace {
 std::string compensation_text(const json& sim) {
   const json c = sim.value("compensation_percent", json::array({0, 0}));
   const double warp = c.size() > 0 ? c[0].get<double>() : 0, weft = c.size() > 1 ? c[1].get<double>() : warp;
-  if (warp == weft) return fmt("%.3f", warp) + "%";
-  return fmt("%.3f", warp) + "% warp, " + fmt("%.3f", weft) + "% weft";
+  if (warp == weft) return format_double("%.3f", warp) + "%";
+  return format_double("%.3f", warp) + "% warp, " + format_double("%.3f", weft) + "% weft";
 }
 
 /// and its time (timings_s.simulation of design.json).
@@ -200,27 +194,27 @@ std::string simulation_section(const json& sim, double time_s) {
   const bool valid = sim.value("valid", false);
   o << "<section id=\"velum-simulation\"><h2>Simulation: the cut patterns, welded, pinned and tensioned</h2>\n"
     << "<p>" << (valid ? "Valid" : "<strong>Invalid</strong>: " + escape_html(sim.value("reason", std::string())))
-    << ". Material " << escape_html(mat.value("name", std::string())) << " (E t " << fmt("%.0f", num(mat, "stiffness_kN_per_m"))
-    << (mat.value("orthotropic", false) ? "/" + fmt("%.0f", num(mat, "stiffness_weft_kN_per_m")) +
-                                              " kN/m warp/weft, G t " + fmt("%.0f", num(mat, "shear_stiffness_kN_per_m"))
+    << ". Material " << escape_html(mat.value("name", std::string())) << " (E t " << format_double("%.0f", num(mat, "stiffness_kN_per_m"))
+    << (mat.value("orthotropic", false) ? "/" + format_double("%.0f", num(mat, "stiffness_weft_kN_per_m")) +
+                                              " kN/m warp/weft, G t " + format_double("%.0f", num(mat, "shear_stiffness_kN_per_m"))
                                         : std::string())
-    << " kN/m, &nu; " << fmt("%.2f", num(mat, "poisson")) << ", " << fmt("%.2f", num(mat, "weight_kg_per_m2"))
+    << " kN/m, &nu; " << format_double("%.2f", num(mat, "poisson")) << ", " << format_double("%.2f", num(mat, "weight_kg_per_m2"))
     << " kg/m&sup2;), compensation " << compensation_text(sim) << ", loads: " << (loads.value("gravity", false) ? "self-weight" : "no self-weight");
-  if (num(loads, "wind_pressure_kPa") > 0) o << ", wind " << fmt("%.3g", num(loads, "wind_pressure_kPa")) << " kPa";
-  if (num(loads, "snow_kPa") > 0) o << ", snow " << fmt("%.3g", num(loads, "snow_kPa")) << " kPa";
+  if (num(loads, "wind_pressure_kPa") > 0) o << ", wind " << format_double("%.3g", num(loads, "wind_pressure_kPa")) << " kPa";
+  if (num(loads, "snow_kPa") > 0) o << ", snow " << format_double("%.3g", num(loads, "snow_kPa")) << " kPa";
   o << ".</p>\n<table>\n<tr><th>Max E %</th><th>Avg E %</th><th>vs design max %</th><th>slack %</th>"
     << "<th>wrinkled %</th><th>strain avg / max %</th><th>stress avg / max kN/m</th><th>max / strength</th>"
     << "<th>max anchor force kN</th><th>iterations</th><th>time s</th></tr>\n<tr><td>"
-    << fmt("%.2f", num(dev, "target_max_pct")) << "</td><td>" << fmt("%.2f", num(dev, "target_avg_pct")) << "</td><td>"
-    << fmt("%.2f", num(dev, "design_max_pct")) << "</td><td>" << fmt("%.2f", num(sim, "slack_pct")) << "</td><td>"
-    << fmt("%.1f", num(sim, "wrinkled_pct")) << "</td><td>" << fmt("%.3f", num(strain, "avg_pct")) << " / "
-    << fmt("%.2f", num(strain, "max_pct")) << "</td><td>" << fmt("%.2f", num(stress, "avg_kN_per_m")) << " / "
-    << fmt("%.2f", num(stress, "max_kN_per_m")) << "</td><td>" << fmt("%.2f", num(stress, "strength_ratio"))
-    << "</td><td>" << fmt("%.3g", num(sim, "max_anchor_force_kN")) << "</td><td>"
-    << static_cast<int>(num(solver, "iterations")) << "</td><td>" << fmt("%.2f", time_s)
+    << format_double("%.2f", num(dev, "target_max_pct")) << "</td><td>" << format_double("%.2f", num(dev, "target_avg_pct")) << "</td><td>"
+    << format_double("%.2f", num(dev, "design_max_pct")) << "</td><td>" << format_double("%.2f", num(sim, "slack_pct")) << "</td><td>"
+    << format_double("%.1f", num(sim, "wrinkled_pct")) << "</td><td>" << format_double("%.3f", num(strain, "avg_pct")) << " / "
+    << format_double("%.2f", num(strain, "max_pct")) << "</td><td>" << format_double("%.2f", num(stress, "avg_kN_per_m")) << " / "
+    << format_double("%.2f", num(stress, "max_kN_per_m")) << "</td><td>" << format_double("%.2f", num(stress, "strength_ratio"))
+    << "</td><td>" << format_double("%.3g", num(sim, "max_anchor_force_kN")) << "</td><td>"
+    << static_cast<int>(num(solver, "iterations")) << "</td><td>" << format_double("%.2f", time_s)
     << "</td></tr>\n</table>\n<p>E: two-sided distance of the simulated shape to the target, % of its diagonal "
        "(valid within &delta; = "
-    << fmt("%.2f", num(sim, "delta_pct")) << "% and at most " << fmt("%.2f", num(sim, "max_slack_pct"))
+    << format_double("%.2f", num(sim, "delta_pct")) << "% and at most " << format_double("%.2f", num(sim, "max_slack_pct"))
     << "% slack). Slack: no tension in any direction; wrinkled: tension in one direction only (tension-field "
        "theory). Anchor forces and cable tensions are in simulation.json.</p>\n</section>\n";
   return o.str();
@@ -236,9 +230,9 @@ std::string symmetry_section(const DesignResult& r) {
     o << "<table>\n<tr><th class=\"l\">plane</th><th>normal</th><th>offset</th><th>input vs its mirror %</th></tr>\n";
     for (size_t i = 0; i < y.planes.size(); ++i) {
       const SymmetryPlane& p = y.planes[i];
-      o << "<tr><td class=\"l\">M" << i + 1 << "</td><td>(" << fmt("%.4f", p.normal.x()) << ", "
-        << fmt("%.4f", p.normal.y()) << ", " << fmt("%.4f", p.normal.z()) << ")</td><td>" << fmt("%.4g", p.offset)
-        << "</td><td>" << fmt("%.3f", i < y.distance.size() ? 100.0 * y.distance[i] : 0.0) << "</td></tr>\n";
+      o << "<tr><td class=\"l\">M" << i + 1 << "</td><td>(" << format_double("%.4f", p.normal.x()) << ", "
+        << format_double("%.4f", p.normal.y()) << ", " << format_double("%.4f", p.normal.z()) << ")</td><td>" << format_double("%.4g", p.offset)
+        << "</td><td>" << format_double("%.3f", i < y.distance.size() ? 100.0 * y.distance[i] : 0.0) << "</td></tr>\n";
     }
     int pairs = 0;
     std::ostringstream list;
@@ -248,10 +242,10 @@ std::string symmetry_section(const DesignResult& r) {
       }
     o << "</table>\n<p>" << r.summary.distinct_patterns << " distinct patterns for " << r.summary.patches
       << " patches" << (pairs ? " (" + list.str() + ")" : "") << ". Seams match their mirror images within "
-      << fmt("%.3f", 100.0 * y.seam_mismatch) << "% of the diagonal; " << y.unmatched_anchors
+      << format_double("%.3f", 100.0 * y.seam_mismatch) << "% of the diagonal; " << y.unmatched_anchors
       << " anchors without a mirror anchor. The working mesh was "
       << (y.rebuilt ? "rebuilt by mirroring one side" : "kept (only its vertices moved)") << ", changing it by "
-      << fmt("%.3f", 100.0 * y.working_change) << "% of the diagonal. The planes are dashed in preview-layout.png.</p>\n";
+      << format_double("%.3f", 100.0 * y.working_change) << "% of the diagonal. The planes are dashed in preview-layout.png.</p>\n";
   }
   o << "</section>\n";
   return o.str();
@@ -287,22 +281,22 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
   o << "<section id=\"velum-summary\"><h2>Summary (the paper's Table 1 row)</h2>\n<table>\n"
     << "<tr><th>#P</th><th>#A</th><th>Avg E %</th><th>Max E %</th><th>Avg D %</th><th>Max D %</th>"
     << "<th>&delta; %</th><th>seams (diagonals)</th><th>time s</th></tr>\n<tr>"
-    << "<td>" << s.patches << "</td><td>" << s.anchors << "</td><td>" << fmt("%.2f", s.avg_error_pct) << "</td><td>"
-    << fmt("%.2f", s.max_error_pct) << "</td><td>" << fmt("%.2f", s.avg_distortion_pct) << "</td><td>"
-    << fmt("%.2f", s.max_distortion_pct) << "</td><td>" << fmt("%.2f", s.delta_pct) << "</td><td>"
-    << fmt("%.2f", s.seam_length) << "</td><td>" << fmt("%.2f", s.time_s) << "</td></tr>\n</table>\n"
+    << "<td>" << s.patches << "</td><td>" << s.anchors << "</td><td>" << format_double("%.2f", s.avg_error_pct) << "</td><td>"
+    << format_double("%.2f", s.max_error_pct) << "</td><td>" << format_double("%.2f", s.avg_distortion_pct) << "</td><td>"
+    << format_double("%.2f", s.max_distortion_pct) << "</td><td>" << format_double("%.2f", s.delta_pct) << "</td><td>"
+    << format_double("%.2f", s.seam_length) << "</td><td>" << format_double("%.2f", s.time_s) << "</td></tr>\n</table>\n"
     << "<p>E: two-sided distance membrane vs input, % of the bbox diagonal; D: edge stretch |l3D/l2D &minus; 1| of "
        "the flat patterns, %. Equilibrium residual "
-    << fmt("%.3g", s.equilibrium_residual) << " (membrane stage; " << fmt("%.3g", s.exported_residual)
+    << format_double("%.3g", s.equilibrium_residual) << " (membrane stage; " << format_double("%.3g", s.exported_residual)
     << " on the exported, developed surface), developability displacement max "
-    << fmt("%.2f", s.max_displacement_pct) << "%, paths inserted " << s.paths_inserted << ", kept "
-    << s.paths_final << ", working mesh vs input " << fmt("%.3f", s.working_mesh_distance_pct) << "%.</p>\n"
+    << format_double("%.2f", s.max_displacement_pct) << "%, paths inserted " << s.paths_inserted << ", kept "
+    << s.paths_final << ", working mesh vs input " << format_double("%.3f", s.working_mesh_distance_pct) << "%.</p>\n"
     << "<p id=\"velum-smoothness\">Smoothness: " << (s.smoothness.smooth ? "smooth" : "<strong>creased</strong>")
-    << " &mdash; mean bend " << fmt("%.2f", s.smoothness.mean_deg) << "&deg; (reference "
-    << fmt("%.2f", s.smoothness.reference_mean_deg) << "&deg;, limit " << fmt("%.2f", s.smoothness.mean_limit_deg)
-    << "&deg;), p99 " << fmt("%.1f", s.smoothness.p99_deg) << "&deg;, max " << fmt("%.1f", s.smoothness.max_deg)
+    << " &mdash; mean bend " << format_double("%.2f", s.smoothness.mean_deg) << "&deg; (reference "
+    << format_double("%.2f", s.smoothness.reference_mean_deg) << "&deg;, limit " << format_double("%.2f", s.smoothness.mean_limit_deg)
+    << "&deg;), p99 " << format_double("%.1f", s.smoothness.p99_deg) << "&deg;, max " << format_double("%.1f", s.smoothness.max_deg)
     << "&deg;; " << s.smoothness.creased << " of " << s.smoothness.edges << " interior edges creased (bend over the reference by more than max("
-    << fmt("%.0f", s.crease_allowance_deg) << "&deg;, " << fmt("%g", SmoothnessOptions{}.crease_ratio)
+    << format_double("%.0f", s.crease_allowance_deg) << "&deg;, " << format_double("%g", SmoothnessOptions{}.crease_ratio)
     << " &times; the reference)). The bend of an edge is the angle between its faces' normals; the "
        "reference is the target's or, where larger, the equilibrium membrane's.</p>\n"
     << "</section>\n";
@@ -355,9 +349,9 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
     o << "<tr><td class=\"l\"><span style=\"display:inline-block;width:12px;height:12px;background:"
       << hex_color(p.id) << ";border:1px solid #666;margin-right:6px\"></span>P" << p.id << "</td><td>" << p.faces
       << "</td><td>" << p.corners << "</td><td>" << (p.topology_ok ? "yes" : "no") << "</td><td>"
-      << (p.bijective ? "yes" : "no") << "</td><td>" << fmt("%.2f", p.avg_d) << "</td><td>" << fmt("%.2f", p.max_d)
-      << "</td><td>" << fmt("%.2f", 100.0 * p.max_error) << "</td><td>" << fmt("%.2f", p.smoothness.mean_deg) << " ("
-      << fmt("%.2f", p.smoothness.mean_limit_deg) << ")</td><td>" << p.smoothness.creased << "</td><td>"
+      << (p.bijective ? "yes" : "no") << "</td><td>" << format_double("%.2f", p.avg_d) << "</td><td>" << format_double("%.2f", p.max_d)
+      << "</td><td>" << format_double("%.2f", 100.0 * p.max_error) << "</td><td>" << format_double("%.2f", p.smoothness.mean_deg) << " ("
+      << format_double("%.2f", p.smoothness.mean_limit_deg) << ")</td><td>" << p.smoothness.creased << "</td><td>"
       << (p.solved ? "yes" : "no")
       << "</td></tr>\n";
   o << "</table></div></section>\n";
@@ -374,7 +368,7 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
       << "<th>patches</th><th>solved</th><th>anchors</th><th>&delta; %</th><th>accepted</th></tr>\n";
     for (const DesignStep& h : r.history)
       o << "<tr><td class=\"l\">" << escape_html(h.stage) << "</td><td>" << h.paths << "</td><td>" << h.patches
-        << "</td><td>" << h.solved << "</td><td>" << h.anchors << "</td><td>" << fmt("%.2f", 100.0 * h.delta)
+        << "</td><td>" << h.solved << "</td><td>" << h.anchors << "</td><td>" << format_double("%.2f", 100.0 * h.delta)
         << "</td><td>" << (h.accepted ? "yes" : "no") << "</td></tr>\n";
     o << "</table></div>\n";
   }

@@ -1,6 +1,7 @@
 #include "velum/report/preview.hpp"
 
 #include "velum/core/geometry.hpp"
+#include "velum/core/text.hpp"
 #include "velum/physics/smoothness.hpp"
 
 #include <numbers>
@@ -402,6 +403,15 @@ public:
     surface_ = cairo_image_surface_create_for_data(reinterpret_cast<unsigned char*>(img.pixels.data()),
                                                    CAIRO_FORMAT_RGB24, img.width, img.height, stride);
     cr_ = cairo_create(surface_);
+    // No hinting: with it, Cairo's glyphs depend on the sizes the process drew
+    // text at before (the FreeType face is shared), so one preview's bytes
+    // would depend on what was drawn earlier (another design, a PDF).
+    cairo_font_options_t* fo = cairo_font_options_create();
+    cairo_font_options_set_hint_style(fo, CAIRO_HINT_STYLE_NONE);
+    cairo_font_options_set_hint_metrics(fo, CAIRO_HINT_METRICS_OFF);
+    cairo_font_options_set_antialias(fo, CAIRO_ANTIALIAS_GRAY);
+    cairo_set_font_options(cr_, fo);
+    cairo_font_options_destroy(fo);
     cairo_select_font_face(cr_, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   }
   ~Canvas() {
@@ -449,12 +459,6 @@ std::string plural(int n, const std::string& noun) {
   return s;
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 void draw_header(cairo_t* cr, const PreviewFrame& fr, double unit, const std::string& title, bool two_panels) {
   const double y = fr.header.y0 + 0.68 * (fr.header.y1 - fr.header.y0);
   text(cr, fr.header.x0 + 16 * unit, y, 18 * unit, title, kText, true);
@@ -493,7 +497,7 @@ void draw_heat_legend(cairo_t* cr, const PreviewFrame& fr, double unit, double r
     cairo_move_to(cr, x, y0 + h);
     cairo_line_to(cr, x, y0 + h + 4 * unit);
     cairo_stroke(cr);
-    const std::string label = (step < 1 ? fmt("%.1f", v) : fmt("%.0f", v)) + tick_unit + (i == ticks ? "+" : "");
+    const std::string label = (step < 1 ? format_double("%.1f", v) : format_double("%.0f", v)) + tick_unit + (i == ticks ? "+" : "");
     text(cr, x - 0.5 * text_width(cr, 12 * unit, label), y0 + h + 17 * unit, 12 * unit, label);
   }
   text(cr, x0 + w + 40 * unit, y0 + 0.8 * h, 14 * unit, stats);
@@ -638,7 +642,7 @@ void draw_scale_bar(cairo_t* cr, const PreviewFrame& fr, double unit, double pix
   cairo_move_to(cr, x0, y0);
   cairo_line_to(cr, x0 + len * pixels_per_unit, y0);
   cairo_stroke(cr);
-  const std::string label = fmt("%g", len) + " " + units;
+  const std::string label = format_double("%g", len) + " " + units;
   text(cr, x0, y0 - 8 * unit, 13 * unit, label);
 }
 
@@ -731,8 +735,8 @@ void draw_pattern_overlay(RgbImage& img, const std::vector<PlacedPattern>& ps,
       area2 += 0.5 * std::fabs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
     }
   text(cr, fr.footer.x0 + 24 * unit, fr.footer.y0 + 40 * unit, 14 * unit,
-       "flat area " + fmt("%.4g", area2) + "   Avg D " + fmt("%.2f%%", r.summary.avg_distortion_pct) + "   Max D " +
-           fmt("%.2f%%", r.summary.max_distortion_pct) + "   colours = patches, outlines = sewing lines");
+       "flat area " + format_double("%.4g", area2) + "   Avg D " + format_double("%.2f%%", r.summary.avg_distortion_pct) + "   Max D " +
+           format_double("%.2f%%", r.summary.max_distortion_pct) + "   colours = patches, outlines = sewing lines");
   draw_scale_bar(cr, fr, unit, sc, "units");
 }
 
@@ -787,8 +791,8 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
     cairo_set_line_width(cr, 1.0 * unit);
     cairo_stroke(cr);
     if (rows > 1)
-      text(cr, ox - 4 * unit - text_width(cr, 11 * unit, fmt("%.0f m", x0 / 1000)), oy - 0.5 * sc * width + 4 * unit,
-           11 * unit, fmt("%.0f m", x0 / 1000));
+      text(cr, ox - 4 * unit - text_width(cr, 11 * unit, format_double("%.0f m", x0 / 1000)), oy - 0.5 * sc * width + 4 * unit,
+           11 * unit, format_double("%.0f m", x0 / 1000));
     cairo_save(cr);
     cairo_rectangle(cr, ox, oy - sc * width - 2, sc * stretch, sc * width + 4);
     cairo_clip(cr);
@@ -830,11 +834,11 @@ RgbImage render_roll(const PatternsResult& roll, const PreviewOptions& o) {
   }
   draw_header(cr, fr, unit,
               "nested on the roll: " + plural(static_cast<int>(roll.patterns.size()), "piece") + ", roll " +
-                  fmt("%.0f", roll.roll_width_mm) + " mm wide, " + fmt("%.0f", roll.roll_length_mm) + " mm used" +
+                  format_double("%.0f", roll.roll_width_mm) + " mm wide, " + format_double("%.0f", roll.roll_length_mm) + " mm used" +
                   (rows > 1 ? " (in " + std::to_string(rows) + " rows)" : ""),
               false);
   text(cr, fr.footer.x0 + 24 * unit, fr.footer.y0 + 40 * unit, 14 * unit,
-       "utilization " + fmt("%.1f%%", 100 * roll.utilization) + "   method " + roll.nesting_method +
+       "utilization " + format_double("%.1f%%", 100 * roll.utilization) + "   method " + roll.nesting_method +
            "   light = cut line (with allowance), dark = sewing line, purple arrow = warp");
   draw_scale_bar(cr, fr, unit, sc, "mm");
   }
@@ -964,7 +968,7 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
     cairo_move_to(cr, x2, y2 - 4 * unit);
     cairo_line_to(cr, x2 + 28 * unit, y2 - 4 * unit);
     cairo_stroke(cr);
-    text(cr, x2 + 34 * unit, y2, 12 * unit, "seams (" + fmt("%.2f", r.summary.seam_length) + " diagonals)");
+    text(cr, x2 + 34 * unit, y2, 12 * unit, "seams (" + format_double("%.2f", r.summary.seam_length) + " diagonals)");
     x2 += 240 * unit;
     if (r.summary.seam_cables > 0) {
       set_source(cr, kCableColor);
@@ -1008,9 +1012,9 @@ RgbImage render_layout_preview(const DesignResult& r, const PreviewOptions& o, c
     text(cr, x2, y2, 12 * unit, "hollow = hidden behind the surface");
     x2 += 260 * unit;
     text(cr, x2, y2, 12 * unit,
-         "Avg E " + fmt("%.2f%%", r.summary.avg_error_pct) + "  Max E " + fmt("%.2f%%", r.summary.max_error_pct) +
-             "  Avg D " + fmt("%.2f%%", r.summary.avg_distortion_pct) + "  Max D " +
-             fmt("%.2f%%", r.summary.max_distortion_pct));
+         "Avg E " + format_double("%.2f%%", r.summary.avg_error_pct) + "  Max E " + format_double("%.2f%%", r.summary.max_error_pct) +
+             "  Avg D " + format_double("%.2f%%", r.summary.avg_distortion_pct) + "  Max D " +
+             format_double("%.2f%%", r.summary.max_distortion_pct));
   });
 }
 
@@ -1037,10 +1041,10 @@ RgbImage render_error_preview(const DesignResult& r, const PreviewOptions& o) {
   return render_scene(s, o, "deviation from the target |membrane - target| per vertex",
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
                         draw_heat_legend(cr, fr, unit, o.error_red_pct, o.error_red_pct >= 2 ? 1.0 : 0.5,
-                                         "% of the bbox diagonal (red = " + fmt("%g", o.error_red_pct) + "%)",
-                                         "vertices: max " + fmt("%.2f%%", mx) + "  mean " + fmt("%.2f%%", mean) +
-                                             "    two-sided: Avg E " + fmt("%.2f%%", r.summary.avg_error_pct) +
-                                             "  Max E " + fmt("%.2f%%", r.summary.max_error_pct));
+                                         "% of the bbox diagonal (red = " + format_double("%g", o.error_red_pct) + "%)",
+                                         "vertices: max " + format_double("%.2f%%", mx) + "  mean " + format_double("%.2f%%", mean) +
+                                             "    two-sided: Avg E " + format_double("%.2f%%", r.summary.avg_error_pct) +
+                                             "  Max E " + format_double("%.2f%%", r.summary.max_error_pct));
                       });
 }
 
@@ -1059,11 +1063,11 @@ RgbImage render_distortion_preview(const DesignResult& r, const PreviewOptions& 
   const int unmapped = static_cast<int>(d.size()) - n;
   return render_scene(s, o, "distortion of the flat patterns: edge stretch max |l3D/l2D - 1| per triangle",
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
-                        std::string stats = "triangles: max " + fmt("%.2f%%", mx) + "  mean " +
-                                            fmt("%.2f%%", n ? sum / n : 0.0);
+                        std::string stats = "triangles: max " + format_double("%.2f%%", mx) + "  mean " +
+                                            format_double("%.2f%%", n ? sum / n : 0.0);
                         if (unmapped) stats += "   grey: " + std::to_string(unmapped) + " faces without a flat map";
                         draw_heat_legend(cr, fr, unit, o.distortion_red_pct, o.distortion_red_pct >= 2 ? 1.0 : 0.2,
-                                         "edge stretch in % (red = " + fmt("%g", o.distortion_red_pct) + "%)", stats);
+                                         "edge stretch in % (red = " + format_double("%g", o.distortion_red_pct) + "%)", stats);
                       });
 }
 
@@ -1107,12 +1111,12 @@ RgbImage render_smoothness_preview(const DesignResult& r, const PreviewOptions& 
                       [&](cairo_t* cr, const PreviewFrame& fr, double unit) {
                         const SmoothnessOptions rule;
                         draw_heat_legend(cr, fr, unit, 100.0, 25.0,
-                                         "% of the crease limit, max(" + fmt("%g", rule.crease_allowance_deg) +
+                                         "% of the crease limit, max(" + format_double("%g", rule.crease_allowance_deg) +
                                              " deg, the reference bend) over the reference (red = creased)",
                                          std::string(sm.smooth ? "smooth" : "CREASED") + ": mean bend " +
-                                             fmt("%.2f", sm.mean_deg) + " (reference " +
-                                             fmt("%.2f", sm.reference_mean_deg) + ", limit " +
-                                             fmt("%.2f", sm.mean_limit_deg) + ")  creased edges " +
+                                             format_double("%.2f", sm.mean_deg) + " (reference " +
+                                             format_double("%.2f", sm.reference_mean_deg) + ", limit " +
+                                             format_double("%.2f", sm.mean_limit_deg) + ")  creased edges " +
                                              std::to_string(sm.creased) + " of " + std::to_string(sm.edges),
                                          "%");
                       });
@@ -1161,10 +1165,10 @@ std::vector<PreviewFile> write_previews(const std::string& dir, const DesignResu
   files.push_back({"preview-layout.png", "Patch layout, seams and anchors",
                    encode_png(render_layout_preview(r, o, supports))});
   files.push_back({"preview-error.png", "Deviation from the target (% of the diagonal, red = " +
-                                            fmt("%g", o.error_red_pct) + "%)",
+                                            format_double("%g", o.error_red_pct) + "%)",
                    encode_png(render_error_preview(r, o))});
   files.push_back({"preview-distortion.png",
-                   "Edge stretch of the flat patterns (red = " + fmt("%g", o.distortion_red_pct) + "%)",
+                   "Edge stretch of the flat patterns (red = " + format_double("%g", o.distortion_red_pct) + "%)",
                    encode_png(render_distortion_preview(r, o))});
   files.push_back({"preview-smoothness.png",
                    "Extra bend of the membrane over the target or the membrane in equilibrium, as a share of "

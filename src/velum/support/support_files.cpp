@@ -1,18 +1,13 @@
 // Text and JSON outputs of the supports stage.
 #include "velum/support/support_files.hpp"
 
-#include <cstdio>
+#include "velum/core/text.hpp"
 
 namespace velum {
 
 namespace {
 
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-std::string num(double a) { return fmt("%.9g", a); }
+std::string num(double a) { return format_double("%.9g", a); }
 std::string xyz(const Vec3& p) { return num(p.x()) + "," + num(p.y()) + "," + num(p.z()); }
 nlohmann::json vec(const Vec3& p) { return {p.x(), p.y(), p.z()}; }
 
