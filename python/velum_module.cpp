@@ -161,6 +161,23 @@ py::dict anchors_dict(const std::vector<Anchor>& anchors, Place place, double fo
   return d;
 }
 
+py::list cables_of(const Design& d) {
+  py::list out;
+  const auto& spans = d.c.doc.at("cables");
+  for (size_t i = 0; i < d.r().cables.size(); ++i) {
+    const CableSpan& c = d.r().cables[i];
+    Eigen::MatrixXd pos(c.vertices.size(), 3);
+    for (size_t k = 0; k < c.vertices.size(); ++k) pos.row(k) = d.r().membrane.V.row(c.vertices[k]);
+    py::dict span;
+    span["kind"] = c.seam_cable >= 0 ? "seam" : "edge";
+    span["vertices"] = to_numpy(c.vertices);
+    span["positions"] = to_numpy(pos);
+    span["tension"] = spans.at(i).at("tension").get<double>();
+    out.append(span);
+  }
+  return out;
+}
+
 Design run_design(const py::handle& V, const py::handle& F, double delta, const std::string& edges,
                   const std::string& symmetry, std::uint64_t seed, int threads, const py::object& progress,
                   const std::string& source, const std::string& units, bool patterns, bool simulate,
@@ -460,6 +477,10 @@ PYBIND11_MODULE(_velum, m) {
                              "Flat patterns by patch id: vertices (membrane ids), faces, F (local), uv (input units).")
       .def_property_readonly("anchors", [](const Design& d) { return anchors_dict(d.r().anchors, [](const Vec3& p) { return p; }, 1.0, "forces"); },
                              "Anchors: positions, forces (per unit prestress), vertices, kinds.")
+      .def_property_readonly("cables", &cables_of,
+                             "Cable spans (edge cables between anchors, ridge and valley cables along seams): a list "
+                             "of dicts with kind (edge or seam), vertices (membrane vertex ids along the span), "
+                             "positions (input units) and tension (per unit prestress, as design.json).")
       .def_property_readonly("summary", [](const Design& d) { return to_python(d.c.doc.at("summary")); },
                              "The summary of design.json (the same keys).")
       .def("to_json", [](const Design& d) { return to_python(d.c.doc); }, "design.json as a dict.")

@@ -129,6 +129,25 @@ def test_a_failed_check_is_retried_as_the_command_line_does(tmp_path):
     assert without_timings(d.to_json()) == without_timings(cli)
 
 
+def test_the_type_stubs_describe_the_module():
+    # Every public name and every member of Design and Simulation has its stub, and the stub is valid Python.
+    import ast
+    tree = ast.parse((pathlib.Path(velum.__file__).parent / "__init__.pyi").read_text())
+    top = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    top |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
+    assert set(velum.__all__) <= top
+    for cls in tree.body:
+        if isinstance(cls, ast.ClassDef) and cls.name in ("Design", "Simulation"):
+            stubbed = {n.name for n in cls.body if isinstance(n, ast.FunctionDef)}
+            public = {n for n in dir(getattr(velum, cls.name)) if not n.startswith("_")}
+            assert stubbed == public, cls.name
+    # The keyword arguments of design() in the stub are the module's.
+    stub = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "design")
+    doc = velum.design.__doc__.splitlines()[0]
+    for arg in stub.args.kwonlyargs:
+        assert f"{arg.arg}: " in doc, arg.arg
+
+
 def test_results_as_arrays(dome):
     d = velum.design(dome.V, dome.F)
     s = d.summary
@@ -138,6 +157,12 @@ def test_results_as_arrays(dome):
     a = d.anchors
     assert a["positions"].shape == (s["anchors"], 3) and a["forces"].shape == (s["anchors"], 3)
     assert set(a["kinds"]) <= {"fixed", "free", "edge", "mast"}
+    # Cables: one per span (the dome has edge cables), along membrane vertices, with the tensions of design.json.
+    assert len(d.cables) == len(d.to_json()["cables"]) > 0
+    assert [c["tension"] for c in d.cables] == [c["tension"] for c in d.to_json()["cables"]]
+    for c in d.cables:
+        np.testing.assert_array_equal(c["positions"], d.membrane.V[c["vertices"]])
+        assert c["kind"] in ("edge", "seam") and c["tension"] > 0
     # The anchors sit on their membrane vertices.
     np.testing.assert_allclose(a["positions"], d.membrane.V[a["vertices"]], atol=1e-9)
     for pid, p in d.patterns.items():
