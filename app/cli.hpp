@@ -103,6 +103,8 @@ private:
 void print_json(const nlohmann::json& j);
 /// Reads dir/name of a design folder; InvalidInputError naming the file when
 /// it is missing or not JSON.
+/// The JSON document in the file src; throws InvalidInputError naming it.
+nlohmann::json read_json_file(const std::string& src);
 nlohmann::json read_folder_json(const std::string& dir, const std::string& name);
 /// Writes files into dir all at once or not at all: write(tmp) fills a
 /// temporary folder inside dir, then the given names are moved into dir (a

@@ -7,6 +7,7 @@
 #include "simulation.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/pipeline/design.hpp"
+#include "velum/pipeline/edits.hpp"
 #include "velum/run/checked_design.hpp"
 
 namespace velum::app {
@@ -31,6 +32,7 @@ struct DesignArgs {
   SupportOptions supports;
   SimulationArgs sim;
   bool no_simulate = false;
+  std::string edits;  // --edits FILE
   DesignParams params;
 };
 
@@ -121,6 +123,9 @@ void register_design(CLI::App& app, Registry& registry) {
       ->capture_default_str();
   sub->add_option("--rope-lambda", a->supports.lambda, "Cost of one rope (paper eq. 6)")->capture_default_str();
   add_simulation_options(sub, a->sim);
+  sub->add_option("--edits", a->edits,
+                  "Replay the designer's edits (an edit list, as the folder's edits.json): pinned and removed "
+                  "anchors, changed delta, edges or cable tension; applied after the other options");
   sub->add_flag("--no-simulate", a->no_simulate,
                 "Skip the simulation of the cut patterns (prestress + loads), which a valid design must pass");
 
@@ -146,6 +151,10 @@ void register_design(CLI::App& app, Registry& registry) {
     else
       throw InvalidInputError("--working-mesh " + a->working + ": expected auto, force or skip");
     CheckedDesignOptions o;
+    if (!a->edits.empty()) {
+      o.edits = read_json_file(a->edits);
+      apply_edits(o.edits, params, a->edits);
+    }
     o.params = params;
     o.input.path = a->input.example.empty() ? a->input.file : "example:" + a->input.example;
     o.input.units = a->fab.units;

@@ -266,8 +266,13 @@ void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << std::endl; 
 
 nlohmann::json read_folder_json(const std::string& dir, const std::string& name) {
   const std::string src = (std::filesystem::path(dir) / name).string();
+  if (!std::filesystem::exists(src)) throw InvalidInputError(src + ": cannot open (is " + dir + " a design folder?)");
+  return read_json_file(src);
+}
+
+nlohmann::json read_json_file(const std::string& src) {
   std::ifstream in(src);
-  if (!in) throw InvalidInputError(src + ": cannot open (is " + dir + " a design folder?)");
+  if (!in) throw InvalidInputError(src + ": cannot open");
   try {
     nlohmann::json j;
     in >> j;

@@ -26,6 +26,7 @@
 #include "velum/mesh/surface.hpp"
 #include "velum/mesh/symmetry.hpp"
 #include "velum/pipeline/design.hpp"
+#include "velum/pipeline/edits.hpp"
 #include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/pipeline/simulation_input.hpp"
 #include "velum/pipeline/stage_runs.hpp"
@@ -181,7 +182,7 @@ py::list cables_of(const Design& d) {
 Design run_design(const py::handle& V, const py::handle& F, double delta, const std::string& edges,
                   const std::string& symmetry, std::uint64_t seed, int threads, const py::object& progress,
                   const std::string& source, const std::string& units, bool patterns, bool simulate,
-                  const std::string& material) {
+                  const std::string& material, const py::object& edits) {
   CheckedDesignOptions o;
   DesignParams& params = o.params;
   params.delta_max = delta;
@@ -190,6 +191,12 @@ Design run_design(const py::handle& V, const py::handle& F, double delta, const 
   params.symmetry = parse_symmetry(symmetry);
   params.seed = seed;
   params.threads = threads;
+  if (!edits.is_none()) {  // an edit list as velum design --edits reads it (a dict, or a list of edits)
+    const py::object text = py::module_::import("json").attr("dumps")(
+        py::isinstance<py::list>(edits) ? py::object(py::dict(py::arg("schema") = 1, py::arg("edits") = edits)) : edits);
+    o.edits = nlohmann::json::parse(text.cast<std::string>());
+    apply_edits(o.edits, params, "edits");
+  }
   o.input.path = source;
   o.input.units = units;
   o.version = VELUM_VERSION;
@@ -543,6 +550,7 @@ PYBIND11_MODULE(_velum, m) {
         py::arg("edges") = "cable", py::arg("symmetry") = "auto", py::arg("seed") = 1, py::arg("threads") = 0,
         py::arg("progress") = py::none(), py::arg("source") = "python", py::arg("units") = "m",
         py::arg("patterns") = true, py::arg("simulate") = true, py::arg("material") = "pvc",
+        py::arg("edits") = py::none(),
         "Designs a tensile structure for the surface (V, F) as `velum design` does: the design, its cutting "
         "patterns (patterns=False: none, as --no-patterns) and the simulation check of those patterns in the "
         "material (simulate=False: none, as --no-simulate), with its retries; valid and reason include the "
@@ -550,5 +558,8 @@ PYBIND11_MODULE(_velum, m) {
         "symmetry: auto, none, x, y, xy or planes nx,ny,nz,d joined by '/' (as velum design --symmetry); "
         "progress(stage, fraction, message) is called on this thread (fraction < 0: none); source is what "
         "design.json says of the input and units the real unit of its coordinates (mm, cm, m or in). "
-        "Warnings (no cutting patterns) are Python UserWarnings.");
+        "edits: the designer's edit list (as velum design --edits and the folder's edits.json: "
+        "{'schema': 1, 'edits': [...]}, or just the list), applied after the other arguments: "
+        "{'op': 'pin_anchor' or 'remove_anchor', 'position': [x, y, z]}, {'op': 'set', 'delta': ..., 'edges': ..., "
+        "'cable_tension': ...}. Warnings (no cutting patterns) are Python UserWarnings.");
 }

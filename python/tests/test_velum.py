@@ -346,3 +346,22 @@ def test_stage_errors(dome):
         velum.membrane(dome.V, dome.F, cable_tension=5.0)
     with pytest.raises(velum.InvalidInputError, match="--paths must be >= 0"):
         velum.flatten(dome.V, dome.F, paths=-1)
+
+
+def test_edits_are_the_command_lines(tmp_path):
+    # The same edit list from Python and from velum design --edits: the same design, and edits.json saved.
+    edits = [{"op": "remove_anchor", "position": [-0.2402537073, -3.4356591, 2.7252142]},
+             {"op": "pin_anchor", "position": [0, 0, 2.0]}]
+    path = tmp_path / "edits.json"
+    path.write_text(json.dumps({"schema": 1, "edits": edits}))
+    out = tmp_path / "cli.velum"
+    subprocess.run([CLI, "design", "--example", "sail4", "--no-patterns", "--no-simulate", "--quiet", "-o", str(out),
+                    "--edits", str(path)], check=True)
+    sail = velum.example("sail4")
+    d = velum.design(sail.V, sail.F, source="example:sail4", patterns=False, simulate=False, edits=edits)
+    assert without_timings(d.to_json()) == without_timings(json.loads((out / "design.json").read_text()))
+    assert np.abs(d.anchors["positions"][:, :2]).sum(axis=1).min() < 1e-9  # the pinned centre
+    d.save(str(tmp_path / "py.velum"))
+    assert json.loads((tmp_path / "py.velum" / "edits.json").read_text()) == {"schema": 1, "edits": edits}
+    with pytest.raises(velum.InvalidInputError, match="edits: edit 1: unknown op 'explode'"):
+        velum.design(sail.V, sail.F, edits=[{"op": "explode"}])

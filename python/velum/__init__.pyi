@@ -91,4 +91,5 @@ def design(
     patterns: bool = True,
     simulate: bool = True,
     material: str = "pvc",
+    edits: Optional[Any] = None,
 ) -> Design: ...

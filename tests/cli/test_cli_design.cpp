@@ -805,3 +805,84 @@ TEST(Design, SeamsAreOneLengthBetweenEveryPairOfMarksOnTheExportedSvg) {
   EXPECT_GT(worst_pct("wave_marks_unmatched.velum", " --no-match-seams", &unmatched), 0.5);
   EXPECT_EQ(unmatched, matched);
 }
+
+// The designer's edits (issue 23), replayed from the command line: a pinned
+// point becomes an anchor, a removed anchor (with its mirror images) is gone,
+// the edit list is saved in the folder and replaying it gives the same design.
+TEST(Design, EditsPinAndRemoveAnchorsAndReplayFromTheFolder) {
+  namespace fs = std::filesystem;
+  const auto anchors_of = [](const fs::path& dir) {
+    std::vector<int> vertices;
+    const nlohmann::json d = velum_test::read_json(dir / "design.json");
+    for (const auto& a : d["anchors"]) vertices.push_back(a["vertex"]);
+    return vertices;
+  };
+  const auto anchor_at = [](const fs::path& dir, double x, double y) {
+    const nlohmann::json d = velum_test::read_json(dir / "design.json");
+    for (const auto& a : d["anchors"]) {
+      const auto& p = a["position"];
+      if (std::hypot(p[0].get<double>() - x, p[1].get<double>() - y) < 0.05) return true;
+    }
+    return false;
+  };
+  const std::string common = "design --example sail4 --no-patterns --no-simulate --quiet --force -o ";
+  const fs::path plain = scratch() / "edits_plain", edited = scratch() / "edits_edited", again = scratch() / "edits_again";
+  ASSERT_EQ(run_velum(common + velum_test::shell_quote(plain.string()), scratch()).code, 0);
+  // The sail's mid-edge anchor near (-0.24, -3.44) and its images; the centre is not an anchor.
+  ASSERT_TRUE(anchor_at(plain, -0.2402537073, -3.4356591));
+  ASSERT_FALSE(anchor_at(plain, 0, 0));
+  const fs::path edits = scratch() / "sail_edits.json";
+  std::ofstream(edits) << R"({"schema": 1, "edits": [
+      {"op": "remove_anchor", "position": [-0.2402537073, -3.4356591, 2.7252142]},
+      {"op": "pin_anchor", "position": [0, 0, 2.0]},
+      {"op": "pin_anchor", "position": [3, 3, 3]},
+      {"op": "remove_anchor", "position": [3, 3, 3]}]})";
+  const auto r = run_velum(common + velum_test::shell_quote(edited.string()) + " --edits " +
+                               velum_test::shell_quote(edits.string()),
+                           scratch());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json d = velum_test::read_json(edited / "design.json");
+  EXPECT_TRUE(d["valid"].get<bool>()) << d["reason"];
+  EXPECT_TRUE(anchor_at(edited, 0, 0));                             // pinned
+  EXPECT_FALSE(anchor_at(edited, -0.2402537073, -3.4356591));       // removed ...
+  EXPECT_FALSE(anchor_at(edited, 0.2402537073, 3.4356591));         // ... with its mirror image
+  EXPECT_EQ(d["params"]["pinned_anchors"], nlohmann::json::parse("[[0, 0, 2.0]]"));  // the last pin taken back
+  EXPECT_EQ(d["params"]["removed_anchors"].size(), 1u);
+  // The edits are in the folder; replaying them gives the same anchors and membrane.
+  ASSERT_TRUE(fs::exists(edited / "edits.json"));
+  EXPECT_EQ(velum_test::read_json(edited / "edits.json"), velum_test::read_json(edits));
+  ASSERT_EQ(run_velum(common + velum_test::shell_quote(again.string()) + " --edits " +
+                          velum_test::shell_quote((edited / "edits.json").string()),
+                      scratch())
+                .code,
+            0);
+  EXPECT_EQ(anchors_of(again), anchors_of(edited));
+  EXPECT_EQ(velum_test::slurp(again / "membrane.obj"), velum_test::slurp(edited / "membrane.obj"));
+}
+
+TEST(Design, BadEditsAreRefusedAndNothingIsWritten) {
+  namespace fs = std::filesystem;
+  const fs::path out = scratch() / "bad_edits_out";
+  fs::remove_all(out);
+  const auto refused = [&](const std::string& text, const std::string& message) {
+    const fs::path edits = scratch() / "bad_edits.json";
+    std::ofstream(edits) << text;
+    const auto r = run_velum("design --example sail4 --quiet -o " + velum_test::shell_quote(out.string()) +
+                                 " --edits " + velum_test::shell_quote(edits.string()),
+                             scratch());
+    EXPECT_EQ(r.code, 3) << text;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  };
+  refused(R"({"schema": 1, "edits": [{"op": "pin_anchor", "position": [0, 0, 0]}, {"op": "explode"}]})",
+          "bad_edits.json: edit 2: unknown op 'explode'");
+  refused(R"({"schema": 1, "edits": [{"op": "pin_anchor", "position": [0, 0]}]})", "edit 1: needs \"position\"");
+  refused(R"({"schema": 1, "edits": [{"op": "set", "edges": "sometimes"}]})", "edit 1: cannot set \"edges\"");
+  refused(R"({"edits": []})", "not an edit list of velum");
+  refused("{not json", "not valid JSON");
+  // Removing a point that is also pinned, once mapped to the working mesh, is a contradiction.
+  refused(R"({"schema": 1, "edits": [{"op": "pin_anchor", "position": [0, 0, 2]},
+                                      {"op": "remove_anchor", "position": [0, 0, 2.001]}]})",
+          "which is pinned or must be an anchor");
+  EXPECT_EQ(run_velum("design --example sail4 --quiet -o x --edits /nonexistent/e.json", scratch()).code, 3);
+}

@@ -88,6 +88,9 @@ struct MembraneOptions {
   /// which any membrane model collapses onto their chord otherwise); those
   /// that are not free candidates are ignored. Never pruned or swapped.
   std::vector<int> required_anchors = {};
+  /// Vertex ids that are never anchors (removed by the designer), sorted:
+  /// left out of the candidates and the masts.
+  std::vector<int> excluded_anchors = {};
   /// Interior vertices a mast may hold (mast_candidates, e.g. the peaks of
   /// the target): candidates like the others in both solvers, and the
   /// chosen ones are anchors of kind Mast. Construction-level.

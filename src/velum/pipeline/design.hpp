@@ -108,6 +108,12 @@ struct DesignParams {
   int threads = 0;
   /// Working mesh (remeshing of fine or sliver-ridden inputs).
   WorkingMeshOptions working;
+  /// The designer's edits (pipeline/edits.hpp, `velum design --edits`),
+  /// positions in input units: the working-mesh vertex nearest to each pinned
+  /// point is always an anchor (with its mirror images in a symmetric
+  /// design); the vertex nearest to each removed point is never one.
+  std::vector<Vec3> pinned_anchors;
+  std::vector<Vec3> removed_anchors;
   /// Mirror symmetry (paper Fig. 12): Auto finds up to two orthogonal planes
   /// of the input within symmetry.tolerance; the design is then symmetric all
   /// the way down (working mesh, field, paths, anchors, developability,

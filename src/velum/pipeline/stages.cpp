@@ -75,6 +75,9 @@ MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& top
   cand.insert(cand.end(), options.required_anchors.begin(), options.required_anchors.end());
   std::sort(cand.begin(), cand.end());
   cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
+  std::erase_if(cand, [&](int v) {
+    return std::binary_search(options.excluded_anchors.begin(), options.excluded_anchors.end(), v);
+  });
   return MembraneSolver(target, topo, layout, std::move(cand), options);
 }
 
@@ -305,29 +308,67 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
   return inserted;
 }
 
+namespace {
+
+// The working-mesh vertices nearest to the points (input units), with their
+// mirror images, sorted and unique.
+std::vector<int> nearest_vertices(const PreparedSurface& s, const std::vector<Vec3>& points) {
+  std::vector<int> out;
+  for (const Vec3& p : points) {
+    const Eigen::RowVector3d pn = (p.transpose() - s.centre) / s.diag;
+    int best = 0;
+    (s.work.V.rowwise() - pn).rowwise().squaredNorm().minCoeff(&best);
+    if (s.symmetry) {
+      const std::vector<int> orbit = s.symmetry->vertex_orbit(best);
+      out.insert(out.end(), orbit.begin(), orbit.end());
+    } else {
+      out.push_back(best);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+void add_sorted(std::vector<int>& to, const std::vector<int>& more) {
+  to.insert(to.end(), more.begin(), more.end());
+  std::sort(to.begin(), to.end());
+  to.erase(std::unique(to.begin(), to.end()), to.end());
+}
+
+}  // namespace
+
 BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params) {
   BoundaryConditions bc{s.height_to_normalized(params.ground_height), design_cable_ratio(s, params), s.loops, s.masts,
-                        {}, {}, ear_tips(s.work, s.topo)};
-  if (s.creases.empty()) return bc;
-  MembraneModelOptions mm;
-  mm.edges = params.edges;
-  mm.loops = bc.loops;
-  mm.cable_tension = bc.cable_ratio_n;
-  const MembraneModel model = build_membrane_model(s.work, s.topo, mm);
-  for (const FeatureLine& f : s.creases) {
-    SeamCable c{f.vertices, false, 0.0};
-    c.tension = fit_seam_cable_tension(model, s.work, c);
-    if (!(c.tension > 0)) continue;
-    bc.cable_ends.push_back(c.vertices.front());
-    bc.cable_ends.push_back(c.vertices.back());
-    bc.seam_cables.push_back(std::move(c));
+                        {}, {}, ear_tips(s.work, s.topo), {}};
+  if (!s.creases.empty()) {
+    MembraneModelOptions mm;
+    mm.edges = params.edges;
+    mm.loops = bc.loops;
+    mm.cable_tension = bc.cable_ratio_n;
+    const MembraneModel model = build_membrane_model(s.work, s.topo, mm);
+    for (const FeatureLine& f : s.creases) {
+      SeamCable c{f.vertices, false, 0.0};
+      c.tension = fit_seam_cable_tension(model, s.work, c);
+      if (!(c.tension > 0)) continue;
+      bc.cable_ends.push_back(c.vertices.front());
+      bc.cable_ends.push_back(c.vertices.back());
+      bc.seam_cables.push_back(std::move(c));
+    }
+    std::sort(bc.cable_ends.begin(), bc.cable_ends.end());
+    bc.cable_ends.erase(std::unique(bc.cable_ends.begin(), bc.cable_ends.end()), bc.cable_ends.end());
   }
-  std::sort(bc.cable_ends.begin(), bc.cable_ends.end());
-  bc.cable_ends.erase(std::unique(bc.cable_ends.begin(), bc.cable_ends.end()), bc.cable_ends.end());
-  std::vector<int>& req = bc.required_anchors;
-  req.insert(req.end(), bc.cable_ends.begin(), bc.cable_ends.end());
-  std::sort(req.begin(), req.end());
-  req.erase(std::unique(req.begin(), req.end()), req.end());
+  add_sorted(bc.required_anchors, bc.cable_ends);
+  // The designer's edits: pinned anchors are required, removed ones excluded.
+  add_sorted(bc.required_anchors, nearest_vertices(s, params.pinned_anchors));
+  bc.excluded_anchors = nearest_vertices(s, params.removed_anchors);
+  for (const int v : bc.excluded_anchors)
+    if (std::binary_search(bc.required_anchors.begin(), bc.required_anchors.end(), v))
+      throw InvalidInputError("a removed anchor is at working-mesh vertex " + std::to_string(v) +
+                              ", which is pinned or must be an anchor (an edge cable's end or an ear tip)");
+  std::erase_if(bc.masts, [&](int v) {
+    return std::binary_search(bc.excluded_anchors.begin(), bc.excluded_anchors.end(), v);
+  });
   return bc;
 }
 
@@ -340,6 +381,7 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, const Boun
   o.model.cable_tension = bc.cable_ratio_n;
   o.model.seam_cables = bc.seam_cables;
   o.required_anchors = bc.required_anchors;
+  o.excluded_anchors = bc.excluded_anchors;
   o.masts = bc.masts;
   o.delta_max = delta * p.membrane_share;
   o.w_anchor = p.w_anchor;

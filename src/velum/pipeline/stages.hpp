@@ -66,7 +66,8 @@ int flip_ears(TriMesh& mesh);
 std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo);
 
 /// The anchor problem of a layout with the usual candidates (anchor_candidates)
-/// plus options.required_anchors, so that those can always be anchors.
+/// plus options.required_anchors, so that those can always be anchors, less
+/// options.excluded_anchors.
 MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
                                       const MembraneOptions& options);
 
@@ -120,10 +121,12 @@ struct BoundaryConditions {
   std::vector<SeamCable> seam_cables;
   /// Where the seam cables end (on the boundary), sorted.
   std::vector<int> cable_ends;
-  /// Always anchors, sorted: the cable ends and the tips of the ear
-  /// triangles flip_ears could not remove (an unanchored tip collapses onto
-  /// its chord and its patch cannot be flattened).
+  /// Always anchors, sorted: the cable ends, the tips of the ear triangles
+  /// flip_ears could not remove (an unanchored tip collapses onto its chord
+  /// and its patch cannot be flattened) and the pinned anchors.
   std::vector<int> required_anchors;
+  /// Never anchors, sorted: the removed anchors (DesignParams::removed_anchors).
+  std::vector<int> excluded_anchors;
 };
 BoundaryConditions boundary_conditions(const PreparedSurface& s, const DesignParams& params);
 

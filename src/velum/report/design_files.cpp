@@ -85,6 +85,12 @@ json boundary_loops_json(const std::vector<BoundaryLoop>& loops) {
   return out;
 }
 
+json points_json(const std::vector<Vec3>& points) {
+  json a = json::array();
+  for (const Vec3& x : points) a.push_back(vec_json(x));
+  return a;
+}
+
 json params_json(const DesignParams& p) {
   return {
       {"delta_max", p.delta_max},
@@ -116,6 +122,8 @@ json params_json(const DesignParams& p) {
       {"finalize_steps", p.finalize_steps},
       {"threads", p.threads},
       {"symmetry", symmetry_mode_name(p.symmetry.mode)},
+      {"pinned_anchors", points_json(p.pinned_anchors)},
+      {"removed_anchors", points_json(p.removed_anchors)},
       {"working_mesh",
        {{"mode", p.working.mode == WorkingMeshMode::force  ? "force"
                  : p.working.mode == WorkingMeshMode::skip ? "skip"

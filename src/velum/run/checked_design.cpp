@@ -201,6 +201,7 @@ CheckedDesign design_and_check(const TriMesh& input, const CheckedDesignOptions&
   CheckedDesign d = std::move(at.out);
   // What the whole run took, with the designs it discarded (symmetry, retries).
   d.attempts = attempts;
+  d.edits = o.edits;
   d.doc["timings_s"]["attempts"] = attempts;
   d.doc["timings_s"]["all_attempts"] = seconds_since(start);
   if (o.supports && !d.result.anchors.empty()) add_supports(d, o);
@@ -215,6 +216,7 @@ void write_design_folder(const std::string& dir, const CheckedDesign& d) {
     write_text(dir + "/poles.csv", poles_csv(*d.supports));
     write_text(dir + "/ropes.obj", ropes_obj(*d.supports));
   }
+  if (!d.edits.is_null()) write_json(dir + "/edits.json", d.edits);
   write_design_files(dir, d.result, d.doc);
   const PatternsResult* roll = d.fabrication ? &d.fabrication->patterns : nullptr;
   write_report(dir, d.result, d.doc, {}, {}, roll, d.extra_previews);  // preview-*.png, report.html

@@ -38,6 +38,9 @@ struct CheckedDesignOptions {
   }();
   bool supports = false;             ///< poles, ropes and ground anchors
   SupportOptions support;            ///< prestress and threads come from params
+  /// The designer's edit list already applied to params (pipeline/edits.hpp):
+  /// written into the folder as edits.json; null when there is none.
+  nlohmann::json edits;
 };
 
 /// Throws InvalidInputError naming the bad option (before any long work).
@@ -51,6 +54,7 @@ struct CheckedDesign {
   nlohmann::json simulation_doc;     ///< simulation.json, when simulated
   std::vector<PreviewFile> extra_previews;  ///< preview-simulation.png, when simulated
   std::optional<SupportResult> supports;
+  nlohmann::json edits;              ///< CheckedDesignOptions::edits (edits.json)
   int attempts = 0;                  ///< designs computed (symmetry dropped, tighter retries)
 };
 
@@ -71,7 +75,7 @@ CheckedDesign design_and_check(const TriMesh& input, const CheckedDesignOptions&
 
 /// Writes everything `velum design` writes into the existing folder dir:
 /// design.json, the meshes, anchors, cables, the patterns, the simulation,
-/// the supports, the previews and report.html. Throws IOError naming the
+/// the supports, the edit list, the previews and report.html. Throws IOError naming the
 /// file that cannot be written.
 void write_design_folder(const std::string& dir, const CheckedDesign& d);
 
