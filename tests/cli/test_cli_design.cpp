@@ -879,10 +879,51 @@ TEST(Design, BadEditsAreRefusedAndNothingIsWritten) {
   refused(R"({"schema": 1, "edits": [{"op": "pin_anchor", "position": [0, 0]}]})", "edit 1: needs \"position\"");
   refused(R"({"schema": 1, "edits": [{"op": "set", "edges": "sometimes"}]})", "edit 1: cannot set \"edges\"");
   refused(R"({"edits": []})", "not an edit list of velum");
+  refused(R"({"schema": 1, "edits": [{"op": "add_seam", "points": [[0, 0, 2]]}]})", "edit 1: needs \"points\"");
+  refused(R"({"schema": 1, "edits": [{"op": "remove_seam", "points": [[0, 0, 2], [1, 1, 1]]}]})",
+          "no added seam has these points");
   refused("{not json", "not valid JSON");
   // Removing a point that is also pinned, once mapped to the working mesh, is a contradiction.
   refused(R"({"schema": 1, "edits": [{"op": "pin_anchor", "position": [0, 0, 2]},
                                       {"op": "remove_anchor", "position": [0, 0, 2.001]}]})",
           "which is pinned or must be an anchor");
   EXPECT_EQ(run_velum("design --example sail4 --quiet -o x --edits /nonexistent/e.json", scratch()).code, 3);
+}
+
+// An added seam (issue 23) splits the sail, which is one patch otherwise; it
+// runs through the points given; remove_seam takes it back.
+TEST(Design, AnAddedSeamSplitsThePatchAndCanBeTakenBack) {
+  namespace fs = std::filesystem;
+  const std::string seam = R"({"op": "add_seam", "points": [[-0.2402537073, -3.4356591, 2.7252142], [0, 0, 2.6],
+                                                            [0.2402537073, 3.4356591, 2.7252142]]})";
+  const auto design_with = [&](const std::string& name, const std::string& edits) {
+    const fs::path file = scratch() / (name + ".json"), out = scratch() / name;
+    std::ofstream(file) << R"({"schema": 1, "edits": [)" + edits + "]}";
+    const auto r = run_velum("design --example sail4 --no-patterns --no-simulate --quiet --force -o " +
+                                 velum_test::shell_quote(out.string()) + " --edits " +
+                                 velum_test::shell_quote(file.string()),
+                             scratch());
+    EXPECT_EQ(r.code, 0) << r.err;
+    return velum_test::read_json(out / "design.json");
+  };
+  const nlohmann::json split = design_with("seam_added", seam);
+  EXPECT_TRUE(split["valid"].get<bool>()) << split["reason"];
+  EXPECT_EQ(split["summary"]["patches"].get<int>(), 2);
+  // Its mirror images would overlap it (it runs across both mirror planes): the seam wins over the symmetry.
+  EXPECT_NE(split["symmetry"]["message"].get<std::string>().find("not used: an added seam"), std::string::npos);
+  EXPECT_EQ(split["params"]["added_seams"].size(), 1u);
+  // The seam passes by the middle point: some seam vertex of the membrane lies within 2% of the diagonal of it.
+  const std::string obj = velum_test::slurp(scratch() / "seam_added" / "seams.obj");
+  std::istringstream in(obj);
+  std::string tag;
+  double best = 1e9, x, y, z;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    if (ls >> tag && tag == "v" && ls >> x >> y >> z) best = std::min(best, std::hypot(x, y));
+  }
+  EXPECT_LT(best, 0.02 * split["input"]["bbox_diagonal"].get<double>());
+  const nlohmann::json back = design_with("seam_taken_back", seam + R"(, {"op": "remove_seam", "points":
+      [[-0.2402537073, -3.4356591, 2.7252142], [0, 0, 2.6], [0.2402537073, 3.4356591, 2.7252142]]})");
+  EXPECT_EQ(back["summary"]["patches"].get<int>(), 1);
+  EXPECT_TRUE(back["params"]["added_seams"].empty());
 }

@@ -114,6 +114,12 @@ struct DesignParams {
   /// design); the vertex nearest to each removed point is never one.
   std::vector<Vec3> pinned_anchors;
   std::vector<Vec3> removed_anchors;
+  /// Seams the designer added, each a polyline of points (input units) from
+  /// the boundary to the boundary: on the working mesh, the shortest edge
+  /// path through the vertices nearest to its points (the ends on the
+  /// boundary), with its mirror images; a seam like a crease line's, ahead
+  /// of every other (a crease that shares an edge with one is dropped).
+  std::vector<std::vector<Vec3>> added_seams;
   /// Mirror symmetry (paper Fig. 12): Auto finds up to two orthogonal planes
   /// of the input within symmetry.tolerance; the design is then symmetric all
   /// the way down (working mesh, field, paths, anchors, developability,

@@ -9,17 +9,29 @@ namespace velum {
 
 namespace {
 
-Vec3 position_of(const nlohmann::json& e, const std::string& where) {
-  const auto it = e.find("position");
-  if (it == e.end() || !it->is_array() || it->size() != 3)
-    throw InvalidInputError(where + ": needs \"position\": [x, y, z]");
+Vec3 point_of(const nlohmann::json& x, const std::string& where) {
+  if (!x.is_array() || x.size() != 3) throw InvalidInputError(where + ": a point is [x, y, z]");
   Vec3 p;
   for (int k = 0; k < 3; ++k) {
-    if (!(*it)[k].is_number() || !std::isfinite((*it)[k].get<double>()))
-      throw InvalidInputError(where + ": the position must be 3 finite numbers");
-    p[k] = (*it)[k].get<double>();
+    if (!x[k].is_number() || !std::isfinite(x[k].get<double>()))
+      throw InvalidInputError(where + ": a point must be 3 finite numbers");
+    p[k] = x[k].get<double>();
   }
   return p;
+}
+
+Vec3 position_of(const nlohmann::json& e, const std::string& where) {
+  if (!e.contains("position") || !e["position"].is_array() || e["position"].size() != 3)
+    throw InvalidInputError(where + ": needs \"position\": [x, y, z]");
+  return point_of(e["position"], where);
+}
+
+std::vector<Vec3> points_of(const nlohmann::json& e, const std::string& where) {
+  if (!e.contains("points") || !e["points"].is_array() || e["points"].size() < 2)
+    throw InvalidInputError(where + ": needs \"points\": [[x, y, z], ...], two or more, from boundary to boundary");
+  std::vector<Vec3> points;
+  for (const auto& x : e["points"]) points.push_back(point_of(x, where));
+  return points;
 }
 
 // Removes p from points (an earlier edit taken back); true when it was there.
@@ -56,7 +68,7 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
   for (const auto& e : doc["edits"]) {
     const std::string where = source + ": edit " + std::to_string(++k);
     if (!e.is_object() || !e.contains("op") || !e["op"].is_string())
-      throw InvalidInputError(where + ": needs \"op\": pin_anchor, remove_anchor or set");
+      throw InvalidInputError(where + ": needs \"op\": pin_anchor, remove_anchor, add_seam, remove_seam or set");
     const std::string op = e["op"];
     if (op == "pin_anchor") {
       const Vec3 x = position_of(e, where);
@@ -64,10 +76,22 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
     } else if (op == "remove_anchor") {
       const Vec3 x = position_of(e, where);
       if (!take_back(p.pinned_anchors, x)) p.removed_anchors.push_back(x);
+    } else if (op == "add_seam") {
+      p.added_seams.push_back(points_of(e, where));
+    } else if (op == "remove_seam") {  // takes back an added seam: the one with these points
+      const std::vector<Vec3> points = points_of(e, where);
+      const auto same = [&](const std::vector<Vec3>& q) {
+        return q.size() == points.size() &&
+               std::equal(q.begin(), q.end(), points.begin(), [](const Vec3& a, const Vec3& b) { return (a - b).norm() <= 1e-12 * (1 + a.norm()); });
+      };
+      const auto it = std::find_if(p.added_seams.begin(), p.added_seams.end(), same);
+      if (it == p.added_seams.end())
+        throw InvalidInputError(where + ": remove_seam takes back an added seam; no added seam has these points");
+      p.added_seams.erase(it);
     } else if (op == "set") {
       set_values(e, p, where);
     } else {
-      throw InvalidInputError(where + ": unknown op '" + op + "' (expected pin_anchor, remove_anchor or set)");
+      throw InvalidInputError(where + ": unknown op '" + op + "' (expected pin_anchor, remove_anchor, add_seam, remove_seam or set)");
     }
   }
   params = std::move(p);

@@ -6,11 +6,15 @@
 //   {"schema": 1, "edits": [
 //     {"op": "pin_anchor",    "position": [x, y, z]},   an anchor at the vertex nearest to it
 //     {"op": "remove_anchor", "position": [x, y, z]},   no anchor at the vertex nearest to it
+//     {"op": "add_seam", "points": [[x, y, z], ...]},    a seam through them, boundary to boundary
+//     {"op": "remove_seam", "points": [[x, y, z], ...]}, takes back the added seam with these points
 //     {"op": "set", "delta": 0.03, "edges": "free", "cable_tension": 2.5}
 //   ]}
 //
-// Positions are in input units. Pinning a removed position (or removing a
-// pinned one) takes the earlier edit back.
+// Positions are in input units (DesignParams::pinned_anchors, removed_anchors,
+// added_seams say what they do). Pinning a removed position (or removing a
+// pinned one) takes the earlier edit back. Seams the design itself chose are
+// not removed by an edit (yet): their layout changes with every other edit.
 #include <nlohmann/json.hpp>
 #include <string>
 

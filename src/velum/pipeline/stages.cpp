@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <queue>
 
 #include <Eigen/Geometry>
 
@@ -193,6 +195,94 @@ std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creas
   return out;
 }
 
+namespace {
+
+// The vertex of m nearest to p (boundary vertices only when on_boundary).
+int nearest_vertex(const TriMesh& m, const Topology& t, const Eigen::RowVector3d& p, bool on_boundary) {
+  int best = -1;
+  double d = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    if (on_boundary && !t.boundary_vertex[v]) continue;
+    const double dv = (m.V.row(v) - p).squaredNorm();
+    if (dv < d) d = dv, best = v;
+  }
+  return best;
+}
+
+// The shortest edge path from a to b (Dijkstra on edge lengths), a and b included.
+std::vector<int> shortest_edge_path(const TriMesh& m, const Topology& t, int a, int b) {
+  std::vector<double> dist(m.num_vertices(), std::numeric_limits<double>::infinity());
+  std::vector<int> from(m.num_vertices(), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  dist[a] = 0;
+  queue.emplace(0.0, a);
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (v == b) break;
+    if (d > dist[v]) continue;
+    for (const int w : t.neighbors(v)) {
+      const double dw = d + (m.V.row(v) - m.V.row(w)).norm();
+      if (dw < dist[w]) dist[w] = dw, from[w] = v, queue.emplace(dw, w);
+    }
+  }
+  if (a != b && from[b] < 0) return {};
+  std::vector<int> path{b};
+  while (path.back() != a) path.push_back(from[path.back()]);
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+// The designer's seams on the working mesh (DesignParams::added_seams), with
+// their mirror images; throws InvalidInputError naming the seam that cannot be one.
+// Drops the symmetry (s.symmetry, with a message) when a seam's images overlap it.
+std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams& params) {
+  std::vector<FeatureLine> lines;
+  for (size_t k = 0; k < params.added_seams.size(); ++k) {
+    const std::vector<Vec3>& points = params.added_seams[k];
+    const std::string name = "added seam " + std::to_string(k + 1);
+    if (points.size() < 2) throw InvalidInputError(name + ": needs at least 2 points");
+    std::vector<int> via;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const bool end = i == 0 || i + 1 == points.size();
+      via.push_back(nearest_vertex(s.work, s.topo, (points[i].transpose() - s.centre) / s.diag, end));
+    }
+    FeatureLine line;
+    for (size_t i = 0; i + 1 < via.size(); ++i) {
+      const std::vector<int> part = shortest_edge_path(s.work, s.topo, via[i], via[i + 1]);
+      if (part.empty()) throw InvalidInputError(name + ": its points are on different parts of the surface");
+      line.vertices.insert(line.vertices.end(), part.begin() + (i == 0 ? 0 : 1), part.end());
+    }
+    std::vector<int> seen = sorted(line.vertices);
+    if (line.vertices.size() < 2 || std::adjacent_find(seen.begin(), seen.end()) != seen.end())
+      throw InvalidInputError(name + ": its path on the surface passes a vertex twice (or has no length)");
+    for (size_t i = 1; i + 1 < line.vertices.size(); ++i)
+      if (s.topo.boundary_vertex[line.vertices[i]])
+        throw InvalidInputError(name + ": its path touches the boundary between its ends (points nearer the middle?)");
+    line.edges = chain_edges(line.vertices, s.topo);
+    line.boundary_to_boundary = true;
+    lines.push_back(std::move(line));
+  }
+  if (s.symmetry) {
+    std::vector<FeatureLine> images = symmetric_creases(lines, *s.symmetry, s.topo);
+    if (images.size() >= lines.size()) return images;
+    // A seam whose mirror image overlaps it (drawn across a mirror plane, or
+    // along it on a path that is not its own image): the designer's seam wins.
+    s.symmetry.reset();
+    s.symmetry_message += "; not used: an added seam is not symmetric (its mirror image overlaps it)";
+  }
+  std::vector<char> used(s.topo.num_edges(), 0);
+  for (const FeatureLine& l : lines)
+    for (const int e : l.edges) {
+      if (used[e]) throw InvalidInputError("the added seams (or their mirror images) share an edge of the surface");
+      used[e] = 1;
+    }
+  return lines;
+}
+
+}  // namespace
+
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
   PreparedSurface s;
@@ -246,6 +336,17 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
                                   std::to_string(static_cast<int>(params.crease_angle_deg)) +
                                   " deg: seams with ridge or valley cables");
   }
+  if (!params.added_seams.empty()) {
+    s.added_seams = added_seam_lines(s, params);
+    // A crease that shares an edge with an added seam gives way to it.
+    std::vector<char> taken(s.topo.num_edges(), 0);
+    for (const FeatureLine& l : s.added_seams)
+      for (const int e : l.edges) taken[e] = 1;
+    std::erase_if(s.creases, [&](const FeatureLine& c) {
+      return std::any_of(c.edges.begin(), c.edges.end(), [&](int e) { return taken[e] != 0; });
+    });
+    if (progress) progress("working", -1, std::to_string(s.added_seams.size()) + " added seams");
+  }
   if (progress)
     progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
                                 (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
@@ -268,7 +369,8 @@ std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const Des
   po.seed = params.seed;
   po.symmetry = s.symmetry;
   auto ps = std::make_unique<PathSystem>(s.work, s.topo, s.field, po);
-  std::vector<std::vector<int>> lines;
+  std::vector<std::vector<int>> lines;  // the designer's seams first: they are all accepted
+  for (const FeatureLine& f : s.added_seams) lines.push_back(f.vertices);
   for (const FeatureLine& f : s.creases) lines.push_back(f.vertices);
   if (!lines.empty()) ps->insert_features(lines);
   return ps;

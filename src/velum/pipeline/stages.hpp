@@ -45,6 +45,9 @@ struct PreparedSurface {
   /// The crease lines of work that become seams with a ridge or valley
   /// cable (params.crease_angle_deg): open, simple, both ends on the boundary.
   std::vector<FeatureLine> creases;
+  /// The seams the designer added (params.added_seams), with their mirror
+  /// images: open, simple, both ends on the boundary, sharing no edge.
+  std::vector<FeatureLine> added_seams;
 
   /// Normalized positions back to input units.
   Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }

@@ -124,6 +124,12 @@ json params_json(const DesignParams& p) {
       {"symmetry", symmetry_mode_name(p.symmetry.mode)},
       {"pinned_anchors", points_json(p.pinned_anchors)},
       {"removed_anchors", points_json(p.removed_anchors)},
+      {"added_seams",
+       [&] {
+         json seams = json::array();
+         for (const auto& seam : p.added_seams) seams.push_back(points_json(seam));
+         return seams;
+       }()},
       {"working_mesh",
        {{"mode", p.working.mode == WorkingMeshMode::force  ? "force"
                  : p.working.mode == WorkingMeshMode::skip ? "skip"
