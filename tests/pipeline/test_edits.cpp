@@ -1,0 +1,119 @@
+// The designer's edits (pipeline/edits.hpp): the edit list's semantics
+// (order, taking an edit back, errors that change nothing) and what the edits
+// do to the prepared surface: pinned anchors are required, removed ones
+// excluded (with their mirror images), added seams run boundary to boundary
+// through the given points.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "velum/core/errors.hpp"
+#include "velum/examples/shapes.hpp"
+#include "velum/pipeline/edits.hpp"
+#include "velum/pipeline/stages.hpp"
+
+using namespace velum;
+
+namespace {
+
+nlohmann::json edit_list(const std::string& edits) {
+  return nlohmann::json::parse(R"({"schema": 1, "edits": )" + edits + "}");
+}
+
+bool contains(const std::vector<int>& sorted, int v) { return std::binary_search(sorted.begin(), sorted.end(), v); }
+
+}  // namespace
+
+TEST(Edits, AppliedInOrderAndTakenBack) {
+  DesignParams p;
+  apply_edits(edit_list(R"([{"op": "pin_anchor", "position": [1, 2, 3]},
+                            {"op": "remove_anchor", "position": [4, 5, 6]},
+                            {"op": "pin_anchor", "position": [4, 5, 6]},
+                            {"op": "set", "delta": 0.035, "edges": "free", "cable_tension": 2.5},
+                            {"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]]},
+                            {"op": "add_seam", "points": [[0, 1, 0], [1, 1, 0]]},
+                            {"op": "remove_seam", "points": [[0, 0, 0], [1, 0, 0]]}])"),
+              p, "e.json");
+  ASSERT_EQ(p.pinned_anchors.size(), 1u);  // the pin of (4, 5, 6) took its removal back
+  EXPECT_EQ(p.pinned_anchors[0], Vec3(1, 2, 3));
+  EXPECT_TRUE(p.removed_anchors.empty());
+  EXPECT_EQ(p.delta_max, 0.035);
+  EXPECT_EQ(p.edges, EdgeModel::Free);
+  EXPECT_EQ(p.cable_tension, 2.5);
+  ASSERT_EQ(p.added_seams.size(), 1u);
+  EXPECT_EQ(p.added_seams[0][0], Vec3(0, 1, 0));
+}
+
+TEST(Edits, ABadListNamesTheEditAndChangesNothing) {
+  DesignParams p;
+  const auto message = [&](const std::string& edits) -> std::string {
+    try {
+      apply_edits(edit_list(edits), p, "e.json");
+    } catch (const InvalidInputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(message(R"([{"op": "pin_anchor", "position": [1, 2, 3]}, {"op": "fly"}])"),
+            "e.json: edit 2: unknown op 'fly' (expected pin_anchor, remove_anchor, add_seam, remove_seam or set)");
+  EXPECT_TRUE(p.pinned_anchors.empty());  // the first edit was not kept
+  EXPECT_NE(message(R"([{"op": "pin_anchor", "position": [1, "x", 3]}])").find("edit 1: a point must be 3 finite"),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"op": "set", "delta": "big"}])").find("edit 1: cannot set \"delta\""), std::string::npos);
+  EXPECT_NE(message(R"([{"op": "set", "colour": "red"}])").find("cannot set \"colour\""), std::string::npos);
+  EXPECT_NE(message(R"([{"position": [0, 0, 0]}])").find("edit 1: needs \"op\""), std::string::npos);
+  EXPECT_THROW(apply_edits(nlohmann::json::array(), p, "e.json"), InvalidInputError);
+  EXPECT_EQ(p.delta_max, DesignParams{}.delta_max);
+}
+
+TEST(Edits, PinnedAndRemovedAnchorsWithTheirMirrorImages) {
+  const TriMesh sail = make_example("sail4", 10);
+  DesignParams p;
+  const PreparedSurface plain = prepare_surface(sail, p);
+  ASSERT_TRUE(plain.symmetry);
+  // A point near the middle of the sail, and a boundary vertex of it.
+  const Vec3 centre(0, 0, 2.6);
+  int edge_vertex = -1;
+  for (int v = 0; v < plain.work.num_vertices() && edge_vertex < 0; ++v)
+    if (plain.topo.boundary_vertex[v] && plain.work.V(v, 0) < -0.1 && plain.work.V(v, 1) < -0.3) edge_vertex = v;
+  ASSERT_GE(edge_vertex, 0);
+  const Vec3 edge_point = plain.to_input(plain.work.V.row(edge_vertex)).row(0).transpose();
+  p.pinned_anchors = {centre};
+  p.removed_anchors = {edge_point};
+  const PreparedSurface s = prepare_surface(sail, p);
+  const BoundaryConditions bc = boundary_conditions(s, p);
+  int centre_vertex = 0;
+  (s.work.V.rowwise() - ((centre.transpose() - s.centre) / s.diag)).rowwise().squaredNorm().minCoeff(&centre_vertex);
+  EXPECT_TRUE(contains(bc.required_anchors, centre_vertex));
+  // The removed vertex and every image of it leave the candidates; the pinned one stays.
+  for (const int v : s.symmetry->vertex_orbit(edge_vertex)) EXPECT_TRUE(contains(bc.excluded_anchors, v)) << v;
+  EXPECT_EQ(bc.excluded_anchors.size(), s.symmetry->vertex_orbit(edge_vertex).size());
+  const MembraneOptions mo = membrane_options(p, p.delta_max, bc, s.symmetry);
+  EXPECT_EQ(mo.excluded_anchors, bc.excluded_anchors);
+  // Removing a pinned point is a contradiction, refused with a reason.
+  p.removed_anchors = {centre + Vec3(0, 0, 0.01)};
+  EXPECT_THROW(boundary_conditions(prepare_surface(sail, p), p), InvalidInputError);
+}
+
+TEST(Edits, AnAddedSeamRunsFromBoundaryToBoundaryThroughItsPoints) {
+  const TriMesh sail = make_example("sail4", 10);
+  DesignParams p;
+  p.symmetry.mode = SymmetryMode::None;
+  p.added_seams = {{Vec3(-0.24, -3.44, 2.7), Vec3(0, 0, 2.6), Vec3(0.24, 3.44, 2.7)}};
+  const PreparedSurface s = prepare_surface(sail, p);
+  ASSERT_EQ(s.added_seams.size(), 1u);
+  const FeatureLine& line = s.added_seams[0];
+  EXPECT_TRUE(s.topo.boundary_vertex[line.vertices.front()] && s.topo.boundary_vertex[line.vertices.back()]);
+  for (size_t i = 1; i + 1 < line.vertices.size(); ++i) EXPECT_FALSE(s.topo.boundary_vertex[line.vertices[i]]);
+  ASSERT_EQ(line.edges.size() + 1, line.vertices.size());
+  // It passes the middle point's nearest vertex.
+  int mid = 0;
+  (s.work.V.rowwise() - ((Vec3(0, 0, 2.6).transpose() - s.centre) / s.diag)).rowwise().squaredNorm().minCoeff(&mid);
+  EXPECT_NE(std::find(line.vertices.begin(), line.vertices.end(), mid), line.vertices.end());
+  // The path system starts with it.
+  const auto ps = make_path_system(s, p);
+  EXPECT_GE(ps->num_features(), 1);
+  // One point is not a seam.
+  p.added_seams = {{Vec3(0, 0, 2.6)}};
+  EXPECT_THROW(prepare_surface(sail, p), InvalidInputError);
+}
