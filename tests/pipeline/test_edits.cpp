@@ -117,3 +117,28 @@ TEST(Edits, AnAddedSeamRunsFromBoundaryToBoundaryThroughItsPoints) {
   p.added_seams = {{Vec3(0, 0, 2.6)}};
   EXPECT_THROW(prepare_surface(sail, p), InvalidInputError);
 }
+
+TEST(Edits, EveryAddedSeamIsKeptWhenTheSymmetryCannotKeepThemAll) {
+  // One seam across the sail (its mirror images overlap it) and one across a corner: both stay,
+  // and the symmetry gives way, with the reason.
+  const TriMesh sail = make_example("sail4");  // at this resolution the long seam's images overlap it
+  DesignParams p;
+  p.added_seams = {{Vec3(-2.0, -3.7, 3.6), Vec3(-2.6, -2.6, 3.57), Vec3(-3.7, -1.0, 3.1)},
+                   {Vec3(-0.24, -3.44, 2.7), Vec3(0, 0, 2.6), Vec3(0.24, 3.44, 2.7)}};
+  const PreparedSurface s = prepare_surface(sail, p);
+  std::vector<char> edges(s.topo.num_edges(), 0);
+  for (const FeatureLine& l : s.added_seams)
+    for (const int e : l.edges) edges[e] = 1;
+  for (const auto& points : p.added_seams) {
+    // The seam through each given point's nearest vertex is there.
+    int mid = 0;
+    (s.work.V.rowwise() - ((points[1].transpose() - s.centre) / s.diag)).rowwise().squaredNorm().minCoeff(&mid);
+    bool found = false;
+    for (const FeatureLine& l : s.added_seams)
+      found = found || std::find(l.vertices.begin(), l.vertices.end(), mid) != l.vertices.end();
+    EXPECT_TRUE(found) << points[1].transpose();
+  }
+  EXPECT_FALSE(s.symmetry);
+  EXPECT_NE(s.symmetry_message.find("not used: an added seam"), std::string::npos) << s.symmetry_message;
+  EXPECT_EQ(s.added_seams.size(), 2u);
+}

@@ -266,7 +266,13 @@ std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams
   }
   if (s.symmetry) {
     std::vector<FeatureLine> images = symmetric_creases(lines, *s.symmetry, s.topo);
-    if (images.size() >= lines.size()) return images;
+    std::vector<char> kept(s.topo.num_edges(), 0);
+    for (const FeatureLine& l : images)
+      for (const int e : l.edges) kept[e] = 1;
+    const bool all_kept = std::all_of(lines.begin(), lines.end(), [&](const FeatureLine& l) {
+      return std::all_of(l.edges.begin(), l.edges.end(), [&](int e) { return kept[e] != 0; });
+    });
+    if (all_kept) return images;
     // A seam whose mirror image overlaps it (drawn across a mirror plane, or
     // along it on a path that is not its own image): the designer's seam wins.
     s.symmetry.reset();
