@@ -220,7 +220,8 @@ Design run_design(const py::handle& V, const py::handle& F, double delta, const 
       throw PythonErrorPending{};
     }
   };
-  // Notes and warnings (a wider sheet, the retries) go to Python's warnings.
+  // Warnings (no cutting patterns) become Python UserWarnings after the work;
+  // the notes (a wider sheet, the retries) are in design.json too and are dropped here.
   std::vector<std::pair<bool, std::string>> lines;
   Design d;
   try {
