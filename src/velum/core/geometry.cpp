@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <queue>
 
 namespace velum {
 
@@ -101,6 +102,29 @@ double quantile(std::vector<double> values, double q) {
       std::min(values.size() - 1, static_cast<std::size_t>(std::floor(q * (values.size() - 1) + 0.5)));
   std::nth_element(values.begin(), values.begin() + k, values.end());
   return values[k];
+}
+
+void grow_edge_distance(const Topology& t, const Eigen::VectorXd& len, int source, std::vector<double>& dist,
+                        std::vector<int>* parent) {
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  dist[source] = 0;
+  heap.emplace(0.0, source);
+  while (!heap.empty()) {
+    const auto [d, v] = heap.top();
+    heap.pop();
+    if (d > dist[v]) continue;
+    auto nb = t.neighbors(v);
+    auto ve = t.vertex_edges(v);
+    for (size_t i = 0; i < nb.size(); ++i) {
+      const double nd = d + len[ve[i]];
+      if (nd < dist[nb[i]]) {
+        dist[nb[i]] = nd;
+        if (parent) (*parent)[nb[i]] = v;
+        heap.emplace(nd, nb[i]);
+      }
+    }
+  }
 }
 
 }  // namespace velum

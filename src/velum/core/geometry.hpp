@@ -34,6 +34,11 @@ Eigen::VectorXd vertex_areas(const TriMesh& m);
 /// #E edge lengths.
 Eigen::VectorXd edge_lengths(const TriMesh& m, const Topology& t);
 double mean_edge_length(const TriMesh& m, const Topology& t);
+/// Dijkstra on the mesh edges from `source` (edge_length per edge): lowers
+/// dist (#V, +inf where unreached) where the path from source is shorter;
+/// when parent is given (#V), parent[v] becomes v's previous vertex on it.
+void grow_edge_distance(const Topology& t, const Eigen::VectorXd& edge_length, int source, std::vector<double>& dist,
+                        std::vector<int>* parent = nullptr);
 /// #E cotangent weights (cot a + cot b)/2 of the angles opposite each edge
 /// (one angle on boundary edges). May be negative on obtuse triangles.
 Eigen::VectorXd cotan_weights(const TriMesh& m, const Topology& t);

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <queue>
 #include <random>
 #include <string>
 
@@ -16,28 +15,6 @@ namespace velum {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Lowers dist from `source` by Dijkstra on the mesh edges.
-void grow_vertex_distance(const Topology& t, const Eigen::VectorXd& len, int source, std::vector<double>& dist) {
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-  dist[source] = 0;
-  heap.emplace(0.0, source);
-  while (!heap.empty()) {
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > dist[v]) continue;
-    auto nb = t.neighbors(v);
-    auto ve = t.vertex_edges(v);
-    for (size_t i = 0; i < nb.size(); ++i) {
-      const double nd = d + len[ve[i]];
-      if (nd < dist[nb[i]]) {
-        dist[nb[i]] = nd;
-        heap.emplace(nd, nb[i]);
-      }
-    }
-  }
-}
 
 /// What path p forbids to later ones: its edges, its nodes (both ways), and
 /// every node of its open ends.
@@ -71,16 +48,16 @@ std::vector<int> farthest_point_vertices(const TriMesh& m, const Topology& t, in
                                      : interior[rng() % interior.size()];
   if (!interior.empty())
     for (int v = 0; v < nv; ++v)
-      if (t.boundary_vertex[v] && dist[v] > 0) grow_vertex_distance(t, len, v, dist);
+      if (t.boundary_vertex[v] && dist[v] > 0) grow_edge_distance(t, len, v, dist);
   out.push_back(first);
-  grow_vertex_distance(t, len, first, dist);
+  grow_edge_distance(t, len, first, dist);
   while (static_cast<int>(out.size()) < count) {
     int best = -1;
     for (int v = 0; v < nv; ++v)
       if (best < 0 || dist[v] > dist[best]) best = v;
     if (!(dist[best] > 0)) break;
     out.push_back(best);
-    grow_vertex_distance(t, len, best, dist);
+    grow_edge_distance(t, len, best, dist);
   }
   return out;
 }

@@ -722,6 +722,8 @@ void put_int(std::string& out, long long x) {
   out.append(buf, p);
 }
 
+}  // namespace
+
 void write_file(const std::string& path, const std::string& content, const char* fn) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw IOError(std::string(fn) + ": cannot open " + path + " for writing: " + std::strerror(errno));
@@ -729,8 +731,6 @@ void write_file(const std::string& path, const std::string& content, const char*
   out.close();
   if (!out) throw IOError(std::string(fn) + ": writing " + path + " failed (disk full?)");
 }
-
-}  // namespace
 
 PolygonMesh read_mesh(const std::string& path) {
   Reader r;

@@ -38,6 +38,10 @@ struct ObjWriteOptions {
   const std::vector<std::vector<int>>* lines = nullptr;
 };
 
+/// Writes content to path (replacing it); throws IOError naming fn and the
+/// file when it cannot be opened or written (disk full, ...).
+void write_file(const std::string& path, const std::string& content, const char* fn);
+
 /// Writes an OBJ file. Throws IOError when writing fails (disk full, ...).
 void write_obj(const std::string& path, const TriMesh& m, const ObjWriteOptions& options = {});
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <queue>
 
 #include <Eigen/Geometry>
 
@@ -209,25 +208,12 @@ int nearest_vertex(const TriMesh& m, const Topology& t, const Eigen::RowVector3d
   return best;
 }
 
-// The shortest edge path from a to b (Dijkstra on edge lengths), a and b included.
-std::vector<int> shortest_edge_path(const TriMesh& m, const Topology& t, int a, int b) {
-  std::vector<double> dist(m.num_vertices(), std::numeric_limits<double>::infinity());
-  std::vector<int> from(m.num_vertices(), -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  dist[a] = 0;
-  queue.emplace(0.0, a);
-  while (!queue.empty()) {
-    const auto [d, v] = queue.top();
-    queue.pop();
-    if (v == b) break;
-    if (d > dist[v]) continue;
-    for (const int w : t.neighbors(v)) {
-      const double dw = d + (m.V.row(v) - m.V.row(w)).norm();
-      if (dw < dist[w]) dist[w] = dw, from[w] = v, queue.emplace(dw, w);
-    }
-  }
-  if (a != b && from[b] < 0) return {};
+// The shortest edge path from a to b, a and b included; empty when b is not reached.
+std::vector<int> shortest_edge_path(const Topology& t, const Eigen::VectorXd& edge_length, int a, int b) {
+  std::vector<double> dist(t.num_vertices, std::numeric_limits<double>::infinity());
+  std::vector<int> from(t.num_vertices, -1);
+  grow_edge_distance(t, edge_length, a, dist, &from);
+  if (!std::isfinite(dist[b])) return {};
   std::vector<int> path{b};
   while (path.back() != a) path.push_back(from[path.back()]);
   std::reverse(path.begin(), path.end());
@@ -239,6 +225,7 @@ std::vector<int> shortest_edge_path(const TriMesh& m, const Topology& t, int a, 
 // Drops the symmetry (s.symmetry, with a message) when a seam's images overlap it.
 std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams& params) {
   std::vector<FeatureLine> lines;
+  const Eigen::VectorXd edge_length = edge_lengths(s.work, s.topo);
   for (size_t k = 0; k < params.added_seams.size(); ++k) {
     const std::vector<Vec3>& points = params.added_seams[k];
     const std::string name = "added seam " + std::to_string(k + 1);
@@ -246,11 +233,11 @@ std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams
     std::vector<int> via;
     for (size_t i = 0; i < points.size(); ++i) {
       const bool end = i == 0 || i + 1 == points.size();
-      via.push_back(nearest_vertex(s.work, s.topo, (points[i].transpose() - s.centre) / s.diag, end));
+      via.push_back(nearest_vertex(s.work, s.topo, s.to_normalized(points[i]), end));
     }
     FeatureLine line;
     for (size_t i = 0; i + 1 < via.size(); ++i) {
-      const std::vector<int> part = shortest_edge_path(s.work, s.topo, via[i], via[i + 1]);
+      const std::vector<int> part = shortest_edge_path(s.topo, edge_length, via[i], via[i + 1]);
       if (part.empty()) throw InvalidInputError(name + ": its points are on different parts of the surface");
       line.vertices.insert(line.vertices.end(), part.begin() + (i == 0 ? 0 : 1), part.end());
     }
@@ -423,9 +410,7 @@ namespace {
 std::vector<int> nearest_vertices(const PreparedSurface& s, const std::vector<Vec3>& points) {
   std::vector<int> out;
   for (const Vec3& p : points) {
-    const Eigen::RowVector3d pn = (p.transpose() - s.centre) / s.diag;
-    int best = 0;
-    (s.work.V.rowwise() - pn).rowwise().squaredNorm().minCoeff(&best);
+    const int best = nearest_vertex(s.work, s.topo, s.to_normalized(p), false);
     if (s.symmetry) {
       const std::vector<int> orbit = s.symmetry->vertex_orbit(best);
       out.insert(out.end(), orbit.begin(), orbit.end());

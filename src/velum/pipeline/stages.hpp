@@ -51,6 +51,8 @@ struct PreparedSurface {
 
   /// Normalized positions back to input units.
   Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }
+  /// A point in input units, normalized.
+  Eigen::RowVector3d to_normalized(const Vec3& p) const { return (p.transpose() - centre) / diag; }
   /// A height in input units (z) to normalized units.
   double height_to_normalized(double z) const { return (z - centre.z()) / diag; }
 };

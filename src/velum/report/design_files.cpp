@@ -12,12 +12,7 @@ namespace velum {
 
 using nlohmann::json;
 
-void write_json(const std::string& path, const json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  out.flush();
-  if (!out) throw IOError("cannot write " + path);
-}
+void write_json(const std::string& path, const json& j) { write_file(path, j.dump(2) + "\n", "write_json"); }
 
 json vec_json(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 

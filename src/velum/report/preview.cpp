@@ -1176,14 +1176,16 @@ std::vector<PreviewFile> write_previews(const std::string& dir, const DesignResu
                    encode_png(render_smoothness_preview(r, o))});
   files.push_back({"preview-patterns.png", roll ? "Patterns nested on the roll" : "Flat patterns",
                    encode_png(render_patterns_preview(r, o, roll))});
-  for (const auto& f : files) {
-    const std::string path = dir + "/" + f.name;
-    std::ofstream out(path, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(f.png.data()), static_cast<std::streamsize>(f.png.size()));
-    out.flush();
-    if (!out) throw IOError("write_previews: cannot write " + path);
-  }
+  for (const auto& f : files) write_preview_file(dir, f);
   return files;
+}
+
+void write_preview_file(const std::string& dir, const PreviewFile& preview) {
+  const std::string path = dir + "/" + preview.name;
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(preview.png.data()), static_cast<std::streamsize>(preview.png.size()));
+  out.flush();
+  if (!out) throw IOError("cannot write " + path);
 }
 
 }  // namespace velum

@@ -149,4 +149,7 @@ std::vector<PreviewFile> write_previews(const std::string& dir, const DesignResu
                                         const PreviewOptions& options = {}, const PreviewSupports& supports = {},
                                         const PatternsResult* roll = nullptr);
 
+/// Writes a preview's PNG into dir under its name; throws IOError when it cannot.
+void write_preview_file(const std::string& dir, const PreviewFile& preview);
+
 }  // namespace velum

@@ -1,11 +1,11 @@
 #include "velum/run/checked_design.hpp"
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/text.hpp"
 #include "velum/core/timing.hpp"
+#include "velum/mesh/io.hpp"
 #include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/report/html.hpp"
 #include "velum/run/simulation_check.hpp"
@@ -46,12 +46,6 @@ CheckedDesignOptions completed(const CheckedDesignOptions& given) {
 
 void log_line(const LogFn& log, bool warning, const std::string& line) {
   if (log) log(warning, line);
-}
-
-std::string percent(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
 }
 
 Attempt attempt(const TriMesh& input, const CheckedDesignOptions& o, const DesignParams& params,
@@ -136,13 +130,6 @@ void add_supports(CheckedDesign& d, const CheckedDesignOptions& o) {
   d.doc["supports"]["anchor_forces_from"] = simulated ? "simulation" : "membrane equilibrium";
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.flush();
-  if (!out) throw IOError("cannot write " + path);
-}
-
 }  // namespace
 
 void validate(const CheckedDesignOptions& o) {
@@ -184,9 +171,10 @@ CheckedDesign design_and_check(const TriMesh& input, const CheckedDesignOptions&
     for (int retry = 1; retry <= 2; ++retry) {
       tighter.delta_max *= std::clamp(0.95 * 100 * o.params.delta_max / moved, 0.5, 0.9);
       tighter.max_avg_stretch *= 0.7;  // less stretch to take up: fewer wrinkles where the cloth is too long
-      log_line(log, false, "the simulated cloth moved " + percent(moved) + "% from the input; designing again with delta " +
-                               percent(100 * tighter.delta_max) + "% and mean stretch " +
-                               percent(100 * tighter.max_avg_stretch) + "%");
+      log_line(log, false,
+               "the simulated cloth moved " + format_double("%g", moved) + "% from the input; designing again with " +
+                   "delta " + format_double("%g", 100 * tighter.delta_max) + "% and mean stretch " +
+                   format_double("%g", 100 * tighter.max_avg_stretch) + "%");
       Attempt next = attempt(input, o, tighter, progress, log);
       ++attempts;
       if (next.valid()) {
@@ -212,9 +200,9 @@ void write_design_folder(const std::string& dir, const CheckedDesign& d) {
   if (d.fabrication) write_fabrication_files(dir, *d.fabrication);
   if (d.simulation) write_simulation_files(dir, *d.simulation, d.simulation_doc, d.extra_previews.at(0));
   if (d.supports) {
-    write_text(dir + "/ropes.csv", ropes_csv(*d.supports));
-    write_text(dir + "/poles.csv", poles_csv(*d.supports));
-    write_text(dir + "/ropes.obj", ropes_obj(*d.supports));
+    write_file(dir + "/ropes.csv", ropes_csv(*d.supports), "write_design_folder");
+    write_file(dir + "/poles.csv", poles_csv(*d.supports), "write_design_folder");
+    write_file(dir + "/ropes.obj", ropes_obj(*d.supports), "write_design_folder");
   }
   if (!d.edits.is_null()) write_json(dir + "/edits.json", d.edits);
   write_design_files(dir, d.result, d.doc);

@@ -1,7 +1,6 @@
 #include "velum/run/simulation_check.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <map>
 
 #include "velum/core/errors.hpp"
@@ -50,14 +49,6 @@ PreviewFile simulation_preview(const SimulationResult& r, const SimulateOptions&
   legend.red_value = red;
   legend.step = red >= 2 ? 1.0 : 0.5;
   return {"preview-simulation.png", "Simulation", encode_png(render_face_map(r.simulated, colors, legend))};
-}
-
-void write_preview_file(const std::string& dir, const PreviewFile& preview) {
-  const std::string path = dir + "/" + preview.name;
-  std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(preview.png.data()), static_cast<std::streamsize>(preview.png.size()));
-  out.flush();
-  if (!out) throw IOError("cannot write " + path);
 }
 
 void write_simulation_files(const std::string& dir, const SimulationResult& r, const nlohmann::json& doc,

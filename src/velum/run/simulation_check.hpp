@@ -29,7 +29,4 @@ PreviewFile simulation_preview(const SimulationResult& r, const SimulateOptions&
 void write_simulation_files(const std::string& dir, const SimulationResult& r, const nlohmann::json& doc,
                             const PreviewFile& preview);
 
-/// Writes a preview's PNG into dir under its name; throws IOError when it cannot.
-void write_preview_file(const std::string& dir, const PreviewFile& preview);
-
 }  // namespace velum
