@@ -104,6 +104,15 @@ target_link_libraries(velum_cli PRIVATE velum CLI11::CLI11 nlohmann_json::nlohma
 # CLI11 2.1 is header-only and costs ~8 s of compile per translation unit that includes it:
 # the commands build as two unity batches, so ./run compiles it twice, not 14 times.
 set_target_properties(velum_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+# `velum serve`: HTTP from Debian's cpp-httplib; the editor page (web/) and
+# three.js (from the npm registry, fetched by scripts/web.sh) in build/web.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(velum_cli PRIVATE PkgConfig::HTTPLIB)
+set(VELUM_WEB_DIR ${CMAKE_BINARY_DIR}/web)
+foreach(f index.html editor.js)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/web/${f} ${VELUM_WEB_DIR}/${f} COPYONLY)
+endforeach()
+target_compile_definitions(velum_cli PRIVATE VELUM_WEB_DIR="${VELUM_WEB_DIR}")
 
 # --- tests: one executable per folder tests/<name>/*.cpp. It links the stage
 # library of the same name (when there is one) plus mesh/ and examples/, so a

@@ -38,8 +38,7 @@ void register_patterns(CLI::App& app, Registry& registry);
 void register_field(CLI::App& app, Registry& registry);
 void register_view(CLI::App& app, Registry& registry);
 void register_simulate(CLI::App& app, Registry& registry);
-
-
+void register_serve(CLI::App& app, Registry& registry);
 
 /// Input of a command: a mesh file or a built-in example.
 struct InputArgs {

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   register_field(app, registry);
   register_view(app, registry);
   register_simulate(app, registry);
+  register_serve(app, registry);
 
   try {
     app.parse(argc, argv);

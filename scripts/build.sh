@@ -8,5 +8,6 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 dir=${1:-"$root/build"}
 shift || true
 jobs=$(nproc 2>/dev/null || echo 2)
+"$root/scripts/web.sh" "$dir"  # three.js for the editor page (velum serve)
 cmake -S "$root" -B "$dir" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
 cmake --build "$dir" -j"$jobs" ${VELUM_BUILD_TARGET:+--target "$VELUM_BUILD_TARGET"}

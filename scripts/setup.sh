@@ -8,6 +8,9 @@ missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing+=("$p")
 done
+# npm fetches the editor page's three.js (scripts/web.sh): Debian's npm when
+# the machine has no Node.js of its own.
+command -v npm >/dev/null || missing+=(npm)
 if ((${#missing[@]})); then
   echo "velum setup: installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
   sudo_cmd=()

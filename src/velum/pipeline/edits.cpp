@@ -68,7 +68,7 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
   for (const auto& e : doc["edits"]) {
     const std::string where = source + ": edit " + std::to_string(++k);
     if (!e.is_object() || !e.contains("op") || !e["op"].is_string())
-      throw InvalidInputError(where + ": needs \"op\": pin_anchor, remove_anchor, add_seam, remove_seam or set");
+      throw InvalidInputError(where + ": needs \"op\": pin_anchor, remove_anchor, move_anchor, add_seam, remove_seam or set");
     const std::string op = e["op"];
     if (op == "pin_anchor") {
       const Vec3 x = position_of(e, where);
@@ -76,6 +76,11 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
     } else if (op == "remove_anchor") {
       const Vec3 x = position_of(e, where);
       if (!take_back(p.pinned_anchors, x)) p.removed_anchors.push_back(x);
+    } else if (op == "move_anchor") {  // no anchor at from (or its pin taken back), one at to
+      const Vec3 from = point_of(e.value("from", nlohmann::json()), where + ": \"from\"");
+      const Vec3 to = point_of(e.value("to", nlohmann::json()), where + ": \"to\"");
+      if (!take_back(p.pinned_anchors, from)) p.removed_anchors.push_back(from);
+      if (!take_back(p.removed_anchors, to)) p.pinned_anchors.push_back(to);
     } else if (op == "add_seam") {
       p.added_seams.push_back(points_of(e, where));
     } else if (op == "remove_seam") {  // takes back an added seam: the one with these points
@@ -91,7 +96,7 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
     } else if (op == "set") {
       set_values(e, p, where);
     } else {
-      throw InvalidInputError(where + ": unknown op '" + op + "' (expected pin_anchor, remove_anchor, add_seam, remove_seam or set)");
+      throw InvalidInputError(where + ": unknown op '" + op + "' (expected pin_anchor, remove_anchor, move_anchor, add_seam, remove_seam or set)");
     }
   }
   params = std::move(p);

@@ -1,0 +1,164 @@
+#include "velum/run/edit_session.hpp"
+
+#include "velum/core/errors.hpp"
+#include "velum/core/timing.hpp"
+#include "velum/pipeline/edits.hpp"
+#include "velum/report/html.hpp"
+
+namespace velum {
+
+namespace {
+
+nlohmann::json list_of(const std::vector<nlohmann::json>& edits) {
+  return {{"schema", 1}, {"edits", edits}};
+}
+
+// The options of edits applied to base.
+CheckedDesignOptions edited_options(const EditSession& s, const std::vector<nlohmann::json>& edits) {
+  CheckedDesignOptions o = s.base;
+  o.params = s.base.params;
+  o.edits = list_of(edits);
+  apply_edits(o.edits, o.params, "edit list");
+  return o;
+}
+
+// The preview design of edits: the design and its measures only.
+void redesign(EditSession& s, const std::vector<nlohmann::json>& edits, const ProgressFn& progress) {
+  CheckedDesignOptions o = edited_options(s, edits);
+  o.patterns = false;
+  o.simulate = false;
+  o.supports = false;
+  validate(o);
+  const auto start = Clock::now();
+  CheckedDesign d = design_and_check(s.input, o, progress);
+  s.solve_s = seconds_since(start);
+  s.current = std::move(d);
+  s.edits = edits;
+  ++s.revision;
+}
+
+int vertex_index(const EditSession& s, const nlohmann::json& v, const std::string& where) {
+  const int n = s.current.result.target.num_vertices();
+  if (!v.is_number_integer() || v.get<long long>() < 0 || v.get<long long>() >= n)
+    throw InvalidInputError(where + ": a vertex is an index from 0 to " + std::to_string(n - 1) + ", not " + v.dump());
+  return v.get<int>();
+}
+
+nlohmann::json position_json(const EditSession& s, int v) {
+  const Vec3 p = s.current.result.target.vertex(v);
+  return {p.x(), p.y(), p.z()};
+}
+
+}  // namespace
+
+EditSession open_edit_session(TriMesh input, const CheckedDesignOptions& base, const nlohmann::json& edits,
+                              const ProgressFn& progress) {
+  EditSession s;
+  s.input = std::move(input);
+  s.base = base;
+  s.base.edits = nullptr;
+  std::vector<nlohmann::json> list;
+  if (!edits.is_null()) {
+    DesignParams check = base.params;
+    apply_edits(edits, check, "edits.json");  // names the bad edit
+    list = edits["edits"].get<std::vector<nlohmann::json>>();
+  }
+  redesign(s, list, progress);
+  s.revision = 0;
+  return s;
+}
+
+nlohmann::json resolved_edit(const EditSession& s, const nlohmann::json& edit) {
+  if (!edit.is_object() || !edit.contains("op") || !edit["op"].is_string())
+    throw InvalidInputError("edit: expected an object with \"op\"");
+  nlohmann::json e = edit;
+  const std::string op = e["op"];
+  const std::string where = "edit " + op;
+  auto replace = [&](const char* from, const char* to) {
+    if (!e.contains(from)) return;
+    if (e.contains(to)) throw InvalidInputError(where + ": give \"" + std::string(from) + "\" or \"" + to + "\", not both");
+    e[to] = position_json(s, vertex_index(s, e[from], where));
+    e.erase(from);
+  };
+  if (op == "pin_anchor" || op == "remove_anchor") {
+    replace("vertex", "position");
+  } else if (op == "move_anchor") {
+    replace("from_vertex", "from");
+    replace("to_vertex", "to");
+  } else if ((op == "add_seam" || op == "remove_seam") && e.contains("vertices")) {
+    if (e.contains("points")) throw InvalidInputError(where + ": give \"vertices\" or \"points\", not both");
+    if (!e["vertices"].is_array()) throw InvalidInputError(where + ": \"vertices\" is a list of vertex indices");
+    nlohmann::json points = nlohmann::json::array();
+    for (const auto& v : e["vertices"]) points.push_back(position_json(s, vertex_index(s, v, where)));
+    e["points"] = points;
+    e.erase("vertices");
+  }
+  return e;
+}
+
+void apply_edit(EditSession& s, const nlohmann::json& edit, const ProgressFn& progress) {
+  std::vector<nlohmann::json> edits = s.edits;
+  edits.push_back(resolved_edit(s, edit));
+  DesignParams check = s.base.params;
+  apply_edits(list_of(edits), check, "edit list");  // before the long work; names the bad edit
+  redesign(s, edits, progress);                     // throws before changing s
+  s.undone.clear();
+}
+
+bool undo_edit(EditSession& s, const ProgressFn& progress) {
+  if (s.edits.empty()) return false;
+  std::vector<nlohmann::json> edits = s.edits;
+  const nlohmann::json last = edits.back();
+  edits.pop_back();
+  redesign(s, edits, progress);
+  s.undone.push_back(last);
+  return true;
+}
+
+bool redo_edit(EditSession& s, const ProgressFn& progress) {
+  if (s.undone.empty()) return false;
+  std::vector<nlohmann::json> edits = s.edits;
+  edits.push_back(s.undone.back());
+  redesign(s, edits, progress);
+  s.undone.pop_back();
+  return true;
+}
+
+nlohmann::json edit_list(const EditSession& s) { return list_of(s.edits); }
+
+nlohmann::json session_state(const EditSession& s) {
+  const DesignResult& r = s.current.result;
+  const nlohmann::json& doc = s.current.doc;
+  nlohmann::json vertices = nlohmann::json::array(), anchor_vertex = nlohmann::json::array();
+  for (int v = 0; v < r.target.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) vertices.push_back(r.target.V(v, k));
+  for (const Anchor& a : r.anchors) anchor_vertex.push_back(a.vertex);
+  const nlohmann::json& params = doc["params"];
+  return {
+      {"view", viewer_data(r)},
+      {"vertices", std::move(vertices)},
+      {"anchor_vertex", std::move(anchor_vertex)},
+      {"valid", r.valid},
+      {"reason", r.reason},
+      {"summary", doc["summary"]},
+      {"patches", doc["patches"]},
+      {"params",
+       {{"delta", params["delta_max"]},
+        {"edges", params["edges"]},
+        {"cable_tension", params["cable_tension"]},
+        {"pinned_anchors", params["pinned_anchors"]},
+        {"removed_anchors", params["removed_anchors"]},
+        {"added_seams", params["added_seams"]}}},
+      {"edits", s.edits},
+      {"can_undo", !s.edits.empty()},
+      {"can_redo", !s.undone.empty()},
+      {"revision", s.revision},
+      {"solve_s", s.solve_s},
+  };
+}
+
+CheckedDesign checked_session_design(const EditSession& s, const ProgressFn& progress, const LogFn& log) {
+  return design_and_check(s.input, edited_options(s, s.edits), progress, log);
+}
+
+}  // namespace velum

@@ -1,0 +1,65 @@
+#pragma once
+// The designer's editing session over one design (issue 23), as `velum serve`
+// runs it: the input, the options before any edit, the edit list with its
+// undo and redo stacks, and the design of the whole list. Every edit goes
+// through apply_edits (pipeline/edits.hpp), the same code `velum design
+// --edits` replays, so the editor page never computes anything itself.
+//
+// While editing, each edit is answered by a preview design (the design and
+// its measures, without cut patterns, simulation or supports); saving runs the
+// whole `velum design` check (design_and_check) on the edited options.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "velum/run/checked_design.hpp"
+
+namespace velum {
+
+struct EditSession {
+  TriMesh input;                         ///< the cleaned input surface
+  CheckedDesignOptions base;             ///< the options before any edit (base.edits is not used)
+  std::vector<nlohmann::json> edits;     ///< applied, oldest first, positions in input units
+  std::vector<nlohmann::json> undone;    ///< the redo stack, the latest undo last
+  CheckedDesign current;                 ///< the preview design of base with every edit
+  int revision = 0;                      ///< counts the designs computed (0 = the first)
+  double solve_s = 0;                    ///< the last preview design's time
+};
+
+/// Starts a session from an edit list ({"schema": 1, "edits": [...]}, null for
+/// none) and computes its first preview design. Throws InvalidInputError for a
+/// bad list or options.
+EditSession open_edit_session(TriMesh input, const CheckedDesignOptions& base, const nlohmann::json& edits,
+                              const ProgressFn& progress = {});
+
+/// The edit with the page's vertex indices turned into positions in input
+/// units: "vertex": i (pin_anchor, remove_anchor), "from"/"to" vertices
+/// (move_anchor), "vertices": [i, ...] (add_seam) index the current design's
+/// working mesh. Throws InvalidInputError naming what is wrong.
+nlohmann::json resolved_edit(const EditSession& s, const nlohmann::json& edit);
+
+/// Appends one edit (resolved_edit first), clears the redo stack and designs
+/// again. A bad edit, or one the design refuses, throws InvalidInputError and
+/// leaves the session as it was.
+void apply_edit(EditSession& s, const nlohmann::json& edit, const ProgressFn& progress = {});
+
+/// Takes the last edit back (moved to the redo stack) / applies the last undone
+/// one again, and designs again. False (and nothing done) when there is none.
+bool undo_edit(EditSession& s, const ProgressFn& progress = {});
+bool redo_edit(EditSession& s, const ProgressFn& progress = {});
+
+/// The applied edits as an edit list (edits.json).
+nlohmann::json edit_list(const EditSession& s);
+
+/// What the editor page shows: "view" (report/html viewer_data of the preview,
+/// coordinates normalized), "vertices" (the working mesh in input units, 3 per
+/// vertex, for picking), "anchor_vertex" (per anchor), "valid", "reason",
+/// "summary", "patches" (design.json's per-patch verdicts), "edits",
+/// "can_undo", "can_redo", "revision", "solve_s".
+nlohmann::json session_state(const EditSession& s);
+
+/// The whole `velum design` run on the edited options (patterns, simulation,
+/// supports as base asks), with the edit list; write it with
+/// write_design_folder.
+CheckedDesign checked_session_design(const EditSession& s, const ProgressFn& progress = {}, const LogFn& log = {});
+
+}  // namespace velum
