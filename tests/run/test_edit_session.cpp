@@ -1,0 +1,180 @@
+// The editing session of `velum serve` (run/edit_session.hpp): an edit by
+// vertex index becomes a position, pins and removes anchors in the preview
+// design; undo gives the design before it back exactly and redo the one
+// after; a bad edit changes nothing; the state the page draws is complete;
+// saving runs the whole check with the edit list.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "velum/core/errors.hpp"
+#include "velum/examples/shapes.hpp"
+#include "velum/run/edit_session.hpp"
+
+using namespace velum;
+
+namespace {
+
+CheckedDesignOptions sail_options() {
+  CheckedDesignOptions o;
+  o.params.delta_max = 0.03;
+  o.params.symmetry.mode = SymmetryMode::None;  // one anchor per pin
+  o.input.path = "example:sail4";
+  o.version = "test";
+  return o;
+}
+
+const TriMesh& sail() {
+  static const TriMesh m = make_example("sail4", 10);
+  return m;
+}
+
+std::set<int> anchor_vertices(const EditSession& s) {
+  std::set<int> v;
+  for (const Anchor& a : s.current.result.anchors) v.insert(a.vertex);
+  return v;
+}
+
+// The interior vertex of the working mesh nearest to its centroid.
+int central_vertex(const EditSession& s) {
+  const TriMesh& t = s.current.result.target;
+  const Topology topo = build_topology(t);
+  const Vec3 c = t.V.colwise().mean().transpose();
+  int best = -1;
+  for (int v = 0; v < t.num_vertices(); ++v)
+    if (!topo.boundary_vertex[v] && (best < 0 || (t.vertex(v) - c).norm() < (t.vertex(best) - c).norm())) best = v;
+  return best;
+}
+
+}  // namespace
+
+TEST(EditSession, PinUndoRedoAndRemove) {
+  EditSession s = open_edit_session(sail(), sail_options(), nullptr);
+  ASSERT_TRUE(s.current.result.valid) << s.current.result.reason;
+  EXPECT_EQ(s.revision, 0);
+  const std::set<int> before = anchor_vertices(s);
+  const Eigen::MatrixX3d membrane_before = s.current.result.membrane.V;
+  const int v = central_vertex(s);
+  ASSERT_GE(v, 0);
+  ASSERT_EQ(before.count(v), 0u) << "the sail's centre is not an anchor of its own design";
+
+  // Pinned by index: recorded as the vertex's position, and an anchor there.
+  apply_edit(s, {{"op", "pin_anchor"}, {"vertex", v}});
+  ASSERT_EQ(s.edits.size(), 1u);
+  const Vec3 p = s.current.result.target.vertex(v);
+  const auto& pos = s.edits[0]["position"];
+  EXPECT_EQ(Vec3(pos[0].get<double>(), pos[1].get<double>(), pos[2].get<double>()), p);
+  EXPECT_FALSE(s.edits[0].contains("vertex"));
+  const std::set<int> pinned = anchor_vertices(s);
+  EXPECT_EQ(pinned.count(v), 1u);
+  EXPECT_EQ(s.revision, 1);
+  EXPECT_EQ(edit_list(s)["edits"].size(), 1u);
+
+  // Undo gives the first design back exactly; redo the pinned one.
+  ASSERT_TRUE(undo_edit(s));
+  EXPECT_TRUE(s.edits.empty());
+  EXPECT_EQ(anchor_vertices(s), before);
+  EXPECT_EQ((s.current.result.membrane.V - membrane_before).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_FALSE(undo_edit(s)) << "nothing left to undo";
+  ASSERT_TRUE(redo_edit(s));
+  EXPECT_EQ(anchor_vertices(s), pinned);
+  EXPECT_FALSE(redo_edit(s));
+
+  // Removing one of the design's own anchors: it is gone.
+  const int chosen = *before.begin();
+  apply_edit(s, {{"op", "remove_anchor"}, {"vertex", chosen}});
+  EXPECT_EQ(anchor_vertices(s).count(chosen), 0u);
+  EXPECT_EQ(anchor_vertices(s).count(v), 1u);
+  EXPECT_EQ(s.edits.size(), 2u);
+  // A new edit clears the redo stack.
+  ASSERT_TRUE(undo_edit(s));
+  apply_edit(s, {{"op", "set"}, {"delta", 0.035}});
+  EXPECT_FALSE(redo_edit(s));
+  EXPECT_DOUBLE_EQ(s.current.doc["params"]["delta_max"].get<double>(), 0.035);
+}
+
+TEST(EditSession, ABadEditChangesNothing) {
+  EditSession s = open_edit_session(sail(), sail_options(), nullptr);
+  const int nv = s.current.result.target.num_vertices();
+  const std::set<int> before = anchor_vertices(s);
+  const nlohmann::json bad[] = {
+      {{"op", "pin_anchor"}, {"vertex", nv}},                       // out of range
+      {{"op", "pin_anchor"}, {"vertex", -1}},
+      {{"op", "pin_anchor"}, {"vertex", "3"}},
+      {{"op", "pin_anchor"}, {"vertex", 1}, {"position", {0, 0, 0}}},  // both
+      {{"op", "drop"}},
+      {{"op", "move_anchor"}, {"from_vertex", 1}},                  // no "to"
+      {{"op", "remove_seam"}, {"vertices", {1, 2}}},                 // no such added seam
+      {{"op", "set"}, {"delta", "big"}},
+      nlohmann::json::array(),
+  };
+  for (const auto& e : bad) {
+    EXPECT_THROW(apply_edit(s, e), InvalidInputError) << e.dump();
+    EXPECT_TRUE(s.edits.empty()) << e.dump();
+    EXPECT_EQ(s.revision, 0) << e.dump();
+    EXPECT_EQ(anchor_vertices(s), before) << e.dump();
+  }
+  try {
+    apply_edit(s, {{"op", "pin_anchor"}, {"vertex", nv}});
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("0 to " + std::to_string(nv - 1)), std::string::npos) << e.what();
+  }
+}
+
+TEST(EditSession, MoveAnchorStateAndSave) {
+  CheckedDesignOptions o = sail_options();
+  EditSession s = open_edit_session(sail(), o, nullptr);
+  const std::set<int> before = anchor_vertices(s);
+  const int v = central_vertex(s);
+  // Pin the centre, then drag that anchor to the next interior vertex.
+  apply_edit(s, {{"op", "pin_anchor"}, {"vertex", v}});
+  const TriMesh& t = s.current.result.target;
+  const Topology topo = build_topology(t);
+  int w = -1;
+  for (int u = 0; u < t.num_vertices(); ++u)
+    if (u != v && !topo.boundary_vertex[u] && (w < 0 || (t.vertex(u) - t.vertex(v)).norm() < (t.vertex(w) - t.vertex(v)).norm()))
+      w = u;
+  apply_edit(s, {{"op", "move_anchor"}, {"from_vertex", v}, {"to_vertex", w}});
+  ASSERT_TRUE(s.current.result.valid) << s.current.result.reason;
+  const std::set<int> after = anchor_vertices(s);
+  EXPECT_EQ(after.count(v), 0u);
+  EXPECT_EQ(after.count(w), 1u);
+  EXPECT_EQ(after.size(), before.size() + 1);
+  const auto& params = s.current.doc["params"];
+  EXPECT_EQ(params["pinned_anchors"].size(), 1u) << "the move took the pin back and pinned the new point";
+  EXPECT_EQ(params["removed_anchors"].size(), 0u);
+
+  // The state the page draws: every vertex, the view, an anchor vertex per anchor.
+  const nlohmann::json st = session_state(s);
+  const int nv = s.current.result.target.num_vertices(), nf = s.current.result.target.num_faces();
+  EXPECT_EQ(st["vertices"].size(), 3u * nv);
+  EXPECT_EQ(st["view"]["membrane"].size(), 3u * nv);
+  EXPECT_EQ(st["view"]["faces"].size(), 3u * nf);
+  EXPECT_EQ(st["anchor_vertex"].size(), s.current.result.anchors.size());
+  EXPECT_EQ(st["anchor_vertex"].size() * 3, st["view"]["anchor_positions"].size());
+  EXPECT_EQ(st["patches"].size(), static_cast<size_t>(s.current.result.summary.patches));
+  EXPECT_TRUE(st["can_undo"].get<bool>());
+  EXPECT_FALSE(st["can_redo"].get<bool>());
+  EXPECT_EQ(st["edits"].size(), 2u);
+
+  // Saving: the whole check, with the edit list; the same anchors as the preview.
+  const CheckedDesign d = checked_session_design(s);
+  EXPECT_EQ(d.edits["edits"].size(), 2u);
+  ASSERT_TRUE(d.simulation.has_value()) << d.result.reason;
+  ASSERT_TRUE(d.fabrication.has_value());
+  std::set<int> saved;
+  for (const Anchor& a : d.result.anchors) saved.insert(a.vertex);
+  if (d.attempts == 1) EXPECT_EQ(saved, after) << "the saved design is the previewed one when no retry ran";
+  EXPECT_TRUE(d.result.valid) << d.result.reason;
+  EXPECT_LE(d.simulation->target_max_pct, 100 * o.params.delta_max + 1e-9);
+}
+
+TEST(EditSession, StartsFromAnEditList) {
+  EditSession first = open_edit_session(sail(), sail_options(), nullptr);
+  const int v = central_vertex(first);
+  apply_edit(first, {{"op", "pin_anchor"}, {"vertex", v}});
+  const EditSession again = open_edit_session(sail(), sail_options(), edit_list(first));
+  EXPECT_EQ(anchor_vertices(again), anchor_vertices(first));
+  EXPECT_EQ((again.current.result.membrane.V - first.current.result.membrane.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_THROW(open_edit_session(sail(), sail_options(), nlohmann::json{{"schema", 2}}), InvalidInputError);
+}
