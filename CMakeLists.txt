@@ -187,6 +187,13 @@ endif()
 if(TARGET test_report AND VELUM_CHROMIUM)
   target_compile_definitions(test_report PRIVATE VELUM_CHROMIUM="${VELUM_CHROMIUM}")
 endif()
+# tests/cli/test_cli_serve.cpp: the editor's HTTP API (cpp-httplib's client) and its page in Chromium.
+if(TARGET test_cli)
+  target_link_libraries(test_cli PRIVATE PkgConfig::HTTPLIB)
+  if(VELUM_CHROMIUM)
+    target_compile_definitions(test_cli PRIVATE VELUM_CHROMIUM="${VELUM_CHROMIUM}")
+  endif()
+endif()
 
 # --- benchmarks
 if(VELUM_BUILD_BENCH AND benchmark_FOUND)

@@ -52,8 +52,9 @@ class HeadlessChromium {
                                      "--disable-extensions",
                                      "--disable-default-apps",
                                      "--mute-audio",
-                                     // Nothing resolves: even a request the checks miss cannot leave the machine.
-                                     "--host-resolver-rules=MAP * ~NOTFOUND",
+                                     // Nothing resolves but the loopback address (velum serve): even a
+                                     // request the checks miss cannot leave the machine.
+                                     "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
                                      "--user-data-dir=" + (dir_ / "profile").string(),
                                      "--remote-debugging-pipe",
                                      "about:blank"};
