@@ -196,7 +196,8 @@ function panel() {
     `<span id="summary-counts">${s.patches} patches, ${s.anchors} anchors</span>` +
     (s.masts ? `, ${s.masts} masts` : '') + `<br>Max E ${pct(s.max_error_pct)} (delta ${pct(s.delta_pct)}), ` +
     `Max D ${pct(s.max_distortion_pct)}, Avg D ${pct(s.avg_distortion_pct)}<br>` +
-    `<small>designed in ${state.solve_s.toFixed(2)} s; preview without the simulation check, which runs when you save</small>`;
+    `<small>${state.solve_s > 0 ? `designed in ${state.solve_s.toFixed(2)} s` : 'from the undo history'}; ` +
+    'a preview without the simulation check, which runs when you save</small>';
   $('delta').value = (100 * state.params.delta).toFixed(2);
   $('edges').value = state.params.edges;
   $('tension').value = state.params.cable_tension;

@@ -70,11 +70,13 @@ TEST(EditSession, PinUndoRedoAndRemove) {
   EXPECT_EQ(s.revision, 1);
   EXPECT_EQ(edit_list(s)["edits"].size(), 1u);
 
-  // Undo gives the first design back exactly; redo the pinned one.
+  // Undo gives the first design back exactly, at once; redo the pinned one.
   ASSERT_TRUE(undo_edit(s));
   EXPECT_TRUE(s.edits.empty());
   EXPECT_EQ(anchor_vertices(s), before);
   EXPECT_EQ((s.current.result.membrane.V - membrane_before).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(s.solve_s, 0.0) << "not designed again";
+  EXPECT_EQ(s.revision, 2);
   EXPECT_FALSE(undo_edit(s)) << "nothing left to undo";
   ASSERT_TRUE(redo_edit(s));
   EXPECT_EQ(anchor_vertices(s), pinned);
@@ -177,4 +179,11 @@ TEST(EditSession, StartsFromAnEditList) {
   EXPECT_EQ(anchor_vertices(again), anchor_vertices(first));
   EXPECT_EQ((again.current.result.membrane.V - first.current.result.membrane.V).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_THROW(open_edit_session(sail(), sail_options(), nlohmann::json{{"schema", 2}}), InvalidInputError);
+  // Its edits can be undone (designed again: no earlier design is kept) and redone.
+  EditSession resumed = open_edit_session(sail(), sail_options(), edit_list(first));
+  ASSERT_TRUE(undo_edit(resumed));
+  EXPECT_TRUE(resumed.edits.empty());
+  EXPECT_EQ(anchor_vertices(resumed).count(v), 0u);
+  ASSERT_TRUE(redo_edit(resumed));
+  EXPECT_EQ(anchor_vertices(resumed), anchor_vertices(first));
 }

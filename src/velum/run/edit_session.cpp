@@ -101,26 +101,42 @@ void apply_edit(EditSession& s, const nlohmann::json& edit, const ProgressFn& pr
   edits.push_back(resolved_edit(s, edit));
   DesignParams check = s.base.params;
   apply_edits(list_of(edits), check, "edit list");  // before the long work; names the bad edit
+  CheckedDesign previous = s.current;
   redesign(s, edits, progress);                     // throws before changing s
+  s.before.push_back(std::move(previous));
   s.undone.clear();
+  s.after.clear();
 }
 
 bool undo_edit(EditSession& s, const ProgressFn& progress) {
   if (s.edits.empty()) return false;
   std::vector<nlohmann::json> edits = s.edits;
-  const nlohmann::json last = edits.back();
+  nlohmann::json last = edits.back();
   edits.pop_back();
-  redesign(s, edits, progress);
-  s.undone.push_back(last);
+  CheckedDesign now = s.current;
+  if (s.before.empty()) {  // an edit of the list the session started from: designed again
+    redesign(s, edits, progress);
+  } else {
+    s.current = std::move(s.before.back());
+    s.before.pop_back();
+    s.edits = std::move(edits);
+    s.solve_s = 0;
+    ++s.revision;
+  }
+  s.after.push_back(std::move(now));
+  s.undone.push_back(std::move(last));
   return true;
 }
 
-bool redo_edit(EditSession& s, const ProgressFn& progress) {
+bool redo_edit(EditSession& s, const ProgressFn&) {
   if (s.undone.empty()) return false;
-  std::vector<nlohmann::json> edits = s.edits;
-  edits.push_back(s.undone.back());
-  redesign(s, edits, progress);
+  s.edits.push_back(s.undone.back());
   s.undone.pop_back();
+  s.before.push_back(std::move(s.current));
+  s.current = std::move(s.after.back());
+  s.after.pop_back();
+  s.solve_s = 0;
+  ++s.revision;
   return true;
 }
 

@@ -21,6 +21,9 @@ struct EditSession {
   std::vector<nlohmann::json> edits;     ///< applied, oldest first, positions in input units
   std::vector<nlohmann::json> undone;    ///< the redo stack, the latest undo last
   CheckedDesign current;                 ///< the preview design of base with every edit
+  /// The designs before each edit (undo) and after each undone one (redo), so
+  /// that undo and redo give them back at once and exactly.
+  std::vector<CheckedDesign> before, after;
   int revision = 0;                      ///< counts the designs computed (0 = the first)
   double solve_s = 0;                    ///< the last preview design's time
 };
@@ -43,7 +46,9 @@ nlohmann::json resolved_edit(const EditSession& s, const nlohmann::json& edit);
 void apply_edit(EditSession& s, const nlohmann::json& edit, const ProgressFn& progress = {});
 
 /// Takes the last edit back (moved to the redo stack) / applies the last undone
-/// one again, and designs again. False (and nothing done) when there is none.
+/// one again: the design it had comes back, without designing again (undoing
+/// an edit of the list the session started from designs again). False (and
+/// nothing done) when there is none.
 bool undo_edit(EditSession& s, const ProgressFn& progress = {});
 bool redo_edit(EditSession& s, const ProgressFn& progress = {});
 
