@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The editor's response times (issue 23): `velum serve` on real meshes, then
+# over HTTP an anchor pin (a vertex near the middle), its undo and redo, and
+# the state the page loads. For each: the round trip (curl, request to last
+# byte) and the server's design time (solve_s), with the state's size.
+# Usage: bench/editor.sh [VELUM] [OUT_DIR]     (MESHES="station barrel_vault" to choose)
+source "$(dirname "$0")/common.sh" "$@"
+meshes=${MESHES:-"sail4 station british_museum_roof barrel_vault"}
+printf "%-22s %7s %9s %9s %9s %9s %9s %9s\n" mesh faces first_s pin_rt_s pin_solve undo_rt_s redo_rt_s state_MB
+for m in $meshes; do
+  if [[ $m == sail4 ]]; then input=(--example sail4); else input=("$data/$m.ply"); fi
+  log="$out/$m.serve.log"
+  "$velum" serve "${input[@]}" -q --port 0 --no-simulate -o "$out/$m.velum" >"$out/$m.url" 2>"$log" &
+  pid=$!
+  start=$(date +%s.%N)
+  for _ in $(seq 600); do [[ -s "$out/$m.url" ]] && break; sleep 0.2; done
+  first=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$start" "$(date +%s.%N)")
+  url=$(head -1 "$out/$m.url")
+  curl -s "${url}api/state" -o "$out/$m.state.json"
+  v=$(python3 - "$out/$m.state.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1])); V = s["vertices"]; n = len(V) // 3
+cx = sum(V[0::3]) / n; cy = sum(V[1::3]) / n; taken = set(s["anchor_vertex"])
+print(min((i for i in range(n) if i not in taken), key=lambda i: (V[3*i]-cx)**2 + (V[3*i+1]-cy)**2))
+PY
+)
+  rt() { curl -s -o "$out/$m.answer.json" -w "%{time_total}" -X POST -H 'Content-Type: application/json' "${url}api/$1" -d "${2:-}"; }
+  pin=$(rt edit "{\"op\": \"pin_anchor\", \"vertex\": $v}")
+  solve=$(python3 -c "import json,sys; print(f\"{json.load(open(sys.argv[1]))['solve_s']:.2f}\")" "$out/$m.answer.json")
+  undo=$(rt undo)
+  redo=$(rt redo)
+  faces=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['view']['faces']) // 3)" "$out/$m.state.json")
+  size=$(python3 -c "import os,sys; print(f'{os.path.getsize(sys.argv[1]) / 1e6:.2f}')" "$out/$m.state.json")
+  printf "%-22s %7s %9s %9.2f %9s %9.3f %9.3f %9s\n" "$m" "$faces" "$first" "$pin" "$solve" "$undo" "$redo" "$size"
+  kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null || true
+done
