@@ -29,13 +29,15 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
 
   registry.add(sub, [a]() {
-    DesignParams params = design_params(*a);
+    const DesignParams base = design_params(*a);
+    DesignParams params = base;
     nlohmann::json edits;
     if (!a->edits.empty()) {
       edits = read_json_file(a->edits);
       apply_edits(edits, params, a->edits);
     }
     CheckedDesignOptions o = checked_design_options(*a, params, edits);
+    if (!edits.is_null()) o.layout_params = layout_params(edits, base, a->edits);  // anchor edits keep a layout
 
     const Surface surface = load_input(a->input);
     o.input.warnings = surface.report.warnings;

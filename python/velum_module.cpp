@@ -195,6 +195,7 @@ Design run_design(const py::handle& V, const py::handle& F, double delta, const 
     const py::object text = py::module_::import("json").attr("dumps")(
         py::isinstance<py::list>(edits) ? py::object(py::dict(py::arg("schema") = 1, py::arg("edits") = edits)) : edits);
     o.edits = nlohmann::json::parse(text.cast<std::string>());
+    o.layout_params = layout_params(o.edits, params, "edits");  // anchor edits keep a layout, as velum design
     apply_edits(o.edits, params, "edits");
   }
   o.input.path = source;

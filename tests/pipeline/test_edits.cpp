@@ -44,6 +44,48 @@ TEST(Edits, AppliedInOrderAndTakenBack) {
   EXPECT_EQ(p.added_seams[0][0], Vec3(0, 1, 0));
 }
 
+// A move removes the anchor at "from" (or takes its pin back) and pins "to".
+TEST(Edits, MoveAnchor) {
+  DesignParams p;
+  apply_edits(edit_list(R"([{"op": "move_anchor", "from": [1, 0, 0], "to": [2, 0, 0]},
+                            {"op": "move_anchor", "from": [2, 0, 0], "to": [3, 0, 0]}])"),
+              p, "e.json");
+  ASSERT_EQ(p.pinned_anchors.size(), 1u);
+  EXPECT_EQ(p.pinned_anchors[0], Vec3(3, 0, 0));
+  ASSERT_EQ(p.removed_anchors.size(), 1u);
+  EXPECT_EQ(p.removed_anchors[0], Vec3(1, 0, 0));
+}
+
+// Anchor edits keep the layout of the edits before them; the parameters of
+// that layout's design are the list up to the last other edit.
+TEST(Edits, TrailingAnchorEditsKeepTheLayoutOfTheEditsBefore) {
+  EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "pin_anchor", "position": [1, 2, 3]})")));
+  EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "move_anchor", "from": [1, 2, 3], "to": [1, 2, 4]})")));
+  EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "set", "cable_tension": 2})")));
+  EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "set", "cable_tension": 2, "delta": 0.03})")));
+  EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]]})")));
+  DesignParams base;
+  const auto lp = layout_params(edit_list(R"([{"op": "pin_anchor", "position": [1, 2, 3]},
+                                              {"op": "set", "delta": 0.03},
+                                              {"op": "remove_anchor", "position": [4, 5, 6]},
+                                              {"op": "set", "cable_tension": 2}])"),
+                                base, "e.json");
+  ASSERT_TRUE(lp.has_value());
+  EXPECT_EQ(lp->delta_max, 0.03);
+  ASSERT_EQ(lp->pinned_anchors.size(), 1u);
+  EXPECT_TRUE(lp->removed_anchors.empty());
+  EXPECT_EQ(lp->cable_tension, base.cable_tension);
+  // Only anchor edits: the first design's layout.
+  const auto first = layout_params(edit_list(R"([{"op": "pin_anchor", "position": [1, 2, 3]}])"), base, "e.json");
+  ASSERT_TRUE(first.has_value());
+  EXPECT_TRUE(first->pinned_anchors.empty());
+  // Ending with a layout edit, or no edit: no layout to keep.
+  EXPECT_FALSE(layout_params(edit_list(R"([{"op": "pin_anchor", "position": [1, 2, 3]}, {"op": "set", "edges": "free"}])"),
+                             base, "e.json"));
+  EXPECT_FALSE(layout_params(edit_list("[]"), base, "e.json"));
+  EXPECT_THROW(layout_params(edit_list(R"([{"op": "fly"}])"), base, "e.json"), InvalidInputError);
+}
+
 TEST(Edits, ABadListNamesTheEditAndChangesNothing) {
   DesignParams p;
   const auto message = [&](const std::string& edits) -> std::string {
@@ -55,7 +97,7 @@ TEST(Edits, ABadListNamesTheEditAndChangesNothing) {
     return "";
   };
   EXPECT_EQ(message(R"([{"op": "pin_anchor", "position": [1, 2, 3]}, {"op": "fly"}])"),
-            "e.json: edit 2: unknown op 'fly' (expected pin_anchor, remove_anchor, add_seam, remove_seam or set)");
+            "e.json: edit 2: unknown op 'fly' (expected pin_anchor, remove_anchor, move_anchor, add_seam, remove_seam or set)");
   EXPECT_TRUE(p.pinned_anchors.empty());  // the first edit was not kept
   EXPECT_NE(message(R"([{"op": "pin_anchor", "position": [1, "x", 3]}])").find("edit 1: a point must be 3 finite"),
             std::string::npos);

@@ -54,6 +54,7 @@ TEST(EditSession, PinUndoRedoAndRemove) {
   EXPECT_EQ(s.revision, 0);
   const std::set<int> before = anchor_vertices(s);
   const Eigen::MatrixX3d membrane_before = s.current.result.membrane.V;
+  const auto first_layout = s.current.result.layout.face_patch;
   const int v = central_vertex(s);
   ASSERT_GE(v, 0);
   ASSERT_EQ(before.count(v), 0u) << "the sail's centre is not an anchor of its own design";
@@ -67,6 +68,9 @@ TEST(EditSession, PinUndoRedoAndRemove) {
   EXPECT_FALSE(s.edits[0].contains("vertex"));
   const std::set<int> pinned = anchor_vertices(s);
   EXPECT_EQ(pinned.count(v), 1u);
+  // An anchor edit keeps the layout: the same patches, face by face.
+  EXPECT_EQ(s.current.doc.value("layout", ""), "the layout of the design before, its anchors and patterns solved again");
+  EXPECT_EQ(s.current.result.layout.face_patch, first_layout);
   EXPECT_EQ(s.revision, 1);
   EXPECT_EQ(edit_list(s)["edits"].size(), 1u);
 
@@ -93,6 +97,7 @@ TEST(EditSession, PinUndoRedoAndRemove) {
   apply_edit(s, {{"op", "set"}, {"delta", 0.035}});
   EXPECT_FALSE(redo_edit(s));
   EXPECT_DOUBLE_EQ(s.current.doc["params"]["delta_max"].get<double>(), 0.035);
+  EXPECT_FALSE(s.current.doc.contains("layout")) << "a new delta lays the surface out anew";
 }
 
 TEST(EditSession, ABadEditChangesNothing) {

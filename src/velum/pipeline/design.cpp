@@ -464,6 +464,7 @@ struct SearchOutcome {
   Eigen::MatrixX3d vertices;  // target positions of the final layout (normalized)
   Layout layout;
   std::vector<TracedPath> paths;
+  int features = 0;           // the first paths that are feature lines
   bool solved = false;
 };
 
@@ -533,6 +534,64 @@ SearchOutcome field_search(Context& ctx, const PreparedSurface& prep, DesignResu
   out.vertices = ps.vertices();
   out.layout = ps.layout();
   out.paths = ps.paths();
+  out.features = ps.num_features();
+  return out;
+}
+
+// The layout of previous again (its feature lines must be the ones of prep),
+// evaluated and finalized; nullopt, with why, when it is not the same
+// surface or no longer holds.
+std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& prep, const DesignResult& previous,
+                                           DesignResult& result, std::string& why) {
+  const auto t = Clock::now();
+  std::unique_ptr<PathSystem> ps = make_path_system(prep, ctx.params);
+  const int nf = ps->num_features();
+  const bool same_mesh = previous.target.num_vertices() == ctx.work.num_vertices() &&
+                         previous.target.num_faces() == ctx.work.num_faces() && previous.target.F == ctx.work.F;
+  bool same_features = same_mesh && previous.feature_paths == nf && static_cast<int>(previous.paths.size()) >= nf;
+  for (int i = 0; same_features && i < nf; ++i) same_features = ps->paths()[i].vertices == previous.paths[i].vertices;
+  if (!same_features) {
+    why = "the working mesh or its feature lines changed";
+    return std::nullopt;
+  }
+  try {
+    for (size_t i = nf; i < previous.paths.size(); ++i) ps->insert_orbit({previous.paths[i]});
+  } catch (const InvalidInputError& e) {
+    why = std::string("its paths do not fit: ") + e.what();
+    return std::nullopt;
+  }
+  if (!ps->layout().valid) {
+    why = "its patches are not disks here";
+    return std::nullopt;
+  }
+  // Warm starts: the anchors the previous design selected, and how far its
+  // developability loop moved each vertex off its membrane (normalized).
+  for (const Anchor& a : previous.anchors)
+    if (is_selected(a.kind)) ctx.warm_anchors.push_back(a.vertex);
+  if (previous.membrane.num_vertices() == ctx.work.num_vertices() && previous.equilibrium.num_vertices() == ctx.work.num_vertices())
+    ctx.warm_relaxation = (previous.membrane.V - previous.equilibrium.V) / prep.diag;
+  result.timings.candidates = seconds_since(t);
+  const auto t2 = Clock::now();
+  Evaluation ev = evaluate_layout(ctx, *ps, nullptr, ctx.params.delta_max);
+  log_step(ctx, "relayout", *ps, &ev, ev.all_solved);
+  result.timings.refine = seconds_since(t2);
+  if (!ev.all_solved) {
+    why = ev.membrane_feasible ? std::to_string(ev.num_unsolved()) + " of its patches are not solved any more"
+                               : "its anchors cannot hold the membrane within delta any more";
+    return std::nullopt;
+  }
+  ctx.remember(ev);
+  SearchOutcome out;
+  out.best = std::move(ev);
+  out.solved = true;
+  const auto t3 = Clock::now();
+  if (ctx.params.finalize && ctx.params.finalize_steps > 0) finalize_delta(ctx, *ps, out.best);
+  result.timings.finalize = seconds_since(t3);
+  out.vertices = ps->vertices();
+  out.layout = ps->layout();
+  out.paths = ps->paths();
+  out.features = nf;
+  result.summary.candidate_seeds = previous.summary.candidate_seeds;
   return out;
 }
 
@@ -616,6 +675,7 @@ void export_design(const Context& ctx, const PreparedSurface& prep, const Search
   result.layout = found.layout;
   result.layout.seam_length *= diag;
   result.paths = found.paths;
+  result.feature_paths = found.features;
   if (!found.best || found.best->membrane.positions.rows() == 0) {
     result.membrane = result.target;
     result.equilibrium = result.target;
@@ -681,7 +741,8 @@ void summarize(const Context& ctx, const TriMesh& input, const SearchOutcome& fo
 
 // One design: prepare the surface, search a layout (refine, simplify,
 // finalize), bound the anchor count, export the result in input units.
-DesignResult design_once(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
+DesignResult design_once(const TriMesh& input, const DesignParams& params, const ProgressFn& progress,
+                         const DesignResult* previous = nullptr, std::string* why_not = nullptr) {
   if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
   Context ctx{params, progress, Clock::now(), {}, {}, {}};
   DesignResult result;
@@ -692,7 +753,14 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   ctx.symmetry = prep.symmetry;
   describe_surface(prep, ctx, result);
 
-  const SearchOutcome found = params.voronoi_regions > 0 ? voronoi_search(ctx, result) : field_search(ctx, prep, result);
+  SearchOutcome found;
+  if (previous) {
+    std::optional<SearchOutcome> kept = layout_search(ctx, prep, *previous, result, *why_not);
+    if (!kept) return result;  // the caller designs anew
+    found = std::move(*kept);
+  } else {
+    found = params.voronoi_regions > 0 ? voronoi_search(ctx, result) : field_search(ctx, prep, result);
+  }
   bound_anchor_count(ctx, found, result);
   const auto t = Clock::now();
   export_design(ctx, prep, found, result);
@@ -727,6 +795,33 @@ DesignResult design(const TriMesh& input, const DesignParams& params, const Prog
   q.symmetry.message = r.symmetry.message + "; not used: the symmetric design failed (" + r.reason + ")";
   q.timings.total += r.timings.total;
   q.summary.time_s = q.timings.total;
+  return q;
+}
+
+DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, const DesignResult& previous,
+                              const ProgressFn& progress) {
+  validate(params);
+  const auto start = Clock::now();
+  if (params.voronoi_regions == 0) {
+    // A design that dropped its symmetry keeps its layout without it.
+    DesignParams p = params;
+    if (previous.symmetry.planes.empty()) p.symmetry.mode = SymmetryMode::None;
+    std::string why;
+    DesignResult r = design_once(input, p, progress, &previous, &why);
+    if (why.empty()) {
+      r.symmetry.message = previous.symmetry.message;
+      r.layout_note = "the layout of the design before, its anchors and patterns solved again";
+      return r;
+    }
+    if (progress) progress("relayout", -1, "the layout before does not hold (" + why + "); designing anew");
+    DesignResult q = design(input, params, progress);
+    q.layout_note = "designed anew: the layout before does not hold (" + why + ")";
+    q.timings.total = seconds_since(start);
+    q.summary.time_s = q.timings.total;
+    return q;
+  }
+  DesignResult q = design(input, params, progress);
+  q.layout_note = "designed anew: a Voronoi layout is not kept";
   return q;
 }
 

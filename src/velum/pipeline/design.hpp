@@ -245,6 +245,10 @@ struct DesignResult {
   DesignTimings timings;
   std::vector<DesignStep> history;
   DesignSymmetry symmetry;
+  /// The first paths of `paths` that are feature lines (creases, added seams).
+  int feature_paths = 0;
+  /// design_on_layout: how this design came about ("" for design()).
+  std::string layout_note;
   bool remeshed = false;
   std::string working_mesh_reason;
   double bbox_diagonal = 0;           ///< of the input
@@ -256,6 +260,16 @@ struct DesignResult {
 DesignResult design(const TriMesh& input, const DesignParams& params = {}, const ProgressFn& progress = {});
 
 /// Checks the parameters; throws InvalidInputError naming the bad one.
+/// The design of params on the layout of `previous`, a design of the same
+/// input whose working mesh and feature lines params keeps (the designer's
+/// anchor edits: pinned, removed or moved anchors, the cable tension): its
+/// paths go in as they were, and only the anchors, the developability and the
+/// finalization are solved again, warm-started from previous (no refinement,
+/// no simplification). When that layout does not hold any more (a removed
+/// anchor it needed), the full design(). layout_note says which ran.
+DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, const DesignResult& previous,
+                              const ProgressFn& progress = {});
+
 void validate(const DesignParams& params);
 
 }  // namespace velum

@@ -102,4 +102,29 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
   params = std::move(p);
 }
 
+bool keeps_layout(const nlohmann::json& edit) {
+  if (!edit.is_object()) return false;
+  const std::string op = edit.value("op", "");
+  if (op == "pin_anchor" || op == "remove_anchor" || op == "move_anchor") return true;
+  if (op != "set") return false;
+  for (const auto& [key, value] : edit.items())
+    if (key != "op" && key != "cable_tension") return false;
+  return true;
+}
+
+std::optional<DesignParams> layout_params(const nlohmann::json& doc, const DesignParams& params,
+                                          const std::string& source) {
+  DesignParams check = params;
+  apply_edits(doc, check, source);  // a bad list throws here, naming the edit
+  const nlohmann::json& edits = doc["edits"];
+  size_t prefix = edits.size();  // the edits before the trailing layout-keeping ones
+  while (prefix > 0 && keeps_layout(edits[prefix - 1])) --prefix;
+  if (prefix == edits.size()) return std::nullopt;
+  nlohmann::json head = doc;
+  head["edits"] = nlohmann::json(std::vector<nlohmann::json>(edits.begin(), edits.begin() + static_cast<long>(prefix)));
+  DesignParams p = params;
+  apply_edits(head, p, source);
+  return p;
+}
+
 }  // namespace velum

@@ -12,11 +12,18 @@
 //     {"op": "set", "delta": 0.03, "edges": "free", "cable_tension": 2.5}
 //   ]}
 //
+// The anchor edits (pin_anchor, remove_anchor, move_anchor, and a set of
+// cable_tension alone) keep the layout: the seams stay where the last other
+// edit (or the first design) put them, and only the anchors, the membrane
+// and the patterns are solved again (design_on_layout), unless that layout no
+// longer holds. The other edits lay the surface out anew.
+//
 // Positions are in input units (DesignParams::pinned_anchors, removed_anchors,
 // added_seams say what they do). Pinning a removed position (or removing a
 // pinned one) takes the earlier edit back. Seams the design itself chose are
 // not removed by an edit (yet): their layout changes with every other edit.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "velum/pipeline/design.hpp"
@@ -27,5 +34,16 @@ namespace velum {
 /// naming source and the edit ("edits.json: edit 2: unknown op 'drop'")
 /// when doc is not an edit list; params is then unchanged.
 void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::string& source);
+
+/// True for the edits that keep the layout (see above).
+bool keeps_layout(const nlohmann::json& edit);
+
+/// The parameters after the edits up to the last one that lays the surface
+/// out anew, when edits that keep the layout follow it: the design of these
+/// parameters gives the layout the following edits keep. nullopt when the
+/// list is empty or ends with an edit that lays the surface out anew. Throws
+/// as apply_edits.
+std::optional<DesignParams> layout_params(const nlohmann::json& doc, const DesignParams& params,
+                                          const std::string& source);
 
 }  // namespace velum

@@ -48,19 +48,21 @@ void log_line(const LogFn& log, bool warning, const std::string& line) {
   if (log) log(warning, line);
 }
 
+// layout: the design whose layout this one keeps (design_on_layout), or null.
 Attempt attempt(const TriMesh& input, const CheckedDesignOptions& o, const DesignParams& params,
-                const ProgressFn& progress, const LogFn& log) {
+                const ProgressFn& progress, const LogFn& log, const DesignResult* layout = nullptr) {
   Attempt at;
   at.used = params;
   CheckedDesign& out = at.out;
   DesignResult& r = out.result;
-  r = design(input, params, progress);
+  r = layout ? design_on_layout(input, params, *layout, progress) : design(input, params, progress);
   DesignInput in = o.input;
   in.vertices = input.num_vertices();
   in.faces = input.num_faces();
   in.bbox_diagonal = r.bbox_diagonal;
   nlohmann::json& doc = out.doc;
   doc = design_json(r, in, params, o.version);
+  if (!r.layout_note.empty()) doc["layout"] = r.layout_note;
   if (o.patterns && !r.patterns.empty() && r.valid) {
     try {
       // The pieces carry the curvature's warp; make_fabrication applies the option's warp.
@@ -141,10 +143,14 @@ void validate(const CheckedDesignOptions& o) {
 CheckedDesign design_and_check(const TriMesh& input, const CheckedDesignOptions& given, const ProgressFn& progress,
                                const LogFn& log) {
   validate(given);
-  const CheckedDesignOptions o = completed(given);
+  CheckedDesignOptions o = completed(given);
   const Clock::time_point start = Clock::now();
+  if (o.layout_params && !o.layout_design) {
+    if (progress) progress("relayout", -1, "designing the layout the last edits keep");
+    o.layout_design = std::make_shared<const DesignResult>(design(input, *o.layout_params, progress));
+  }
   int attempts = 1;
-  Attempt at = attempt(input, o, o.params, progress, log);
+  Attempt at = attempt(input, o, o.params, progress, log, o.layout_design.get());
   if (at.simulation_failed && !at.out.result.symmetry.planes.empty()) {
     // The symmetric anchors did not hold the simulated cloth within delta:
     // an asymmetric design is better than none.
@@ -190,6 +196,7 @@ CheckedDesign design_and_check(const TriMesh& input, const CheckedDesignOptions&
   // What the whole run took, with the designs it discarded (symmetry, retries).
   d.attempts = attempts;
   d.edits = o.edits;
+  d.layout_design = o.layout_design;
   d.doc["timings_s"]["attempts"] = attempts;
   d.doc["timings_s"]["all_attempts"] = seconds_since(start);
   if (o.supports && !d.result.anchors.empty()) add_supports(d, o);

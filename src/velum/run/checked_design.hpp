@@ -4,6 +4,7 @@
 // those patterns with its retries, and the supports; then the design folder's
 // files. The command line only parses options, prints and makes the folder.
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -41,6 +42,12 @@ struct CheckedDesignOptions {
   /// The designer's edit list already applied to params (pipeline/edits.hpp):
   /// written into the folder as edits.json; null when there is none.
   nlohmann::json edits;
+  /// When the edits end with ones that keep the layout (pipeline/edits.hpp
+  /// layout_params): the parameters of the design whose layout the design
+  /// keeps (design_on_layout), and that design when the caller has it (the
+  /// editor); else it is designed first.
+  std::optional<DesignParams> layout_params;
+  std::shared_ptr<const DesignResult> layout_design;
 };
 
 /// Throws InvalidInputError naming the bad option (before any long work).
@@ -55,6 +62,8 @@ struct CheckedDesign {
   std::vector<PreviewFile> extra_previews;  ///< preview-simulation.png, when simulated
   std::optional<SupportResult> supports;
   nlohmann::json edits;              ///< CheckedDesignOptions::edits (edits.json)
+  /// The design whose layout was kept (CheckedDesignOptions::layout_params), else null.
+  std::shared_ptr<const DesignResult> layout_design;
   int attempts = 0;                  ///< designs computed (symmetry dropped, tighter retries)
 };
 

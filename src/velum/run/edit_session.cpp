@@ -13,12 +13,22 @@ nlohmann::json list_of(const std::vector<nlohmann::json>& edits) {
   return {{"schema", 1}, {"edits", edits}};
 }
 
-// The options of edits applied to base.
+// The edits before the trailing ones that keep the layout.
+std::vector<nlohmann::json> layout_prefix(const std::vector<nlohmann::json>& edits) {
+  size_t k = edits.size();
+  while (k > 0 && keeps_layout(edits[k - 1])) --k;
+  return {edits.begin(), edits.begin() + static_cast<long>(k)};
+}
+
+// The options of edits applied to base; edits that keep the layout keep the
+// one the session has for the edits before them, when it has it.
 CheckedDesignOptions edited_options(const EditSession& s, const std::vector<nlohmann::json>& edits) {
   CheckedDesignOptions o = s.base;
   o.params = s.base.params;
   o.edits = list_of(edits);
   apply_edits(o.edits, o.params, "edit list");
+  o.layout_params = layout_params(o.edits, s.base.params, "edit list");
+  if (o.layout_params && s.layout_design && s.layout_edits == layout_prefix(edits)) o.layout_design = s.layout_design;
   return o;
 }
 
@@ -32,6 +42,10 @@ void redesign(EditSession& s, const std::vector<nlohmann::json>& edits, const Pr
   const auto start = Clock::now();
   CheckedDesign d = design_and_check(s.input, o, progress);
   s.solve_s = seconds_since(start);
+  // The layout the next anchor edits keep: this design's own after an edit
+  // that laid the surface out anew, else the one it kept.
+  s.layout_design = d.layout_design ? d.layout_design : std::make_shared<const DesignResult>(d.result);
+  s.layout_edits = layout_prefix(edits);
   s.current = std::move(d);
   s.edits = edits;
   ++s.revision;
@@ -170,6 +184,7 @@ nlohmann::json session_state(const EditSession& s) {
       {"can_redo", !s.undone.empty()},
       {"revision", s.revision},
       {"solve_s", s.solve_s},
+      {"layout", s.current.doc.value("layout", "")},
   };
 }
 

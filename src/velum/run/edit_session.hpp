@@ -6,8 +6,11 @@
 // --edits` replays, so the editor page never computes anything itself.
 //
 // While editing, each edit is answered by a preview design (the design and
-// its measures, without cut patterns, simulation or supports); saving runs the
-// whole `velum design` check (design_and_check) on the edited options.
+// its measures, without cut patterns, simulation or supports): an anchor edit
+// keeps the layout and solves the anchors, membrane and patterns again
+// (design_on_layout), the other edits design anew. Saving runs the whole
+// `velum design` check (design_and_check) on the edited options, keeping the
+// same layout, as `velum design --edits` does.
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -24,7 +27,11 @@ struct EditSession {
   /// The designs before each edit (undo) and after each undone one (redo), so
   /// that undo and redo give them back at once and exactly.
   std::vector<CheckedDesign> before, after;
-  int revision = 0;                      ///< counts the designs computed (0 = the first)
+  /// The design whose layout the anchor edits keep (pipeline/edits.hpp), and
+  /// the edits it is the design of.
+  std::shared_ptr<const DesignResult> layout_design;
+  std::vector<nlohmann::json> layout_edits;
+  int revision = 0;                      ///< counts the designs shown (0 = the first)
   double solve_s = 0;                    ///< the last preview design's time
 };
 
@@ -59,7 +66,8 @@ nlohmann::json edit_list(const EditSession& s);
 /// coordinates normalized), "vertices" (the working mesh in input units, 3 per
 /// vertex, for picking), "anchor_vertex" (per anchor), "valid", "reason",
 /// "summary", "patches" (design.json's per-patch verdicts), "edits",
-/// "can_undo", "can_redo", "revision", "solve_s".
+/// "can_undo", "can_redo", "revision", "solve_s", "layout" (design_on_layout's
+/// note: whether the layout was kept).
 nlohmann::json session_state(const EditSession& s);
 
 /// The whole `velum design` run on the edited options (patterns, simulation,
