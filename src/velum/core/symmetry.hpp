@@ -24,6 +24,7 @@ struct SymmetryPlane {
   double signed_distance(const Vec3& p) const { return normal.dot(p) - offset; }
   Vec3 reflect(const Vec3& p) const { return p - 2.0 * signed_distance(p) * normal; }
   Vec3 reflect_direction(const Vec3& d) const { return d - 2.0 * normal.dot(d) * normal; }
+  bool operator==(const SymmetryPlane& o) const { return normal == o.normal && offset == o.offset; }
 };
 
 /// One non-identity element x -> R x + t of the group, with its maps on a mesh.

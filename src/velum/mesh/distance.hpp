@@ -85,6 +85,7 @@ struct DistanceOptions {
   bool include_vertices = true;
   /// Threads for the queries (0 = all hardware threads).
   int threads = 0;
+  bool operator==(const DistanceOptions&) const = default;
 };
 
 /// Sample points of a surface: #S by 3 points and #S weights (area of the

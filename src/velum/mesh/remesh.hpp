@@ -73,6 +73,7 @@ struct WorkingMeshOptions {
   int iterations = 5;
   /// Sampling of the distance between the working mesh and the input.
   DistanceOptions distance{};
+  bool operator==(const WorkingMeshOptions&) const = default;
 };
 
 struct WorkingMeshResult {

@@ -54,6 +54,7 @@ struct SymmetryOptions {
   double min_orientation_agreement = 0.5;
   /// Threads of the distance queries (0 = all hardware threads).
   int threads = 0;
+  bool operator==(const SymmetryOptions&) const = default;
 };
 
 /// The --symmetry value of the command line (and of the Python module):

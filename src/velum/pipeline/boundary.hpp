@@ -25,6 +25,7 @@ struct BoundarySpec {
   double ring_size = 0.1;
   /// Given supports by loop index of the input; they override the rules.
   std::vector<std::pair<int, LoopSupport>> loops = {};
+  bool operator==(const BoundarySpec&) const = default;
 };
 
 /// One boundary loop, as `velum info` and design.json describe it.

@@ -746,12 +746,16 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
   Context ctx{params, progress, Clock::now(), {}, {}, {}};
   DesignResult result;
-  const PreparedSurface prep = prepare_surface(input, params, progress);
+  // An edit that keeps the surface (the anchor edits) keeps its preparation.
+  const bool reuse = previous && previous->surface && same_prepared_surface(previous->surface->params, params);
+  result.surface = reuse ? previous->surface : std::make_shared<const PreparedSurface>(prepare_surface(input, params, progress));
+  const PreparedSurface& prep = *result.surface;
   ctx.work = prep.work;
   ctx.topo = prep.topo;
   ctx.bc = boundary_conditions(prep, params);
   ctx.symmetry = prep.symmetry;
   describe_surface(prep, ctx, result);
+  if (reuse) result.timings.working_mesh = result.timings.field = 0;
 
   SearchOutcome found;
   if (previous) {

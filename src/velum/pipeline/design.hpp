@@ -11,6 +11,7 @@
 // Everything runs on a copy of the input scaled to bbox diagonal 1; the result
 // is given back in the input's units. Errors are measured against the input.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -221,6 +222,8 @@ struct DesignSymmetry {
   int unmatched_anchors = 0;
 };
 
+struct PreparedSurface;
+
 struct DesignResult {
   bool valid = false;
   std::string reason;                 ///< why not valid (empty when valid)
@@ -249,6 +252,9 @@ struct DesignResult {
   int feature_paths = 0;
   /// design_on_layout: how this design came about ("" for design()).
   std::string layout_note;
+  /// The prepared surface it was designed on (pipeline/stages.hpp), which
+  /// design_on_layout reuses when the new parameters prepare the same one.
+  std::shared_ptr<const PreparedSurface> surface;
   bool remeshed = false;
   std::string working_mesh_reason;
   double bbox_diagonal = 0;           ///< of the input

@@ -276,9 +276,17 @@ std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams
 
 }  // namespace
 
+bool same_prepared_surface(const DesignParams& a, const DesignParams& b) {
+  return a.working == b.working && a.threads == b.threads && a.symmetry == b.symmetry && a.ground == b.ground &&
+         a.ground_height == b.ground_height && a.boundary == b.boundary && a.max_masts == b.max_masts &&
+         a.crease_angle_deg == b.crease_angle_deg && a.field_alignment == b.field_alignment &&
+         a.added_seams == b.added_seams;
+}
+
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress) {
   if (input.num_faces() == 0) throw InvalidInputError("prepare_surface: the input mesh has no faces");
   PreparedSurface s;
+  s.params = params;
   s.diag = bbox_diagonal(input.V);
   if (!(s.diag > 0) || !std::isfinite(s.diag))
     throw InvalidInputError("prepare_surface: the input has a zero or infinite extent");

@@ -49,6 +49,9 @@ struct PreparedSurface {
   /// images: open, simple, both ends on the boundary, sharing no edge.
   std::vector<FeatureLine> added_seams;
 
+  /// The parameters it was prepared with (same_prepared_surface).
+  DesignParams params;
+
   /// Normalized positions back to input units.
   Eigen::MatrixX3d to_input(const Eigen::MatrixX3d& Vn) const { return (Vn * diag).rowwise() + centre; }
   /// A point in input units, normalized.
@@ -81,6 +84,12 @@ MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& top
 /// field (params.field_alignment; symmetrized). Throws InvalidInputError for
 /// an empty or degenerate input or bad symmetry options.
 PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params, const ProgressFn& progress = {});
+
+/// True when prepare_surface gives the same surface for a and b (of one
+/// input): the parameters it reads are equal. The anchor edits (pinned and
+/// removed anchors, cable tension), delta and the search's parameters do not
+/// change it.
+bool same_prepared_surface(const DesignParams& a, const DesignParams& b);
 
 /// The creases closed under a mirror group (of the mesh topo belongs to):
 /// each kept with its distinct images; a crease whose images are not all
