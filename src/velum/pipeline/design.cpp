@@ -564,19 +564,30 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
     why = "its patches are not disks here";
     return std::nullopt;
   }
-  // Warm starts: the anchors the previous design selected, and how far its
-  // developability loop moved each vertex off its membrane (normalized).
+  // First the design before as it was: at its (finalized) delta, warm-started
+  // from the anchors it selected and from how far its developability loop
+  // moved each vertex off its membrane (the loop's result depends on where it
+  // starts). Then, when that does not hold, at delta_max from the membrane.
   for (const Anchor& a : previous.anchors)
     if (is_selected(a.kind)) ctx.warm_anchors.push_back(a.vertex);
-  if (previous.membrane.num_vertices() == ctx.work.num_vertices() && previous.equilibrium.num_vertices() == ctx.work.num_vertices())
+  if (previous.membrane.num_vertices() == ctx.work.num_vertices() &&
+      previous.equilibrium.num_vertices() == ctx.work.num_vertices())
     ctx.warm_relaxation = (previous.membrane.V - previous.equilibrium.V) / prep.diag;
+  const double delta_before = std::min(ctx.params.delta_max, previous.summary.delta_pct / 100);
   result.timings.candidates = seconds_since(t);
   const auto t2 = Clock::now();
-  Evaluation ev = evaluate_layout(ctx, *ps, nullptr, ctx.params.delta_max);
+  Evaluation ev = evaluate_layout(ctx, *ps, nullptr, delta_before > 0 ? delta_before : ctx.params.delta_max);
   log_step(ctx, "relayout", *ps, &ev, ev.all_solved);
+  const bool as_before = ev.all_solved;
+  if (!as_before && delta_before < ctx.params.delta_max) {
+    ctx.warm_relaxation.resize(0, 3);
+    ev = evaluate_layout(ctx, *ps, nullptr, ctx.params.delta_max);
+    log_step(ctx, "relayout", *ps, &ev, ev.all_solved);
+  }
   result.timings.refine = seconds_since(t2);
   if (!ev.all_solved) {
-    why = ev.membrane_feasible ? std::to_string(ev.num_unsolved()) + " of its patches are not solved any more"
+    why = ev.membrane_feasible ? std::to_string(ev.num_unsolved()) + " of its patches are not solved any more" +
+                                     unsolved_reasons(ev)
                                : "its anchors cannot hold the membrane within delta any more";
     return std::nullopt;
   }
@@ -584,8 +595,9 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   SearchOutcome out;
   out.best = std::move(ev);
   out.solved = true;
+  // At the delta before, the finalization has been done; at delta_max, again.
   const auto t3 = Clock::now();
-  if (ctx.params.finalize && ctx.params.finalize_steps > 0) finalize_delta(ctx, *ps, out.best);
+  if (!as_before && ctx.params.finalize && ctx.params.finalize_steps > 0) finalize_delta(ctx, *ps, out.best);
   result.timings.finalize = seconds_since(t3);
   out.vertices = ps->vertices();
   out.layout = ps->layout();
