@@ -819,9 +819,10 @@ DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, 
   validate(params);
   const auto start = Clock::now();
   if (params.voronoi_regions == 0) {
-    // A design that dropped its symmetry keeps its layout without it.
+    // The layout lives on the surface of the design before, with its symmetry
+    // (none when that design dropped it).
     DesignParams p = params;
-    if (previous.symmetry.planes.empty()) p.symmetry.mode = SymmetryMode::None;
+    if (previous.surface) p.symmetry = previous.surface->params.symmetry;
     std::string why;
     DesignResult r = design_once(input, p, progress, &previous, &why);
     if (why.empty()) {
