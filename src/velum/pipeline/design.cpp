@@ -544,7 +544,9 @@ SearchOutcome field_search(Context& ctx, const PreparedSurface& prep, DesignResu
 std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& prep, const DesignResult& previous,
                                            DesignResult& result, std::string& why) {
   const auto t = Clock::now();
-  std::unique_ptr<PathSystem> ps = make_path_system(prep, ctx.params);
+  DesignParams one_seed = ctx.params;  // the candidates are not used: no path is searched for
+  one_seed.num_seeds = 1;
+  std::unique_ptr<PathSystem> ps = make_path_system(prep, one_seed);
   const int nf = ps->num_features();
   const bool same_mesh = previous.target.num_vertices() == ctx.work.num_vertices() &&
                          previous.target.num_faces() == ctx.work.num_faces() && previous.target.F == ctx.work.F;
@@ -554,8 +556,8 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
     why = "the working mesh or its feature lines changed";
     return std::nullopt;
   }
-  try {
-    for (size_t i = nf; i < previous.paths.size(); ++i) ps->insert_orbit({previous.paths[i]});
+  try {  // as one orbit: one layout update (no path is removed from a kept layout)
+    ps->insert_orbit({previous.paths.begin() + nf, previous.paths.end()});
   } catch (const InvalidInputError& e) {
     why = std::string("its paths do not fit: ") + e.what();
     return std::nullopt;
