@@ -192,3 +192,18 @@ TEST(EditSession, StartsFromAnEditList) {
   ASSERT_TRUE(redo_edit(resumed));
   EXPECT_EQ(anchor_vertices(resumed), anchor_vertices(first));
 }
+
+// The undo history keeps the last 32 designs; undoing past them designs again,
+// back to the first design.
+TEST(EditSession, UndoPastTheKeptDesignsDesignsAgain) {
+  EditSession s = open_edit_session(sail(), sail_options(), nullptr);
+  const Eigen::MatrixX3d first = s.current.result.membrane.V;
+  for (int i = 0; i < 34; ++i) apply_edit(s, {{"op", "set"}, {"cable_tension", 1.0 + 0.01 * i}});
+  EXPECT_EQ(s.before.size(), 32u);
+  int designed = 0;
+  while (undo_edit(s)) designed += s.solve_s > 0;
+  EXPECT_EQ(designed, 2) << "the two oldest edits had no kept design";
+  EXPECT_TRUE(s.edits.empty());
+  EXPECT_EQ((s.current.result.membrane.V - first).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(s.undone.size(), 34u);
+}

@@ -9,6 +9,8 @@ namespace velum {
 
 namespace {
 
+constexpr size_t kKeptDesigns = 32;  // designs kept for undo (each a few MB on 16k faces)
+
 nlohmann::json list_of(const std::vector<nlohmann::json>& edits) {
   return {{"schema", 1}, {"edits", edits}};
 }
@@ -118,6 +120,8 @@ void apply_edit(EditSession& s, const nlohmann::json& edit, const ProgressFn& pr
   CheckedDesign previous = s.current;
   redesign(s, edits, progress);                     // throws before changing s
   s.before.push_back(std::move(previous));
+  // The oldest designs go first: undoing past them designs again.
+  if (s.before.size() > kKeptDesigns) s.before.erase(s.before.begin());
   s.undone.clear();
   s.after.clear();
 }

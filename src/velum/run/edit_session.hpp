@@ -24,8 +24,8 @@ struct EditSession {
   std::vector<nlohmann::json> edits;     ///< applied, oldest first, positions in input units
   std::vector<nlohmann::json> undone;    ///< the redo stack, the latest undo last
   CheckedDesign current;                 ///< the preview design of base with every edit
-  /// The designs before each edit (undo) and after each undone one (redo), so
-  /// that undo and redo give them back at once and exactly.
+  /// The designs before each edit (undo; the last 32) and after each undone
+  /// one (redo), so that undo and redo give them back at once and exactly.
   std::vector<CheckedDesign> before, after;
   /// The design whose layout the anchor edits keep (pipeline/edits.hpp), and
   /// the edits it is the design of.
