@@ -117,6 +117,19 @@ void register_serve(CLI::App& app, Registry& registry) {
 
   registry.add(sub, [a]() {
     DesignArgs& da = a->design;
+    if (!da.input.file.empty() && fs::is_directory(da.input.file)) {
+      // A design folder: say how to edit it (its input and -o).
+      std::string was;
+      try {
+        const nlohmann::json doc = read_folder_json(da.input.file, "design.json");
+        was = doc["input"].value("path", "");
+      } catch (const std::exception&) {
+      }
+      const std::string input = was.rfind("example:", 0) == 0 ? "--example " + was.substr(8) : was.empty() ? "INPUT" : was;
+      throw InvalidInputError(da.input.file + " is a folder: velum serve takes the input surface and the options of "
+                              "velum design, and -o names the design folder, e.g. velum serve " + input + " [options] -o " +
+                              da.input.file);
+    }
     const DesignParams params = design_params(da);
     const std::string out_dir = a->output.empty() ? input_stem(da.input) + ".velum" : a->output;
     if (fs::exists(out_dir) && (!fs::is_directory(out_dir) || !fs::exists(fs::path(out_dir) / "design.json")))

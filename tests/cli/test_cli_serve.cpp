@@ -230,6 +230,13 @@ TEST(CliServe, RefusesBadStarts) {
   r = run_velum("serve --example sail4 --port 0 --edits " + shell_quote(edits.string()), dir);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("edit 1"), std::string::npos) << r.err;
+  // A design folder in place of the input: the message says how to edit it.
+  const fs::path folder = dir / "made.velum";
+  fs::remove_all(folder);
+  ASSERT_EQ(run_velum("design --example sail4 --resolution 8 --no-patterns --no-simulate -q -o " + shell_quote(folder.string()), dir).code, 0);
+  r = run_velum("serve " + shell_quote(folder.string()) + " --port 0", dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("velum serve --example sail4 [options] -o " + folder.string()), std::string::npos) << r.err;
   // A page folder without the scripts.
   r = run_velum("serve --example sail4 --port 0 --web " + shell_quote(dir.string()), dir);
   EXPECT_EQ(r.code, 3) << r.err;
