@@ -61,8 +61,8 @@ if [[ -f "$rel/CMakeFiles/velum_cli.dir/link.txt" && -f "$rel/velum" ]]; then
   inc=$(sed -n 's/^CXX_INCLUDES = //p' "$rel/CMakeFiles/velum_cli.dir/flags.make")
   defs=$(sed -n 's/^CXX_DEFINES = //p' "$rel/CMakeFiles/velum_cli.dir/flags.make")
   eval "app_flags=($inc $defs)"
-  for s in "$root"/app/cmd_design.cpp "$root"/app/common.cpp "$root"/app/fabrication.cpp "$root"/app/interrupt.cpp \
-    "$root"/app/simulation.cpp; do
+  for s in "$root"/app/cmd_design.cpp "$root"/app/design_args.cpp "$root"/app/common.cpp "$root"/app/fabrication.cpp \
+    "$root"/app/interrupt.cpp "$root"/app/simulation.cpp; do
     { compile "$s" "$dir/obj/app_$(basename "$s" .cpp).o" -I"$root/app" "${app_flags[@]}" || touch "$dir/obj/FAILED"; } &
     while (($(jobs -rp | wc -l) >= jobs)); do wait -n || true; done
   done
