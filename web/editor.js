@@ -197,7 +197,8 @@ function panel() {
     (s.masts ? `, ${s.masts} masts` : '') + `<br>Max E ${pct(s.max_error_pct)} (delta ${pct(s.delta_pct)}), ` +
     `Max D ${pct(s.max_distortion_pct)}, Avg D ${pct(s.avg_distortion_pct)}<br>` +
     `<small>${state.solve_s > 0 ? `designed in ${state.solve_s.toFixed(2)} s` : 'from the undo history'}; ` +
-    'a preview without the simulation check, which runs when you save</small>';
+    'a preview without the simulation check, which runs when you save</small>' +
+    (state.layout ? `<br><small id="layout-note">${escapeHtml(state.layout)}</small>` : '');
   $('delta').value = (100 * state.params.delta).toFixed(2);
   $('edges').value = state.params.edges;
   $('tension').value = state.params.cable_tension;

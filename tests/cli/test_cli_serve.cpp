@@ -302,6 +302,8 @@ TEST(CliServe, BrowserClickPinsAnAnchor) {
     EXPECT_NE(after, counts);
     EXPECT_NE(page.eval("velumEditor.state.summary.anchors").get<int>(), anchors) << after;
     EXPECT_EQ(page.eval("velumEditor.state.edits[0].op"), "pin_anchor");
+    EXPECT_EQ(page.eval("document.getElementById('layout-note').textContent"),
+              "the layout of the design before, its anchors and patterns solved again");
     EXPECT_TRUE(page.eval("velumEditor.state.anchor_vertex.includes(" + std::to_string(target["i"].get<int>()) + ")").get<bool>());
     EXPECT_NE(page.eval("document.getElementById('edits').textContent").get<std::string>().find("pin_anchor"),
               std::string::npos);
