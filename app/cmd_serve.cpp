@@ -16,16 +16,15 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <mutex>
-#include <sstream>
 
 #include "cli.hpp"
 #include "design_args.hpp"
 #include "interrupt.hpp"
 #include "velum/core/errors.hpp"
 #include "velum/core/text.hpp"
+#include "velum/mesh/io.hpp"
 #include "velum/pipeline/edits.hpp"
 #include "velum/run/edit_session.hpp"
 
@@ -56,13 +55,6 @@ constexpr Asset kAssets[] = {
     {"/three/three.core.js", "three/three.core.js", "text/javascript"},
     {"/three/addons/controls/OrbitControls.js", "three/addons/controls/OrbitControls.js", "text/javascript"},
 };
-
-std::string read_file_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 void send_json(httplib::Response& res, const nlohmann::json& j, int status = 200) {
   res.status = status;
@@ -183,7 +175,7 @@ void register_serve(CLI::App& app, Registry& registry) {
       return httplib::Server::HandlerResponse::Unhandled;
     });
     for (const Asset& asset : kAssets) {
-      const std::string body = read_file_text(fs::path(a->web) / asset.file), type = asset.type;
+      const std::string body = read_file((fs::path(a->web) / asset.file).string(), "velum serve"), type = asset.type;
       server.Get(asset.url, [body, type](const httplib::Request&, httplib::Response& res) {
         res.set_header("Cache-Control", "no-store");
         res.set_content(body, type.c_str());
@@ -253,7 +245,7 @@ void register_serve(CLI::App& app, Registry& registry) {
       if (!plain_file_name(name)) return send_error(res, 400, "a file of the design folder, by its plain name");
       const fs::path p = fs::path(out_dir) / name;
       if (!fs::is_regular_file(p)) return send_error(res, 404, name + " is not in " + out_dir + " (save first)");
-      res.set_content(read_file_text(p), content_type(name));
+      res.set_content(read_file(p.string(), "velum serve"), content_type(name));
     });
 
     port = a->port == 0 ? server.bind_to_any_port("127.0.0.1") : (server.bind_to_port("127.0.0.1", a->port) ? a->port : -1);

@@ -316,9 +316,9 @@ TEST(CliServe, BrowserClickPinsAnAnchor) {
   }
 }
 #else
+// scripts/setup.sh installs chromium (scripts/debian-packages.txt): without it
+// the editor's browser test cannot run, and that is a failure, not a skip.
 TEST(CliServe, ChromiumWasFoundAtConfigureTime) {
-  const char* ci = std::getenv("CI");
-  if (ci && std::string(ci) == "true") FAIL() << "CI=true but CMake did not find chromium: the editor's browser test did not run";
-  GTEST_SKIP() << "chromium not found at configure time: the editor's browser test skipped";
+  FAIL() << "CMake did not find chromium: the editor's browser test did not run (scripts/setup.sh installs it)";
 }
 #endif

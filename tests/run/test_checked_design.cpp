@@ -12,24 +12,14 @@
 #include "velum/examples/shapes.hpp"
 #include "velum/pipeline/pattern_pieces.hpp"
 #include "velum/run/checked_design.hpp"
+#include "run/sail.hpp"
 
 using namespace velum;
+using velum::test::sail;
+using velum::test::sail_options;
 namespace fs = std::filesystem;
 
 namespace {
-
-CheckedDesignOptions sail_options() {
-  CheckedDesignOptions o;
-  o.params.delta_max = 0.03;
-  o.input.path = "example:sail4";
-  o.version = "test";
-  return o;
-}
-
-const TriMesh& sail() {
-  static const TriMesh m = make_example("sail4", 10);
-  return m;
-}
 
 std::set<std::string> files_in(const fs::path& dir) {
   std::set<std::string> names;

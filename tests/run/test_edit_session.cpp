@@ -10,23 +10,18 @@
 #include "velum/core/errors.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/run/edit_session.hpp"
+#include "run/sail.hpp"
 
 using namespace velum;
 
 namespace {
 
-CheckedDesignOptions sail_options() {
-  CheckedDesignOptions o;
-  o.params.delta_max = 0.03;
-  o.params.symmetry.mode = SymmetryMode::None;  // one anchor per pin
-  o.input.path = "example:sail4";
-  o.version = "test";
-  return o;
-}
+using velum::test::sail;
 
-const TriMesh& sail() {
-  static const TriMesh m = make_example("sail4", 10);
-  return m;
+CheckedDesignOptions sail_options() {
+  CheckedDesignOptions o = velum::test::sail_options();
+  o.params.symmetry.mode = SymmetryMode::None;  // one anchor per pin
+  return o;
 }
 
 std::set<int> anchor_vertices(const EditSession& s) {

@@ -26,17 +26,6 @@ namespace {
 
 std::string file_name(const std::string& path) { return std::filesystem::path(path).filename().string(); }
 
-std::string read_all(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw IOError("read_mesh: cannot read " + path + ": it is a folder");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IOError("read_mesh: cannot open " + path + ": " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IOError("read_mesh: error while reading " + path);
-  return std::move(ss).str();
-}
-
 /// Parses a double (optionally with a leading '+'); nullopt when the token is not a number.
 std::optional<double> parse_double(std::string_view s) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
@@ -724,6 +713,17 @@ void put_int(std::string& out, long long x) {
 
 }  // namespace
 
+std::string read_file(const std::string& path, const char* fn) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IOError(std::string(fn) + ": cannot read " + path + ": it is a folder");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IOError(std::string(fn) + ": cannot open " + path + ": " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw IOError(std::string(fn) + ": error while reading " + path);
+  return std::move(ss).str();
+}
+
 void write_file(const std::string& path, const std::string& content, const char* fn) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw IOError(std::string(fn) + ": cannot open " + path + " for writing: " + std::strerror(errno));
@@ -739,7 +739,7 @@ PolygonMesh read_mesh(const std::string& path) {
   if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl")
     throw InvalidInputError("read_mesh: " + r.name + ": unknown mesh format '" + ext +
                             "' (expected .obj, .off, .ply or .stl)");
-  const std::string data = read_all(path);
+  const std::string data = read_file(path, "read_mesh");
   if (ext == ".obj") {
     r.fmt = "OBJ";
     return read_obj(data, r);

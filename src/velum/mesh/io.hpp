@@ -38,6 +38,10 @@ struct ObjWriteOptions {
   const std::vector<std::vector<int>>* lines = nullptr;
 };
 
+/// The whole file as bytes; throws IOError naming fn and the file when it is
+/// a folder or cannot be opened or read.
+std::string read_file(const std::string& path, const char* fn);
+
 /// Writes content to path (replacing it); throws IOError naming fn and the
 /// file when it cannot be opened or written (disk full, ...).
 void write_file(const std::string& path, const std::string& content, const char* fn);
