@@ -214,6 +214,21 @@ void register_serve(CLI::App& app, Registry& registry) {
         return true;
       })(req, res);
     });
+    // What an anchor edit would do to the membrane, at once; changes nothing.
+    server.Post("/api/preview", [&](const httplib::Request& req, httplib::Response& res) {
+      nlohmann::json edit;
+      try {
+        edit = nlohmann::json::parse(req.body);
+      } catch (const nlohmann::json::exception&) {
+        return send_error(res, 400, "the body is not JSON (an anchor edit: {\"op\": \"pin_anchor\", \"vertex\": i})");
+      }
+      std::lock_guard<std::mutex> g(lock);
+      try {
+        send_json(res, preview_edit(session, edit));
+      } catch (const InvalidInputError& e) {
+        send_error(res, 400, e.what());
+      }
+    });
     server.Post("/api/undo", change("undo", [&](EditSession& s) { return undo_edit(s, progress); }));
     server.Post("/api/redo", change("redo", [&](EditSession& s) { return redo_edit(s, progress); }));
     server.Post("/api/save", [&](const httplib::Request&, httplib::Response& res) {

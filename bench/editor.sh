@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The editor's response times (issue 23): `velum serve` on real meshes, then
-# over HTTP two anchor pins, a vertex near the middle (pin) and the boundary
+# over HTTP the preview of a pin (the membrane its anchors hold, at once:
+# solve time and round trip), two anchor pins, a vertex near the middle (pin) and the boundary
 # vertex farthest from every anchor (edge), each undone, then the edge pin
 # redone; and the state the page loads. For each: the round trip (curl,
 # request to last byte) and the server's design time (solve_s), whether the
@@ -8,7 +9,7 @@
 # Usage: bench/editor.sh [VELUM] [OUT_DIR]     (MESHES="station barrel_vault" to choose)
 source "$(dirname "$0")/common.sh" "$@"
 meshes=${MESHES:-"sail4 station british_museum_roof barrel_vault"}
-printf "%-20s %6s %7s %8s %5s %8s %5s %8s %8s %8s\n" mesh faces first_s pin_rt_s kept edge_rt_s kept undo_rt_s redo_rt_s state_MB
+printf "%-20s %6s %7s %9s %9s %8s %5s %8s %5s %8s %8s %8s\n" mesh faces first_s preview_s prev_rt_s pin_rt_s kept edge_rt_s kept undo_rt_s redo_rt_s state_MB
 for m in $meshes; do
   if [[ $m == sail4 ]]; then input=(--example sail4); else input=("$data/$m.ply"); fi
   log="$out/$m.serve.log"
@@ -32,6 +33,8 @@ PY
 )
   rt() { curl -s -o "$out/$m.answer.json" -w "%{time_total}" -X POST -H 'Content-Type: application/json' "${url}api/$1" -d "${2:-}"; }
   kept() { python3 -c "import json,sys; print('yes' if json.load(open(sys.argv[1]))['layout'].startswith('the layout') else 'no')" "$out/$m.answer.json"; }
+  preview=$(rt preview "{\"op\": \"pin_anchor\", \"vertex\": $v}")
+  preview_solve=$(python3 -c "import json,sys; print(f\"{json.load(open(sys.argv[1]))['solve_s']:.3f}\")" "$out/$m.answer.json")
   pin=$(rt edit "{\"op\": \"pin_anchor\", \"vertex\": $v}"); pin_kept=$(kept)
   rt undo >/dev/null
   edge=$(rt edit "{\"op\": \"pin_anchor\", \"vertex\": $e}"); edge_kept=$(kept)
@@ -39,6 +42,6 @@ PY
   redo=$(rt redo)
   faces=$(python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['view']['faces']) // 3)" "$out/$m.state.json")
   size=$(python3 -c "import os,sys; print(f'{os.path.getsize(sys.argv[1]) / 1e6:.2f}')" "$out/$m.state.json")
-  printf "%-20s %6s %7s %8.2f %5s %8.2f %5s %8.3f %8.3f %8s\n" "$m" "$faces" "$first" "$pin" "$pin_kept" "$edge" "$edge_kept" "$undo" "$redo" "$size"
+  printf "%-20s %6s %7s %9s %9.3f %8.2f %5s %8.2f %5s %8.3f %8.3f %8s\n" "$m" "$faces" "$first" "$preview_solve" "$preview" "$pin" "$pin_kept" "$edge" "$edge_kept" "$undo" "$redo" "$size"
   kill "$pid" 2>/dev/null; wait "$pid" 2>/dev/null || true
 done

@@ -68,13 +68,24 @@ async function api(method, path, body) {
   return j;
 }
 
-async function post(path, body) {
+async function post(path, body, preview) {
   if (busy) return;
   setBusy(true);
+  const before = state;
   try {
+    // An anchor edit: first the membrane its anchors hold, at once (the
+    // server's preview), then the design, which chooses the anchors again.
+    if (preview) {
+      try {
+        showPreview(await api('POST', '/api/preview', preview));
+      } catch (e) {  // no preview (say, no anchor would be left): the design answers
+        $('preview-note').textContent = `no preview: ${e.message}`;
+      }
+    }
     show(await api('POST', path, body));
     message('');
   } catch (e) {
+    if (state !== before) show(before);
     message(e.message, true);
   } finally {
     setBusy(false);
@@ -82,6 +93,38 @@ async function post(path, body) {
 }
 
 const edit = (e) => post('/api/edit', e);
+// Anchor edits by vertex: the preview takes the same edit.
+const anchorEdit = (e) => post('/api/edit', e, e);
+
+// The preview of an anchor edit drawn over the design it edits: the new
+// membrane, its deviation and anchors; the patches stay (the layout is kept).
+let previewsShown = 0;
+function showPreview(p) {
+  ++previewsShown;
+  const view = { ...state.view, membrane: p.membrane, vertex_error_pct: p.vertex_error_pct,
+                 anchor_positions: p.anchor_positions, anchor_kind: p.anchor_kind };
+  state = { ...state, view, anchor_vertex: p.anchor_vertex, preview: p };
+  draw();
+  $('preview-note').textContent = `preview: the membrane on these anchors, max |v − t| ${pct(p.max_vertex_error_pct)}` +
+    (p.within_delta ? '' : ` (over delta ${pct(p.delta_pct)})`) + ` in ${(1000 * p.solve_s).toFixed(0)} ms; ` +
+    (busy ? 'designing…' : 'release to design');
+}
+
+// While an anchor is dragged: previews of the move, one at a time.
+let dragPreview = { inFlight: false, vertex: -1, base: null };
+async function previewDrag(from, to) {
+  if (dragPreview.inFlight || to === dragPreview.vertex) return;
+  dragPreview.inFlight = true;
+  dragPreview.vertex = to;
+  try {
+    const p = await api('POST', '/api/preview', { op: 'move_anchor', from_vertex: from, to_vertex: to });
+    if (down && down.anchor >= 0) showPreview(p);
+  } catch (e) {
+    message(e.message, true);
+  } finally {
+    dragPreview.inFlight = false;
+  }
+}
 
 // --- drawing
 function normalized(p) {
@@ -228,6 +271,7 @@ function show(s) {
   state = s;
   draw();
   panel();
+  $('preview-note').textContent = '';
 }
 
 // --- picking
@@ -291,8 +335,18 @@ renderer.domElement.addEventListener('pointerdown', (ev) => {
   down = { x: ev.clientX, y: ev.clientY, anchor: -1 };
   if (tool() === 'move') {
     down.anchor = pickAnchor(ev);
-    if (down.anchor >= 0) controls.enabled = false;  // the drag moves the anchor, not the view
+    if (down.anchor >= 0) {
+      controls.enabled = false;  // the drag moves the anchor, not the view
+      down.from = state.anchor_vertex[down.anchor];
+      dragPreview = { inFlight: false, vertex: down.from, base: state };
+    }
   }
+});
+
+renderer.domElement.addEventListener('pointermove', (ev) => {
+  if (!down || down.anchor < 0 || busy) return;
+  const to = pickVertex(ev);
+  if (to) previewDrag(down.from, to.vertex);
 });
 
 renderer.domElement.addEventListener('pointerup', (ev) => {
@@ -305,16 +359,20 @@ renderer.domElement.addEventListener('pointerup', (ev) => {
   if (t === 'move') {
     if (start.anchor < 0) return;
     const to = pickVertex(ev);
-    const from = state.anchor_vertex[start.anchor];
-    if (!to || to.vertex === from) return message(to ? '' : 'drop the anchor on the surface');
-    return edit({ op: 'move_anchor', from_vertex: from, to_vertex: to.vertex });
+    const from = start.from;
+    if (!to || to.vertex === from) {
+      if (dragPreview.base) show(dragPreview.base);  // the drag's previews are dropped
+      return message(to ? '' : 'drop the anchor on the surface');
+    }
+    if (dragPreview.base) state = dragPreview.base;  // the edit is of the design, not of a preview
+    return anchorEdit({ op: 'move_anchor', from_vertex: from, to_vertex: to.vertex });
   }
   if (moved) return;  // the view was turned
   if (t === 'pin') {
     const a = pickAnchor(ev);
-    if (a >= 0) return edit({ op: 'remove_anchor', vertex: state.anchor_vertex[a] });
+    if (a >= 0) return anchorEdit({ op: 'remove_anchor', vertex: state.anchor_vertex[a] });
     const hit = pickVertex(ev);
-    if (hit) edit({ op: 'pin_anchor', vertex: hit.vertex });
+    if (hit) anchorEdit({ op: 'pin_anchor', vertex: hit.vertex });
   } else if (t === 'seam') {
     const hit = pickVertex(ev);
     if (!hit) return;
@@ -396,6 +454,7 @@ document.addEventListener('keydown', (ev) => {
 // For scripts and tests: the state, and where a vertex or an anchor is on screen.
 window.velumEditor = {
   get state() { return state; },
+  get previewsShown() { return previewsShown; },  // anchor-edit previews drawn so far
   screenOfVertex: (i) => screenOf(vertexPoint(i)),
   screenOfAnchor: (i) => screenOf(new THREE.Vector3(...state.view.anchor_positions.slice(3 * i, 3 * i + 3))),
   pickAt: (x, y) => pickVertex({ clientX: x, clientY: y })?.vertex ?? -1,

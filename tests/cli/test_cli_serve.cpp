@@ -167,6 +167,27 @@ TEST(CliServe, EditUndoRedoSaveAndRefusals) {
   for (int v = 1; v < nv; ++v)
     if (dist(v) < dist(centre)) centre = v;
   ASSERT_EQ(before.count(centre), 0u);
+  // The preview of the pin: the membrane those anchors hold, at once; nothing changes.
+  r = post(c, "/api/preview", {{"op", "pin_anchor"}, {"vertex", centre}});
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  const nlohmann::json preview = body(r);
+  EXPECT_EQ(preview["membrane"].size(), 3u * nv);
+  EXPECT_EQ(preview["vertex_error_pct"].size(), static_cast<size_t>(nv));
+  EXPECT_EQ(anchors_of(preview).size(), before.size() + 1);
+  EXPECT_EQ(anchors_of(preview).count(centre), 1u);
+  EXPECT_EQ(preview["revision"], 0);
+  for (const nlohmann::json& e : {nlohmann::json{{"op", "set"}, {"delta", 0.02}},
+                                  nlohmann::json{{"op", "pin_anchor"}, {"vertex", nv}},
+                                  nlohmann::json{{"op", "move_anchor"}, {"from_vertex", centre}}}) {
+    r = post(c, "/api/preview", e);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 400) << e.dump();
+    EXPECT_FALSE(body(r).value("error", "").empty()) << e.dump();
+  }
+  r = c.Get("/api/state");
+  EXPECT_EQ(body(r)["revision"], 0) << "a preview designs nothing";
+  EXPECT_TRUE(body(r)["edits"].empty());
   r = post(c, "/api/edit", {{"op", "pin_anchor"}, {"vertex", centre}});
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
@@ -203,7 +224,9 @@ TEST(CliServe, EditUndoRedoSaveAndRefusals) {
   const nlohmann::json doc = read_json(folder / "design.json");
   std::set<int> saved_anchors;
   for (const auto& a : doc["anchors"]) saved_anchors.insert(a["vertex"].get<int>());
-  if (doc["timings_s"]["attempts"] == 1) EXPECT_EQ(saved_anchors, anchors_of(pinned));
+  if (doc["timings_s"]["attempts"] == 1) {
+    EXPECT_EQ(saved_anchors, anchors_of(pinned));
+  }
 
   // The command line replays the saved edit list to the same design.
   const fs::path replay = dir / "replay.velum";
@@ -298,6 +321,7 @@ TEST(CliServe, BrowserClickPinsAnAnchor) {
 
     page.click(target["x"].get<double>(), target["y"].get<double>());
     ASSERT_TRUE(wait_for("document.body.dataset.revision === '1'")) << "the click did not give a new design";
+    EXPECT_EQ(page.eval("velumEditor.previewsShown").get<int>(), 1) << "the membrane's preview came first";
     const std::string after = page.eval("document.getElementById('summary-counts').textContent");
     EXPECT_NE(after, counts);
     EXPECT_NE(page.eval("velumEditor.state.summary.anchors").get<int>(), anchors) << after;

@@ -101,6 +101,34 @@ TEST(Equilibrium, CatenoidAnchoredOnItsCirclesBarelyMoves) {
   EXPECT_GT(equilibrium(c, tc, bc, std::vector<char>(bc.size(), 1)).max_deviation, 0.05);
 }
 
+// Held anchors (the editor's preview keeps a design's anchors where it held
+// them): they stay at their given positions, the membrane between is in
+// equilibrium, and with positive weights no vertex rises above the highest
+// held one (maximum principle).
+TEST(Equilibrium, HeldAnchorsStayWhereTheyAreHeld) {
+  const TriMesh m = make_disk(10, 3.0);
+  const Topology t = build_topology(m);
+  const std::vector<int> b = boundary_vertices(t);
+  const std::vector<char> fixed(b.size(), 1);
+  // Held at their targets: as without held positions.
+  const EquilibriumResult plain = equilibrium(m, t, b, fixed);
+  EXPECT_LT((equilibrium(m, t, b, fixed, {}, m.V).positions - plain.positions).cwiseAbs().maxCoeff(), 1e-12);
+  // Lifted: z = 0.4 x + 0.2 sin(3 atan2(y, x)) on the rim.
+  Eigen::MatrixX3d held = m.V;
+  for (int v : b) held(v, 2) = 0.4 * m.V(v, 0) + 0.2 * std::sin(3 * std::atan2(m.V(v, 1), m.V(v, 0)));
+  const EquilibriumResult r = equilibrium(m, t, b, fixed, {}, held);
+  double lo = 1e300, hi = -1e300;
+  for (int v : b) {
+    EXPECT_LT((r.positions.row(v) - held.row(v)).norm(), 1e-12) << v;
+    lo = std::min(lo, held(v, 2)), hi = std::max(hi, held(v, 2));
+  }
+  EXPECT_LT(r.residual, 1e-9);
+  EXPECT_GT(r.positions.col(2).maxCoeff(), 0.5 * hi) << "the membrane follows the lifted rim";
+  EXPECT_LE(r.positions.col(2).maxCoeff(), hi + 1e-12);
+  EXPECT_GE(r.positions.col(2).minCoeff(), lo - 1e-12);
+  EXPECT_THROW(equilibrium(m, t, b, fixed, {}, Eigen::MatrixX3d::Zero(3, 3)), InvalidInputError);
+}
+
 TEST(Equilibrium, RejectsBadAnchors) {
   const TriMesh m = make_grid(3, 3);
   const Topology t = build_topology(m);

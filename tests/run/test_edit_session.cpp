@@ -9,6 +9,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/pipeline/stages.hpp"
 #include "velum/run/edit_session.hpp"
 #include "run/sail.hpp"
 
@@ -166,7 +167,9 @@ TEST(EditSession, MoveAnchorStateAndSave) {
   ASSERT_TRUE(d.fabrication.has_value());
   std::set<int> saved;
   for (const Anchor& a : d.result.anchors) saved.insert(a.vertex);
-  if (d.attempts == 1) EXPECT_EQ(saved, after) << "the saved design is the previewed one when no retry ran";
+  if (d.attempts == 1) {
+    EXPECT_EQ(saved, after) << "the saved design is the previewed one when no retry ran";
+  }
   EXPECT_TRUE(d.result.valid) << d.result.reason;
   EXPECT_LE(d.simulation->target_max_pct, 100 * o.params.delta_max + 1e-9);
 }
@@ -201,4 +204,82 @@ TEST(EditSession, UndoPastTheKeptDesignsDesignsAgain) {
   EXPECT_TRUE(s.edits.empty());
   EXPECT_EQ((s.current.result.membrane.V - first).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(s.undone.size(), 34u);
+}
+
+namespace {
+
+// Sum of |v - t|^2 of the equilibrium part of an anchored membrane (the
+// developability relaxation taken off again), in units of the diagonal.
+double equilibrium_error(const DesignResult& d, const AnchoredMembrane& m) {
+  const Eigen::MatrixX3d eq = m.positions - (d.membrane.V - d.equilibrium.V);
+  return (eq - d.target.V).rowwise().squaredNorm().sum() / (d.bbox_diagonal * d.bbox_diagonal);
+}
+
+std::vector<int> selected_of(const DesignResult& d) {
+  std::vector<int> v;
+  for (const Anchor& a : d.anchors)
+    if (is_selected(a.kind)) v.push_back(a.vertex);
+  return v;
+}
+
+}  // namespace
+
+// The preview of an anchor edit (anchored_membrane): with the design's own
+// anchors it gives the design's membrane back; a pinned anchor lowers the
+// least-squares error (the design before is still a solution); the session
+// does not change; with mirror symmetry the images come too; anything but an
+// anchor edit is refused.
+TEST(EditSession, PreviewIsTheMembraneTheEditedAnchorsHold) {
+  EditSession s = open_edit_session(sail(), sail_options(), nullptr);
+  const DesignResult& d = s.current.result;
+  const std::vector<int> own = selected_of(d);
+  const AnchoredMembrane same = anchored_membrane(d, s.base.params, own);
+  EXPECT_LT((same.positions - d.membrane.V).rowwise().norm().maxCoeff(), 1e-4 * d.bbox_diagonal);
+  EXPECT_EQ(same.anchors.size(), d.anchors.size());
+  EXPECT_NEAR(same.max_deviation, (d.membrane.V - d.target.V).rowwise().norm().maxCoeff() / d.bbox_diagonal, 1e-4);
+
+  const int v = central_vertex(s);
+  std::vector<int> pinned = own;
+  pinned.push_back(v);
+  const AnchoredMembrane more = anchored_membrane(d, s.base.params, pinned);
+  EXPECT_LE(equilibrium_error(d, more), equilibrium_error(d, same) * (1 + 1e-9));
+  EXPECT_LT((more.positions.row(v) - d.membrane.V.row(v)).norm(), 0.05 * d.bbox_diagonal);
+
+  const nlohmann::json p = preview_edit(s, {{"op", "pin_anchor"}, {"vertex", v}});
+  std::set<int> shown = p["anchor_vertex"].get<std::set<int>>(), expected = anchor_vertices(s);
+  expected.insert(v);
+  EXPECT_EQ(shown, expected);
+  EXPECT_EQ(p["membrane"].size(), 3u * d.target.num_vertices());
+  EXPECT_NEAR(p["max_vertex_error_pct"].get<double>(), 100 * more.max_deviation, 1e-9);
+  EXPECT_EQ(p["within_delta"].get<bool>(), more.max_deviation <= s.base.params.delta_max);
+  EXPECT_EQ(s.revision, 0);
+  EXPECT_TRUE(s.edits.empty());
+
+  // Removing and moving one of the design's anchors.
+  const int a = own.front();
+  shown = preview_edit(s, {{"op", "remove_anchor"}, {"vertex", a}})["anchor_vertex"].get<std::set<int>>();
+  expected = anchor_vertices(s);
+  expected.erase(a);
+  EXPECT_EQ(shown, expected);
+  shown = preview_edit(s, {{"op", "move_anchor"}, {"from_vertex", a}, {"to_vertex", v}})["anchor_vertex"].get<std::set<int>>();
+  expected.insert(v);
+  EXPECT_EQ(shown, expected);
+
+  for (const nlohmann::json& bad : {nlohmann::json{{"op", "set"}, {"delta", 0.02}},
+                                    nlohmann::json{{"op", "pin_anchor"}, {"vertex", -1}},
+                                    nlohmann::json{{"op", "pin_anchor"}, {"position", {0, 0, 0}}},
+                                    nlohmann::json{{"op", "move_anchor"}, {"to_vertex", v}}, nlohmann::json("pin")})
+    EXPECT_THROW(preview_edit(s, bad), InvalidInputError) << bad.dump();
+  EXPECT_THROW(anchored_membrane(d, s.base.params, {d.target.num_vertices()}), InvalidInputError);
+
+  // Symmetric: the pin comes with its mirror images, as the design pins them.
+  EditSession sym = open_edit_session(sail(), velum::test::sail_options(), nullptr);
+  ASSERT_TRUE(sym.current.result.surface && sym.current.result.surface->symmetry) << "sail4 is mirror-symmetric";
+  const SymmetryGroup& group = *sym.current.result.surface->symmetry;
+  const std::set<int> taken = anchor_vertices(sym);
+  int w = central_vertex(sym);
+  while (taken.count(w) || group.vertex_orbit(w).size() < 2) ++w;  // off the mirror planes
+  const std::vector<int> orbit = group.vertex_orbit(w);
+  shown = preview_edit(sym, {{"op", "pin_anchor"}, {"vertex", w}})["anchor_vertex"].get<std::set<int>>();
+  for (int u : orbit) EXPECT_EQ(shown.count(u), 1u) << u;
 }

@@ -177,8 +177,12 @@ double equilibrium_residual(const MembraneModel& model, const Eigen::MatrixX3d& 
 }
 
 EquilibriumResult equilibrium(const TriMesh& target, const Topology& topo, const std::vector<int>& anchors,
-                              const std::vector<char>& fixed, const MembraneModelOptions& options) {
+                              const std::vector<char>& fixed, const MembraneModelOptions& options,
+                              const Eigen::MatrixX3d& held) {
   const int nv = target.num_vertices();
+  if (held.rows() != 0 && held.rows() != nv)
+    throw InvalidInputError("equilibrium: " + std::to_string(held.rows()) + " held positions for " + std::to_string(nv) +
+                            " vertices");
   if (!fixed.empty() && fixed.size() != anchors.size())
     throw InvalidInputError("equilibrium: " + std::to_string(fixed.size()) + " fixed flags for " +
                             std::to_string(anchors.size()) + " anchors");
@@ -234,6 +238,9 @@ EquilibriumResult equilibrium(const TriMesh& target, const Topology& topo, const
   }
 
   Eigen::MatrixX3d X = T;
+  if (held.rows() == nv)
+    for (int v = 0; v < nv; ++v)
+      if (role[v] == 2) X.row(v) = (held.row(v) - origin) / scale;
   if (nm > 0) {
     // A = K restricted to membrane rows and non-fixed columns (#M by #F).
     std::vector<Eigen::Triplet<double>> trip;
@@ -242,7 +249,7 @@ EquilibriumResult equilibrium(const TriMesh& target, const Topology& topo, const
       for (Eigen::SparseMatrix<double>::InnerIterator it(model.K, v); it; ++it) {
         const int r = static_cast<int>(it.row());
         if (mem_index[r] < 0) continue;
-        rhs.row(mem_index[r]) += it.value() * T.row(v);
+        rhs.row(mem_index[r]) += it.value() * X.row(v);  // X = T but at the held anchors
         if (free_index[v] >= 0) trip.emplace_back(mem_index[r], free_index[v], it.value());
       }
     }

@@ -138,15 +138,17 @@ struct EquilibriumResult {
 
 /// Equilibrium for a given anchor set (paper eq. 1-2): the positions that
 /// minimize sum_i |v_i - t_i|^2 with eq. 1 exact at every non-anchor vertex;
-/// anchors with fixed[k] != 0 stay at their target, the others are free
-/// unknowns. anchors: vertex ids (no duplicates); fixed: one flag per anchor
-/// (empty = all free). Solved through the dual: x = t - K_MF^T lambda,
+/// anchors with fixed[k] != 0 stay at their target (or at their row of
+/// `held`, #V by 3 in the target's units, when it is given), the others are
+/// free unknowns. anchors: vertex ids (no duplicates); fixed: one flag per
+/// anchor (empty = all free). Solved through the dual: x = t - K_MF^T lambda,
 /// (K_MF K_MF^T) lambda = K_M t (M = membrane rows, F = non-fixed columns),
 /// one sparse SPD solve of size #M plus one refinement step.
 /// Throws InvalidInputError for out-of-range or duplicate anchors, or when a
 /// connected set of membrane vertices touches no anchor (its position would
 /// be undetermined).
 EquilibriumResult equilibrium(const TriMesh& target, const Topology& topo, const std::vector<int>& anchors,
-                              const std::vector<char>& fixed = {}, const MembraneModelOptions& options = {});
+                              const std::vector<char>& fixed = {}, const MembraneModelOptions& options = {},
+                              const Eigen::MatrixX3d& held = {});
 
 }  // namespace velum

@@ -844,4 +844,52 @@ DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, 
   return q;
 }
 
+AnchoredMembrane anchored_membrane(const DesignResult& d, const DesignParams& params, const std::vector<int>& selected) {
+  const auto start = Clock::now();
+  if (!d.surface) throw InvalidInputError("anchored_membrane: the design has no prepared surface");
+  const PreparedSurface& s = *d.surface;
+  const int nv = s.work.num_vertices();
+  if (d.target.F != s.work.F || d.membrane.num_vertices() != nv || d.equilibrium.num_vertices() != nv)
+    throw InvalidInputError("anchored_membrane: the design's membrane is not on its working mesh");
+  // role: 0 none, 1 held by d (ground, rigid edge), 2 selected by d, 3 new.
+  std::vector<char> role(nv, 0);
+  std::vector<AnchorKind> kind(nv, AnchorKind::Free);
+  for (int m : s.masts) kind[m] = AnchorKind::Mast;
+  for (const Anchor& a : d.anchors) role[a.vertex] = is_selected(a.kind) ? 2 : 1, kind[a.vertex] = a.kind;
+  std::vector<char> keep(nv, 0);
+  for (int v : selected) {
+    if (v < 0 || v >= nv)
+      throw InvalidInputError("anchored_membrane: vertex " + std::to_string(v) + " is not a vertex of the working mesh");
+    for (int w : s.symmetry ? s.symmetry->vertex_orbit(v) : std::vector<int>{v}) keep[w] = 1;
+  }
+  // d's anchors stay where d holds them; the new ones are free (least squares).
+  std::vector<int> anchors;
+  std::vector<char> fixed;
+  for (int v = 0; v < nv; ++v)
+    if (role[v] == 1 || (role[v] == 2 && keep[v])) anchors.push_back(v), fixed.push_back(1);
+  for (int v = 0; v < nv; ++v)
+    if (keep[v] && role[v] == 0) anchors.push_back(v), fixed.push_back(0);
+
+  const BoundaryConditions bc = boundary_conditions(s, params);
+  const MembraneOptions mo = membrane_options(params, params.delta_max, bc, s.symmetry);
+  // On the design's target (its seams may have moved the working mesh's vertices), normalized.
+  const TriMesh tn{(d.target.V.rowwise() - s.centre) / s.diag, d.target.F};
+  const Eigen::MatrixX3d held = (d.equilibrium.V.rowwise() - s.centre) / s.diag;
+  const EquilibriumResult eq = equilibrium(tn, s.topo, anchors, fixed, mo.model, held);
+  AnchoredMembrane out;
+  out.positions = s.to_input(eq.positions) + (d.membrane.V - d.equilibrium.V);
+  for (size_t k = 0; k < anchors.size(); ++k) {
+    Anchor a;
+    a.vertex = anchors[k];
+    a.kind = kind[a.vertex];
+    a.position = out.positions.row(a.vertex).transpose();
+    a.force = eq.anchor_forces[k] * s.diag;
+    out.anchors.push_back(a);
+  }
+  std::stable_partition(out.anchors.begin(), out.anchors.end(), [](const Anchor& a) { return !is_selected(a.kind); });
+  out.max_deviation = d.bbox_diagonal > 0 ? (out.positions - d.target.V).rowwise().norm().maxCoeff() / d.bbox_diagonal : 0;
+  out.time_s = seconds_since(start);
+  return out;
+}
+
 }  // namespace velum

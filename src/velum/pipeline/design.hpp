@@ -276,6 +276,27 @@ DesignResult design(const TriMesh& input, const DesignParams& params = {}, const
 DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, const DesignResult& previous,
                               const ProgressFn& progress = {});
 
+/// The membrane of design `d` held by other selected anchors, at once: the
+/// editor's preview of an anchor edit (issue 23), before design_on_layout
+/// chooses the anchors again and develops the patterns. It is the
+/// equilibrium (membrane_model.hpp) of d's working mesh with the boundary of
+/// params (edge and seam cables, rigid edges), d's held anchors (ground,
+/// rigid-edge vertices) and `selected` (working-mesh vertices, with their
+/// mirror images under d's symmetry): those that are d's anchors stay where
+/// d's equilibrium holds them, the others take their least-squares
+/// positions. Added to it is how far d's developability loop moved each
+/// vertex off its equilibrium (d.membrane - d.equilibrium), so that with
+/// d's own anchors it gives d.membrane back, and what an edit does not reach
+/// looks as it did. No anchor selection, no developing. Throws InvalidInputError when d has no prepared surface, a
+/// vertex is out of range, or a part of the membrane touches no anchor.
+struct AnchoredMembrane {
+  Eigen::MatrixX3d positions;   ///< #V by 3, input units
+  std::vector<Anchor> anchors;  ///< d's held anchors, then the selected ones by vertex (new ones Free, or Mast on a mast candidate)
+  double max_deviation = 0;     ///< max |v - t| over the vertices / the input's bbox diagonal
+  double time_s = 0;
+};
+AnchoredMembrane anchored_membrane(const DesignResult& d, const DesignParams& params, const std::vector<int>& selected);
+
 void validate(const DesignParams& params);
 
 }  // namespace velum

@@ -1,8 +1,12 @@
 #include "velum/run/edit_session.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "velum/core/errors.hpp"
 #include "velum/core/timing.hpp"
 #include "velum/pipeline/edits.hpp"
+#include "velum/pipeline/stages.hpp"
 #include "velum/report/html.hpp"
 
 namespace velum {
@@ -156,6 +160,70 @@ bool redo_edit(EditSession& s, const ProgressFn&) {
   s.solve_s = 0;
   ++s.revision;
   return true;
+}
+
+nlohmann::json preview_edit(const EditSession& s, const nlohmann::json& edit) {
+  if (!edit.is_object() || !edit.contains("op") || !edit["op"].is_string())
+    throw InvalidInputError("preview: expected an object with \"op\"");
+  const std::string op = edit["op"];
+  const std::string where = "preview " + op;
+  const DesignResult& r = s.current.result;
+  std::vector<int> selected;
+  for (const Anchor& a : r.anchors)
+    if (is_selected(a.kind)) selected.push_back(a.vertex);
+  auto vertex = [&](const char* key) {
+    if (!edit.contains(key)) throw InvalidInputError(where + ": \"" + std::string(key) + "\" (a vertex index) is missing");
+    return vertex_index(s, edit[key], where);
+  };
+  auto drop = [&](int v) {
+    std::vector<int> orbit{v};
+    if (r.surface && r.surface->symmetry) orbit = r.surface->symmetry->vertex_orbit(v);
+    selected.erase(std::remove_if(selected.begin(), selected.end(),
+                                  [&](int a) { return std::find(orbit.begin(), orbit.end(), a) != orbit.end(); }),
+                   selected.end());
+  };
+  if (op == "pin_anchor") {
+    selected.push_back(vertex("vertex"));
+  } else if (op == "remove_anchor") {
+    drop(vertex("vertex"));
+  } else if (op == "move_anchor") {
+    const int from = vertex("from_vertex"), to = vertex("to_vertex");
+    drop(from);
+    selected.push_back(to);
+  } else {
+    throw InvalidInputError(where + ": a preview is of an anchor edit (pin_anchor, remove_anchor, move_anchor)");
+  }
+  const DesignParams params = edited_options(s, s.edits).params;
+  const AnchoredMembrane m = anchored_membrane(r, params, selected);
+  // The frame of the state's view (report/html viewer_data).
+  const Vec3 lo = r.target.V.colwise().minCoeff().transpose(), hi = r.target.V.colwise().maxCoeff().transpose();
+  const Vec3 centre = 0.5 * (lo + hi);
+  const double diag = std::max((hi - lo).norm(), 1e-300), q = ReportHtmlOptions{}.coordinate_resolution;
+  auto coords = [&](const Vec3& p, nlohmann::json& out) {
+    for (int k = 0; k < 3; ++k) out.push_back(std::round((p[k] - centre[k]) / diag / q) * q);
+  };
+  nlohmann::json membrane = nlohmann::json::array(), error = nlohmann::json::array();
+  for (int v = 0; v < m.positions.rows(); ++v) {
+    coords(m.positions.row(v).transpose(), membrane);
+    error.push_back(std::round(1e6 * (m.positions.row(v) - r.target.V.row(v)).norm() / r.bbox_diagonal) / 1e4);
+  }
+  nlohmann::json positions = nlohmann::json::array(), kinds = nlohmann::json::array(), vertices = nlohmann::json::array();
+  for (const Anchor& a : m.anchors) {
+    coords(a.position, positions);
+    kinds.push_back(a.kind == AnchorKind::Fixed ? 1 : a.kind == AnchorKind::Edge ? 2 : a.kind == AnchorKind::Mast ? 3 : 0);
+    vertices.push_back(a.vertex);
+  }
+  const double delta = params.delta_max;
+  return {{"membrane", std::move(membrane)},
+          {"vertex_error_pct", std::move(error)},
+          {"anchor_positions", std::move(positions)},
+          {"anchor_kind", std::move(kinds)},
+          {"anchor_vertex", std::move(vertices)},
+          {"max_vertex_error_pct", 100 * m.max_deviation},
+          {"delta_pct", 100 * delta},
+          {"within_delta", m.max_deviation <= delta},
+          {"solve_s", m.time_s},
+          {"revision", s.revision}};
 }
 
 nlohmann::json edit_list(const EditSession& s) { return list_of(s.edits); }

@@ -59,6 +59,19 @@ void apply_edit(EditSession& s, const nlohmann::json& edit, const ProgressFn& pr
 bool undo_edit(EditSession& s, const ProgressFn& progress = {});
 bool redo_edit(EditSession& s, const ProgressFn& progress = {});
 
+/// What an anchor edit would do to the membrane, at once and without
+/// designing or changing the session (anchored_membrane: the current anchors
+/// with the edit, no new selection, no developing): the page shows it while
+/// the edit itself is designed, and while an anchor is dragged. The edit is
+/// {"op": "pin_anchor" | "remove_anchor", "vertex": i} or {"op":
+/// "move_anchor", "from_vertex": i, "to_vertex": j} (working-mesh vertices).
+/// Answers "membrane" (3 per vertex, normalized as the state's view),
+/// "vertex_error_pct", "anchor_positions" (normalized), "anchor_kind" (as the
+/// view's), "anchor_vertex", "max_vertex_error_pct" (max |v - t|), "delta_pct", "within_delta",
+/// "solve_s" and "revision" (of the design it previews from). Throws
+/// InvalidInputError for any other edit, naming what is wrong.
+nlohmann::json preview_edit(const EditSession& s, const nlohmann::json& edit);
+
 /// The applied edits as an edit list (edits.json).
 nlohmann::json edit_list(const EditSession& s);
 
