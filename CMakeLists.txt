@@ -89,6 +89,29 @@ set_target_properties(velum_nesting PROPERTIES CXX_STANDARD 17)
 target_link_libraries(velum_fabricate PUBLIC velum_nesting)
 velum_stage(report   DEPS velum_pipeline velum_simulate PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 # The whole of `velum design`: the design, its patterns, the simulation check, the supports, the folder.
+# report.html's 3D view: web/report-viewer.js bundled with three.js (from the
+# npm registry, scripts/web.sh) by Debian's esbuild into one minified script,
+# compiled into the report stage as a string, so the page stays one offline file.
+find_program(VELUM_ESBUILD esbuild)
+if(NOT VELUM_ESBUILD)
+  message(FATAL_ERROR "esbuild was not found: it bundles report.html's 3D view. "
+                      "Install the packages of scripts/debian-packages.txt (scripts/setup.sh).")
+endif()
+set(VELUM_GENERATED ${CMAKE_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${VELUM_GENERATED}/report_viewer_js.cpp
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/web.sh ${CMAKE_BINARY_DIR}
+  COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${CMAKE_BINARY_DIR}/web-deps/node_modules
+          ${VELUM_ESBUILD} ${CMAKE_CURRENT_SOURCE_DIR}/web/report-viewer.js --bundle --minify --format=iife
+          --target=es2020 --log-level=warning --outfile=${VELUM_GENERATED}/report-viewer.min.js
+  COMMAND ${CMAKE_COMMAND} -DIN=${VELUM_GENERATED}/report-viewer.min.js -DOUT=${VELUM_GENERATED}/report_viewer_js.cpp
+          -DNAME=kViewerJs -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_js.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/report-viewer.js ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json
+          ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_js.cmake ${CMAKE_CURRENT_SOURCE_DIR}/scripts/web.sh
+  COMMENT "Bundling report.html's 3D view (three.js, esbuild)"
+  VERBATIM)
+target_sources(velum_report PRIVATE ${VELUM_GENERATED}/report_viewer_js.cpp)
+set_source_files_properties(${VELUM_GENERATED}/report_viewer_js.cpp PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 velum_stage(run      DEPS velum_report velum_support velum_fabricate nlohmann_json::nlohmann_json)
 
 add_library(velum INTERFACE)
@@ -173,16 +196,12 @@ if(VELUM_PYTHON)
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VELUM_CLI=$<TARGET_FILE:velum_cli>;VELUM_DATA_DIR=${VELUM_DATA_DIR}")
 endif()
 
-# report.html run in a JS engine / a headless browser: these tests exist only
-# where node / chromium are installed at configure time.
-find_program(VELUM_NODE NAMES node nodejs)
+# report.html and the editor page in a headless browser: these tests exist
+# only where chromium is installed at configure time.
 find_program(VELUM_CHROMIUM NAMES chromium chromium-browser)
 if(NOT VELUM_CHROMIUM AND "$ENV{CI}" STREQUAL "true")
   message(FATAL_ERROR "CI=true but chromium was not found: the report.html browser tests (tests/report/test_browser.cpp) "
                       "would not run. Install the packages of scripts/debian-packages.txt (scripts/setup.sh).")
-endif()
-if(TARGET test_report AND VELUM_NODE)
-  target_compile_definitions(test_report PRIVATE VELUM_NODE="${VELUM_NODE}")
 endif()
 if(TARGET test_report AND VELUM_CHROMIUM)
   target_compile_definitions(test_report PRIVATE VELUM_CHROMIUM="${VELUM_CHROMIUM}")

@@ -1,7 +1,6 @@
 // report.html: self-contained (no external URL), the Table-1 numbers, the
 // viewer's data arrays consistent with the design, the pictures embedded
-// byte for byte, balanced markup; where node is installed (found at
-// configure time) the viewer runs and draws in it (the real browser:
+// byte for byte, balanced markup (the viewer drawing in a real browser:
 // test_browser.cpp).
 #include <gtest/gtest.h>
 
@@ -47,18 +46,6 @@ std::string fmt2(double v) {
   return b;
 }
 
-#ifdef VELUM_NODE
-std::string run(const std::string& cmd, int& status) {
-  std::string out;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return status = -1, out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  status = ::pclose(p);
-  return out;
-}
-#endif
 
 }  // namespace
 
@@ -106,7 +93,9 @@ TEST(ReportHtml, IsSelfContained) {
   EXPECT_FALSE(std::regex_search(h, external));
   EXPECT_FALSE(std::regex_search(h, std::regex(R"(url\(\s*["']?\s*(https?:|//))", std::regex::icase)));
   std::string rest = h;
-  for (size_t p; (p = rest.find("http://www.w3.org/2000/svg")) != std::string::npos;) rest.erase(p, 26);
+  // XML namespace names (SVG pictures, three.js's createElementNS) are names, not addresses.
+  for (const std::string ns : {"http://www.w3.org/2000/svg", "http://www.w3.org/1999/xhtml"})
+    for (size_t p; (p = rest.find(ns)) != std::string::npos;) rest.erase(p, ns.size());
   EXPECT_EQ(rest.find("http://"), std::string::npos);
   EXPECT_EQ(rest.find("https://"), std::string::npos);
   EXPECT_EQ(count(h, "<link"), 0u);
@@ -251,57 +240,6 @@ TEST(ReportHtml, EscapesTextFromTheInput) {
   EXPECT_TRUE(d.contains("faces"));
 }
 
-#ifdef VELUM_NODE
-// The viewer script runs in node with a minimal DOM stub: it draws on load,
-// the picture is not uniform, and switching the colouring redraws differently.
-TEST(ReportHtmlJs, ViewerDrawsInNode) {
-  const std::filesystem::path harness = report_dir() / "harness.js";
-  {
-    std::ofstream out(harness);
-    out << R"JS(
-const fs = require("fs");
-const html = fs.readFileSync(process.argv[2], "utf8");
-const data = html.match(/<script type="application\/json" id="velum-data">([\s\S]*?)<\/script>/)[1];
-const code = html.match(/<script>([\s\S]*?)<\/script>/)[1];
-const listeners = {};
-function element(id, extra) {
-  const e = Object.assign({ id: id, checked: false, innerHTML: "", attrs: {},
-    addEventListener(t, f) { (listeners[id + ":" + t] = listeners[id + ":" + t] || []).push(f); },
-    setAttribute(k, v) { this.attrs[k] = v; }, getAttribute(k) { return k in this.attrs ? this.attrs[k] : null; } }, extra || {});
-  return e;
-}
-let frame = null;
-const ctx = { createImageData(w, h) { return { width: w, height: h, data: new Uint8ClampedArray(w * h * 4) }; },
-  putImageData(img) { frame = new Uint32Array(img.data.buffer.slice(0)); },
-  beginPath() {}, rect() {}, arc() {}, fill() {}, stroke() {} };
-const els = {};
-els["velum-data"] = element("velum-data", { textContent: data });
-els["velum-view"] = element("velum-view", { clientWidth: 480, clientHeight: 320, width: 0, height: 0,
-  getContext() { return ctx; }, setPointerCapture() {}, releasePointerCapture() {} });
-const document = { getElementById(id) { return els[id] || (els[id] = element(id)); } };
-const window = { devicePixelRatio: 1, requestAnimationFrame(f) { f(); }, addEventListener() {} };
-new Function("document", "window", code)(document, window);
-function stats(f) { const s = new Set(f); let bg = 0; const b = f[0]; for (const p of f) if (p === b) bg++; return { distinct: s.size, covered: 1 - bg / f.length }; }
-const first = frame, a = stats(first);
-els["velum-color-error"].checked = true;
-for (const f of listeners["velum-color-error:change"] || []) f();
-const second = frame;
-let changed = 0; for (let i = 0; i < first.length; i++) if (first[i] !== second[i]) changed++;
-console.log(JSON.stringify({ frames: Number(els["velum-view"].attrs["data-frames"]), distinct: a.distinct, covered: a.covered,
-  changed: changed / first.length, legend: els["velum-legend"].innerHTML.length }));
-)JS";
-  }
-  int status = 0;
-  const std::string out = run(std::string(VELUM_NODE) + " " + harness.string() + " " + (report_dir() / "report.html").string(), status);
-  ASSERT_EQ(status, 0) << out;
-  const nlohmann::json j = nlohmann::json::parse(out);
-  EXPECT_EQ(j["frames"].get<int>(), 2);
-  EXPECT_GE(j["distinct"].get<int>(), 50);
-  EXPECT_GT(j["covered"].get<double>(), 0.15);
-  EXPECT_GT(j["changed"].get<double>(), 0.05) << "the error colouring looks different from the patch colouring";
-  EXPECT_GT(j["legend"].get<int>(), 0);
-}
-#endif
 
 TEST(ReportHtml, EmptyResultStillGivesAPage) {
   // A design that stopped before it had any geometry: pictures and page are

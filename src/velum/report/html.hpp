@@ -5,9 +5,10 @@
 // interactive 3D view of the target and the membrane (patch colours, seams,
 // anchors, supports; error and distortion colourings; a layer toggle each).
 //
-// The 3D view is a small hand-written JavaScript z-buffer rasterizer drawing
-// into a 2D canvas (orbit, pan, zoom), embedded in the C++ code: no external
-// script, no WebGL, no build-time download.
+// The 3D view is three.js (WebGL: smooth shading, orbit, pan, zoom), the
+// same library as the editor's page: web/report-viewer.js bundled with it at
+// build time into one minified script that the page carries inline, so it
+// fetches nothing.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
