@@ -56,14 +56,15 @@ TEST(Edits, MoveAnchor) {
   EXPECT_EQ(p.removed_anchors[0], Vec3(1, 0, 0));
 }
 
-// Anchor edits keep the layout of the edits before them; the parameters of
+// Anchor edits and added seams keep the layout of the edits before them; the parameters of
 // that layout's design are the list up to the last other edit.
 TEST(Edits, TrailingAnchorEditsKeepTheLayoutOfTheEditsBefore) {
   EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "pin_anchor", "position": [1, 2, 3]})")));
   EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "move_anchor", "from": [1, 2, 3], "to": [1, 2, 4]})")));
   EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "set", "cable_tension": 2})")));
   EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "set", "cable_tension": 2, "delta": 0.03})")));
-  EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]]})")));
+  EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]]})")));
+  EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "remove_seam", "points": [[0, 0, 0], [1, 0, 0]]})")));
   DesignParams base;
   const auto lp = layout_params(edit_list(R"([{"op": "pin_anchor", "position": [1, 2, 3]},
                                               {"op": "set", "delta": 0.03},

@@ -244,7 +244,7 @@ InsertResult PathSystem::insert_next(const std::vector<char>& allowed_patches) {
   return res;
 }
 
-std::string PathSystem::conflict(const TracedPath& p, const TraceConstraints& c) const {
+std::string PathSystem::conflict(const TracedPath& p, const TraceConstraints& c, bool across_features) const {
   const int n = p.num_vertices();
   if (n < 2) return "a path needs at least 2 vertices";
   if (static_cast<int>(p.directions.size()) != n) return "directions must have one entry per vertex";
@@ -256,6 +256,7 @@ std::string PathSystem::conflict(const TracedPath& p, const TraceConstraints& c)
     if (seen[v]) return "vertex " + std::to_string(v) + " is used twice";
     seen[v] = 1;
     if (p.directions[i] < 0 || p.directions[i] > 3) return "direction at vertex " + std::to_string(v) + " not in 0..3";
+    if (across_features && feature_vertex_[v]) continue;  // a feature line may be met at any angle
     if (c.blocked_node[DirectionGraph::node(v, p.directions[i])])
       return "vertex " + std::to_string(v) + " meets an inserted path tangentially";
   }
@@ -325,11 +326,11 @@ int PathSystem::insert_path(const TracedPath& p) {
   return do_insert(p, -1, next_orbit_++, true, nullptr);
 }
 
-void PathSystem::insert_orbit(const std::vector<TracedPath>& paths) {
+void PathSystem::insert_orbit(const std::vector<TracedPath>& paths, bool across_features) {
   if (paths.empty()) return;
   TraceConstraints c = constraints_;
   for (const TracedPath& p : paths) {
-    const std::string why = conflict(p, c);
+    const std::string why = conflict(p, c, across_features);
     if (!why.empty()) throw InvalidInputError("PathSystem::insert_orbit: " + why);
     block_path_nodes(c, p);
   }

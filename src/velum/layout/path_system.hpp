@@ -117,8 +117,12 @@ public:
   /// returns them, for insert_orbit.
   std::vector<TracedPath> remove_orbit(int i);
   /// Inserts the given paths as one orbit (all rules checked first; throws
-  /// InvalidInputError and inserts nothing when one breaks them).
-  void insert_orbit(const std::vector<TracedPath>& paths);
+  /// InvalidInputError and inserts nothing when one breaks them). With
+  /// across_features they may meet the feature lines at any angle and run on
+  /// through them (the paths of a kept layout that a new feature line, a
+  /// designer's seam, cuts): at feature vertices the direction rule is not
+  /// checked; sharing an edge with one is still refused.
+  void insert_orbit(const std::vector<TracedPath>& paths, bool across_features = false);
   /// Orbit id of path i: paths inserted together (a path and its mirror images) share it.
   int path_orbit(int i) const { return path_orbit_.at(i); }
   /// The image of a path under symmetry element `element` (index into
@@ -143,7 +147,7 @@ private:
   void generate_candidates();
   void rebuild_constraints();
   void add_constraints(const TracedPath& p);
-  std::string conflict(const TracedPath& p, const TraceConstraints& c) const;
+  std::string conflict(const TracedPath& p, const TraceConstraints& c, bool across_features = false) const;
   bool symmetric() const { return options_.symmetry && !options_.symmetry->empty(); }
   std::vector<TracedPath> symmetric_orbit(const TracedPath& p) const;
   void make_symmetric_across(TracedPath& p, int plane) const;

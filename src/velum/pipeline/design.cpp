@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "velum/core/errors.hpp"
@@ -74,10 +75,14 @@ struct Context {
   // anchors, symmetric developability and mirrored patterns.
   std::shared_ptr<const SymmetryGroup> symmetry = {};
 
+  // The anchors of the design whose layout is kept (design_on_layout): they
+  // stay candidates when an added seam moves the sampled ones.
+  std::vector<int> kept_anchors = {};
+
   // The anchor problem of a layout (its required anchors from membrane_options).
   MembraneSolver solver(const TriMesh& target, const Layout& layout, MembraneOptions mo) const {
     mo.symmetry = symmetry;
-    return layout_membrane_solver(target, topo, layout, mo);
+    return layout_membrane_solver(target, topo, layout, mo, kept_anchors);
   }
 
   // Warm start of the developability loop: how far the last developed
@@ -547,17 +552,21 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   DesignParams one_seed = ctx.params;  // the candidates are not used: no path is searched for
   one_seed.num_seeds = 1;
   std::unique_ptr<PathSystem> ps = make_path_system(prep, one_seed);
-  const int nf = ps->num_features();
+  const int nf = ps->num_features(), nf_before = previous.feature_paths;
   const bool same_mesh = previous.target.num_vertices() == ctx.work.num_vertices() &&
                          previous.target.num_faces() == ctx.work.num_faces() && previous.target.F == ctx.work.F;
-  bool same_features = same_mesh && previous.feature_paths == nf && static_cast<int>(previous.paths.size()) >= nf;
-  for (int i = 0; same_features && i < nf; ++i) same_features = ps->paths()[i].vertices == previous.paths[i].vertices;
-  if (!same_features) {
+  // Every feature line of previous is one here; the new ones (added seams)
+  // cut its other paths, which then run on through them.
+  std::set<std::vector<int>> features;
+  for (int i = 0; i < nf; ++i) features.insert(ps->paths()[i].vertices);
+  bool kept_features = same_mesh && nf >= nf_before && static_cast<int>(previous.paths.size()) >= nf_before;
+  for (int i = 0; kept_features && i < nf_before; ++i) kept_features = features.count(previous.paths[i].vertices) > 0;
+  if (!kept_features) {
     why = "the working mesh or its feature lines changed";
     return std::nullopt;
   }
   try {  // as one orbit: one layout update (no path is removed from a kept layout)
-    ps->insert_orbit({previous.paths.begin() + nf, previous.paths.end()});
+    ps->insert_orbit({previous.paths.begin() + nf_before, previous.paths.end()}, nf > nf_before);
   } catch (const InvalidInputError& e) {
     why = std::string("its paths do not fit: ") + e.what();
     return std::nullopt;
@@ -572,6 +581,7 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   // starts). Then, when that does not hold, at delta_max from the membrane.
   for (const Anchor& a : previous.anchors)
     if (is_selected(a.kind)) ctx.warm_anchors.push_back(a.vertex);
+  if (nf > nf_before) ctx.kept_anchors = ctx.warm_anchors;
   if (previous.membrane.num_vertices() == ctx.work.num_vertices() &&
       previous.equilibrium.num_vertices() == ctx.work.num_vertices())
     ctx.warm_relaxation = (previous.membrane.V - previous.equilibrium.V) / prep.diag;
@@ -760,16 +770,24 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
   if (input.num_faces() == 0) throw InvalidInputError("design: the input mesh has no faces");
   Context ctx{params, progress, Clock::now(), {}, {}, {}};
   DesignResult result;
-  // An edit that keeps the surface (the anchor edits) keeps its preparation.
-  const bool reuse = previous && previous->surface && same_prepared_surface(previous->surface->params, params);
-  result.surface = reuse ? previous->surface : std::make_shared<const PreparedSurface>(prepare_surface(input, params, progress));
+  // An edit that keeps the surface (the anchor edits) keeps its preparation;
+  // one that adds a seam keeps its working mesh and field.
+  const PreparedSurface* before = previous && previous->surface ? previous->surface.get() : nullptr;
+  const bool reuse = before && same_prepared_surface(before->params, params);
+  const bool same_mesh = reuse || (before && same_surface_but_seams(before->params, params));
+  if (reuse)
+    result.surface = previous->surface;
+  else if (same_mesh)
+    result.surface = std::make_shared<const PreparedSurface>(with_seams(*before, params));
+  else
+    result.surface = std::make_shared<const PreparedSurface>(prepare_surface(input, params, progress));
   const PreparedSurface& prep = *result.surface;
   ctx.work = prep.work;
   ctx.topo = prep.topo;
   ctx.bc = boundary_conditions(prep, params);
   ctx.symmetry = prep.symmetry;
   describe_surface(prep, ctx, result);
-  if (reuse) result.timings.working_mesh = result.timings.field = 0;
+  if (same_mesh) result.timings.working_mesh = result.timings.field = 0;
 
   SearchOutcome found;
   if (previous) {
@@ -828,8 +846,11 @@ DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, 
     std::string why;
     DesignResult r = design_once(input, p, progress, &previous, &why);
     if (why.empty()) {
-      r.symmetry.message = previous.symmetry.message;
-      r.layout_note = "the layout of the design before, its anchors and patterns solved again";
+      if (r.surface && previous.surface && r.surface->symmetry == previous.surface->symmetry)
+        r.symmetry.message = previous.symmetry.message;
+      r.layout_note = r.feature_paths > previous.feature_paths
+                          ? "the layout of the design before, cut by the added seams; its anchors and patterns solved again"
+                          : "the layout of the design before, its anchors and patterns solved again";
       return r;
     }
     if (progress) progress("relayout", -1, "the layout before does not hold (" + why + "); designing anew");

@@ -105,7 +105,7 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
 bool keeps_layout(const nlohmann::json& edit) {
   if (!edit.is_object()) return false;
   const std::string op = edit.value("op", "");
-  if (op == "pin_anchor" || op == "remove_anchor" || op == "move_anchor") return true;
+  if (op == "pin_anchor" || op == "remove_anchor" || op == "move_anchor" || op == "add_seam") return true;
   if (op != "set") return false;
   for (const auto& [key, value] : edit.items())
     if (key != "op" && key != "cable_tension") return false;

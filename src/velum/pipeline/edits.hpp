@@ -13,10 +13,11 @@
 //   ]}
 //
 // The anchor edits (pin_anchor, remove_anchor, move_anchor, and a set of
-// cable_tension alone) keep the layout: the seams stay where the last other
-// edit (or the first design) put them, and only the anchors, the membrane
-// and the patterns are solved again (design_on_layout), unless that layout no
-// longer holds. The other edits lay the surface out anew.
+// cable_tension alone) and add_seam keep the layout: the seams stay where the
+// last other edit (or the first design) put them, an added seam cuts the
+// patches it crosses, and only the anchors, the membrane and the patterns are
+// solved again (design_on_layout), unless that layout no longer holds. The
+// other edits (remove_seam, a set of delta or edges) lay the surface out anew.
 //
 // Positions are in input units (DesignParams::pinned_anchors, removed_anchors,
 // added_seams say what they do). Pinning a removed position (or removing a

@@ -71,9 +71,10 @@ std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo) {
 }
 
 MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
-                                      const MembraneOptions& options) {
+                                      const MembraneOptions& options, const std::vector<int>& extra_candidates) {
   std::vector<int> cand = anchor_candidates(target, topo, layout, options);
   cand.insert(cand.end(), options.required_anchors.begin(), options.required_anchors.end());
+  cand.insert(cand.end(), extra_candidates.begin(), extra_candidates.end());
   std::sort(cand.begin(), cand.end());
   cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
   std::erase_if(cand, [&](int v) {
@@ -276,6 +277,55 @@ std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams
 
 }  // namespace
 
+namespace {
+
+// The crease lines and the designer's seams of the surface (params), from
+// the symmetry as detected; an added seam that is not symmetric drops it.
+void add_feature_lines(PreparedSurface& s, const DesignParams& params, const ProgressFn& progress) {
+  s.symmetry = s.detected_symmetry;
+  s.symmetry_message = s.detected_symmetry_message;
+  s.creases.clear();
+  s.added_seams.clear();
+  if (params.crease_angle_deg > 0) {
+    FeatureLineOptions fo;
+    fo.min_angle_deg = params.crease_angle_deg;
+    s.creases = crease_seams(s.work, s.topo, fo);
+    if (s.symmetry) s.creases = symmetric_creases(s.creases, *s.symmetry, s.topo);
+    if (progress && !s.creases.empty())
+      progress("working", -1, std::to_string(s.creases.size()) + " crease lines over " +
+                                  std::to_string(static_cast<int>(params.crease_angle_deg)) +
+                                  " deg: seams with ridge or valley cables");
+  }
+  if (!params.added_seams.empty()) {
+    s.added_seams = added_seam_lines(s, params);
+    // A crease that shares an edge with an added seam gives way to it.
+    std::vector<char> taken(s.topo.num_edges(), 0);
+    for (const FeatureLine& l : s.added_seams)
+      for (const int e : l.edges) taken[e] = 1;
+    std::erase_if(s.creases, [&](const FeatureLine& c) {
+      return std::any_of(c.edges.begin(), c.edges.end(), [&](int e) { return taken[e] != 0; });
+    });
+    if (progress) progress("working", -1, std::to_string(s.added_seams.size()) + " added seams");
+  }
+}
+
+}  // namespace
+
+bool same_surface_but_seams(const DesignParams& a, const DesignParams& b) {
+  DesignParams c = b;
+  c.added_seams = a.added_seams;
+  return same_prepared_surface(a, c);
+}
+
+PreparedSurface with_seams(const PreparedSurface& s, const DesignParams& params) {
+  if (!same_surface_but_seams(s.params, params))
+    throw InvalidInputError("with_seams: the parameters prepare another surface");
+  PreparedSurface out = s;
+  out.params = params;
+  add_feature_lines(out, params, {});
+  return out;
+}
+
 bool same_prepared_surface(const DesignParams& a, const DesignParams& b) {
   return a.working == b.working && a.threads == b.threads && a.symmetry == b.symmetry && a.ground == b.ground &&
          a.ground_height == b.ground_height && a.boundary == b.boundary && a.max_masts == b.max_masts &&
@@ -327,27 +377,6 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
     s.loops = transfer_loop_supports(s.input_n, input_topo, supports, s.work, s.topo);
   }
   if (params.max_masts != 0) s.masts = mast_candidates(s.work, s.topo, 0.1, 0.01, params.max_masts);
-  if (params.crease_angle_deg > 0) {
-    FeatureLineOptions fo;
-    fo.min_angle_deg = params.crease_angle_deg;
-    s.creases = crease_seams(s.work, s.topo, fo);
-    if (s.symmetry) s.creases = symmetric_creases(s.creases, *s.symmetry, s.topo);
-    if (progress && !s.creases.empty())
-      progress("working", -1, std::to_string(s.creases.size()) + " crease lines over " +
-                                  std::to_string(static_cast<int>(params.crease_angle_deg)) +
-                                  " deg: seams with ridge or valley cables");
-  }
-  if (!params.added_seams.empty()) {
-    s.added_seams = added_seam_lines(s, params);
-    // A crease that shares an edge with an added seam gives way to it.
-    std::vector<char> taken(s.topo.num_edges(), 0);
-    for (const FeatureLine& l : s.added_seams)
-      for (const int e : l.edges) taken[e] = 1;
-    std::erase_if(s.creases, [&](const FeatureLine& c) {
-      return std::any_of(c.edges.begin(), c.edges.end(), [&](int e) { return taken[e] != 0; });
-    });
-    if (progress) progress("working", -1, std::to_string(s.added_seams.size()) + " added seams");
-  }
   if (progress)
     progress("working", -1, wm.reason + " (" + std::to_string(s.work.num_vertices()) + " vertices" +
                                 (s.ears_flipped ? ", " + std::to_string(s.ears_flipped) + " ear triangles flipped" : "") +
@@ -361,6 +390,9 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   if (s.symmetry) symmetrize_field(s.field, s.work, s.topo, *s.symmetry);
   s.time_field_s = seconds_since(t);
   if (progress) progress("field", -1, std::to_string(s.field.singularities.size()) + " singularities");
+  s.detected_symmetry = s.symmetry;
+  s.detected_symmetry_message = s.symmetry_message;
+  add_feature_lines(s, params, progress);
   return s;
 }
 

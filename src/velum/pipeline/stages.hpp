@@ -32,6 +32,10 @@ struct PreparedSurface {
   /// when no plane was accepted or the symmetric mesh could not be made).
   SymmetryDetection symmetry_detection;
   std::shared_ptr<const SymmetryGroup> symmetry;
+  /// The symmetry as detected and its message, before an added seam that is
+  /// not symmetric could drop it (with_seams starts from them).
+  std::shared_ptr<const SymmetryGroup> detected_symmetry;
+  std::string detected_symmetry_message;
   bool symmetry_rebuilt = false;     ///< the working mesh was rebuilt by mirroring (not only moved)
   double symmetry_change = 0;        ///< how much making it symmetric changed the working mesh (normalized)
   std::string symmetry_message;      ///< detection, and why the symmetry is not used when it is not
@@ -74,10 +78,11 @@ int flip_ears(TriMesh& mesh);
 std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo);
 
 /// The anchor problem of a layout with the usual candidates (anchor_candidates)
-/// plus options.required_anchors, so that those can always be anchors, less
+/// plus options.required_anchors, so that those can always be anchors, and
+/// extra_candidates (e.g. the anchors of a kept layout), less
 /// options.excluded_anchors.
 MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
-                                      const MembraneOptions& options);
+                                      const MembraneOptions& options, const std::vector<int>& extra_candidates = {});
 
 /// Normalizes, picks the working mesh (params.working), makes it exactly
 /// mirror-symmetric when params.symmetry finds planes, and computes the cross
@@ -90,6 +95,15 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
 /// removed anchors, cable tension), delta and the search's parameters do not
 /// change it.
 bool same_prepared_surface(const DesignParams& a, const DesignParams& b);
+
+/// True when a and b prepare the same surface but for the designer's seams
+/// (DesignParams::added_seams): with_seams makes one from the other.
+bool same_surface_but_seams(const DesignParams& a, const DesignParams& b);
+/// The surface s with the creases and added seams of params instead of its
+/// own (prepare_surface's last step, without the working mesh and the field).
+/// Throws InvalidInputError when params prepare another surface
+/// (!same_surface_but_seams) or an added seam cannot be one.
+PreparedSurface with_seams(const PreparedSurface& s, const DesignParams& params);
 
 /// The creases closed under a mirror group (of the mesh topo belongs to):
 /// each kept with its distinct images; a crease whose images are not all
