@@ -207,6 +207,7 @@ function draw() {
   layers.add(spheres(p.pinned_anchors.map(normalized), 1.8 * r, 0xffc107, 0.55));
   layers.add(spheres(p.removed_anchors.map(normalized), 0.8 * r, 0x202020));
   layers.add(spheres(p.added_seams.flat().map(normalized), 1.2 * r, 0x2e7d32));
+  layers.add(spheres((p.removed_seams || []).map(normalized), 1.2 * r, 0x8b1a1a));
   layers.add(spheres(draft.map(vertexPoint), 1.2 * r, 0x00a0c0));
   if (!fitted) fit();
   render();
@@ -327,6 +328,19 @@ function pickAddedSeam(point) {
   return best;
 }
 
+// The vertex of a drawn seam nearest to a point (normalized coordinates),
+// within 3% of the diagonal: the nearer end of the nearest seam edge.
+function pickSeamVertex(point) {
+  const v = state.view, s = v.seams;
+  let best = -1, bestD = 0.03;
+  for (let k = 0; k + 1 < s.length; k += 2) {
+    const a = vertexPoint(s[k]), b = vertexPoint(s[k + 1]);
+    const d = new THREE.Line3(a, b).closestPointToPoint(point, true, new THREE.Vector3()).distanceTo(point);
+    if (d < bestD) (bestD = d), (best = a.distanceTo(point) <= b.distanceTo(point) ? s[k] : s[k + 1]);
+  }
+  return best;
+}
+
 const tool = () => document.querySelector('input[name=tool]:checked').value;
 let down = null;  // pointer-down position, and the anchor dragged (move tool)
 
@@ -381,9 +395,12 @@ renderer.domElement.addEventListener('pointerup', (ev) => {
     updateButtons();
   } else if (t === 'unseam') {
     const hit = pickVertex(ev);
-    const i = hit ? pickAddedSeam(hit.point) : -1;
-    if (i < 0) return message('click on a seam you added (its green points)');
-    edit({ op: 'remove_seam', points: state.params.added_seams[i] });
+    if (!hit) return;
+    const i = pickAddedSeam(hit.point);
+    if (i >= 0) return edit({ op: 'remove_seam', points: state.params.added_seams[i] });
+    const v = pickSeamVertex(hit.point);
+    if (v < 0) return message('click on a seam');
+    edit({ op: 'remove_seam', vertex: v });
   }
 });
 
@@ -394,7 +411,7 @@ function hint() {
     pin: 'Click a point to pin an anchor there; click an anchor to remove it. Drag to turn, right-drag to pan, wheel to zoom.',
     move: 'Drag an anchor to another point of the surface.',
     seam: 'Click points from one boundary to another, then Finish seam (Enter). Escape cancels.',
-    unseam: 'Click a seam you added to take it back.',
+    unseam: 'Click a seam to take it out (the patches beside it merge); a seam you added is taken back.',
   }[t];
 }
 

@@ -122,3 +122,28 @@ TEST(DesignOnLayout, ASeamAlongAKeptPathDesignsAnew) {
   EXPECT_EQ(b.layout_note.rfind("designed anew: the layout before does not hold (its paths do not fit", 0), 0u)
       << b.layout_note;
 }
+
+// A seam the design chose, taken out by one of its vertices: the patches
+// beside it merge on the kept layout, its edges are seams no more and the
+// other paths' are; a whole design of the same parameters lays no seam
+// through that vertex either.
+TEST(DesignOnLayout, ARemovedSeamMergesThePatchesBesideIt) {
+  const DesignResult& a = first_design();
+  ASSERT_GT(a.paths.size(), static_cast<size_t>(a.feature_paths));
+  const TracedPath& path = a.paths.back();
+  const int v = path.vertices[path.vertices.size() / 2];
+  DesignParams p;
+  p.removed_seams.push_back(a.target.vertex(v));
+  const DesignResult b = design_on_layout(wave(), p, a);
+  ASSERT_EQ(b.layout_note.rfind("the layout of the design before, less ", 0), 0u) << b.layout_note << " / paths " << a.paths.size() << " features " << a.feature_paths;
+  EXPECT_TRUE(b.valid) << b.reason;
+  EXPECT_LT(b.summary.patches, a.summary.patches);
+  EXPECT_LT(b.paths.size(), a.paths.size());
+  for (const int e : path.edges) EXPECT_FALSE(b.layout.seam_edge[e]) << "edge " << e << " of the removed seam";
+  for (const TracedPath& q : b.paths) {
+    EXPECT_EQ(std::count(q.vertices.begin(), q.vertices.end(), v), 0);
+    for (const int e : q.edges) EXPECT_TRUE(a.layout.seam_edge[e]) << "a kept seam";
+  }
+  const DesignResult c = design(wave(), p);
+  for (const TracedPath& q : c.paths) EXPECT_EQ(std::count(q.vertices.begin(), q.vertices.end(), v), 0);
+}

@@ -65,6 +65,12 @@ TEST(Edits, TrailingAnchorEditsKeepTheLayoutOfTheEditsBefore) {
   EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "set", "cable_tension": 2, "delta": 0.03})")));
   EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]]})")));
   EXPECT_FALSE(keeps_layout(nlohmann::json::parse(R"({"op": "remove_seam", "points": [[0, 0, 0], [1, 0, 0]]})")));
+  EXPECT_TRUE(keeps_layout(nlohmann::json::parse(R"({"op": "remove_seam", "position": [1, 0, 0]})")));
+  DesignParams removed;
+  apply_edits(edit_list(R"([{"op": "remove_seam", "position": [1, 2, 3]}])"), removed, "e.json");
+  ASSERT_EQ(removed.removed_seams.size(), 1u);
+  EXPECT_EQ(removed.removed_seams[0], Vec3(1, 2, 3));
+  EXPECT_TRUE(removed.added_seams.empty());
   DesignParams base;
   const auto lp = layout_params(edit_list(R"([{"op": "pin_anchor", "position": [1, 2, 3]},
                                               {"op": "set", "delta": 0.03},

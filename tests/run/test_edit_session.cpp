@@ -9,6 +9,7 @@
 
 #include "velum/core/errors.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/pipeline/edits.hpp"
 #include "velum/pipeline/stages.hpp"
 #include "velum/run/edit_session.hpp"
 #include "run/sail.hpp"
@@ -282,4 +283,23 @@ TEST(EditSession, PreviewIsTheMembraneTheEditedAnchorsHold) {
   const std::vector<int> orbit = group.vertex_orbit(w);
   shown = preview_edit(sym, {{"op", "pin_anchor"}, {"vertex", w}})["anchor_vertex"].get<std::set<int>>();
   for (int u : orbit) EXPECT_EQ(shown.count(u), 1u) << u;
+}
+
+// The page's vertex indices become positions: a seam taken out by a vertex,
+// an added seam by its vertices.
+TEST(EditSession, VertexIndicesBecomePositions) {
+  const EditSession s = open_edit_session(sail(), sail_options(), nullptr);
+  const TriMesh& t = s.current.result.target;
+  const int v = central_vertex(s);
+  const nlohmann::json e = resolved_edit(s, {{"op", "remove_seam"}, {"vertex", v}});
+  EXPECT_FALSE(e.contains("vertex"));
+  EXPECT_EQ(e["position"], nlohmann::json({t.V(v, 0), t.V(v, 1), t.V(v, 2)}));
+  DesignParams p;
+  apply_edits({{"schema", 1}, {"edits", {e}}}, p, "test");
+  ASSERT_EQ(p.removed_seams.size(), 1u);
+  EXPECT_EQ(p.removed_seams[0], t.vertex(v));
+  const nlohmann::json seam = resolved_edit(s, {{"op", "add_seam"}, {"vertices", {0, v}}});
+  EXPECT_EQ(seam["points"].size(), 2u);
+  EXPECT_EQ(seam["points"][1], e["position"]);
+  EXPECT_THROW(resolved_edit(s, {{"op", "remove_seam"}, {"vertex", t.num_vertices()}}), InvalidInputError);
 }

@@ -143,6 +143,9 @@ void PathSystem::rebuild_constraints() {
   constraints_.blocked_edge.assign(topo_.num_edges(), 0);
   seam_.assign(topo_.num_edges(), 0);
   constraints_.end_vertex = feature_vertex_;
+  for (const int v : options_.blocked_vertices)
+    if (v >= 0 && v < target_.num_vertices())
+      for (int k = 0; k < 4; ++k) constraints_.blocked_node[DirectionGraph::node(v, k)] = 1;
   for (const TracedPath& p : paths_) add_constraints(p);
 }
 

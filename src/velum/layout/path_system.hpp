@@ -56,6 +56,9 @@ struct PathSystemOptions {
   /// candidate whose orbit breaks the rules is skipped. The field should be
   /// symmetric too (symmetrize_field).
   std::shared_ptr<const SymmetryGroup> symmetry;
+  /// Vertices no path may pass through (every node blocked), e.g. where the
+  /// designer took a seam out; feature lines are not checked against them.
+  std::vector<int> blocked_vertices;
 };
 
 /// A candidate path: where it was traced from, its status and its current path.

@@ -76,7 +76,7 @@ struct Context {
   std::shared_ptr<const SymmetryGroup> symmetry = {};
 
   // The anchors of the design whose layout is kept (design_on_layout): they
-  // stay candidates when an added seam moves the sampled ones.
+  // stay candidates when an added or removed seam moves the sampled ones.
   std::vector<int> kept_anchors = {};
 
   // The anchor problem of a layout (its required anchors from membrane_options).
@@ -565,8 +565,15 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
     why = "the working mesh or its feature lines changed";
     return std::nullopt;
   }
-  try {  // as one orbit: one layout update (no path is removed from a kept layout)
-    ps->insert_orbit({previous.paths.begin() + nf_before, previous.paths.end()}, nf > nf_before);
+  // Its other paths, but those through the vertices of the removed seams.
+  std::vector<char> removed(ctx.work.num_vertices(), 0);
+  for (const int v : removed_seam_vertices(prep, ctx.params)) removed[v] = 1;
+  std::vector<TracedPath> kept;
+  for (auto p = previous.paths.begin() + nf_before; p != previous.paths.end(); ++p)
+    if (std::none_of(p->vertices.begin(), p->vertices.end(), [&](int v) { return removed[v] != 0; })) kept.push_back(*p);
+  const int taken_out = static_cast<int>(previous.paths.size()) - nf_before - static_cast<int>(kept.size());
+  try {  // as one orbit: one layout update
+    ps->insert_orbit(kept, nf > nf_before);
   } catch (const InvalidInputError& e) {
     why = std::string("its paths do not fit: ") + e.what();
     return std::nullopt;
@@ -581,7 +588,7 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   // starts). Then, when that does not hold, at delta_max from the membrane.
   for (const Anchor& a : previous.anchors)
     if (is_selected(a.kind)) ctx.warm_anchors.push_back(a.vertex);
-  if (nf > nf_before) ctx.kept_anchors = ctx.warm_anchors;
+  if (nf > nf_before || taken_out > 0) ctx.kept_anchors = ctx.warm_anchors;  // the layout changed
   if (previous.membrane.num_vertices() == ctx.work.num_vertices() &&
       previous.equilibrium.num_vertices() == ctx.work.num_vertices())
     ctx.warm_relaxation = (previous.membrane.V - previous.equilibrium.V) / prep.diag;
@@ -616,6 +623,10 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   out.paths = ps->paths();
   out.features = nf;
   result.summary.candidate_seeds = previous.summary.candidate_seeds;
+  std::string how;
+  if (nf > nf_before) how += ", cut by the added seams";
+  if (taken_out > 0) how += ", less " + std::to_string(taken_out) + (taken_out == 1 ? " removed seam" : " removed seams");
+  result.layout_note = "the layout of the design before" + how + (how.empty() ? ", its" : "; its") + " anchors and patterns solved again";
   return out;
 }
 
@@ -848,10 +859,7 @@ DesignResult design_on_layout(const TriMesh& input, const DesignParams& params, 
     if (why.empty()) {
       if (r.surface && previous.surface && r.surface->symmetry == previous.surface->symmetry)
         r.symmetry.message = previous.symmetry.message;
-      r.layout_note = r.feature_paths > previous.feature_paths
-                          ? "the layout of the design before, cut by the added seams; its anchors and patterns solved again"
-                          : "the layout of the design before, its anchors and patterns solved again";
-      return r;
+      return r;  // layout_note set by layout_search
     }
     if (progress) progress("relayout", -1, "the layout before does not hold (" + why + "); designing anew");
     DesignResult q = design(input, params, progress);

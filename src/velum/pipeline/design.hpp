@@ -121,6 +121,12 @@ struct DesignParams {
   /// boundary), with its mirror images; a seam like a crease line's, ahead
   /// of every other (a crease that shares an edge with one is dropped).
   std::vector<std::vector<Vec3>> added_seams;
+  /// Points (input units) no seam of the design passes through: the
+  /// working-mesh vertex nearest to each (with its mirror images) is on no
+  /// path, so a seam of a kept layout there is taken out and the patches on
+  /// both sides merge (the remove_seam edit of a seam the design chose).
+  /// Feature lines (creases, added seams) are not affected.
+  std::vector<Vec3> removed_seams;
   /// Mirror symmetry (paper Fig. 12): Auto finds up to two orthogonal planes
   /// of the input within symmetry.tolerance; the design is then symmetric all
   /// the way down (working mesh, field, paths, anchors, developability,

@@ -83,6 +83,8 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
       if (!take_back(p.removed_anchors, to)) p.pinned_anchors.push_back(to);
     } else if (op == "add_seam") {
       p.added_seams.push_back(points_of(e, where));
+    } else if (op == "remove_seam" && e.contains("position")) {  // a seam the design chose: none through here
+      p.removed_seams.push_back(position_of(e, where));
     } else if (op == "remove_seam") {  // takes back an added seam: the one with these points
       const std::vector<Vec3> points = points_of(e, where);
       const auto same = [&](const std::vector<Vec3>& q) {
@@ -106,6 +108,7 @@ bool keeps_layout(const nlohmann::json& edit) {
   if (!edit.is_object()) return false;
   const std::string op = edit.value("op", "");
   if (op == "pin_anchor" || op == "remove_anchor" || op == "move_anchor" || op == "add_seam") return true;
+  if (op == "remove_seam") return edit.contains("position");  // a seam of the kept layout, not an added one
   if (op != "set") return false;
   for (const auto& [key, value] : edit.items())
     if (key != "op" && key != "cable_tension") return false;

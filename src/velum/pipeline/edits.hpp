@@ -9,20 +9,22 @@
 //     {"op": "move_anchor", "from": [x, y, z], "to": [x, y, z]},  remove_anchor from, pin_anchor to
 //     {"op": "add_seam", "points": [[x, y, z], ...]},    a seam through them, boundary to boundary
 //     {"op": "remove_seam", "points": [[x, y, z], ...]}, takes back the added seam with these points
+//     {"op": "remove_seam", "position": [x, y, z]},      no seam of the design through the vertex nearest to it
 //     {"op": "set", "delta": 0.03, "edges": "free", "cable_tension": 2.5}
 //   ]}
 //
 // The anchor edits (pin_anchor, remove_anchor, move_anchor, and a set of
-// cable_tension alone) and add_seam keep the layout: the seams stay where the
-// last other edit (or the first design) put them, an added seam cuts the
-// patches it crosses, and only the anchors, the membrane and the patterns are
-// solved again (design_on_layout), unless that layout no longer holds. The
-// other edits (remove_seam, a set of delta or edges) lay the surface out anew.
+// cable_tension alone), add_seam and remove_seam of a design's seam (by
+// "position") keep the layout: the seams stay where the last other edit (or
+// the first design) put them, an added seam cuts the patches it crosses, a
+// removed one merges the two beside it, and only the anchors, the membrane
+// and the patterns are solved again (design_on_layout), unless that layout no
+// longer holds. The other edits (remove_seam of an added seam, a set of delta
+// or edges) lay the surface out anew.
 //
 // Positions are in input units (DesignParams::pinned_anchors, removed_anchors,
 // added_seams say what they do). Pinning a removed position (or removing a
-// pinned one) takes the earlier edit back. Seams the design itself chose are
-// not removed by an edit (yet): their layout changes with every other edit.
+// pinned one) takes the earlier edit back.
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>

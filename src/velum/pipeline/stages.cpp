@@ -275,6 +275,24 @@ std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams
   return lines;
 }
 
+// The working-mesh vertices nearest to the points (input units), with their
+// mirror images, sorted and unique.
+std::vector<int> nearest_vertices(const PreparedSurface& s, const std::vector<Vec3>& points) {
+  std::vector<int> out;
+  for (const Vec3& p : points) {
+    const int best = nearest_vertex(s.work, s.topo, s.to_normalized(p), false);
+    if (s.symmetry) {
+      const std::vector<int> orbit = s.symmetry->vertex_orbit(best);
+      out.insert(out.end(), orbit.begin(), orbit.end());
+    } else {
+      out.push_back(best);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 }  // namespace
 
 namespace {
@@ -396,11 +414,16 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
   return s;
 }
 
+std::vector<int> removed_seam_vertices(const PreparedSurface& s, const DesignParams& params) {
+  return nearest_vertices(s, params.removed_seams);
+}
+
 std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params) {
   PathSystemOptions po;
   po.num_seeds = params.num_seeds;
   po.seed = params.seed;
   po.symmetry = s.symmetry;
+  po.blocked_vertices = removed_seam_vertices(s, params);
   auto ps = std::make_unique<PathSystem>(s.work, s.topo, s.field, po);
   std::vector<std::vector<int>> lines;  // the designer's seams first: they are all accepted
   for (const FeatureLine& f : s.added_seams) lines.push_back(f.vertices);
@@ -444,24 +467,6 @@ int insert_paths(PathSystem& ps, int extra, const DesignParams& params) {
 }
 
 namespace {
-
-// The working-mesh vertices nearest to the points (input units), with their
-// mirror images, sorted and unique.
-std::vector<int> nearest_vertices(const PreparedSurface& s, const std::vector<Vec3>& points) {
-  std::vector<int> out;
-  for (const Vec3& p : points) {
-    const int best = nearest_vertex(s.work, s.topo, s.to_normalized(p), false);
-    if (s.symmetry) {
-      const std::vector<int> orbit = s.symmetry->vertex_orbit(best);
-      out.insert(out.end(), orbit.begin(), orbit.end());
-    } else {
-      out.push_back(best);
-    }
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
 
 void add_sorted(std::vector<int>& to, const std::vector<int>& more) {
   to.insert(to.end(), more.begin(), more.end());

@@ -112,8 +112,13 @@ PreparedSurface with_seams(const PreparedSurface& s, const DesignParams& params)
 std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creases, const SymmetryGroup& group,
                                            const Topology& topo);
 
+/// The working-mesh vertices no path may pass through (params.removed_seams,
+/// with their mirror images), sorted.
+std::vector<int> removed_seam_vertices(const PreparedSurface& s, const DesignParams& params);
+
 /// Candidate paths on the prepared surface (params.num_seeds, params.seed),
-/// with its creases inserted first (PathSystem::insert_features).
+/// with its creases inserted first (PathSystem::insert_features), none
+/// through removed_seam_vertices.
 std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params);
 
 /// The one topology repair: inserts paths through the patches that are not

@@ -125,6 +125,7 @@ json params_json(const DesignParams& p) {
          for (const auto& seam : p.added_seams) seams.push_back(points_json(seam));
          return seams;
        }()},
+      {"removed_seams", points_json(p.removed_seams)},
       {"working_mesh",
        {{"mode", p.working.mode == WorkingMeshMode::force  ? "force"
                  : p.working.mode == WorkingMeshMode::skip ? "skip"

@@ -100,7 +100,7 @@ nlohmann::json resolved_edit(const EditSession& s, const nlohmann::json& edit) {
     e[to] = position_json(s, vertex_index(s, e[from], where));
     e.erase(from);
   };
-  if (op == "pin_anchor" || op == "remove_anchor") {
+  if (op == "pin_anchor" || op == "remove_anchor" || (op == "remove_seam" && e.contains("vertex"))) {
     replace("vertex", "position");
   } else if (op == "move_anchor") {
     replace("from_vertex", "from");
@@ -250,7 +250,8 @@ nlohmann::json session_state(const EditSession& s) {
         {"cable_tension", params["cable_tension"]},
         {"pinned_anchors", params["pinned_anchors"]},
         {"removed_anchors", params["removed_anchors"]},
-        {"added_seams", params["added_seams"]}}},
+        {"added_seams", params["added_seams"]},
+        {"removed_seams", params["removed_seams"]}}},
       {"edits", s.edits},
       {"can_undo", !s.edits.empty()},
       {"can_redo", !s.undone.empty()},

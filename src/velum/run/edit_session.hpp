@@ -42,7 +42,8 @@ EditSession open_edit_session(TriMesh input, const CheckedDesignOptions& base, c
                               const ProgressFn& progress = {});
 
 /// The edit with the page's vertex indices turned into positions in input
-/// units: "vertex": i (pin_anchor, remove_anchor), "from"/"to" vertices
+/// units: "vertex": i (pin_anchor, remove_anchor, and remove_seam of a seam
+/// the design chose), "from"/"to" vertices
 /// (move_anchor), "vertices": [i, ...] (add_seam) index the current design's
 /// working mesh. Throws InvalidInputError naming what is wrong.
 nlohmann::json resolved_edit(const EditSession& s, const nlohmann::json& edit);
