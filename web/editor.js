@@ -419,7 +419,7 @@ function finishSeam() {
   if (draft.length < 2) return;
   const vertices = draft;
   draft = [];
-  edit({ op: 'add_seam', vertices });
+  edit({ op: 'add_seam', vertices, trace: $('seam-field').checked ? 'field' : 'straight' });
 }
 
 function cancelSeam() {

@@ -77,7 +77,7 @@ TEST(DesignOnLayout, AnAddedSeamCutsTheKeptLayout) {
   DesignParams p;
   const double y = lo.y() + 0.3 * (hi.y() - lo.y());
   const Vec3 from(lo.x(), y, 0), to(hi.x(), y, 0);
-  p.added_seams.push_back({from, to});
+  p.added_seams.push_back(AddedSeam{{from, to}});
   const DesignResult b = design_on_layout(wave(), p, a);
   ASSERT_EQ(b.layout_note, "the layout of the design before, cut by the added seams; its anchors and patterns solved again")
       << b.layout_note;
@@ -116,8 +116,9 @@ TEST(DesignOnLayout, ASeamAlongAKeptPathDesignsAnew) {
   ASSERT_GT(a.paths.size(), static_cast<size_t>(a.feature_paths));
   const TracedPath& path = a.paths[a.feature_paths];
   DesignParams p;
-  p.added_seams.push_back({a.target.vertex(path.vertices.front()), a.target.vertex(path.vertices[path.vertices.size() / 2]),
-                           a.target.vertex(path.vertices.back())});
+  p.added_seams.push_back(AddedSeam{{a.target.vertex(path.vertices.front()),
+                                     a.target.vertex(path.vertices[path.vertices.size() / 2]),
+                                     a.target.vertex(path.vertices.back())}});
   const DesignResult b = design_on_layout(wave(), p, a);
   EXPECT_EQ(b.layout_note.rfind("designed anew: the layout before does not hold (its paths do not fit", 0), 0u)
       << b.layout_note;

@@ -41,7 +41,8 @@ TEST(Edits, AppliedInOrderAndTakenBack) {
   EXPECT_EQ(p.edges, EdgeModel::Free);
   EXPECT_EQ(p.cable_tension, 2.5);
   ASSERT_EQ(p.added_seams.size(), 1u);
-  EXPECT_EQ(p.added_seams[0][0], Vec3(0, 1, 0));
+  EXPECT_EQ(p.added_seams[0].points[0], Vec3(0, 1, 0));
+  EXPECT_FALSE(p.added_seams[0].along_field);
 }
 
 // A move removes the anchor at "from" (or takes its pin back) and pins "to".
@@ -148,7 +149,7 @@ TEST(Edits, AnAddedSeamRunsFromBoundaryToBoundaryThroughItsPoints) {
   const TriMesh sail = make_example("sail4", 10);
   DesignParams p;
   p.symmetry.mode = SymmetryMode::None;
-  p.added_seams = {{Vec3(-0.24, -3.44, 2.7), Vec3(0, 0, 2.6), Vec3(0.24, 3.44, 2.7)}};
+  p.added_seams = {AddedSeam{{Vec3(-0.24, -3.44, 2.7), Vec3(0, 0, 2.6), Vec3(0.24, 3.44, 2.7)}}};
   const PreparedSurface s = prepare_surface(sail, p);
   ASSERT_EQ(s.added_seams.size(), 1u);
   const FeatureLine& line = s.added_seams[0];
@@ -163,7 +164,7 @@ TEST(Edits, AnAddedSeamRunsFromBoundaryToBoundaryThroughItsPoints) {
   const auto ps = make_path_system(s, p);
   EXPECT_GE(ps->num_features(), 1);
   // One point is not a seam.
-  p.added_seams = {{Vec3(0, 0, 2.6)}};
+  p.added_seams = {AddedSeam{{Vec3(0, 0, 2.6)}}};
   EXPECT_THROW(prepare_surface(sail, p), InvalidInputError);
 }
 
@@ -172,13 +173,14 @@ TEST(Edits, EveryAddedSeamIsKeptWhenTheSymmetryCannotKeepThemAll) {
   // and the symmetry gives way, with the reason.
   const TriMesh sail = make_example("sail4");  // at this resolution the long seam's images overlap it
   DesignParams p;
-  p.added_seams = {{Vec3(-2.0, -3.7, 3.6), Vec3(-2.6, -2.6, 3.57), Vec3(-3.7, -1.0, 3.1)},
-                   {Vec3(-0.24, -3.44, 2.7), Vec3(0, 0, 2.6), Vec3(0.24, 3.44, 2.7)}};
+  p.added_seams = {AddedSeam{{Vec3(-2.0, -3.7, 3.6), Vec3(-2.6, -2.6, 3.57), Vec3(-3.7, -1.0, 3.1)}},
+                   AddedSeam{{Vec3(-0.24, -3.44, 2.7), Vec3(0, 0, 2.6), Vec3(0.24, 3.44, 2.7)}}};
   const PreparedSurface s = prepare_surface(sail, p);
   std::vector<char> edges(s.topo.num_edges(), 0);
   for (const FeatureLine& l : s.added_seams)
     for (const int e : l.edges) edges[e] = 1;
-  for (const auto& points : p.added_seams) {
+  for (const AddedSeam& seam : p.added_seams) {
+    const std::vector<Vec3>& points = seam.points;
     // The seam through each given point's nearest vertex is there.
     int mid = 0;
     (s.work.V.rowwise() - ((points[1].transpose() - s.centre) / s.diag)).rowwise().squaredNorm().minCoeff(&mid);
@@ -190,4 +192,73 @@ TEST(Edits, EveryAddedSeamIsKeptWhenTheSymmetryCannotKeepThemAll) {
   EXPECT_FALSE(s.symmetry);
   EXPECT_NE(s.symmetry_message.find("not used: an added seam"), std::string::npos) << s.symmetry_message;
   EXPECT_EQ(s.added_seams.size(), 2u);
+}
+
+namespace {
+
+// Length-weighted mean misalignment of a chain of working-mesh edges with the
+// cross field: (1 - cos 4 theta) / 2, 0 along a field direction, 1 at 45 degrees.
+double misalignment(const PreparedSurface& s, const std::vector<int>& chain) {
+  double sum = 0, length = 0;
+  for (size_t i = 0; i + 1 < chain.size(); ++i) {
+    const int v = chain[i];
+    Vec3 d = s.work.vertex(chain[i + 1]) - s.work.vertex(v);
+    const Vec3 n = s.field.normal.row(v).transpose();
+    d -= d.dot(n) * n;
+    const double theta = std::atan2(d.dot(s.field.e2.row(v).transpose()), d.dot(s.field.e1.row(v).transpose())) - s.field.theta[v];
+    sum += d.norm() * 0.5 * (1 - std::cos(4 * theta));
+    length += d.norm();
+  }
+  return length > 0 ? sum / length : 0;
+}
+
+}  // namespace
+
+// A seam along the field (add_seam "trace": "field") follows the principal
+// directions: on the hypar (principal directions on the diagonals) a seam
+// asked for straight across, side to side, is much better aligned with the
+// field than the shortest path, and still runs from boundary to boundary
+// through the points given.
+TEST(Edits, ASeamAlongTheFieldFollowsThePrincipalDirections) {
+  const TriMesh hypar = make_example("hypar", 16);
+  const Topology t = build_topology(hypar);
+  const Eigen::RowVector3d lo = hypar.V.colwise().minCoeff(), hi = hypar.V.colwise().maxCoeff(), mid = 0.5 * (lo + hi);
+  auto nearest = [&](double x, double y, bool boundary) {
+    int best = -1;
+    for (int v = 0; v < hypar.num_vertices(); ++v)
+      if (!boundary || t.boundary_vertex[v])
+        if (best < 0 || std::hypot(hypar.V(v, 0) - x, hypar.V(v, 1) - y) <
+                            std::hypot(hypar.V(best, 0) - x, hypar.V(best, 1) - y))
+          best = v;
+    return hypar.vertex(best);
+  };
+  const std::vector<Vec3> points = {nearest(lo.x(), mid.y(), true), nearest(mid.x(), mid.y(), false),
+                                    nearest(hi.x(), mid.y(), true)};
+  DesignParams p;
+  p.symmetry.mode = SymmetryMode::None;
+  double straight_m = 0, field_m = 0;
+  for (const bool along_field : {false, true}) {
+    p.added_seams = {AddedSeam{points, along_field}};
+    const PreparedSurface s = prepare_surface(hypar, p);
+    ASSERT_EQ(s.added_seams.size(), 1u);
+    const FeatureLine& line = s.added_seams[0];
+    EXPECT_TRUE(s.topo.boundary_vertex[line.vertices.front()] && s.topo.boundary_vertex[line.vertices.back()]);
+    int centre = 0;
+    (s.work.V.rowwise() - ((points[1].transpose() - s.centre) / s.diag)).rowwise().squaredNorm().minCoeff(&centre);
+    EXPECT_NE(std::find(line.vertices.begin(), line.vertices.end(), centre), line.vertices.end());
+    (along_field ? field_m : straight_m) = misalignment(s, line.vertices);
+  }
+  std::printf("[ seam     ] misalignment with the field: straight %.3f, along the field %.3f\n", straight_m, field_m);
+  EXPECT_GT(straight_m, 0.5) << "straight across, the seam runs near 45 degrees to the principal directions";
+  EXPECT_LT(field_m, 0.5 * straight_m);
+  // The edit says which: "trace" is "straight" (the default) or "field".
+  DesignParams q;
+  apply_edits(edit_list(R"([{"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]], "trace": "field"},
+                            {"op": "add_seam", "points": [[0, 1, 0], [1, 1, 0]]}])"),
+              q, "e.json");
+  ASSERT_EQ(q.added_seams.size(), 2u);
+  EXPECT_TRUE(q.added_seams[0].along_field);
+  EXPECT_FALSE(q.added_seams[1].along_field);
+  EXPECT_THROW(apply_edits(edit_list(R"([{"op": "add_seam", "points": [[0, 0, 0], [1, 0, 0]], "trace": "bent"}])"), q, "e.json"),
+               InvalidInputError);
 }

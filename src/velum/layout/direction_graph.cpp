@@ -246,6 +246,41 @@ TraceResult trace_path(const DirectionGraph& g, const Topology& t, int s, int k,
   return r;
 }
 
+std::vector<int> field_walk(const DirectionGraph& g, int a, int b, double turn_cost, const std::vector<char>& blocked_edge) {
+  if (a < 0 || a >= g.num_vertices || b < 0 || b >= g.num_vertices)
+    throw InvalidInputError("field_walk: vertex out of range");
+  if (!(turn_cost >= 0)) throw InvalidInputError("field_walk: turn_cost must be >= 0");
+  if (a == b) return {a};
+  std::vector<double> dist(g.num_nodes(), kInf);
+  std::vector<int> parent(g.num_nodes(), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  for (int k = 0; k < 4; ++k) dist[DirectionGraph::node(a, k)] = 0, heap.emplace(0.0, DirectionGraph::node(a, k));
+  int end = -1;
+  while (!heap.empty()) {
+    const auto [d, n] = heap.top();
+    heap.pop();
+    if (d > dist[n]) continue;
+    if (n / 4 == b) {
+      end = n;
+      break;
+    }
+    auto relax = [&](int to, double cost) {
+      if (d + cost < dist[to]) dist[to] = d + cost, parent[to] = n, heap.emplace(d + cost, to);
+    };
+    for (const DirectionArc& arc : g.out(n))
+      if (blocked_edge.empty() || !blocked_edge[arc.edge]) relax(arc.to, arc.cost);
+    relax(DirectionGraph::node(n / 4, (n & 3) + 1), turn_cost);
+    relax(DirectionGraph::node(n / 4, (n & 3) + 3), turn_cost);
+  }
+  if (end < 0) return {};
+  std::vector<int> vertices;
+  for (int n = end; n >= 0; n = parent[n])
+    if (vertices.empty() || vertices.back() != n / 4) vertices.push_back(n / 4);  // a turn stays at its vertex
+  std::reverse(vertices.begin(), vertices.end());
+  return vertices;
+}
+
 std::vector<double> layer_distance(const DirectionGraph& g, const Topology& t, const Eigen::VectorXd& edge_length,
                                    const std::vector<int>& sources) {
   std::vector<double> dist(g.num_nodes(), kInf);

@@ -103,6 +103,15 @@ struct TraceResult {
 TraceResult trace_path(const DirectionGraph& g, const Topology& t, int s, int k,
                        const TraceConstraints& constraints = {}, const TraceOptions& options = {});
 
+/// The cheapest walk from vertex a to vertex b that follows the field: along
+/// the graph's arcs (field-aligned, cost as they are), turning from one
+/// direction to the next at a vertex for turn_cost (a length). Returns its
+/// vertices from a to b (a vertex may repeat when the walk crosses itself),
+/// empty when b cannot be reached. Edges with blocked_edge[e] (#E or empty)
+/// are not used.
+std::vector<int> field_walk(const DirectionGraph& g, int a, int b, double turn_cost,
+                            const std::vector<char>& blocked_edge = {});
+
 /// Multi-source graph distance that stays within matching direction layers:
 /// node (v,k) is joined to (w, transport(e,v,k)) for every edge e = vw, with
 /// the edge length as cost (no angle restriction). sources are node ids.

@@ -29,6 +29,16 @@
 namespace velum {
 
 /// Every parameter of a design (CLI options map 1:1 to these fields).
+/// A seam the designer added (DesignParams::added_seams).
+struct AddedSeam {
+  std::vector<Vec3> points;  ///< input units, from the boundary to the boundary
+  /// Between its points the seam follows the cross field (field_walk: along
+  /// the principal directions, turning where it must), else the shortest
+  /// edge path.
+  bool along_field = false;
+  bool operator==(const AddedSeam&) const = default;
+};
+
 struct DesignParams {
   /// Allowed two-sided distance between the membrane and the input, fraction of the bbox diagonal.
   double delta_max = 0.02;
@@ -116,11 +126,11 @@ struct DesignParams {
   std::vector<Vec3> pinned_anchors;
   std::vector<Vec3> removed_anchors;
   /// Seams the designer added, each a polyline of points (input units) from
-  /// the boundary to the boundary: on the working mesh, the shortest edge
-  /// path through the vertices nearest to its points (the ends on the
-  /// boundary), with its mirror images; a seam like a crease line's, ahead
-  /// of every other (a crease that shares an edge with one is dropped).
-  std::vector<std::vector<Vec3>> added_seams;
+  /// the boundary to the boundary: on the working mesh, an edge path through
+  /// the vertices nearest to its points (the ends on the boundary), with its
+  /// mirror images; a seam like a crease line's, ahead of every other (a
+  /// crease that shares an edge with one is dropped).
+  std::vector<AddedSeam> added_seams;
   /// Points (input units) no seam of the design passes through: the
   /// working-mesh vertex nearest to each (with its mirror images) is on no
   /// path, so a seam of a kept layout there is taken out and the patches on

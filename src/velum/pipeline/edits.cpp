@@ -82,12 +82,16 @@ void apply_edits(const nlohmann::json& doc, DesignParams& params, const std::str
       if (!take_back(p.pinned_anchors, from)) p.removed_anchors.push_back(from);
       if (!take_back(p.removed_anchors, to)) p.pinned_anchors.push_back(to);
     } else if (op == "add_seam") {
-      p.added_seams.push_back(points_of(e, where));
+      const std::string trace = e.value("trace", "straight");
+      if (trace != "straight" && trace != "field")
+        throw InvalidInputError(where + ": \"trace\" is \"straight\" (the shortest path, the default) or \"field\"");
+      p.added_seams.push_back({points_of(e, where), trace == "field"});
     } else if (op == "remove_seam" && e.contains("position")) {  // a seam the design chose: none through here
       p.removed_seams.push_back(position_of(e, where));
     } else if (op == "remove_seam") {  // takes back an added seam: the one with these points
       const std::vector<Vec3> points = points_of(e, where);
-      const auto same = [&](const std::vector<Vec3>& q) {
+      const auto same = [&](const AddedSeam& seam) {
+        const std::vector<Vec3>& q = seam.points;
         return q.size() == points.size() &&
                std::equal(q.begin(), q.end(), points.begin(), [](const Vec3& a, const Vec3& b) { return (a - b).norm() <= 1e-12 * (1 + a.norm()); });
       };

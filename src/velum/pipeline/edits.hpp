@@ -8,6 +8,7 @@
 //     {"op": "remove_anchor", "position": [x, y, z]},   no anchor at the vertex nearest to it
 //     {"op": "move_anchor", "from": [x, y, z], "to": [x, y, z]},  remove_anchor from, pin_anchor to
 //     {"op": "add_seam", "points": [[x, y, z], ...]},    a seam through them, boundary to boundary
+//                                        ("trace": "field": along the cross field between them)
 //     {"op": "remove_seam", "points": [[x, y, z], ...]}, takes back the added seam with these points
 //     {"op": "remove_seam", "position": [x, y, z]},      no seam of the design through the vertex nearest to it
 //     {"op": "set", "delta": 0.03, "edges": "free", "cable_tension": 2.5}

@@ -221,14 +221,21 @@ std::vector<int> shortest_edge_path(const Topology& t, const Eigen::VectorXd& ed
   return path;
 }
 
+// What a turn from one field direction to the other costs a seam along the
+// field, as a length on the normalized working mesh (diagonal 1): 5% of the
+// diagonal, so that it turns where its points ask for it, not to stay close
+// to the straight line.
+constexpr double kFieldTurnCost = 0.05;
+
 // The designer's seams on the working mesh (DesignParams::added_seams), with
 // their mirror images; throws InvalidInputError naming the seam that cannot be one.
 // Drops the symmetry (s.symmetry, with a message) when a seam's images overlap it.
 std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams& params) {
   std::vector<FeatureLine> lines;
   const Eigen::VectorXd edge_length = edge_lengths(s.work, s.topo);
+  std::unique_ptr<DirectionGraph> graph;  // for the seams along the field
   for (size_t k = 0; k < params.added_seams.size(); ++k) {
-    const std::vector<Vec3>& points = params.added_seams[k];
+    const std::vector<Vec3>& points = params.added_seams[k].points;
     const std::string name = "added seam " + std::to_string(k + 1);
     if (points.size() < 2) throw InvalidInputError(name + ": needs at least 2 points");
     std::vector<int> via;
@@ -238,7 +245,13 @@ std::vector<FeatureLine> added_seam_lines(PreparedSurface& s, const DesignParams
     }
     FeatureLine line;
     for (size_t i = 0; i + 1 < via.size(); ++i) {
-      const std::vector<int> part = shortest_edge_path(s.topo, edge_length, via[i], via[i + 1]);
+      std::vector<int> part;
+      if (params.added_seams[k].along_field) {
+        if (!graph) graph = std::make_unique<DirectionGraph>(build_direction_graph(s.work, s.topo, s.field));
+        part = field_walk(*graph, via[i], via[i + 1], kFieldTurnCost);
+      } else {
+        part = shortest_edge_path(s.topo, edge_length, via[i], via[i + 1]);
+      }
       if (part.empty()) throw InvalidInputError(name + ": its points are on different parts of the surface");
       line.vertices.insert(line.vertices.end(), part.begin() + (i == 0 ? 0 : 1), part.end());
     }

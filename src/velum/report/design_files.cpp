@@ -122,8 +122,14 @@ json params_json(const DesignParams& p) {
       {"added_seams",
        [&] {
          json seams = json::array();
-         for (const auto& seam : p.added_seams) seams.push_back(points_json(seam));
+         for (const auto& seam : p.added_seams) seams.push_back(points_json(seam.points));
          return seams;
+       }()},
+      {"added_seam_traces",
+       [&] {
+         json traces = json::array();
+         for (const auto& seam : p.added_seams) traces.push_back(seam.along_field ? "field" : "straight");
+         return traces;
        }()},
       {"removed_seams", points_json(p.removed_seams)},
       {"working_mesh",
