@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <iostream>
 #include <mutex>
+#include <optional>
 
 #include "cli.hpp"
 #include "design_args.hpp"
@@ -63,6 +64,16 @@ void send_json(httplib::Response& res, const nlohmann::json& j, int status = 200
 
 void send_error(httplib::Response& res, int status, const std::string& message) {
   send_json(res, {{"error", message}}, status);
+}
+
+// The request's body as JSON, or nothing after a 400 that says what it should be.
+std::optional<nlohmann::json> json_body(const httplib::Request& req, httplib::Response& res, const std::string& expected) {
+  try {
+    return nlohmann::json::parse(req.body);
+  } catch (const nlohmann::json::exception&) {
+    send_error(res, 400, "the body is not JSON (" + expected + ")");
+    return std::nullopt;
+  }
 }
 
 // A plain file name of the design folder: letters, digits, '.', '-', '_', not starting with '.'.
@@ -203,28 +214,21 @@ void register_serve(CLI::App& app, Registry& registry) {
       };
     };
     server.Post("/api/edit", [&](const httplib::Request& req, httplib::Response& res) {
-      nlohmann::json edit;
-      try {
-        edit = nlohmann::json::parse(req.body);
-      } catch (const nlohmann::json::exception&) {
-        return send_error(res, 400, "the body is not JSON (an edit: {\"op\": ...})");
-      }
+      const std::optional<nlohmann::json> edit = json_body(req, res, "an edit: {\"op\": ...}");
+      if (!edit) return;
       change("edit", [&](EditSession& s) {
-        apply_edit(s, edit, progress);
+        apply_edit(s, *edit, progress);
         return true;
       })(req, res);
     });
     // What an anchor edit would do to the membrane, at once; changes nothing.
     server.Post("/api/preview", [&](const httplib::Request& req, httplib::Response& res) {
-      nlohmann::json edit;
-      try {
-        edit = nlohmann::json::parse(req.body);
-      } catch (const nlohmann::json::exception&) {
-        return send_error(res, 400, "the body is not JSON (an anchor edit: {\"op\": \"pin_anchor\", \"vertex\": i})");
-      }
+      const std::optional<nlohmann::json> edit =
+          json_body(req, res, "an anchor edit: {\"op\": \"pin_anchor\", \"vertex\": i}");
+      if (!edit) return;
       std::lock_guard<std::mutex> g(lock);
       try {
-        send_json(res, preview_edit(session, edit));
+        send_json(res, preview_edit(session, *edit));
       } catch (const InvalidInputError& e) {
         send_error(res, 400, e.what());
       }

@@ -127,6 +127,15 @@ public:
         smooth_opt_(opt.smoothness) {
     res_.diagonal = bbox_diagonal(membrane.V);
     X_ = opt.initial_positions.rows() > 0 ? opt.initial_positions : membrane.V;
+    // A start from elsewhere (another layout's relaxation) may begin within
+    // the tether like every round after it: a vertex beyond it pulled back.
+    if (opt.start_within_tether && opt.initial_positions.rows() > 0 && opt.tether_radius > 0 &&
+        opt.tether_centres.rows() == X_.rows())
+      for (int v = 0; v < X_.rows(); ++v) {
+        const Eigen::RowVector3d d = X_.row(v) - opt.tether_centres.row(v);
+        const double n = d.norm();
+        if (n > opt.tether_radius) X_.row(v) = opt.tether_centres.row(v) + d * (opt.tether_radius / n);
+      }
     for (int v : fixed_vertices) X_.row(v) = membrane.V.row(v);
     if (symmetric_) X_ = opt.symmetry->symmetrize(X_);
     first_.arap_iterations = opt.arap_iterations;

@@ -80,6 +80,10 @@ struct DevelopOptions {
   /// stay, at their membrane positions; the bending targets and the
   /// displacements are measured from the membrane whatever the start.
   Eigen::MatrixX3d initial_positions;
+  /// Pull the initial positions that lie beyond the tether back onto it
+  /// (a start from another layout's relaxation, which a new membrane may have
+  /// carried beyond it).
+  bool start_within_tether = false;
   /// Smoothness of the result is measured against this shape (#V by 3, e.g.
   /// the target) and the membrane (physics/smoothness.hpp); empty = the
   /// membrane alone.

@@ -90,6 +90,8 @@ struct Context {
   // starts from its own membrane moved as much, so the patches a layout
   // change did not touch start developed.
   Eigen::MatrixX3d warm_relaxation = {};
+  // Start the developability loop within its tether (DevelopOptions::start_within_tether).
+  bool warm_within_tether = false;
 
   void remember(const Evaluation& ev) {
     if (!ev.membrane_feasible) return;
@@ -159,6 +161,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   // Tethered to the target: a patch fails on stretch, never on deviation.
   DevelopOptions dop = develop_options(p, target, delta, ctx.symmetry);
   if (ctx.warm_relaxation.rows() == membrane.num_vertices()) dop.initial_positions = membrane.V + ctx.warm_relaxation;
+  dop.start_within_tether = ctx.warm_within_tether;
   ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, dop);
 
   // Per-vertex deviation after developability, against the target positions.
@@ -595,8 +598,18 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   const double delta_before = std::min(ctx.params.delta_max, previous.summary.delta_pct / 100);
   result.timings.candidates = seconds_since(t);
   const auto t2 = Clock::now();
+  // A cut layout's new membrane may carry the relaxation before beyond
+  // delta near the new seams: its loop starts within the tether. When that
+  // fails (or the layout is not cut), the other start is tried.
+  ctx.warm_within_tether = nf > nf_before;
   Evaluation ev = evaluate_layout(ctx, *ps, nullptr, delta_before > 0 ? delta_before : ctx.params.delta_max);
   log_step(ctx, "relayout", *ps, &ev, ev.all_solved);
+  if (!ev.all_solved && ev.developed && ctx.warm_relaxation.rows() > 0) {
+    ctx.warm_within_tether = !ctx.warm_within_tether;
+    ev = evaluate_layout(ctx, *ps, nullptr, delta_before > 0 ? delta_before : ctx.params.delta_max);
+    log_step(ctx, "relayout", *ps, &ev, ev.all_solved);
+  }
+  ctx.warm_within_tether = false;
   const bool as_before = ev.all_solved;
   if (!as_before && delta_before < ctx.params.delta_max) {
     ctx.warm_relaxation.resize(0, 3);
