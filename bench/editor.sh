@@ -21,7 +21,7 @@ for m in $meshes; do
   first=$(python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$start" "$(date +%s.%N)")
   url=$(head -1 "$out/$m.url")
   curl -s "${url}api/state" -o "$out/$m.state.json"
-  read -r v e sa sm sb us < <(python3 - "$out/$m.state.json" <<'PY'
+  read -r v e sa sm sb us ta tm tb < <(python3 - "$out/$m.state.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1])); V = s["vertices"]; n = len(V) // 3
 cx = sum(V[0::3]) / n; cy = sum(V[1::3]) / n; taken = set(s["anchor_vertex"])
@@ -29,14 +29,18 @@ d2 = lambda i, j: sum((V[3*i+k] - V[3*j+k]) ** 2 for k in range(3))
 middle = min((i for i in range(n) if i not in taken), key=lambda i: (V[3*i]-cx)**2 + (V[3*i+1]-cy)**2)
 boundary = set(s["view"]["boundary"]) - taken
 edge = max(boundary, key=lambda i: min(d2(i, a) for a in taken)) if taken else min(boundary)
-# An added seam across at 35% of the depth (y): boundary to boundary through the middle.
-ys = V[1::3]; y = min(ys) + 0.35 * (max(ys) - min(ys)); h = 0.05 * (max(ys) - min(ys))
-near = [i for i in set(s["view"]["boundary"]) if abs(V[3*i+1] - y) < h]
-a = min(near, key=lambda i: V[3*i]); b = max(near, key=lambda i: V[3*i])
-mid = min(range(n), key=lambda i: (V[3*i]-cx)**2 + (V[3*i+1]-y)**2)
+# An added seam across at 35% (else 15%) of the depth (y): boundary to boundary through the middle.
+ys = V[1::3]; h = 0.05 * (max(ys) - min(ys))
+def across(f):
+    y = min(ys) + f * (max(ys) - min(ys))
+    near = [i for i in set(s["view"]["boundary"]) if abs(V[3*i+1] - y) < h]
+    a = min(near, key=lambda i: V[3*i]); b = max(near, key=lambda i: V[3*i])
+    return a, min(range(n), key=lambda i: (V[3*i]-cx)**2 + (V[3*i+1]-y)**2), b
+a, mid, b = across(0.35)
+a2, mid2, b2 = across(0.15)
 # A seam the design chose, by a vertex a quarter along the drawn seam edges (-1: none).
 seams = s["view"]["seams"]; un = seams[len(seams) // 4 * 2] if seams else -1
-print(middle, edge, a, mid, b, un)
+print(middle, edge, a, mid, b, un, a2, mid2, b2)
 PY
 )
   rt() { curl -s -o "$out/$m.answer.json" -w "%{time_total}" -X POST -H 'Content-Type: application/json' "${url}api/$1" -d "${2:-}"; }
@@ -50,7 +54,10 @@ PY
   redo=$(rt redo)
   rt undo >/dev/null
   seam=$(rt edit "{\"op\": \"add_seam\", \"vertices\": [$sa, $sm, $sb]}"); seam_kept=$(kept)
-  rt undo >/dev/null
+  if [[ $seam_kept == refused ]]; then  # it met the boundary (a hole) on the way: nearer the edge
+    seam=$(rt edit "{\"op\": \"add_seam\", \"vertices\": [$ta, $tm, $tb]}"); seam_kept=$(kept)
+  fi
+  [[ $seam_kept == refused ]] || rt undo >/dev/null
   unseam=0; unseam_kept=-
   if [[ $us -ge 0 ]]; then
     unseam=$(rt edit "{\"op\": \"remove_seam\", \"vertex\": $us}"); unseam_kept=$(kept)
