@@ -28,7 +28,7 @@ void register_design(CLI::App& app, Registry& registry) {
   sub->add_flag("--force", a->force, "Replace an existing output folder");
   sub->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
 
-  registry.add(sub, [a]() {
+  registry.add(sub, [a, sub]() {
     const DesignParams base = design_params(*a);
     DesignParams params = base;
     nlohmann::json edits;
@@ -38,6 +38,7 @@ void register_design(CLI::App& app, Registry& registry) {
     }
     CheckedDesignOptions o = checked_design_options(*a, params, edits);
     if (!edits.is_null()) o.layout_params = layout_params(edits, base, a->edits);  // anchor edits keep a layout
+    o.input.command = design_command(*sub);  // for velum serve DESIGN_DIR
 
     const Surface surface = load_input(a->input);
     o.input.warnings = surface.report.warnings;

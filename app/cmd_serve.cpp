@@ -104,6 +104,47 @@ std::string one_line(const EditSession& s) {
          format_double("%.2f", s.solve_s) + " s)";
 }
 
+// `velum serve DESIGN_DIR`: the command line design.json recorded (its
+// input.command), the folder as -o and the serve options given now, run as
+// `velum serve` runs it. A folder without the record (a design saved by the
+// Python module, or by an older velum) gets the command to type instead.
+int serve_design_folder(const CLI::App& sub, const ServeArgs& a) {
+  const std::string dir = a.design.input.file;
+  const std::vector<std::string> given = design_command(sub);
+  if (given.size() > 1)  // the folder itself is the first
+    throw InvalidInputError("velum serve " + dir + ": with a design folder, the design options are the folder's own "
+                            "(design.json); only --port, --web and -q may be given");
+  const nlohmann::json doc = read_folder_json(dir, "design.json");
+  const nlohmann::json& input = doc.contains("input") ? doc["input"] : nlohmann::json::object();
+  if (!input.contains("command") || !input["command"].is_array()) {
+    const std::string was = input.value("path", "");
+    const std::string how = was.rfind("example:", 0) == 0 ? "--example " + was.substr(8) : was.empty() ? "INPUT" : was;
+    throw InvalidInputError(dir + " does not say how it was designed (design.json has no input.command: it was not made "
+                            "by velum design): give the input surface and the options of velum design, and -o the "
+                            "folder, e.g. velum serve " + how + " [options] -o " + dir);
+  }
+  std::vector<std::string> args = {"velum", "serve"};
+  for (const auto& x : input["command"]) {
+    if (!x.is_string()) throw InvalidInputError(dir + "/design.json: input.command is a list of strings");
+    if (fs::is_directory(x.get<std::string>()))  // never a folder again: no loop
+      throw InvalidInputError(dir + "/design.json: its recorded input " + x.get<std::string>() + " is a folder");
+    args.push_back(x.get<std::string>());
+  }
+  args.insert(args.end(), {"-o", dir, "--port", std::to_string(a.port), "--web", a.web});
+  if (a.quiet) args.push_back("-q");
+  CLI::App again{"velum"};
+  Registry registry;
+  register_serve(again, registry);
+  std::vector<const char*> argv;
+  for (const std::string& s : args) argv.push_back(s.c_str());
+  try {
+    again.parse(static_cast<int>(argv.size()), argv.data());
+  } catch (const CLI::ParseError& e) {
+    throw InvalidInputError(dir + "/design.json: its recorded command does not parse (" + std::string(e.what()) + ")");
+  }
+  return registry.commands.front().second();
+}
+
 }  // namespace
 
 void register_serve(CLI::App& app, Registry& registry) {
@@ -118,21 +159,9 @@ void register_serve(CLI::App& app, Registry& registry) {
   sub->add_option("--web", a->web, "Folder of the editor page (index.html, editor.js, three/)")->capture_default_str();
   sub->add_flag("-q,--quiet", a->quiet, "No progress on stderr");
 
-  registry.add(sub, [a]() {
+  registry.add(sub, [a, sub]() {
     DesignArgs& da = a->design;
-    if (!da.input.file.empty() && fs::is_directory(da.input.file)) {
-      // A design folder: say how to edit it (its input and -o).
-      std::string was;
-      try {
-        const nlohmann::json doc = read_folder_json(da.input.file, "design.json");
-        was = doc["input"].value("path", "");
-      } catch (const std::exception&) {
-      }
-      const std::string input = was.rfind("example:", 0) == 0 ? "--example " + was.substr(8) : was.empty() ? "INPUT" : was;
-      throw InvalidInputError(da.input.file + " is a folder: velum serve takes the input surface and the options of "
-                              "velum design, and -o names the design folder, e.g. velum serve " + input + " [options] -o " +
-                              da.input.file);
-    }
+    if (!da.input.file.empty() && fs::is_directory(da.input.file)) return serve_design_folder(*sub, *a);
     const DesignParams params = design_params(da);
     const std::string out_dir = a->output.empty() ? input_stem(da.input) + ".velum" : a->output;
     if (fs::exists(out_dir) && (!fs::is_directory(out_dir) || !fs::exists(fs::path(out_dir) / "design.json")))
@@ -147,6 +176,7 @@ void register_serve(CLI::App& app, Registry& registry) {
       apply_edits(edits, check, edits_file);
     }
     CheckedDesignOptions base = checked_design_options(da, params, nullptr);
+    base.input.command = design_command(*sub);  // Save records it, for velum serve DESIGN_DIR
     for (const Asset& asset : kAssets)
       if (!fs::exists(fs::path(a->web) / asset.file))
         throw InvalidInputError("the editor page is incomplete: " + (fs::path(a->web) / asset.file).string() +

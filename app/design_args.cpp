@@ -1,5 +1,8 @@
 #include "design_args.hpp"
 
+#include <filesystem>
+#include <set>
+
 #include "velum/core/errors.hpp"
 
 namespace velum::app {
@@ -124,6 +127,26 @@ CheckedDesignOptions checked_design_options(const DesignArgs& a, const DesignPar
   o.support = a.supports;
   validate(o);  // before the long work
   return o;
+}
+
+std::vector<std::string> design_command(const CLI::App& sub) {
+  static const std::set<std::string> own = {"output", "json", "force", "quiet", "edits", "port", "web", "help"};
+  std::vector<std::string> args;
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0) continue;
+    if (!opt->nonpositional()) {  // the input file
+      for (const std::string& r : opt->results()) args.push_back(std::filesystem::absolute(r).string());
+      continue;
+    }
+    if (opt->get_lnames().empty() || own.count(opt->get_lnames().front())) continue;
+    const std::string name = "--" + opt->get_lnames().front();
+    if (opt->get_expected_max() == 0) {  // a flag
+      args.push_back(name);
+      continue;
+    }
+    for (const std::string& r : opt->results()) args.push_back(name), args.push_back(r);
+  }
+  return args;
 }
 
 }  // namespace velum::app

@@ -38,6 +38,12 @@ struct DesignArgs {
 /// command adds its own).
 void add_design_options(CLI::App* sub, DesignArgs& a);
 
+/// The design options given to sub, as arguments that give them again: the
+/// input file made absolute, then each flag as given (not the command's own:
+/// -o, --json, --force, -q, --edits, --port, --web). design.json keeps them
+/// (input.command) for `velum serve DESIGN_DIR`.
+std::vector<std::string> design_command(const CLI::App& sub);
+
 /// The design parameters of the flags, before any edit; throws
 /// InvalidInputError naming a bad value.
 DesignParams design_params(const DesignArgs& a);

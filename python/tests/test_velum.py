@@ -26,7 +26,8 @@ FILES = ["anchors.csv", "edges.obj", "layout.ply", "membrane.obj", "seams.obj", 
 
 def without_timings(x):
     if isinstance(x, dict):
-        return {k: without_timings(v) for k, v in x.items() if k not in ("timings_s", "time_s")}
+        # "command": how `velum design` was called (for velum serve DESIGN_DIR), which the module has not
+        return {k: without_timings(v) for k, v in x.items() if k not in ("timings_s", "time_s", "command")}
     if isinstance(x, list):
         return [without_timings(v) for v in x]
     return x

@@ -253,17 +253,73 @@ TEST(CliServe, RefusesBadStarts) {
   r = run_velum("serve --example sail4 --port 0 --edits " + shell_quote(edits.string()), dir);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("edit 1"), std::string::npos) << r.err;
-  // A design folder in place of the input: the message says how to edit it.
+  // A design folder that does not say how it was designed (no input.command,
+  // as one the Python module saves): the message says how to edit it.
   const fs::path folder = dir / "made.velum";
   fs::remove_all(folder);
   ASSERT_EQ(run_velum("design --example sail4 --resolution 8 --no-patterns --no-simulate -q -o " + shell_quote(folder.string()), dir).code, 0);
+  nlohmann::json doc = read_json(folder / "design.json");
+  doc["input"].erase("command");
+  std::ofstream(folder / "design.json") << doc.dump();
   r = run_velum("serve " + shell_quote(folder.string()) + " --port 0", dir);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("velum serve --example sail4 [options] -o " + folder.string()), std::string::npos) << r.err;
+  // A design folder with design options besides it: they are the folder's own.
+  r = run_velum("serve " + shell_quote(folder.string()) + " --delta 0.05 --port 0", dir);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_NE(r.err.find("only --port, --web and -q"), std::string::npos) << r.err;
   // A page folder without the scripts.
   r = run_velum("serve --example sail4 --port 0 --web " + shell_quote(dir.string()), dir);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_NE(r.err.find("incomplete"), std::string::npos) << r.err;
+}
+
+// `velum serve DESIGN_DIR`: the folder's own design options (design.json
+// input.command) give the same design again, Save writes the folder with the
+// edit list, and serving it again starts from that list.
+TEST(CliServe, ServesADesignFolderWithItsOwnOptions) {
+  const fs::path dir = temp_dir("serve_folder");
+  const fs::path folder = dir / "sail.velum";
+  fs::remove_all(folder);
+  const velum_test::Run made = run_velum("design --example sail4 --resolution 12 --delta 0.03 --symmetry none "
+                                         "--no-simulate -q -o " + shell_quote(folder.string()), dir);
+  ASSERT_EQ(made.code, 0) << made.err;
+  const nlohmann::json doc = read_json(folder / "design.json");
+  const std::vector<std::string> recorded = {"--example", "sail4", "--resolution", "12", "--delta", "0.03", "--symmetry", "none",
+                                             "--no-simulate"};
+  const auto tokens = [](const nlohmann::json& x) { return x.get<std::multiset<std::string>>(); };
+  EXPECT_EQ(tokens(doc["input"]["command"]), std::multiset<std::string>(recorded.begin(), recorded.end()));
+  std::set<int> designed;
+  for (const auto& a : doc["anchors"]) designed.insert(a["vertex"].get<int>());
+  int centre = -1;
+  {
+    Server server(shell_quote(folder.string()) + " -q", dir);
+    httplib::Client c("127.0.0.1", server.port);
+    c.set_read_timeout(120, 0);
+    const nlohmann::json state = body(c.Get("/api/state"));
+    EXPECT_NEAR(state["params"]["delta"].get<double>(), 0.03, 1e-12);
+    EXPECT_TRUE(state["edits"].empty());
+    if (doc["timings_s"]["attempts"] == 1) {
+      EXPECT_EQ(anchors_of(state), designed) << "the folder's design again";
+    }
+    const auto& V = state["vertices"];
+    const int nv = static_cast<int>(V.size() / 3);
+    const std::set<int> taken = anchors_of(state);
+    for (int v = nv / 2; v < nv && centre < 0; ++v)
+      if (!taken.count(v)) centre = v;
+    auto r = post(c, "/api/edit", {{"op", "pin_anchor"}, {"vertex", centre}});
+    ASSERT_EQ(r->status, 200) << r->body;
+    r = c.Post("/api/save", "", "application/json");
+    ASSERT_EQ(r->status, 200) << r->body << server.stderr_text();
+  }
+  EXPECT_EQ(read_json(folder / "edits.json")["edits"].size(), 1u);
+  EXPECT_EQ(read_json(folder / "design.json")["input"]["command"], doc["input"]["command"]) << "Save keeps the record";
+  Server again(shell_quote(folder.string()) + " -q", dir);
+  httplib::Client c("127.0.0.1", again.port);
+  c.set_read_timeout(120, 0);
+  const nlohmann::json state = body(c.Get("/api/state"));
+  EXPECT_EQ(state["edits"].size(), 1u) << "editing goes on from the folder's edit list";
+  EXPECT_EQ(anchors_of(state).count(centre), 1u);
 }
 
 #ifdef VELUM_CHROMIUM

@@ -20,6 +20,7 @@ nlohmann::json comparable(const fs::path& design_json) {
   j.erase("timings_s");
   j["summary"].erase("time_s");
   j["params"].erase("threads");
+  j["input"].erase("command");  // --threads is in it
   return j;
 }
 

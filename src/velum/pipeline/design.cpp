@@ -893,7 +893,7 @@ AnchoredMembrane anchored_membrane(const DesignResult& d, const DesignParams& pa
   const int nv = s.work.num_vertices();
   if (d.target.F != s.work.F || d.membrane.num_vertices() != nv || d.equilibrium.num_vertices() != nv)
     throw InvalidInputError("anchored_membrane: the design's membrane is not on its working mesh");
-  // role: 0 none, 1 held by d (ground, rigid edge), 2 selected by d, 3 new.
+  // role: 0 none, 1 held by d (ground, rigid edge), 2 selected by d.
   std::vector<char> role(nv, 0);
   std::vector<AnchorKind> kind(nv, AnchorKind::Free);
   for (int m : s.masts) kind[m] = AnchorKind::Mast;

@@ -306,10 +306,6 @@ std::vector<int> nearest_vertices(const PreparedSurface& s, const std::vector<Ve
   return out;
 }
 
-}  // namespace
-
-namespace {
-
 // The crease lines and the designer's seams of the surface (params), from
 // the symmetry as detected; an added seam that is not symmetric drops it.
 void add_feature_lines(PreparedSurface& s, const DesignParams& params, const ProgressFn& progress) {

@@ -281,7 +281,7 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
   json history_times = json::array();
   for (const auto& s : r.history) history_times.push_back(s.time_s);
   timings["history"] = history_times;
-  return {
+  json doc = {
       {"schema", 1},
       {"version", version},
       {"valid", r.valid},
@@ -310,6 +310,8 @@ json design_json(const DesignResult& r, const DesignInput& input, const DesignPa
       {"history", history},
       {"timings_s", timings},
   };
+  if (!input.command.empty()) doc["input"]["command"] = input.command;
+  return doc;
 }
 
 void pattern_uv_layout(const DesignResult& r, Eigen::MatrixX2d& uv, Eigen::MatrixX3i& uv_faces) {

@@ -16,6 +16,10 @@ struct DesignInput {
   double bbox_diagonal = 0;
   std::string units = "model";
   std::vector<std::string> warnings;  ///< from cleaning the input
+  /// The design options as given to `velum design` (its arguments, the input
+  /// made absolute), which `velum serve DESIGN_DIR` gives again; empty when
+  /// the design did not come from the command line (not written then).
+  std::vector<std::string> command;
 };
 
 /// design.json as a JSON value (schema 1). Timings are only under

@@ -126,11 +126,11 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
   // Ridge and valley cables: vertex pairs, drawn over the seams.
   json cables = json::array();
   for (const auto& [a, b] : seam_cable_pairs(r)) cables.push_back(a), cables.push_back(b);
-  // anchor_kind: 0 selected, 1 ground, 2 rigid-edge vertex, 3 mast (html_viewer.cpp draws each its way).
+  // anchor_kind (viewer_anchor_kind): web/report-viewer.js draws each kind its way.
   json anchor_positions = json::array(), anchor_kind = json::array();
   for (const Anchor& a : r.anchors) {
     coords(a.position, anchor_positions);
-    anchor_kind.push_back(a.kind == AnchorKind::Fixed ? 1 : a.kind == AnchorKind::Edge ? 2 : a.kind == AnchorKind::Mast ? 3 : 0);
+    anchor_kind.push_back(viewer_anchor_kind(a.kind));
   }
   json err = json::array(), stretch = json::array();
   const Eigen::VectorXd e = vertex_deviation_pct(r), d = face_stretch_pct(r);

@@ -26,6 +26,12 @@ struct ReportHtmlOptions {
   double coordinate_resolution = 1e-5;
 };
 
+/// The viewer's code of an anchor kind (viewer_data "anchor_kind"): 0
+/// selected, 1 ground, 2 rigid-edge vertex, 3 mast.
+inline int viewer_anchor_kind(AnchorKind k) {
+  return k == AnchorKind::Fixed ? 1 : k == AnchorKind::Edge ? 2 : k == AnchorKind::Mast ? 3 : 0;
+}
+
 /// Base64 (RFC 4648, with padding) of bytes.
 std::string base64_encode(const std::vector<unsigned char>& bytes);
 

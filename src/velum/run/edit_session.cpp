@@ -210,7 +210,7 @@ nlohmann::json preview_edit(const EditSession& s, const nlohmann::json& edit) {
   nlohmann::json positions = nlohmann::json::array(), kinds = nlohmann::json::array(), vertices = nlohmann::json::array();
   for (const Anchor& a : m.anchors) {
     coords(a.position, positions);
-    kinds.push_back(a.kind == AnchorKind::Fixed ? 1 : a.kind == AnchorKind::Edge ? 2 : a.kind == AnchorKind::Mast ? 3 : 0);
+    kinds.push_back(viewer_anchor_kind(a.kind));
     vertices.push_back(a.vertex);
   }
   const double delta = params.delta_max;
