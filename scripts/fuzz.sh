@@ -38,7 +38,10 @@ flags=(-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -f
 compile() {  # src obj extra-flags...
   local src=$1 obj=$2
   shift 2
-  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$0" -nt "$obj" ]]; then
+  # Headers count too: an object built against an older struct layout (say,
+  # DesignParams) links and then fails as a false stack-buffer-overflow.
+  if [[ ! -f "$obj" || "$src" -nt "$obj" || "$0" -nt "$obj" ||
+        -n "$(find "$root/src" "$root/app" -name '*.hpp' -newer "$obj" -print -quit)" ]]; then
     "$cxx" "${flags[@]}" -fsanitize=fuzzer-no-link "$@" -c "$src" -o "$obj"
   fi
 }

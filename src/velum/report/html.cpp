@@ -85,21 +85,26 @@ std::string base64_encode(const std::vector<unsigned char>& bytes) {
   return out;
 }
 
+void ViewerFrame::append(const Vec3& p, json& out) const {
+  const Vec3 n = (p - centre) / diagonal;
+  for (int k = 0; k < 3; ++k) out.push_back(rounded(n[k], resolution));
+}
+
+ViewerFrame viewer_frame(const TriMesh& target, const ReportHtmlOptions& options) {
+  if (!(options.coordinate_resolution > 0))
+    throw InvalidInputError("viewer_data: coordinate_resolution must be > 0");
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  if (target.num_vertices())
+    lo = target.V.colwise().minCoeff().transpose(), hi = target.V.colwise().maxCoeff().transpose();
+  return {0.5 * (lo + hi), std::max((hi - lo).norm(), 1e-300), options.coordinate_resolution};
+}
+
 json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const PreviewSupports& supports) {
   const int nv = r.target.num_vertices(), nf = r.target.num_faces();
   if (r.membrane.num_vertices() != nv || r.membrane.num_faces() != nf)
     throw InvalidInputError("viewer_data: membrane and target differ in size");
-  if (!(options.coordinate_resolution > 0))
-    throw InvalidInputError("viewer_data: coordinate_resolution must be > 0");
-  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
-  if (nv) lo = r.target.V.colwise().minCoeff().transpose(), hi = r.target.V.colwise().maxCoeff().transpose();
-  const Vec3 center = 0.5 * (lo + hi);
-  const double diag = std::max((hi - lo).norm(), 1e-300);
-  const double q = options.coordinate_resolution;
-  auto coords = [&](const Vec3& p, json& out) {
-    const Vec3 n = (p - center) / diag;
-    for (int k = 0; k < 3; ++k) out.push_back(rounded(n[k], q));
-  };
+  const ViewerFrame frame = viewer_frame(r.target, options);
+  auto coords = [&](const Vec3& p, json& out) { frame.append(p, out); };
   json target = json::array(), membrane = json::array(), faces = json::array(), face_patch = json::array();
   for (int v = 0; v < nv; ++v) coords(r.target.vertex(v), target), coords(r.membrane.vertex(v), membrane);
   for (int f = 0; f < nf; ++f) {
@@ -150,8 +155,8 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
     for (size_t i = 0; i < poly.size(); ++i) coords(poly[i], planes), coords(poly[(i + 1) % poly.size()], planes);
   }
   return {
-      {"center", {center.x(), center.y(), center.z()}},
-      {"diagonal", diag},
+      {"center", {frame.centre.x(), frame.centre.y(), frame.centre.z()}},
+      {"diagonal", frame.diagonal},
       {"target", std::move(target)},
       {"membrane", std::move(membrane)},
       {"faces", std::move(faces)},

@@ -32,6 +32,19 @@ inline int viewer_anchor_kind(AnchorKind k) {
   return k == AnchorKind::Fixed ? 1 : k == AnchorKind::Edge ? 2 : k == AnchorKind::Mast ? 3 : 0;
 }
 
+/// The frame of viewer_data's coordinates: centred on the bbox centre of the
+/// design's target, divided by its bbox diagonal, rounded to
+/// options.coordinate_resolution (the editor's preview draws in it too).
+struct ViewerFrame {
+  Vec3 centre = Vec3::Zero();
+  double diagonal = 1;
+  double resolution = 1e-5;
+  /// Appends p's three coordinates in the frame to out (a JSON array).
+  void append(const Vec3& p, nlohmann::json& out) const;
+};
+/// Throws InvalidInputError when options.coordinate_resolution is not > 0.
+ViewerFrame viewer_frame(const TriMesh& target, const ReportHtmlOptions& options = {});
+
 /// Base64 (RFC 4648, with padding) of bytes.
 std::string base64_encode(const std::vector<unsigned char>& bytes);
 

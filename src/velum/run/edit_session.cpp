@@ -195,13 +195,8 @@ nlohmann::json preview_edit(const EditSession& s, const nlohmann::json& edit) {
   }
   const DesignParams params = edited_options(s, s.edits).params;
   const AnchoredMembrane m = anchored_membrane(r, params, selected);
-  // The frame of the state's view (report/html viewer_data).
-  const Vec3 lo = r.target.V.colwise().minCoeff().transpose(), hi = r.target.V.colwise().maxCoeff().transpose();
-  const Vec3 centre = 0.5 * (lo + hi);
-  const double diag = std::max((hi - lo).norm(), 1e-300), q = ReportHtmlOptions{}.coordinate_resolution;
-  auto coords = [&](const Vec3& p, nlohmann::json& out) {
-    for (int k = 0; k < 3; ++k) out.push_back(std::round((p[k] - centre[k]) / diag / q) * q);
-  };
+  const ViewerFrame frame = viewer_frame(r.target);  // the state's view's (report/html viewer_data)
+  auto coords = [&](const Vec3& p, nlohmann::json& out) { frame.append(p, out); };
   nlohmann::json membrane = nlohmann::json::array(), error = nlohmann::json::array();
   for (int v = 0; v < m.positions.rows(); ++v) {
     coords(m.positions.row(v).transpose(), membrane);
