@@ -132,8 +132,9 @@ struct DesignParams {
   /// crease that shares an edge with one is dropped).
   std::vector<AddedSeam> added_seams;
   /// Points (input units) no seam of the design passes through: the
-  /// working-mesh vertex nearest to each (with its mirror images) is on no
-  /// path, so a seam of a kept layout there is taken out and the patches on
+  /// working-mesh vertex nearest to each and its neighbours (with their
+  /// mirror images; the design's smoothed seams lie within an edge of the
+  /// working mesh's vertices) are on no path, so a seam of a kept layout there is taken out and the patches on
   /// both sides merge (the remove_seam edit of a seam the design chose).
   /// Feature lines (creases, added seams) are not affected.
   std::vector<Vec3> removed_seams;

@@ -424,7 +424,13 @@ PreparedSurface prepare_surface(const TriMesh& input, const DesignParams& params
 }
 
 std::vector<int> removed_seam_vertices(const PreparedSurface& s, const DesignParams& params) {
-  return nearest_vertices(s, params.removed_seams);
+  std::vector<int> out = nearest_vertices(s, params.removed_seams);
+  const size_t nearest = out.size();
+  for (size_t i = 0; i < nearest; ++i)
+    for (const int u : s.topo.neighbors(out[i])) out.push_back(u);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 std::unique_ptr<PathSystem> make_path_system(const PreparedSurface& s, const DesignParams& params) {

@@ -112,8 +112,8 @@ PreparedSurface with_seams(const PreparedSurface& s, const DesignParams& params)
 std::vector<FeatureLine> symmetric_creases(const std::vector<FeatureLine>& creases, const SymmetryGroup& group,
                                            const Topology& topo);
 
-/// The working-mesh vertices no path may pass through (params.removed_seams,
-/// with their mirror images), sorted.
+/// The working-mesh vertices no path may pass through: the nearest to each
+/// of params.removed_seams and its neighbours, with their mirror images; sorted.
 std::vector<int> removed_seam_vertices(const PreparedSurface& s, const DesignParams& params);
 
 /// Candidate paths on the prepared surface (params.num_seeds, params.seed),
