@@ -14,6 +14,7 @@
 #include "velum/examples/shapes.hpp"
 #include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/membrane.hpp"
+#include "velum/membrane/reduced_problem.hpp"
 #include "velum/mesh/symmetry.hpp"
 
 using namespace velum;
@@ -221,6 +222,60 @@ const Instance kSmallCable[] = {
 };
 
 }  // namespace
+
+// The subset problem in its two forms (reduced_problem.cpp): the dual
+// solve_subset and the primal solve_weighted agree, meet the equations of the
+// membrane candidates, and are the minimum of their energy (the weighted one
+// for solve_weighted: its gradient vanishes on the equilibrium manifold).
+TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
+  int checked = 0;
+  for (const char* name : {"hypar", "sail4", "dome", "wave"}) {
+    const TriMesh m = make_example(name, 10);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    for (const auto& model : both_models(m)) {
+      const MembraneOptions mo{.model = model};
+      detail::ReducedProblem rp;
+      detail::build_reduced(rp, m, t, L, anchor_candidates(m, t, L, mo), mo);
+      const int nc = rp.num_c();
+      ASSERT_GT(nc, 6) << name;
+      for (const int every : {2, 3, 7}) {
+        SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every));
+        std::vector<char> sel(nc, 0);
+        for (int c = 0; c < nc; c += every) sel[c] = 1;
+        const Eigen::MatrixX3d dual = detail::solve_subset(rp, sel);
+        const detail::SubsetSystem sys = detail::subset_system(rp, sel);
+        const Eigen::MatrixX3d primal = detail::solve_weighted(rp, sys, {});
+        EXPECT_LT((dual - primal).cwiseAbs().maxCoeff(), 1e-9);
+        std::vector<int> U;
+        for (int c = 0; c < nc; ++c)
+          if (!sel[c]) U.push_back(c);
+        const Eigen::MatrixX3d eq = rp.S(U, Eigen::all) * dual + rp.g(U, Eigen::all);
+        EXPECT_LT(eq.cwiseAbs().maxCoeff(), 1e-9) << "the membrane candidates are in equilibrium";
+        // Weights on a few candidates and other vertices; the gradient of the
+        // weighted energy x^T Qw x - 2 qw^T x along the manifold (E^T) is zero.
+        detail::EnergyWeights w{.cand = {0, nc / 2}, .cand_m = {3.0, 0.5}, .rest = {0, rp.num_n() / 3}, .rest_m = {2.0, 7.0}};
+        Eigen::MatrixXd Qw = rp.Q;
+        Eigen::MatrixX3d qw = rp.q;
+        for (size_t k = 0; k < w.cand.size(); ++k) {
+          Qw(w.cand[k], w.cand[k]) += w.cand_m[k];
+          qw.row(w.cand[k]) += w.cand_m[k] * rp.TC.row(w.cand[k]);
+        }
+        for (size_t k = 0; k < w.rest.size(); ++k) {
+          const Eigen::RowVectorXd br = rp.B.row(w.rest[k]);
+          Qw += w.rest_m[k] * br.transpose() * br;
+          qw += w.rest_m[k] * br.transpose() * (rp.TN.row(w.rest[k]) - rp.X0.row(w.rest[k]));
+        }
+        const Eigen::MatrixX3d xw = detail::solve_weighted(rp, sys, w);
+        EXPECT_LT((rp.S(U, Eigen::all) * xw + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_LT((sys.E.transpose() * (Qw * xw - qw)).cwiseAbs().maxCoeff(), 1e-9);
+        EXPECT_GT((sys.E.transpose() * (Qw * dual - qw)).cwiseAbs().maxCoeff(), 1e-6) << "the weights change the minimum";
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 24);
+}
 
 TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
   int feasible = 0, total = 0;

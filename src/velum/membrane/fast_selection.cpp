@@ -148,9 +148,10 @@ private:
   // manifold with multipliers mu_i >= 0 on the violated vertices is the KKT
   // form of  min E s.t. |x_i - t_i| <= delta; the weights grow
   // multiplicatively, w_i <- w_i (d_i / (0.97 delta))^2, on the vertices
-  // still violated (a Lawson-type update), the weighted energy matrices
-  // being rank-k updates of Q and q. Iterations look at the candidates and
-  // the watch set; a full check closes each outer round.
+  // still violated (a Lawson-type update), the weighted normal equations
+  // being rank-k updates of the subset's (SubsetSystem: the membrane block is
+  // factored once per repair). Iterations look at the candidates and the
+  // watch set; a full check closes each outer round.
   Eval repair(const std::vector<char>& sel, Eval ls) {
     if (opt_.repair_iterations <= 0 || ls.max_dev > repair_limit() || !ls.full) return ls;
     const double target = 0.97 * delta_;
@@ -172,36 +173,26 @@ private:
     std::vector<int> n_index(rp_.nv, -1), c_index(rp_.nv, -1);
     for (int i = 0; i < rp_.num_n(); ++i) n_index[rp_.rest[i]] = i;
     for (int c = 0; c < rp_.num_c(); ++c) c_index[rp_.cand[c]] = c;
+    const SubsetSystem sys = subset_system(rp_, sel);  // the same anchors throughout
     for (int outer = 0; outer < 3; ++outer) {
       Eval ev;
       for (int it = 0; it < opt_.repair_iterations; ++it) {
         if (out_of_budget()) return ls;
-        Eigen::MatrixXd Qw = rp_.Q;
-        Eigen::MatrixX3d qw = rp_.q;
-        std::vector<int> rows;
-        std::vector<double> mu;
+        EnergyWeights ew;
         for (size_t k = 0; k < wv.size(); ++k) {
           const double m = weight[k] - 1;
           if (c_index[wv[k]] >= 0) {
-            Qw(c_index[wv[k]], c_index[wv[k]]) += m;
-            qw.row(c_index[wv[k]]) += m * rp_.TC.row(c_index[wv[k]]);
+            ew.cand.push_back(c_index[wv[k]]);
+            ew.cand_m.push_back(m);
           } else if (n_index[wv[k]] >= 0) {
-            rows.push_back(n_index[wv[k]]);
-            mu.push_back(m);
+            ew.rest.push_back(n_index[wv[k]]);
+            ew.rest_m.push_back(m);
           }
-        }
-        if (!rows.empty()) {
-          const Eigen::Map<const Eigen::VectorXd> m(mu.data(), static_cast<Eigen::Index>(mu.size()));
-          const Eigen::MatrixXd Br = rp_.B(rows, Eigen::all);
-          const Eigen::MatrixXd sBr = m.cwiseSqrt().asDiagonal() * Br;
-          Qw.selfadjointView<Eigen::Lower>().rankUpdate(sBr.transpose());
-          Qw = Qw.selfadjointView<Eigen::Lower>();
-          qw += Br.transpose() * (m.asDiagonal() * (rp_.TN(rows, Eigen::all) - rp_.X0(rows, Eigen::all)));
         }
         ++stats.evaluations;
         ev = Eval{};
         ev.delta = delta_;
-        ev.xC = solve_subset(rp_, sel, Qw, qw);
+        ev.xC = solve_weighted(rp_, sys, ew);
         ev = finish_watched(std::move(ev));
         if (ev.max_dev <= delta_) break;
         // Bump the violated watched vertices and candidates.

@@ -28,6 +28,15 @@
 // One evaluation is a dense Cholesky of S_UU (|U| <= #C) and of E^T Q E
 // (|P|), then x_N = B x_C + X0 for the deviations. delta_max enters only in
 // the feasibility test, so re-solving with another delta reuses everything.
+//
+// The same minimum in dual form (used for the unweighted energy): with
+// multipliers mu_U of the constraints S_U x_C = -g_U, stationarity gives
+// x_C = Q^-1 q - Q^-1 S_U^T mu_U, and the constraints
+//   W_UU mu_U = w_U,   W = S Q^-1 S,  w = S Q^-1 q + g,
+// W_UU being positive definite exactly when S_UU is (S_U of full row rank).
+// W, w, Q^-1 S and Q^-1 q are formed once per layout, so an evaluation is
+// one Cholesky of W_UU and one product, not two factorizations and the
+// products with E.
 #include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/reduced_problem.hpp"
 
@@ -234,6 +243,12 @@ void eliminate_rest(ReducedProblem& rp, const MembraneOptions& options) {
   rp.Q = rp.Q.selfadjointView<Eigen::Lower>();
   rp.q = rp.TC;
   if (nn > 0) rp.q += rp.B.transpose() * (rp.TN - rp.X0);
+  const Eigen::LLT<Eigen::MatrixXd> qf(rp.Q);  // Q >= I
+  rp.QiS = qf.solve(rp.S);
+  rp.Qiq = qf.solve(Eigen::MatrixXd(rp.q));
+  rp.W = rp.S * rp.QiS;
+  rp.W = 0.5 * (rp.W + rp.W.transpose()).eval();
+  rp.w = rp.S * rp.Qiq + rp.g;
 }
 
 }  // namespace
@@ -249,42 +264,66 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
 }
 
 Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel) {
-  return solve_subset(rp, sel, rp.Q, rp.q);
+  std::vector<int> U;
+  for (int c = 0; c < rp.num_c(); ++c)
+    if (!sel[c]) U.push_back(c);
+  if (U.empty()) return rp.Qiq;
+  const Eigen::LLT<Eigen::MatrixXd> wuu(rp.W(U, U));
+  if (wuu.info() != Eigen::Success)
+    throw SolverError("solve_subset: the reduced membrane block is singular (a component without anchor?)");
+  const Eigen::MatrixX3d mu = wuu.solve(Eigen::MatrixXd(rp.w(U, Eigen::all)));
+  return rp.Qiq - rp.QiS(Eigen::all, U) * mu;
 }
 
-Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixXd& Qm,
-                              const Eigen::MatrixX3d& qm) {
+SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& sel) {
   const int nc = rp.num_c();
   std::vector<int> P, U;
   for (int c = 0; c < nc; ++c) (sel[c] ? P : U).push_back(c);
-  Eigen::MatrixX3d x(nc, 3);
-  if (U.empty()) {
-    x = Eigen::LLT<Eigen::MatrixXd>(Qm).solve(Eigen::MatrixXd(qm));
-    return x;
-  }
   const int np = static_cast<int>(P.size()), nu = static_cast<int>(U.size());
-  Eigen::LLT<Eigen::MatrixXd> suu(rp.S(U, U));
-  if (suu.info() != Eigen::Success)
-    throw SolverError("solve_subset: the reduced membrane block is singular (a component without anchor?)");
-  Eigen::MatrixXd rhs(nu, np + 3);
-  if (np > 0) rhs.leftCols(np) = rp.S(U, P);
-  rhs.rightCols(3) = rp.g(U, Eigen::all);
-  const Eigen::MatrixXd R = suu.solve(rhs);
-  // x_C = E x_P + e0: E rows P identity, rows U -R_P; e0 rows U -R_g.
-  Eigen::MatrixX3d e0 = Eigen::MatrixX3d::Zero(nc, 3);
-  e0(U, Eigen::all) = -R.rightCols(3);
-  if (np == 0) return e0;
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nc, np);
-  for (int k = 0; k < np; ++k) E(P[k], k) = 1.0;
-  E(U, Eigen::all) = -R.leftCols(np);
-  const Eigen::MatrixXd QE = Qm * E;
-  const Eigen::MatrixXd A = E.transpose() * QE;
-  const Eigen::MatrixXd b = E.transpose() * (qm - Qm * e0);
-  Eigen::LLT<Eigen::MatrixXd> a(A);
+  SubsetSystem sys;
+  sys.e0 = Eigen::MatrixX3d::Zero(nc, 3);
+  sys.E = Eigen::MatrixXd::Zero(nc, np);
+  for (int k = 0; k < np; ++k) sys.E(P[k], k) = 1.0;
+  if (nu > 0) {
+    const Eigen::LLT<Eigen::MatrixXd> suu(rp.S(U, U));
+    if (suu.info() != Eigen::Success)
+      throw SolverError("solve_subset: the reduced membrane block is singular (a component without anchor?)");
+    Eigen::MatrixXd rhs(nu, np + 3);
+    if (np > 0) rhs.leftCols(np) = rp.S(U, P);
+    rhs.rightCols(3) = rp.g(U, Eigen::all);
+    const Eigen::MatrixXd R = suu.solve(rhs);
+    // Rows P of E are the identity, rows U are -R_P; e0 rows U are -R_g.
+    sys.e0(U, Eigen::all) = -R.rightCols(3);
+    if (np > 0) sys.E(U, Eigen::all) = -R.leftCols(np);
+  }
+  if (np == 0) return sys;
+  const Eigen::MatrixXd QE = rp.Q * sys.E;
+  sys.A = sys.E.transpose() * QE;
+  sys.b = sys.E.transpose() * rp.q - QE.transpose() * sys.e0;
+  return sys;
+}
+
+Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sys, const EnergyWeights& w) {
+  if (sys.E.cols() == 0) return sys.e0;
+  Eigen::MatrixXd A = sys.A;
+  Eigen::MatrixX3d b = sys.b;
+  for (size_t k = 0; k < w.cand.size(); ++k) {
+    const int c = w.cand[k];
+    const Eigen::RowVectorXd ec = sys.E.row(c);
+    A.noalias() += w.cand_m[k] * ec.transpose() * ec;
+    b.noalias() += w.cand_m[k] * ec.transpose() * (rp.TC.row(c) - sys.e0.row(c));
+  }
+  if (!w.rest.empty()) {
+    const Eigen::MatrixXd Br = rp.B(w.rest, Eigen::all);
+    const Eigen::MatrixXd BrE = Br * sys.E;
+    const Eigen::MatrixX3d r = rp.TN(w.rest, Eigen::all) - rp.X0(w.rest, Eigen::all) - Br * sys.e0;
+    const Eigen::Map<const Eigen::VectorXd> m(w.rest_m.data(), static_cast<Eigen::Index>(w.rest_m.size()));
+    A.noalias() += BrE.transpose() * m.asDiagonal() * BrE;
+    b.noalias() += BrE.transpose() * (m.asDiagonal() * r);
+  }
+  const Eigen::LLT<Eigen::MatrixXd> a(A);
   if (a.info() != Eigen::Success) throw SolverError("solve_subset: the anchor system is not positive definite");
-  const Eigen::MatrixXd xp = a.solve(b);
-  x = E * xp + e0;
-  return x;
+  return sys.E * a.solve(Eigen::MatrixXd(b)) + sys.e0;
 }
 
 Eigen::VectorXd all_deviations(const ReducedProblem& rp, const Eigen::MatrixX3d& xC) {

@@ -45,6 +45,11 @@ struct ReducedProblem {
   Eigen::MatrixX3d g;              ///< #C by 3 constant part of the candidates' equations
   Eigen::MatrixXd Q;               ///< #C by #C: B^T B + I
   Eigen::MatrixX3d q;              ///< #C by 3: B^T (T_N - X0) + T_C
+  // The dual form of the subset problem (solve_subset).
+  Eigen::MatrixXd QiS;             ///< #C by #C: Q^-1 S
+  Eigen::MatrixX3d Qiq;            ///< #C by 3: Q^-1 q, the unconstrained minimum
+  Eigen::MatrixXd W;               ///< #C by #C: S Q^-1 S
+  Eigen::MatrixX3d w;              ///< #C by 3: S Q^-1 q + g
   double setup_time_s = 0;
 
   int num_c() const { return static_cast<int>(cand.size()); }
@@ -60,11 +65,32 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
                    std::vector<int> candidates, const MembraneOptions& options);
 
 /// Least-squares candidate positions (#C by 3) with candidates sel[c] != 0
-/// free anchors and the others membrane vertices.
+/// free anchors and the others membrane vertices (the dual form: one
+/// Cholesky of W_UU).
 Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel);
-/// Same with the energy matrices replaced (weighted energy): Qw #C by #C, qw #C by 3.
-Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixXd& Qw,
-                              const Eigen::MatrixX3d& qw);
+/// The primal form of one subset's problem, for solving it again and again
+/// under other energy weights: x_C = E x_P + e0 over the selected P, and the
+/// unweighted normal equations A x_P = b.
+struct SubsetSystem {
+  Eigen::MatrixXd E;    ///< #C by |P|
+  Eigen::MatrixX3d e0;  ///< #C by 3
+  Eigen::MatrixXd A;    ///< |P| by |P|: E^T Q E
+  Eigen::MatrixX3d b;   ///< |P| by 3: E^T (q - Q e0)
+};
+SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& sel);
+
+/// Extra weights m >= 0 on the squared deviations of some vertices: the
+/// energy sum (1 + m_i) |x_i - t_i|^2 (candidates by index into C, the other
+/// vertices by index into N).
+struct EnergyWeights {
+  std::vector<int> cand;
+  std::vector<double> cand_m;
+  std::vector<int> rest;
+  std::vector<double> rest_m;
+};
+/// Least-squares candidate positions of the subset under the weighted energy
+/// (rank-k updates of A and b: no factorization of the membrane block).
+Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sys, const EnergyWeights& w);
 /// Positions and statistics of a final selection. xC: #C by 3.
 MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixX3d& xC,
                            const MembraneOptions& options);
