@@ -25,9 +25,11 @@
 // constrained least squares eliminates x_U = -S_UU^-1 (S_UP x_P + g_U), i.e.
 // x_C = E x_P + e0, and minimizes over the free anchor positions x_P:
 //   (E^T Q E) x_P = E^T (q - Q e0).
-// One evaluation is a dense Cholesky of S_UU (|U| <= #C) and of E^T Q E
-// (|P|), then x_N = B x_C + X0 for the deviations. delta_max enters only in
-// the feasibility test, so re-solving with another delta reuses everything.
+// This primal form (subset_system) is a dense Cholesky of S_UU (|U| <= #C)
+// and of E^T Q E (|P|); the fast search's repair solves it again and again
+// under other energy weights (solve_weighted). The deviations then need
+// x_N = B x_C + X0. delta_max enters only in the feasibility test, so
+// re-solving with another delta reuses everything.
 //
 // The same minimum in dual form (used for the unweighted energy): with
 // multipliers mu_U of the constraints S_U x_C = -g_U, stationarity gives
