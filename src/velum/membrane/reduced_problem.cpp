@@ -309,11 +309,12 @@ Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sy
   if (sys.E.cols() == 0) return sys.e0;
   Eigen::MatrixXd A = sys.A;
   Eigen::MatrixX3d b = sys.b;
-  for (size_t k = 0; k < w.cand.size(); ++k) {
-    const int c = w.cand[k];
-    const Eigen::RowVectorXd ec = sys.E.row(c);
-    A.noalias() += w.cand_m[k] * ec.transpose() * ec;
-    b.noalias() += w.cand_m[k] * ec.transpose() * (rp.TC.row(c) - sys.e0.row(c));
+  if (!w.cand.empty()) {
+    const Eigen::MatrixXd Ec = sys.E(w.cand, Eigen::all);
+    const Eigen::MatrixX3d r = rp.TC(w.cand, Eigen::all) - sys.e0(w.cand, Eigen::all);
+    const Eigen::Map<const Eigen::VectorXd> m(w.cand_m.data(), static_cast<Eigen::Index>(w.cand_m.size()));
+    A.noalias() += Ec.transpose() * m.asDiagonal() * Ec;
+    b.noalias() += Ec.transpose() * (m.asDiagonal() * r);
   }
   if (!w.rest.empty()) {
     const Eigen::MatrixXd Br = rp.B(w.rest, Eigen::all);
