@@ -254,7 +254,8 @@ TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
         EXPECT_LT(eq.cwiseAbs().maxCoeff(), 1e-9) << "the membrane candidates are in equilibrium";
         // Weights on a few candidates and other vertices; the gradient of the
         // weighted energy x^T Qw x - 2 qw^T x along the manifold (E^T) is zero.
-        detail::EnergyWeights w{.cand = {0, nc / 2}, .cand_m = {3.0, 0.5}, .rest = {0, rp.num_n() / 3}, .rest_m = {2.0, 7.0}};
+        detail::EnergyWeights w{
+            .cand = {0, nc / 2}, .cand_m = {3.0, 0.5}, .rest = {0, rp.num_n() / 3}, .rest_m = {2.0, 7.0}};
         Eigen::MatrixXd Qw = rp.Q;
         Eigen::MatrixX3d qw = rp.q;
         for (size_t k = 0; k < w.cand.size(); ++k) {
@@ -269,7 +270,8 @@ TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
         const Eigen::MatrixX3d xw = detail::solve_weighted(rp, sys, w);
         EXPECT_LT((rp.S(U, Eigen::all) * xw + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
         EXPECT_LT((sys.E.transpose() * (Qw * xw - qw)).cwiseAbs().maxCoeff(), 1e-9);
-        EXPECT_GT((sys.E.transpose() * (Qw * dual - qw)).cwiseAbs().maxCoeff(), 1e-6) << "the weights change the minimum";
+        EXPECT_GT((sys.E.transpose() * (Qw * dual - qw)).cwiseAbs().maxCoeff(), 1e-6)
+            << "the weights change the minimum";
         ++checked;
       }
     }

@@ -127,17 +127,16 @@ TEST(DesignOnLayout, ASeamAlongAKeptPathDesignsAnew) {
       << b.layout_note;
 }
 
-// A seam the design chose, taken out by one of its vertices: the patches
-// beside it merge on the kept layout, its edges are seams no more and the
-// other paths' are; a whole design of the same parameters lays no seam
-// through that vertex either.
+namespace {
+
 // Every anchor the solver selected stands on a side of the layout (a seam or
 // the boundary), or is a mast.
 bool anchors_on_sides(const DesignResult& r) {
   const Topology topo = build_topology(r.target);
   std::vector<char> on_side(r.target.num_vertices(), 0);
   for (int e = 0; e < topo.num_edges(); ++e)
-    if (r.layout.seam_edge[e] || topo.is_boundary_edge(e)) on_side[topo.edges(e, 0)] = on_side[topo.edges(e, 1)] = 1;
+    if (r.layout.seam_edge[e] || topo.is_boundary_edge(e))
+      on_side[topo.edges(e, 0)] = on_side[topo.edges(e, 1)] = 1;
   return std::all_of(r.anchors.begin(), r.anchors.end(),
                      [&](const Anchor& a) { return a.kind != AnchorKind::Free || on_side[a.vertex]; });
 }
@@ -150,6 +149,8 @@ int interior_anchors_on(const DesignResult& r, const Topology& topo, const Trace
          std::count(path.vertices.begin(), path.vertices.end(), a.vertex) > 0;
   return n;
 }
+
+}  // namespace
 
 // The wave's seams all carry anchors inside the surface, which the membrane
 // needs: taking one out designs anew (the kept anchors and seams no longer
@@ -175,6 +176,8 @@ TEST(DesignOnLayout, ARemovedSeamThatCarriedAnchorsIsDesignedAnew) {
   }
 }
 
+namespace {
+
 // The vertex of path i nearest its middle whose one-ring meets no other path
 // of r (so taking it out takes out that seam alone); -1 when there is none.
 int lone_vertex(const DesignResult& r, const Topology& topo, size_t i) {
@@ -194,6 +197,8 @@ int lone_vertex(const DesignResult& r, const Topology& topo, size_t i) {
   return best < 0 ? -1 : pv[best];
 }
 
+}  // namespace
+
 // A real roof (british_museum_roof, two mirror planes): its seams, one orbit
 // at a time (the fewest interior anchors first), are taken out at a vertex no
 // other seam comes near until one keeps the layout. That one merges the
@@ -206,7 +211,8 @@ TEST(DesignOnLayout, ARemovedSeamMergesThePatchesBesideItOnARealRoof) {
   ASSERT_TRUE(anchors_on_sides(a));
   const Topology topo = build_topology(a.target);
   std::vector<std::pair<int, size_t>> order;
-  for (size_t i = a.feature_paths; i < a.paths.size(); ++i) order.emplace_back(interior_anchors_on(a, topo, a.paths[i]), i);
+  for (size_t i = a.feature_paths; i < a.paths.size(); ++i)
+    order.emplace_back(interior_anchors_on(a, topo, a.paths[i]), i);
   std::sort(order.begin(), order.end());
   std::vector<char> tried(a.paths.size(), 0);
   std::string tries;

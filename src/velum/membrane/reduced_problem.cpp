@@ -35,7 +35,7 @@
 // multipliers mu_U of the constraints S_U x_C = -g_U, stationarity gives
 // x_C = Q^-1 q - Q^-1 S_U^T mu_U, and the constraints
 //   W_UU mu_U = w_U,   W = S Q^-1 S,  w = S Q^-1 q + g,
-// W_UU being positive definite exactly when S_UU is (S_U of full row rank).
+// W_UU being positive definite whenever S_UU is (S_U then has full row rank).
 // W, w, Q^-1 S and Q^-1 q are formed once per layout, so an evaluation is
 // one Cholesky of W_UU and one product, not two factorizations and the
 // products with E.
@@ -289,7 +289,7 @@ SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& se
   if (nu > 0) {
     const Eigen::LLT<Eigen::MatrixXd> suu(rp.S(U, U));
     if (suu.info() != Eigen::Success)
-      throw SolverError("solve_subset: the reduced membrane block is singular (a component without anchor?)");
+      throw SolverError("subset_system: the reduced membrane block is singular (a component without anchor?)");
     Eigen::MatrixXd rhs(nu, np + 3);
     if (np > 0) rhs.leftCols(np) = rp.S(U, P);
     rhs.rightCols(3) = rp.g(U, Eigen::all);
@@ -325,7 +325,7 @@ Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sy
     b.noalias() += BrE.transpose() * (m.asDiagonal() * r);
   }
   const Eigen::LLT<Eigen::MatrixXd> a(A);
-  if (a.info() != Eigen::Success) throw SolverError("solve_subset: the anchor system is not positive definite");
+  if (a.info() != Eigen::Success) throw SolverError("solve_weighted: the anchor system is not positive definite");
   return sys.E * a.solve(Eigen::MatrixXd(b)) + sys.e0;
 }
 

@@ -594,9 +594,11 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   const Layout& kept_layout = ps->layout();
   std::vector<char> on_side(ctx.work.num_vertices(), 0);
   for (int e = 0; e < ctx.topo.num_edges(); ++e)
-    if (kept_layout.seam_edge[e] || ctx.topo.is_boundary_edge(e)) on_side[ctx.topo.edges(e, 0)] = on_side[ctx.topo.edges(e, 1)] = 1;
+    if (kept_layout.seam_edge[e] || ctx.topo.is_boundary_edge(e))
+      on_side[ctx.topo.edges(e, 0)] = on_side[ctx.topo.edges(e, 1)] = 1;
   for (const Anchor& a : previous.anchors)
-    if (a.kind == AnchorKind::Mast || (a.kind == AnchorKind::Free && on_side[a.vertex])) ctx.warm_anchors.push_back(a.vertex);
+    if (a.kind == AnchorKind::Mast || (a.kind == AnchorKind::Free && on_side[a.vertex]))
+      ctx.warm_anchors.push_back(a.vertex);
   if (nf > nf_before || taken_out > 0) ctx.kept_anchors = ctx.warm_anchors;  // the layout changed
   if (previous.membrane.num_vertices() == ctx.work.num_vertices() &&
       previous.equilibrium.num_vertices() == ctx.work.num_vertices())

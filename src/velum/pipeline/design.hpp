@@ -134,9 +134,10 @@ struct DesignParams {
   /// Points (input units) no seam of the design passes through: the
   /// working-mesh vertex nearest to each and its neighbours (with their
   /// mirror images; the design's smoothed seams lie within an edge of the
-  /// working mesh's vertices) are on no path, so a seam of a kept layout there is taken out and the patches on
-  /// both sides merge (the remove_seam edit of a seam the design chose).
-  /// Feature lines (creases, added seams) are not affected.
+  /// working mesh's vertices) are on no path, so a seam of a kept layout
+  /// there is taken out and the patches on both sides merge (the remove_seam
+  /// edit of a seam the design chose). Feature lines (creases, added seams)
+  /// are not affected.
   std::vector<Vec3> removed_seams;
   /// Mirror symmetry (paper Fig. 12): Auto finds up to two orthogonal planes
   /// of the input within symmetry.tolerance; the design is then symmetric all
