@@ -132,11 +132,7 @@ namespace {
 // Every anchor the solver selected stands on a side of the layout (a seam or
 // the boundary), or is a mast.
 bool anchors_on_sides(const DesignResult& r) {
-  const Topology topo = build_topology(r.target);
-  std::vector<char> on_side(r.target.num_vertices(), 0);
-  for (int e = 0; e < topo.num_edges(); ++e)
-    if (r.layout.seam_edge[e] || topo.is_boundary_edge(e))
-      on_side[topo.edges(e, 0)] = on_side[topo.edges(e, 1)] = 1;
+  const std::vector<char> on_side = side_vertices(build_topology(r.target), r.layout);
   return std::all_of(r.anchors.begin(), r.anchors.end(),
                      [&](const Anchor& a) { return a.kind != AnchorKind::Free || on_side[a.vertex]; });
 }

@@ -155,6 +155,14 @@ Layout extract_layout(const TriMesh& m, const Topology& t, const std::vector<cha
   return L;
 }
 
+std::vector<char> side_vertices(const Topology& t, const Layout& layout) {
+  std::vector<char> side(t.num_vertices, 0);
+  for (int e = 0; e < t.num_edges(); ++e)
+    if (t.is_boundary_edge(e) || (e < static_cast<int>(layout.seam_edge.size()) && layout.seam_edge[e]))
+      side[t.edges(e, 0)] = side[t.edges(e, 1)] = 1;
+  return side;
+}
+
 std::vector<std::vector<int>> seam_polylines(const Topology& t, const std::vector<char>& seam_edge) {
   const int ne = t.num_edges();
   if (static_cast<int>(seam_edge.size()) != ne)

@@ -54,6 +54,10 @@ struct LayoutOptions {
 Layout extract_layout(const TriMesh& m, const Topology& t, const std::vector<char>& seam_edge,
                       const LayoutOptions& options = {});
 
+/// #V: 1 for the vertices on a side of the layout (a seam edge or a mesh
+/// boundary edge), where anchors may stand.
+std::vector<char> side_vertices(const Topology& t, const Layout& layout);
+
 /// The seam edges chained into polylines (vertex ids), broken at vertices
 /// where the number of seam edges is not 2 (crossings, ends); a closed chain
 /// repeats its first vertex at the end. Deterministic order (by smallest edge).

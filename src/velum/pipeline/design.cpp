@@ -589,16 +589,10 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   // from the anchors it selected and from how far its developability loop
   // moved each vertex off its membrane (the loop's result depends on where it
   // starts). Then, when that does not hold, at delta_max from the membrane.
-  // Only masts and anchors on a side of this layout (a seam or the boundary):
-  // an anchor of a removed seam would stand inside the merged patch and fold it.
-  const Layout& kept_layout = ps->layout();
-  std::vector<char> on_side(ctx.work.num_vertices(), 0);
-  for (int e = 0; e < ctx.topo.num_edges(); ++e)
-    if (kept_layout.seam_edge[e] || ctx.topo.is_boundary_edge(e))
-      on_side[ctx.topo.edges(e, 0)] = on_side[ctx.topo.edges(e, 1)] = 1;
+  // The solver keeps as candidates those on a side of this layout only
+  // (layout_membrane_solver), and the warm start skips the others.
   for (const Anchor& a : previous.anchors)
-    if (a.kind == AnchorKind::Mast || (a.kind == AnchorKind::Free && on_side[a.vertex]))
-      ctx.warm_anchors.push_back(a.vertex);
+    if (is_selected(a.kind)) ctx.warm_anchors.push_back(a.vertex);
   if (nf > nf_before || taken_out > 0) ctx.kept_anchors = ctx.warm_anchors;  // the layout changed
   if (previous.membrane.num_vertices() == ctx.work.num_vertices() &&
       previous.equilibrium.num_vertices() == ctx.work.num_vertices())

@@ -74,7 +74,9 @@ MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& top
                                       const MembraneOptions& options, const std::vector<int>& extra_candidates) {
   std::vector<int> cand = anchor_candidates(target, topo, layout, options);
   cand.insert(cand.end(), options.required_anchors.begin(), options.required_anchors.end());
-  cand.insert(cand.end(), extra_candidates.begin(), extra_candidates.end());
+  const std::vector<char> side = side_vertices(topo, layout);
+  for (const int v : extra_candidates)
+    if (v >= 0 && v < target.num_vertices() && side[v]) cand.push_back(v);
   std::sort(cand.begin(), cand.end());
   cand.erase(std::unique(cand.begin(), cand.end()), cand.end());
   std::erase_if(cand, [&](int v) {

@@ -79,8 +79,9 @@ std::vector<int> ear_tips(const TriMesh& mesh, const Topology& topo);
 
 /// The anchor problem of a layout with the usual candidates (anchor_candidates)
 /// plus options.required_anchors, so that those can always be anchors, and
-/// extra_candidates (e.g. the anchors of a kept layout), less
-/// options.excluded_anchors.
+/// those of extra_candidates (e.g. the anchors of a kept layout) that stand on
+/// a side of this layout (side_vertices: an old seam's anchor inside a merged
+/// patch would fold the membrane there), less options.excluded_anchors.
 MembraneSolver layout_membrane_solver(const TriMesh& target, const Topology& topo, const Layout& layout,
                                       const MembraneOptions& options, const std::vector<int>& extra_candidates = {});
 

@@ -92,7 +92,7 @@ void ViewerFrame::append(const Vec3& p, json& out) const {
 
 ViewerFrame viewer_frame(const TriMesh& target, const ReportHtmlOptions& options) {
   if (!(options.coordinate_resolution > 0))
-    throw InvalidInputError("viewer_data: coordinate_resolution must be > 0");
+    throw InvalidInputError("viewer_frame: coordinate_resolution must be > 0");
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
   if (target.num_vertices())
     lo = target.V.colwise().minCoeff().transpose(), hi = target.V.colwise().maxCoeff().transpose();
@@ -104,9 +104,8 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
   if (r.membrane.num_vertices() != nv || r.membrane.num_faces() != nf)
     throw InvalidInputError("viewer_data: membrane and target differ in size");
   const ViewerFrame frame = viewer_frame(r.target, options);
-  auto coords = [&](const Vec3& p, json& out) { frame.append(p, out); };
   json target = json::array(), membrane = json::array(), faces = json::array(), face_patch = json::array();
-  for (int v = 0; v < nv; ++v) coords(r.target.vertex(v), target), coords(r.membrane.vertex(v), membrane);
+  for (int v = 0; v < nv; ++v) frame.append(r.target.vertex(v), target), frame.append(r.membrane.vertex(v), membrane);
   for (int f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) faces.push_back(r.target.F(f, k));
     face_patch.push_back(f < r.layout.face_patch.size() ? r.layout.face_patch[f] : 0);
@@ -134,7 +133,7 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
   // anchor_kind (viewer_anchor_kind): web/report-viewer.js draws each kind its way.
   json anchor_positions = json::array(), anchor_kind = json::array();
   for (const Anchor& a : r.anchors) {
-    coords(a.position, anchor_positions);
+    frame.append(a.position, anchor_positions);
     anchor_kind.push_back(viewer_anchor_kind(a.kind));
   }
   json err = json::array(), stretch = json::array();
@@ -147,12 +146,15 @@ json viewer_data(const DesignResult& r, const ReportHtmlOptions& options, const 
       stretch.push_back(nullptr);
   }
   json poles = json::array(), ropes = json::array();
-  for (const auto& s : supports.poles) coords(s[0], poles), coords(s[1], poles);
-  for (const auto& s : supports.ropes) coords(s[0], ropes), coords(s[1], ropes);
+  for (const auto& s : supports.poles) frame.append(s[0], poles), frame.append(s[1], poles);
+  for (const auto& s : supports.ropes) frame.append(s[0], ropes), frame.append(s[1], ropes);
   json planes = json::array();  // mirror planes: the edges of their sections with the bounding box
   for (const SymmetryPlane& pl : r.symmetry.planes) {
     const std::vector<Vec3> poly = plane_section(r.membrane, pl);
-    for (size_t i = 0; i < poly.size(); ++i) coords(poly[i], planes), coords(poly[(i + 1) % poly.size()], planes);
+    for (size_t i = 0; i < poly.size(); ++i) {
+      frame.append(poly[i], planes);
+      frame.append(poly[(i + 1) % poly.size()], planes);
+    }
   }
   return {
       {"center", {frame.centre.x(), frame.centre.y(), frame.centre.z()}},

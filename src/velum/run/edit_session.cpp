@@ -196,15 +196,14 @@ nlohmann::json preview_edit(const EditSession& s, const nlohmann::json& edit) {
   const DesignParams params = edited_options(s, s.edits).params;
   const AnchoredMembrane m = anchored_membrane(r, params, selected);
   const ViewerFrame frame = viewer_frame(r.target);  // the state's view's (report/html viewer_data)
-  auto coords = [&](const Vec3& p, nlohmann::json& out) { frame.append(p, out); };
   nlohmann::json membrane = nlohmann::json::array(), error = nlohmann::json::array();
   for (int v = 0; v < m.positions.rows(); ++v) {
-    coords(m.positions.row(v).transpose(), membrane);
+    frame.append(m.positions.row(v).transpose(), membrane);
     error.push_back(std::round(1e6 * (m.positions.row(v) - r.target.V.row(v)).norm() / r.bbox_diagonal) / 1e4);
   }
   nlohmann::json positions = nlohmann::json::array(), kinds = nlohmann::json::array(), vertices = nlohmann::json::array();
   for (const Anchor& a : m.anchors) {
-    coords(a.position, positions);
+    frame.append(a.position, positions);
     kinds.push_back(viewer_anchor_kind(a.kind));
     vertices.push_back(a.vertex);
   }
