@@ -14,6 +14,7 @@
 #include "velum/examples/shapes.hpp"
 #include "velum/membrane/anchor_candidates.hpp"
 #include "velum/membrane/membrane.hpp"
+#include "velum/membrane/minimax_bound.hpp"
 #include "velum/membrane/reduced_problem.hpp"
 #include "velum/mesh/symmetry.hpp"
 
@@ -279,6 +280,73 @@ TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
   EXPECT_EQ(checked, 24);
 }
 
+// The exact search's fast test (minimax_bound.cpp): a witness is an exact
+// equilibrium within the radius; a proof's bound holds for every
+// equilibrium of every set that leaves its support unanchored: the least
+// squares and the best minimax positions of random such supersets never go
+// below it.
+TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
+  int feasible = 0, infeasible = 0, supersets = 0;
+  unsigned seed = 7;
+  auto coin = [&seed] {
+    seed = seed * 1103515245u + 12345u;
+    return (seed >> 16) & 1u;
+  };
+  for (const char* name : {"hypar", "sail4", "dome", "wave"}) {
+    const TriMesh m = make_example(name, 10);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    for (const auto& model : both_models(m)) {
+      const MembraneOptions mo{.model = model};
+      detail::ReducedProblem rp;
+      detail::build_reduced(rp, m, t, L, anchor_candidates(m, t, L, mo), mo);
+      const int nc = rp.num_c();
+      for (const int every : {3, 7}) {
+        std::vector<char> sel(nc, 0);
+        for (int c = 0; c < nc; c += every) sel[c] = 1;
+        const double ls = detail::all_deviations(rp, detail::solve_subset(rp, sel)).maxCoeff();
+        for (const double f : {0.5, 0.9, 0.97}) {
+          SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every) + " radius " +
+                       std::to_string(f) + " of the least squares");
+          const double radius = f * ls;
+          const detail::MinimaxBound b = detail::minimax_bound(rp, sel, radius);
+          EXPECT_LE(b.lower, b.upper * (1 + 1e-9));
+          EXPECT_LE(b.upper, ls * (1 + 1e-9)) << "Lawson starts from the least squares";
+          if (b.verdict == detail::MinimaxBound::Verdict::Feasible) {
+            ++feasible;
+            EXPECT_LE(detail::all_deviations(rp, b.x).maxCoeff(), radius);
+            std::vector<int> U;
+            for (int c = 0; c < nc; ++c)
+              if (!sel[c]) U.push_back(c);
+            EXPECT_LT((rp.S(U, Eigen::all) * b.x + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
+          }
+          if (b.verdict != detail::MinimaxBound::Verdict::Infeasible) continue;
+          ++infeasible;
+          EXPECT_GT(b.lower, radius);
+          ASSERT_FALSE(b.support.empty());
+          for (const int c : b.support) EXPECT_FALSE(sel[c]) << "the support is of membrane candidates";
+          EXPECT_LT(b.support.size(), static_cast<size_t>(nc)) << "a cut smaller than the whole set";
+          for (int trial = 0; trial < 4; ++trial) {
+            std::vector<char> more(nc, 1);  // trial 0: every candidate but the support
+            for (int c = 0; c < nc; ++c)
+              if (trial > 0 && !sel[c]) more[c] = coin();
+            for (const int c : b.support) more[c] = 0;
+            const double ls_more = detail::all_deviations(rp, detail::solve_subset(rp, more)).maxCoeff();
+            EXPECT_GE(ls_more, b.lower * (1 - 1e-9));
+            const detail::MinimaxBound m2 = detail::minimax_bound(rp, more, b.lower * (1 - 1e-6));
+            EXPECT_NE(m2.verdict, detail::MinimaxBound::Verdict::Feasible);
+            EXPECT_GE(m2.upper, b.lower * (1 - 1e-9));
+            ++supersets;
+          }
+        }
+      }
+    }
+  }
+  std::printf("minimax_bound: %d feasible, %d infeasible (%d supersets checked)\n", feasible, infeasible, supersets);
+  EXPECT_GE(feasible, 3);
+  EXPECT_GE(infeasible, 8);
+}
+
 TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
   int feasible = 0, total = 0;
   for (const char* name : {"hypar", "sail4", "dome", "wave", "canopy", "vault", "cone"}) {
@@ -340,10 +408,9 @@ TEST(SolveMembrane, FastIsCloseToExact) {
                   exact.stats.iterations, exact.stats.bound_cuts, exact.max_deviation);
     }
   }
-  // Every proof is checked by its own dual bound: wave (free edges) is not
-  // proven within 10 s (it was, by an LP optimum the bound did not back),
-  // nor sail4 (free edges) on a slower machine.
-  EXPECT_GE(proven, 7);
+  // Every proof is checked by its own dual bound. With the minimax
+  // certificates each of the 10 is proven in under 1 s (2 cores, Release).
+  EXPECT_EQ(proven, 10);
 }
 
 // The exact solver proves its count: the lower bound equals it. The fast
@@ -585,9 +652,10 @@ TEST(SolveMembrane, SymmetricAnchorsMapOntoThemselves) {
     const MembraneResult r = solver.solve(o);
     ASSERT_TRUE(r.feasible);
     if (s == AnchorSolver::Exact) {
-      // Not proven any more: its proof rested on LP optima that their
-      // duals did not back (exact_selection.cpp); a bound, when there is one, holds.
-      EXPECT_LE(r.stats.lower_bound, r.num_anchors());
+      // Proven with the minimax certificates (minimax_bound.cpp) well within
+      // the 5 s; a count of whole orbits.
+      EXPECT_TRUE(r.stats.proven_optimal);
+      EXPECT_EQ(r.stats.lower_bound, r.num_anchors());
     }
     std::vector<char> anchor(m.num_vertices(), 0);
     for (const Anchor& a : r.anchors) anchor[a.vertex] = 1;

@@ -13,6 +13,15 @@
 // positions are free, eq. 5) and |x_i - t_i| <= r at every vertex?
 //   1. Witness: the fast path's least-squares positions of A; within r at
 //      every vertex means feasible, no LP needed.
+//   1b. The minimax bracket (minimax_bound.cpp): Lawson's reweighted least
+//      squares for a witness, and from each of its iterates a dual
+//      certificate whose bound is computed in plain arithmetic, so that a
+//      proof does not rest on a solver; the certificate's multipliers of
+//      least weight are dropped while the proof holds, which gives small
+//      cuts at once. It decides most sets in milliseconds (dome, cable
+//      edges, 2%: 2 900 of 3 700 sets feasible, 720 infeasible, the rest
+//      left to the LPs below). A set it leaves undecided while a cut is
+//      shrunk is not given to the LPs: its member stays in the cut.
 //   2. Outer LP over x_C (a membrane vertex i used by a row gets its own
 //      columns y_i and the 3 dense rows y_i = B_i x_C + X0_i, so that its
 //      polytope rows stay sparse; measured 5x faster than dense rows): each
@@ -37,7 +46,7 @@
 // A cut is shrunk towards an irreducible one: the 4, 8, 16, ... support
 // members nearest the worst vertex alone as non-anchors while that stays
 // infeasible, then a deletion filter in halving chunks from the farthest
-// member on (only steps 1-2 there: a chunk goes when the rest stays
+// member on (only steps 1 and 1b there: a chunk goes when the rest stays
 // provably infeasible). Small cuts ("one anchor among these five
 // candidates near the sag") are what make the master's bound tight.
 // An Unknown verdict on a master's solution excludes that set without a
@@ -49,8 +58,12 @@
 // subject to every cut, with CBC and the incumbent as cutoff. Its optimum is
 // a lower bound on the anchor count of every feasible set (every cut is
 // valid). Its solution is tested: feasible means optimal (bound = count);
-// infeasible gives the next cut. Before the loop, the incumbent (the fast
-// solver's answer) seeds cuts: each of its anchors removed in turn.
+// infeasible gives the next cuts: the cut's orbits are anchored too and the
+// set tested again, so that one master solution yields up to kMoreCuts
+// disjoint cuts. Before the loop, a descent from the incumbent (the fast
+// solver's answer): each of its anchors (orbits) left out in turn; a set
+// that still holds (its anchors moved off their least-squares positions)
+// is the new incumbent, one that fails seeds a cut.
 //
 // Tolerances: r = delta (1 - 1e-5) for the rows and columns, an LP optimum
 // above 1e-6 r max_c S_cc counts as positive. A proof therefore holds for
@@ -75,6 +88,7 @@
 #include "velum/core/timing.hpp"
 #include "velum/membrane/exact_selection.hpp"
 #include "velum/membrane/fast_selection.hpp"
+#include "velum/membrane/minimax_bound.hpp"
 
 namespace velum::detail {
 
@@ -175,8 +189,8 @@ public:
   }
 
   /// Is the anchor set sel (per candidate, nonzero = anchor) feasible?
-  /// decide = false: only prove infeasibility (Unknown unless Infeasible or
-  /// least-squares feasible), as the shrinking of cuts needs.
+  /// decide = false: only prove infeasibility, as the shrinking of cuts
+  /// needs (Unknown unless a proof or a witness comes without a dense LP).
   Check check(const std::vector<char>& sel, bool decide = true) {
     ++checks;
     const int nc = rp_.num_c();
@@ -199,6 +213,24 @@ public:
         }
         out.worst = static_cast<int>(w);
       }
+    }
+    // The reweighted least squares and its dual certificate
+    // (minimax_bound.cpp): a witness or a proof without an LP, mostly.
+    if (out.worst >= 0) {
+      MinimaxBound mb = minimax_bound(rp_, sel, r_);
+      if (mb.verdict == MinimaxBound::Verdict::Feasible) {
+        out.verdict = Verdict::Feasible;
+        out.x = std::move(mb.x);
+        return out;
+      }
+      if (mb.verdict == MinimaxBound::Verdict::Infeasible) {
+        out.verdict = Verdict::Infeasible;
+        out.support = std::move(mb.support);
+        return out;
+      }
+      // Undecided, and only a proof wanted (the shrinking of a cut): the
+      // dense LP costs seconds here, so the member stays in the cut.
+      if (!decide) return out;
     }
     for (int c = 0; c < nc; ++c)
       for (int k = 0; k < 3; ++k) {
@@ -239,7 +271,7 @@ public:
   /// No LP is started after this time, and none runs past it (Unknown).
   void set_deadline(Clock::time_point t) { deadline_ = t; }
 
-  int checks = 0;  ///< sets tested
+  int checks = 0;        ///< sets tested
 
 private:
   static constexpr int kMaxRounds = 30;
@@ -616,6 +648,9 @@ struct BendersSearch {
     return out;
   }
 
+  /// Cuts taken from one failing set (each with the cuts before it anchored).
+  static constexpr int kMoreCuts = 20;
+
   bool out_of_budget() const {
     return (limits.seconds > 0 && seconds_since(t0) > limits.seconds) ||
            (limits.checks > 0 && lp.checks >= limits.checks);
@@ -723,7 +758,18 @@ struct BendersSearch {
       return true;
     }
     if (chk.verdict == AnchorLP::Verdict::Infeasible) {
-      add_cut(shrink(orbits.touching(chk.support), chk.worst));
+      std::vector<int> cut = shrink(orbits.touching(chk.support), chk.worst);
+      // More cuts from the same set: with the cut's orbits anchored too, a
+      // set that still fails has a cut disjoint from it.
+      std::vector<char> more = chosen;
+      for (int k = 0; k < kMoreCuts && !cut.empty() && !out_of_budget(); ++k) {
+        for (const int o : cut) more[o] = 1;
+        add_cut(cut);
+        const AnchorLP::Check next = lp.check(orbits.selection(more, nc), false);
+        if (next.verdict != AnchorLP::Verdict::Infeasible) break;
+        cut = shrink(orbits.touching(next.support), next.worst);
+      }
+      add_cut(std::move(cut));
     } else if (!seed && !out_of_budget()) {
       // Undecided: exclude this set and its subsets (not a proof).
       if (valid) proven_bound = out.lower_bound;
@@ -738,13 +784,21 @@ struct BendersSearch {
 
   // Seed cuts: the incumbent without each of its anchors (orbits) in turn.
   void seed_cuts() {
-    if (!incumbent.empty()) {
-      const std::vector<char> inc = orbit_choice(incumbent);
-      for (int o = 0; o < orbits.size() && !out_of_budget(); ++o) {
-        if (!inc[o] || orbits.required[o]) continue;
-        std::vector<char> without = inc;
-        without[o] = 0;
-        test(without, nullptr, true);
+    if (incumbent.empty()) return;
+    // Descent: each orbit of the incumbent left out in turn; a set that
+    // still holds becomes the incumbent (its anchors may move, so the fast
+    // path's set often has anchors to spare), one that fails gives a cut.
+    std::vector<char> inc = orbit_choice(incumbent);
+    for (int o = 0; o < orbits.size() && !out_of_budget(); ++o) {
+      if (!inc[o] || orbits.required[o]) continue;
+      std::vector<char> without = inc;
+      without[o] = 0;
+      Eigen::MatrixX3d x;
+      if (test(without, &x, true)) {
+        inc = std::move(without);
+        out.selection = orbits.selection(inc, nc);
+        out.positions = project(rp, out.selection, x);
+        best = static_cast<int>(std::count(out.selection.begin(), out.selection.end(), 1));
       }
     }
   }

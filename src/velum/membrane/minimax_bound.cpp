@@ -1,0 +1,173 @@
+// The fast test of an anchor set in the exact search: the smallest worst
+// deviation over the set's equilibria, bracketed from above by positions
+// and from below by a dual certificate.
+//
+// The set. P: the selected candidates (anchors, free positions), U: the
+// other candidates, membrane vertices: S_U x_C + g_U = 0 (reduced_problem.cpp
+// has S, g, B, X0). Its equilibria are x_C = E x_P + e0 (E_P = I,
+// E_U = -S_UU^-1 S_UP), and with x_N = B x_C + X0 every deviation d_i =
+// x_i - t_i (i in C and N; the ground does not move) is affine in x_P.
+//
+// From above: Lawson's algorithm for the Chebyshev (minimax) problem, a
+// least squares reweighted by w_i <- w_i |d_i|. Each iterate is an exact
+// equilibrium; the first within radius is a witness.
+//
+// From below, the certificate (weak duality, checked here in plain
+// arithmetic, not taken from a solver): for multipliers mu (one 3-vector
+// per membrane candidate, zero off a set U' within U) and any loads u_N on
+// the always-membrane vertices, put
+//   u_C = S_{:,U'} mu - B^T u_N.
+// Every x_C with S_U' x_C + g_U' = 0 -- every equilibrium of every set
+// whose anchors miss U' -- then has
+//   sum_{i in C, N} u_i . d_i = -mu . g_U' + u_N . (X0 - T_N) - u_C . T_C =: s,
+// a constant, so its max_i |d_i| >= |s| / sum_i |u_i|. When that is above
+// radius, no set without an anchor in U' is feasible: the cut. The
+// multipliers come from the weighted least squares: u_i = w_i d_i is
+// orthogonal to the equilibria there, and mu = S_UU^-1 (u_C + B^T u_N)_U;
+// then the multipliers of least weight are dropped while the bound stays
+// above radius, which makes the cut small.
+#include "velum/membrane/minimax_bound.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "velum/core/errors.hpp"
+
+namespace velum::detail {
+
+namespace {
+
+/// The certificate of loads u (C rows, then N rows) on the membrane
+/// candidates U: its bound with the multipliers of `drop` (indices into U)
+/// set to zero.
+struct Certificate {
+  const ReducedProblem& rp;
+  const std::vector<int>& U;
+  Eigen::MatrixX3d mu;   ///< #U by 3
+  Eigen::MatrixX3d BtuN; ///< #C by 3: B^T u_N
+  double n_part = 0;     ///< u_N . (X0 - T_N)
+  double n_norms = 0;    ///< sum over N of |u_i|
+
+  double bound(const std::vector<char>& dropped) const {
+    Eigen::MatrixX3d uC = -BtuN;
+    double s = n_part;
+    for (int j = 0; j < static_cast<int>(U.size()); ++j) {
+      if (dropped[j]) continue;
+      uC.noalias() += rp.S.col(U[j]) * mu.row(j);
+      s -= mu.row(j).dot(rp.g.row(U[j]));
+    }
+    s -= (uC.array() * rp.TC.array()).sum();
+    const double norms = uC.rowwise().norm().sum() + n_norms;
+    return norms > 0 ? std::abs(s) / norms : 0.0;
+  }
+};
+
+}  // namespace
+
+MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
+                           int max_iterations) {
+  const int nc = rp.num_c(), nn = rp.num_n();
+  std::vector<int> P, U;
+  for (int c = 0; c < nc; ++c) (sel[c] ? P : U).push_back(c);
+  const int np = static_cast<int>(P.size()), nu = static_cast<int>(U.size());
+  // The set's equilibria x_C = E x_P + e0.
+  Eigen::LLT<Eigen::MatrixXd> suu;
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nc, np);
+  Eigen::MatrixX3d e0 = Eigen::MatrixX3d::Zero(nc, 3);
+  for (int k = 0; k < np; ++k) E(P[k], k) = 1.0;
+  if (nu > 0) {
+    suu.compute(rp.S(U, U));
+    if (suu.info() != Eigen::Success)
+      throw SolverError("minimax_bound: the reduced membrane block is singular (a component without anchor?)");
+    Eigen::MatrixXd rhs(nu, np + 3);
+    if (np > 0) rhs.leftCols(np) = rp.S(U, P);
+    rhs.rightCols(3) = rp.g(U, Eigen::all);
+    const Eigen::MatrixXd R = suu.solve(rhs);
+    e0(U, Eigen::all) = -R.rightCols(3);
+    if (np > 0) E(U, Eigen::all) = -R.leftCols(np);
+  }
+  // Deviations d = M x_P + m0 of the candidates (rows 0..nc) and the others.
+  Eigen::MatrixXd M(nc + nn, np);
+  Eigen::MatrixX3d m0(nc + nn, 3);
+  M.topRows(nc) = E;
+  m0.topRows(nc) = e0 - rp.TC;
+  if (nn > 0) {
+    M.bottomRows(nn) = rp.B * E;
+    m0.bottomRows(nn) = rp.B * e0 + rp.X0 - rp.TN;
+  }
+
+  MinimaxBound out;
+  out.upper = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(nc + nn);
+  Eigen::MatrixX3d xP = Eigen::MatrixX3d::Zero(np, 3);
+  for (int it = 0; it < max_iterations; ++it) {
+    out.iterations = it + 1;
+    if (np > 0) {
+      const Eigen::MatrixXd WM = w.asDiagonal() * M;
+      const Eigen::LLT<Eigen::MatrixXd> a(M.transpose() * WM);
+      if (a.info() != Eigen::Success) break;
+      xP = a.solve(-(WM.transpose() * m0));
+    }
+    const Eigen::MatrixX3d D = M * xP + m0;
+    const Eigen::VectorXd dev = D.rowwise().norm();
+    const double upper = dev.maxCoeff();
+    if (upper < out.upper) {
+      out.upper = upper;
+      out.x = E * xP + e0;
+    }
+    if (out.upper <= radius) {
+      out.verdict = MinimaxBound::Verdict::Feasible;
+      return out;
+    }
+    // The certificate of this iterate's loads u_i = w_i d_i.
+    const Eigen::MatrixX3d u = w.asDiagonal() * D;
+    Certificate cert{rp, U, Eigen::MatrixX3d::Zero(nu, 3), Eigen::MatrixX3d::Zero(nc, 3)};
+    if (nn > 0) {
+      cert.BtuN = rp.B.transpose() * u.bottomRows(nn);
+      cert.n_part = (u.bottomRows(nn).array() * (rp.X0 - rp.TN).array()).sum();
+      cert.n_norms = u.bottomRows(nn).rowwise().norm().sum();
+    }
+    if (nu > 0) {
+      const Eigen::MatrixX3d h = u.topRows(nc) + cert.BtuN;
+      cert.mu = suu.solve(Eigen::MatrixXd(h(U, Eigen::all)));
+    }
+    std::vector<char> dropped(nu, 0);
+    const double lower = cert.bound(dropped);
+    out.lower = std::max(out.lower, lower);
+    if (lower > radius) {
+      // Drop the multipliers of least effect (S_cc |mu_c|) while the bound
+      // stays above radius: the most that can go, by bisection.
+      std::vector<int> order(nu);
+      std::iota(order.begin(), order.end(), 0);
+      std::vector<double> key(nu);
+      for (int j = 0; j < nu; ++j) key[j] = rp.S(U[j], U[j]) * cert.mu.row(j).norm();
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+      int lo = 0, hi = nu;  // dropping lo keeps the proof; hi: not known
+      while (hi - lo > 1) {
+        const int mid = (lo + hi) / 2;
+        std::fill(dropped.begin(), dropped.end(), 0);
+        for (int q = 0; q < mid; ++q) dropped[order[q]] = 1;
+        (cert.bound(dropped) > radius ? lo : hi) = mid;
+      }
+      std::fill(dropped.begin(), dropped.end(), 0);
+      for (int q = 0; q < lo; ++q) dropped[order[q]] = 1;
+      out.verdict = MinimaxBound::Verdict::Infeasible;
+      for (int j = 0; j < nu; ++j)
+        if (!dropped[j] && cert.mu.row(j).squaredNorm() > 0) out.support.push_back(U[j]);
+      return out;
+    }
+    // Lawson's step.
+    // (w <- w |d|^2 or ^3 converged faster at first but then oscillated:
+    // on the dome, more sets were left undecided.)
+    w = w.cwiseProduct(dev);
+    const double top = w.maxCoeff();
+    if (!(top > 0)) break;
+    w = (w / top).cwiseMax(1e-12);
+  }
+  return out;
+}
+
+}  // namespace velum::detail

@@ -1,0 +1,31 @@
+#pragma once
+// Internal: the smallest worst deviation an anchor set allows, bracketed
+// from both sides by a reweighted least squares and a dual certificate
+// (minimax_bound.cpp has the argument). The exact search's fast test of a
+// set, ahead of its LPs (exact_selection.cpp).
+#include <Eigen/Core>
+#include <vector>
+
+#include "velum/membrane/reduced_problem.hpp"
+
+namespace velum::detail {
+
+struct MinimaxBound {
+  enum class Verdict { Feasible, Infeasible, Unknown } verdict = Verdict::Unknown;
+  double lower = 0;          ///< every equilibrium of the set has max |x_i - t_i| >= lower (normalized)
+  double upper = 0;          ///< the best positions found have max |x_i - t_i| = upper
+  Eigen::MatrixX3d x;        ///< #C by 3: those positions (an exact equilibrium of the set)
+  std::vector<int> support;  ///< Infeasible: candidates (not in the set) of a certificate, sorted
+  int iterations = 0;
+};
+
+/// Is there an equilibrium of anchor set sel (per candidate, nonzero =
+/// anchor, at a free position) with every vertex within radius of its
+/// target? Feasible: x is one; Infeasible: every set whose anchors miss
+/// `support` fails too (the certificate's bound is above radius); Unknown:
+/// neither within max_iterations. Throws SolverError when the set leaves a
+/// component without anchor.
+MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
+                           int max_iterations = 300);
+
+}  // namespace velum::detail
