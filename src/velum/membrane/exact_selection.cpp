@@ -782,23 +782,39 @@ struct BendersSearch {
     return false;
   }
 
-  // Seed cuts: the incumbent without each of its anchors (orbits) in turn.
+  // A feasible set of orbits (x: its candidate positions): the incumbent.
+  void found(const std::vector<char>& chosen, const Eigen::MatrixX3d& x) {
+    out.selection = orbits.selection(chosen, nc);
+    out.positions = project(rp, out.selection, x);
+    best = static_cast<int>(std::count(out.selection.begin(), out.selection.end(), 1));
+  }
+
+  // The incumbent and seed cuts: a descent from the fast answer (or from
+  // every candidate when there is none).
   void seed_cuts() {
-    if (incumbent.empty()) return;
+    std::vector<char> inc;
+    if (incumbent.empty()) {
+      // No fast answer: every candidate an anchor, at minimax positions. A
+      // proof that this fails is one that every set fails (an empty cut).
+      std::vector<char> all(orbits.size(), 1);
+      Eigen::MatrixX3d x;
+      if (!test(all, &x, true)) return;
+      found(all, x);
+      inc = std::move(all);
+    } else {
+      inc = orbit_choice(incumbent);
+    }
     // Descent: each orbit of the incumbent left out in turn; a set that
     // still holds becomes the incumbent (its anchors may move, so the fast
     // path's set often has anchors to spare), one that fails gives a cut.
-    std::vector<char> inc = orbit_choice(incumbent);
     for (int o = 0; o < orbits.size() && !out_of_budget(); ++o) {
       if (!inc[o] || orbits.required[o]) continue;
       std::vector<char> without = inc;
       without[o] = 0;
       Eigen::MatrixX3d x;
       if (test(without, &x, true)) {
+        found(without, x);
         inc = std::move(without);
-        out.selection = orbits.selection(inc, nc);
-        out.positions = project(rp, out.selection, x);
-        best = static_cast<int>(std::count(out.selection.begin(), out.selection.end(), 1));
       }
     }
   }
@@ -838,9 +854,7 @@ struct BendersSearch {
       out.lower_bound = std::max(out.lower_bound, value);
       Eigen::MatrixX3d x;
       if (test(ms.chosen, &x)) {
-        out.selection = orbits.selection(ms.chosen, nc);
-        out.positions = project(rp, out.selection, x);
-        best = value;
+        found(ms.chosen, x);
         break;
       }
     }

@@ -106,10 +106,21 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
   for (int it = 0; it < max_iterations; ++it) {
     out.iterations = it + 1;
     if (np > 0) {
-      const Eigen::MatrixXd WM = w.asDiagonal() * M;
-      const Eigen::LLT<Eigen::MatrixXd> a(M.transpose() * WM);
+      // The normal equations over the vertices of weight > 1e-9 and the
+      // anchors (Lawson's weights fall fast away from the worst vertices;
+      // the rest changes the solution by less than that, and neither the
+      // witness nor the certificate depends on the solve being exact; the
+      // anchors' own rows keep the system definite).
+      std::vector<int> rows;
+      for (int i = 0; i < nc + nn; ++i)
+        if (w[i] > 1e-9 || (i < nc && sel[i])) rows.push_back(i);
+      const Eigen::VectorXd sw = w(rows).cwiseSqrt();
+      const Eigen::MatrixXd SM = sw.asDiagonal() * M(rows, Eigen::all);
+      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(np, np);
+      A.selfadjointView<Eigen::Lower>().rankUpdate(SM.transpose());
+      const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> a(A);
       if (a.info() != Eigen::Success) break;
-      xP = a.solve(-(WM.transpose() * m0));
+      xP = a.solve(-(SM.transpose() * (sw.asDiagonal() * m0(rows, Eigen::all))));
     }
     const Eigen::MatrixX3d D = M * xP + m0;
     const Eigen::VectorXd dev = D.rowwise().norm();
