@@ -228,8 +228,12 @@ const Instance kSmallCable[] = {
 // solve_subset and the primal solve_weighted agree, meet the equations of the
 // membrane candidates, and are the minimum of their energy (the weighted one
 // for solve_weighted: its gradient vanishes on the equilibrium manifold).
-TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
-  int checked = 0;
+namespace {
+
+// f(name, model, rp) for the reduced problems of four small examples
+// (resolution 10, quadrant layout) with both edge models.
+template <class F>
+void for_each_small_reduced(F&& f) {
   for (const char* name : {"hypar", "sail4", "dome", "wave"}) {
     const TriMesh m = make_example(name, 10);
     const Topology t = build_topology(m);
@@ -238,45 +242,53 @@ TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
       const MembraneOptions mo{.model = model};
       detail::ReducedProblem rp;
       detail::build_reduced(rp, m, t, L, anchor_candidates(m, t, L, mo), mo);
-      const int nc = rp.num_c();
-      ASSERT_GT(nc, 6) << name;
-      for (const int every : {2, 3, 7}) {
-        SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every));
-        std::vector<char> sel(nc, 0);
-        for (int c = 0; c < nc; c += every) sel[c] = 1;
-        const Eigen::MatrixX3d dual = detail::solve_subset(rp, sel);
-        const detail::SubsetSystem sys = detail::subset_system(rp, sel);
-        const Eigen::MatrixX3d primal = detail::solve_weighted(rp, sys, {});
-        EXPECT_LT((dual - primal).cwiseAbs().maxCoeff(), 1e-9);
-        std::vector<int> U;
-        for (int c = 0; c < nc; ++c)
-          if (!sel[c]) U.push_back(c);
-        const Eigen::MatrixX3d eq = rp.S(U, Eigen::all) * dual + rp.g(U, Eigen::all);
-        EXPECT_LT(eq.cwiseAbs().maxCoeff(), 1e-9) << "the membrane candidates are in equilibrium";
-        // Weights on a few candidates and other vertices; the gradient of the
-        // weighted energy x^T Qw x - 2 qw^T x along the manifold (E^T) is zero.
-        detail::EnergyWeights w{
-            .cand = {0, nc / 2}, .cand_m = {3.0, 0.5}, .rest = {0, rp.num_n() / 3}, .rest_m = {2.0, 7.0}};
-        Eigen::MatrixXd Qw = rp.Q;
-        Eigen::MatrixX3d qw = rp.q;
-        for (size_t k = 0; k < w.cand.size(); ++k) {
-          Qw(w.cand[k], w.cand[k]) += w.cand_m[k];
-          qw.row(w.cand[k]) += w.cand_m[k] * rp.TC.row(w.cand[k]);
-        }
-        for (size_t k = 0; k < w.rest.size(); ++k) {
-          const Eigen::RowVectorXd br = rp.B.row(w.rest[k]);
-          Qw += w.rest_m[k] * br.transpose() * br;
-          qw += w.rest_m[k] * br.transpose() * (rp.TN.row(w.rest[k]) - rp.X0.row(w.rest[k]));
-        }
-        const Eigen::MatrixX3d xw = detail::solve_weighted(rp, sys, w);
-        EXPECT_LT((rp.S(U, Eigen::all) * xw + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
-        EXPECT_LT((sys.E.transpose() * (Qw * xw - qw)).cwiseAbs().maxCoeff(), 1e-9);
-        EXPECT_GT((sys.E.transpose() * (Qw * dual - qw)).cwiseAbs().maxCoeff(), 1e-6)
-            << "the weights change the minimum";
-        ++checked;
-      }
+      f(name, model, rp);
     }
   }
+}
+
+}  // namespace
+
+TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
+  int checked = 0;
+  for_each_small_reduced([&](const char* name, const MembraneModelOptions& model, const detail::ReducedProblem& rp) {
+    const int nc = rp.num_c();
+    ASSERT_GT(nc, 6) << name;
+    for (const int every : {2, 3, 7}) {
+      SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every));
+      std::vector<char> sel(nc, 0);
+      for (int c = 0; c < nc; c += every) sel[c] = 1;
+      const Eigen::MatrixX3d dual = detail::solve_subset(rp, sel);
+      const detail::SubsetSystem sys = detail::subset_system(rp, sel);
+      const Eigen::MatrixX3d primal = detail::solve_weighted(rp, sys, {});
+      EXPECT_LT((dual - primal).cwiseAbs().maxCoeff(), 1e-9);
+      std::vector<int> U;
+      for (int c = 0; c < nc; ++c)
+        if (!sel[c]) U.push_back(c);
+      const Eigen::MatrixX3d eq = rp.S(U, Eigen::all) * dual + rp.g(U, Eigen::all);
+      EXPECT_LT(eq.cwiseAbs().maxCoeff(), 1e-9) << "the membrane candidates are in equilibrium";
+      // Weights on a few candidates and other vertices; the gradient of the
+      // weighted energy x^T Qw x - 2 qw^T x along the manifold (E^T) is zero.
+      detail::EnergyWeights w{
+          .cand = {0, nc / 2}, .cand_m = {3.0, 0.5}, .rest = {0, rp.num_n() / 3}, .rest_m = {2.0, 7.0}};
+      Eigen::MatrixXd Qw = rp.Q;
+      Eigen::MatrixX3d qw = rp.q;
+      for (size_t k = 0; k < w.cand.size(); ++k) {
+        Qw(w.cand[k], w.cand[k]) += w.cand_m[k];
+        qw.row(w.cand[k]) += w.cand_m[k] * rp.TC.row(w.cand[k]);
+      }
+      for (size_t k = 0; k < w.rest.size(); ++k) {
+        const Eigen::RowVectorXd br = rp.B.row(w.rest[k]);
+        Qw += w.rest_m[k] * br.transpose() * br;
+        qw += w.rest_m[k] * br.transpose() * (rp.TN.row(w.rest[k]) - rp.X0.row(w.rest[k]));
+      }
+      const Eigen::MatrixX3d xw = detail::solve_weighted(rp, sys, w);
+      EXPECT_LT((rp.S(U, Eigen::all) * xw + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_LT((sys.E.transpose() * (Qw * xw - qw)).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_GT((sys.E.transpose() * (Qw * dual - qw)).cwiseAbs().maxCoeff(), 1e-6) << "the weights change the minimum";
+      ++checked;
+    }
+  });
   EXPECT_EQ(checked, 24);
 }
 
@@ -292,56 +304,48 @@ TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
     seed = seed * 1103515245u + 12345u;
     return (seed >> 16) & 1u;
   };
-  for (const char* name : {"hypar", "sail4", "dome", "wave"}) {
-    const TriMesh m = make_example(name, 10);
-    const Topology t = build_topology(m);
-    const Layout L = quadrant_layout(m, t);
-    for (const auto& model : both_models(m)) {
-      const MembraneOptions mo{.model = model};
-      detail::ReducedProblem rp;
-      detail::build_reduced(rp, m, t, L, anchor_candidates(m, t, L, mo), mo);
-      const int nc = rp.num_c();
-      for (const int every : {3, 7}) {
-        std::vector<char> sel(nc, 0);
-        for (int c = 0; c < nc; c += every) sel[c] = 1;
-        const double ls = detail::all_deviations(rp, detail::solve_subset(rp, sel)).maxCoeff();
-        for (const double f : {0.5, 0.9, 0.97}) {
-          SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every) + " radius " +
-                       std::to_string(f) + " of the least squares");
-          const double radius = f * ls;
-          const detail::MinimaxBound b = detail::minimax_bound(rp, sel, radius);
-          EXPECT_LE(b.lower, b.upper * (1 + 1e-9));
-          EXPECT_LE(b.upper, ls * (1 + 1e-9)) << "Lawson starts from the least squares";
-          if (b.verdict == detail::MinimaxBound::Verdict::Feasible) {
-            ++feasible;
-            EXPECT_LE(detail::all_deviations(rp, b.x).maxCoeff(), radius);
-            std::vector<int> U;
-            for (int c = 0; c < nc; ++c)
-              if (!sel[c]) U.push_back(c);
-            EXPECT_LT((rp.S(U, Eigen::all) * b.x + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
-          }
-          if (b.verdict != detail::MinimaxBound::Verdict::Infeasible) continue;
-          ++infeasible;
-          EXPECT_GT(b.lower, radius);
-          ASSERT_FALSE(b.support.empty());
-          for (const int c : b.support) EXPECT_FALSE(sel[c]) << "the support is of membrane candidates";
-          EXPECT_LT(b.support.size(), static_cast<size_t>(nc)) << "a cut smaller than the whole set";
-          for (int trial = 0; trial < 4; ++trial) {
-            std::vector<char> more(nc, 1);  // trial 0: every candidate but the support
-            for (int c = 0; c < nc; ++c)
-              if (trial > 0 && !sel[c]) more[c] = coin();
-            for (const int c : b.support) more[c] = 0;
-            const double ls_more = detail::all_deviations(rp, detail::solve_subset(rp, more)).maxCoeff();
-            EXPECT_GE(ls_more, b.lower * (1 - 1e-9));
-            const detail::MinimaxBound m2 = detail::minimax_bound(rp, more, b.lower * (1 - 1e-6));
-            EXPECT_NE(m2.verdict, detail::MinimaxBound::Verdict::Feasible);
-            EXPECT_GE(m2.upper, b.lower * (1 - 1e-9));
-            ++supersets;
-          }
+  for_each_small_reduced([&](const char* name, const MembraneModelOptions& model, const detail::ReducedProblem& rp) {
+    const int nc = rp.num_c();
+    for (const int every : {3, 7}) {
+      std::vector<char> sel(nc, 0);
+      for (int c = 0; c < nc; c += every) sel[c] = 1;
+      const double ls = detail::all_deviations(rp, detail::solve_subset(rp, sel)).maxCoeff();
+      for (const double f : {0.5, 0.9, 0.97}) {
+        SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every) + " radius " +
+                     std::to_string(f) + " of the least squares");
+        const double radius = f * ls;
+        const detail::MinimaxBound b = detail::minimax_bound(rp, sel, radius);
+        EXPECT_LE(b.lower, b.upper * (1 + 1e-9));
+        EXPECT_LE(b.upper, ls * (1 + 1e-9)) << "Lawson starts from the least squares";
+        if (b.verdict == detail::MinimaxBound::Verdict::Feasible) {
+          ++feasible;
+          EXPECT_LE(detail::all_deviations(rp, b.x).maxCoeff(), radius);
+          std::vector<int> U;
+          for (int c = 0; c < nc; ++c)
+            if (!sel[c]) U.push_back(c);
+          EXPECT_LT((rp.S(U, Eigen::all) * b.x + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
+        }
+        if (b.verdict != detail::MinimaxBound::Verdict::Infeasible) continue;
+        ++infeasible;
+        EXPECT_GT(b.lower, radius);
+        ASSERT_FALSE(b.support.empty());
+        for (const int c : b.support) EXPECT_FALSE(sel[c]) << "the support is of membrane candidates";
+        EXPECT_LT(b.support.size(), static_cast<size_t>(nc)) << "a cut smaller than the whole set";
+        for (int trial = 0; trial < 4; ++trial) {
+          std::vector<char> more(nc, 1);  // trial 0: every candidate but the support
+          for (int c = 0; c < nc; ++c)
+            if (trial > 0 && !sel[c]) more[c] = coin();
+          for (const int c : b.support) more[c] = 0;
+          const double ls_more = detail::all_deviations(rp, detail::solve_subset(rp, more)).maxCoeff();
+          EXPECT_GE(ls_more, b.lower * (1 - 1e-9));
+          const detail::MinimaxBound m2 = detail::minimax_bound(rp, more, b.lower * (1 - 1e-6));
+          EXPECT_NE(m2.verdict, detail::MinimaxBound::Verdict::Feasible);
+          EXPECT_GE(m2.upper, b.lower * (1 - 1e-9));
+          ++supersets;
         }
       }
     }
-  }
+  });
   std::printf("minimax_bound: %d feasible, %d infeasible (%d supersets checked)\n", feasible, infeasible, supersets);
   EXPECT_GE(feasible, 3);
   EXPECT_GE(infeasible, 8);

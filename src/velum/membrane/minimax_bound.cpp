@@ -34,8 +34,6 @@
 #include <limits>
 #include <numeric>
 
-#include "velum/core/errors.hpp"
-
 namespace velum::detail {
 
 namespace {
@@ -46,10 +44,10 @@ namespace {
 struct Certificate {
   const ReducedProblem& rp;
   const std::vector<int>& U;
-  Eigen::MatrixX3d mu;   ///< #U by 3
-  Eigen::MatrixX3d BtuN; ///< #C by 3: B^T u_N
-  double n_part = 0;     ///< u_N . (X0 - T_N)
-  double n_norms = 0;    ///< sum over N of |u_i|
+  Eigen::MatrixX3d mu;    ///< #U by 3
+  Eigen::MatrixX3d BtuN;  ///< #C by 3: B^T u_N
+  double n_part = 0;      ///< u_N . (X0 - T_N)
+  double n_norms = 0;     ///< sum over N of |u_i|
 
   double bound(const std::vector<char>& dropped) const {
     Eigen::MatrixX3d uC = -BtuN;
@@ -67,28 +65,15 @@ struct Certificate {
 
 }  // namespace
 
-MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
-                           int max_iterations) {
+MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius, int max_iterations) {
   const int nc = rp.num_c(), nn = rp.num_n();
-  std::vector<int> P, U;
-  for (int c = 0; c < nc; ++c) (sel[c] ? P : U).push_back(c);
-  const int np = static_cast<int>(P.size()), nu = static_cast<int>(U.size());
   // The set's equilibria x_C = E x_P + e0.
-  Eigen::LLT<Eigen::MatrixXd> suu;
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nc, np);
-  Eigen::MatrixX3d e0 = Eigen::MatrixX3d::Zero(nc, 3);
-  for (int k = 0; k < np; ++k) E(P[k], k) = 1.0;
-  if (nu > 0) {
-    suu.compute(rp.S(U, U));
-    if (suu.info() != Eigen::Success)
-      throw SolverError("minimax_bound: the reduced membrane block is singular (a component without anchor?)");
-    Eigen::MatrixXd rhs(nu, np + 3);
-    if (np > 0) rhs.leftCols(np) = rp.S(U, P);
-    rhs.rightCols(3) = rp.g(U, Eigen::all);
-    const Eigen::MatrixXd R = suu.solve(rhs);
-    e0(U, Eigen::all) = -R.rightCols(3);
-    if (np > 0) E(U, Eigen::all) = -R.leftCols(np);
-  }
+  const SubsetEquilibria eq = subset_equilibria(rp, sel, "minimax_bound");
+  const std::vector<int>& U = eq.U;
+  const int np = static_cast<int>(eq.P.size()), nu = static_cast<int>(U.size());
+  const Eigen::MatrixXd& E = eq.E;
+  const Eigen::MatrixX3d& e0 = eq.e0;
+  const Eigen::LLT<Eigen::MatrixXd>& suu = eq.suu;
   // Deviations d = M x_P + m0 of the candidates (rows 0..nc) and the others.
   Eigen::MatrixXd M(nc + nn, np);
   Eigen::MatrixX3d m0(nc + nn, 3);

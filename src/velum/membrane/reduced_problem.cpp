@@ -277,27 +277,37 @@ Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>&
   return rp.Qiq - rp.QiS(Eigen::all, U) * mu;
 }
 
-SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& sel) {
+SubsetEquilibria subset_equilibria(const ReducedProblem& rp, const std::vector<char>& sel, const char* who) {
   const int nc = rp.num_c();
-  std::vector<int> P, U;
-  for (int c = 0; c < nc; ++c) (sel[c] ? P : U).push_back(c);
+  SubsetEquilibria eq;
+  for (int c = 0; c < nc; ++c) (sel[c] ? eq.P : eq.U).push_back(c);
+  const std::vector<int>& P = eq.P;
+  const std::vector<int>& U = eq.U;
   const int np = static_cast<int>(P.size()), nu = static_cast<int>(U.size());
-  SubsetSystem sys;
-  sys.e0 = Eigen::MatrixX3d::Zero(nc, 3);
-  sys.E = Eigen::MatrixXd::Zero(nc, np);
-  for (int k = 0; k < np; ++k) sys.E(P[k], k) = 1.0;
+  eq.e0 = Eigen::MatrixX3d::Zero(nc, 3);
+  eq.E = Eigen::MatrixXd::Zero(nc, np);
+  for (int k = 0; k < np; ++k) eq.E(P[k], k) = 1.0;
   if (nu > 0) {
-    const Eigen::LLT<Eigen::MatrixXd> suu(rp.S(U, U));
-    if (suu.info() != Eigen::Success)
-      throw SolverError("subset_system: the reduced membrane block is singular (a component without anchor?)");
+    eq.suu.compute(rp.S(U, U));
+    if (eq.suu.info() != Eigen::Success)
+      throw SolverError(std::string(who) + ": the reduced membrane block is singular (a component without anchor?)");
     Eigen::MatrixXd rhs(nu, np + 3);
     if (np > 0) rhs.leftCols(np) = rp.S(U, P);
     rhs.rightCols(3) = rp.g(U, Eigen::all);
-    const Eigen::MatrixXd R = suu.solve(rhs);
+    const Eigen::MatrixXd R = eq.suu.solve(rhs);
     // Rows P of E are the identity, rows U are -R_P; e0 rows U are -R_g.
-    sys.e0(U, Eigen::all) = -R.rightCols(3);
-    if (np > 0) sys.E(U, Eigen::all) = -R.leftCols(np);
+    eq.e0(U, Eigen::all) = -R.rightCols(3);
+    if (np > 0) eq.E(U, Eigen::all) = -R.leftCols(np);
   }
+  return eq;
+}
+
+SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& sel) {
+  SubsetEquilibria eq = subset_equilibria(rp, sel, "subset_system");
+  SubsetSystem sys;
+  sys.E = std::move(eq.E);
+  sys.e0 = std::move(eq.e0);
+  const int np = static_cast<int>(eq.P.size());
   if (np == 0) return sys;
   const Eigen::MatrixXd QE = rp.Q * sys.E;
   sys.A = sys.E.transpose() * QE;

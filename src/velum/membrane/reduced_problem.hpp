@@ -2,6 +2,7 @@
 // Internal: the anchor problem reduced to the candidate set, shared by the
 // fast (fast_selection.hpp) and exact (exact_selection.hpp) searches. The
 // formulation is written out in reduced_problem.cpp.
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <vector>
 
@@ -68,6 +69,18 @@ void build_reduced(ReducedProblem& rp, const TriMesh& target, const Topology& to
 /// free anchors and the others membrane vertices (the dual form: one
 /// Cholesky of W_UU).
 Eigen::MatrixX3d solve_subset(const ReducedProblem& rp, const std::vector<char>& sel);
+/// The equilibria of a subset (candidates sel[c] != 0 free anchors, the
+/// others U membrane vertices): x_C = E x_P + e0 over the anchors' positions
+/// x_P (E #C by |P|, its rows P the identity), with the Cholesky factor of
+/// S_UU. Throws SolverError naming `who` when S_UU is singular (a component
+/// without anchor).
+struct SubsetEquilibria {
+  std::vector<int> P, U;
+  Eigen::MatrixXd E;
+  Eigen::MatrixX3d e0;
+  Eigen::LLT<Eigen::MatrixXd> suu;
+};
+SubsetEquilibria subset_equilibria(const ReducedProblem& rp, const std::vector<char>& sel, const char* who);
 /// The primal form of one subset's problem, for solving it again and again
 /// under other energy weights: x_C = E x_P + e0 over the selected P, and the
 /// unweighted normal equations A x_P = b.
