@@ -1,24 +1,16 @@
 // The `velum` command line. Each command lives in its own cmd_*.cpp; this file
 // parses the arguments and turns exceptions into messages and exit codes.
-#include <dlfcn.h>
-
 #include <csignal>
-#include <cstdlib>
 #include <iostream>
 
 #include "cli.hpp"
 #include "interrupt.hpp"
 #include "velum/core/errors.hpp"
+#include "velum/core/linear_solver.hpp"
 
 int main(int argc, char** argv) {
   using namespace velum::app;
-  // OpenBLAS (under CHOLMOD) spins its idle threads with sched_yield between
-  // calls, which took 20-40% of the samples of anchor searches and competes
-  // with Velum's own threads; one BLAS thread unless the user says otherwise
-  // (OPENBLAS_NUM_THREADS is read when the library loads, so it is set here
-  // through the library's own call, when that library is the BLAS).
-  if (!std::getenv("OPENBLAS_NUM_THREADS"))
-    if (void* f = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(f)(1);
+  velum::use_single_threaded_blas();  // no spinning BLAS threads; results independent of the core count
   install_interrupt_handlers();  // SIGINT/SIGTERM stop cleanly; SIGXFSZ ignored (writes fail with EFBIG)
   CLI::App app{"velum: tensile structures of nearly developable patches from a surface mesh"};
   app.set_version_flag("--version", std::string("velum ") + VELUM_VERSION);

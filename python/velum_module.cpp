@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "velum/core/errors.hpp"
+#include "velum/core/linear_solver.hpp"
 #include "velum/core/timing.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/field/symmetric_field.hpp"
@@ -444,6 +445,7 @@ void save(const Design& d, const std::string& folder, bool force) {
 PYBIND11_MODULE(_velum, m) {
   m.doc() = "Velum's C++ core: tensile structures from free-form surfaces (see the velum package).";
   m.attr("__version__") = VELUM_VERSION;
+  velum::use_single_threaded_blas();  // as the command line: the same results, no spinning BLAS threads
   // The exception classes live in velum/__init__.py (subclasses of ValueError / RuntimeError).
   py::register_exception_translator([](std::exception_ptr p) {
     if (!p) return;

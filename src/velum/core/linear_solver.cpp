@@ -5,7 +5,10 @@
 
 #include "velum/core/errors.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <vector>
 
 namespace velum {
@@ -73,6 +76,11 @@ Eigen::MatrixXd SpdSolver::solve(const Eigen::MatrixXd& B) const {
   Eigen::MatrixXd X = backend_ == SolverBackend::Cholmod ? Eigen::MatrixXd(impl_->cholmod.solve(B))
                                                          : Eigen::MatrixXd(impl_->ldlt.solve(B));
   return X;
+}
+
+void use_single_threaded_blas() {
+  if (std::getenv("OPENBLAS_NUM_THREADS")) return;
+  if (void* f = dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(f)(1);
 }
 
 }  // namespace velum

@@ -40,4 +40,13 @@ private:
   bool analyzed_ = false;
 };
 
+/// One thread for OpenBLAS when it is the process's BLAS (CHOLMOD's dense
+/// fronts run on it), unless OPENBLAS_NUM_THREADS is set. Its idle threads
+/// spin with sched_yield between calls (20-40% of the samples of an anchor
+/// search), and the last bits of its results depend on the thread count, so
+/// with one thread a design does not depend on the machine's cores. For
+/// the executables (the command line, the Python module) to call once at
+/// start; OPENBLAS_NUM_THREADS itself is read when the library loads.
+void use_single_threaded_blas();
+
 }  // namespace velum

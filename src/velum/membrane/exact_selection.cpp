@@ -271,7 +271,7 @@ public:
   /// No LP is started after this time, and none runs past it (Unknown).
   void set_deadline(Clock::time_point t) { deadline_ = t; }
 
-  int checks = 0;        ///< sets tested
+  int checks = 0;  ///< sets tested
 
 private:
   static constexpr int kMaxRounds = 30;
@@ -758,18 +758,18 @@ struct BendersSearch {
       return true;
     }
     if (chk.verdict == AnchorLP::Verdict::Infeasible) {
-      std::vector<int> cut = shrink(orbits.touching(chk.support), chk.worst);
       // More cuts from the same set: with the cut's orbits anchored too, a
       // set that still fails has a cut disjoint from it.
+      std::vector<int> cut = shrink(orbits.touching(chk.support), chk.worst);
       std::vector<char> more = chosen;
-      for (int k = 0; k < kMoreCuts && !cut.empty() && !out_of_budget(); ++k) {
-        for (const int o : cut) more[o] = 1;
+      for (int k = 1;; ++k) {
         add_cut(cut);
+        if (cut.empty() || k >= kMoreCuts || out_of_budget()) break;
+        for (const int o : cut) more[o] = 1;
         const AnchorLP::Check next = lp.check(orbits.selection(more, nc), false);
         if (next.verdict != AnchorLP::Verdict::Infeasible) break;
         cut = shrink(orbits.touching(next.support), next.worst);
       }
-      add_cut(std::move(cut));
     } else if (!seed && !out_of_budget()) {
       // Undecided: exclude this set and its subsets (not a proof).
       if (valid) proven_bound = out.lower_bound;
@@ -894,7 +894,8 @@ MembraneResult select_exact(const ReducedProblem& rp, const MembraneOptions& opt
   MembraneResult res;
   if (!b.selection.empty()) {
     // A smaller set than the fast path's: least-squares positions when they
-    // meet delta (lower E_approx), else the LP's in exact equilibrium. Then
+    // meet delta (lower E_approx), else the search's (minimax or LP) in
+    // exact equilibrium. Then
     // the paper's trade-off from there: the fast path's w_anchor step, with
     // the set as required anchors (skipped when the least squares of the set
     // violate delta, where the fast path would first add anchors to it).

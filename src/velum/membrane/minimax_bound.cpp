@@ -39,8 +39,8 @@ namespace velum::detail {
 namespace {
 
 /// The certificate of loads u (C rows, then N rows) on the membrane
-/// candidates U: its bound with the multipliers of `drop` (indices into U)
-/// set to zero.
+/// candidates U: its bound with the multipliers of `dropped` (per index into
+/// U) set to zero.
 struct Certificate {
   const ReducedProblem& rp;
   const std::vector<int>& U;
