@@ -11,17 +11,17 @@
 // Subproblem (AnchorLP): is there x_C with the reduced equations
 // (S x_C + g)_c = 0 at every candidate c not in A (paper eq. 1; the anchors'
 // positions are free, eq. 5) and |x_i - t_i| <= r at every vertex?
-//   1. Witness: the fast path's least-squares positions of A; within r at
-//      every vertex means feasible, no LP needed.
-//   1b. The minimax bracket (minimax_bound.cpp): Lawson's reweighted least
-//      squares for a witness, and from each of its iterates a dual
-//      certificate whose bound is computed in plain arithmetic, so that a
-//      proof does not rest on a solver; the certificate's multipliers of
-//      least weight are dropped while the proof holds, which gives small
-//      cuts at once. It decides most sets in milliseconds (dome, cable
-//      edges, 2%: 2 900 of 3 700 sets feasible, 720 infeasible, the rest
-//      left to the LPs below). A set it leaves undecided while a cut is
-//      shrunk is not given to the LPs: its member stays in the cut.
+//   1. The minimax bracket (minimax_bound.cpp): the fast path's least-
+//      squares positions of A, then Lawson's reweighted least squares, for a
+//      witness (within r at every vertex: feasible, no LP needed), and from
+//      each of its iterates a dual certificate whose bound is computed in
+//      plain arithmetic, so that a proof does not rest on a solver; the
+//      certificate's multipliers of least weight are dropped while the proof
+//      holds, which gives small cuts at once. It decides most sets in
+//      milliseconds (dome, cable edges, 2%: 2 900 of 3 700 sets feasible,
+//      720 infeasible, the rest left to the LPs below). A set it leaves
+//      undecided while a cut is shrunk is not given to the LPs: its member
+//      stays in the cut.
 //   2. Outer LP over x_C (a membrane vertex i used by a row gets its own
 //      columns y_i and the 3 dense rows y_i = B_i x_C + X0_i, so that its
 //      polytope rows stay sparse; measured 5x faster than dense rows): each
@@ -46,7 +46,7 @@
 // A cut is shrunk towards an irreducible one: the 4, 8, 16, ... support
 // members nearest the worst vertex alone as non-anchors while that stays
 // infeasible, then a deletion filter in halving chunks from the farthest
-// member on (only steps 1 and 1b there: a chunk goes when the rest stays
+// member on (only step 1 there: a chunk goes when the rest stays
 // provably infeasible). Small cuts ("one anchor among these five
 // candidates near the sag") are what make the master's bound tight.
 // An Unknown verdict on a master's solution excludes that set without a
@@ -80,6 +80,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include <Eigen/Cholesky>
 
@@ -195,42 +196,32 @@ public:
     ++checks;
     const int nc = rp_.num_c();
     Check out;
-    // A witness first: the least-squares positions of the fast path.
+    // A witness or a proof without an LP, mostly: the least squares of the
+    // fast path, then reweighted, and the dual certificates of its iterates
+    // (minimax_bound.cpp).
     if (std::find(sel.begin(), sel.end(), 1) != sel.end() || !rp_.ground.empty()) {
-      Eigen::MatrixX3d xC;
+      std::optional<MinimaxBound> mb;
       try {
-        xC = solve_subset(rp_, sel);
+        mb = minimax_bound(rp_, sel, r_);
       } catch (const SolverError&) {
-        // a component without anchor: no least-squares witness
+        // a component without anchor: no witness, no certificate
       }
-      if (xC.rows() == nc) {
-        const Eigen::VectorXd dev = all_deviations(rp_, xC);
-        Eigen::Index w = 0;
-        if (dev.size() > 0 && dev.maxCoeff(&w) <= r_) {
+      if (mb) {
+        out.worst = mb->worst;
+        if (mb->verdict == MinimaxBound::Verdict::Feasible) {
           out.verdict = Verdict::Feasible;
-          out.x = std::move(xC);
+          out.x = std::move(mb->x);
           return out;
         }
-        out.worst = static_cast<int>(w);
+        if (mb->verdict == MinimaxBound::Verdict::Infeasible) {
+          out.verdict = Verdict::Infeasible;
+          out.support = std::move(mb->support);
+          return out;
+        }
+        // Undecided, and only a proof wanted (the shrinking of a cut): the
+        // dense LP costs seconds here, so the member stays in the cut.
+        if (!decide) return out;
       }
-    }
-    // The reweighted least squares and its dual certificate
-    // (minimax_bound.cpp): a witness or a proof without an LP, mostly.
-    if (out.worst >= 0) {
-      MinimaxBound mb = minimax_bound(rp_, sel, r_);
-      if (mb.verdict == MinimaxBound::Verdict::Feasible) {
-        out.verdict = Verdict::Feasible;
-        out.x = std::move(mb.x);
-        return out;
-      }
-      if (mb.verdict == MinimaxBound::Verdict::Infeasible) {
-        out.verdict = Verdict::Infeasible;
-        out.support = std::move(mb.support);
-        return out;
-      }
-      // Undecided, and only a proof wanted (the shrinking of a cut): the
-      // dense LP costs seconds here, so the member stays in the cut.
-      if (!decide) return out;
     }
     for (int c = 0; c < nc; ++c)
       for (int k = 0; k < 3; ++k) {

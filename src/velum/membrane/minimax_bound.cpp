@@ -109,7 +109,9 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     }
     const Eigen::MatrixX3d D = M * xP + m0;
     const Eigen::VectorXd dev = D.rowwise().norm();
-    const double upper = dev.maxCoeff();
+    Eigen::Index top_row = 0;
+    const double upper = dev.maxCoeff(&top_row);
+    if (it == 0) out.worst = top_row < nc ? rp.cand[top_row] : rp.rest[top_row - nc];
     if (upper < out.upper) {
       out.upper = upper;
       out.x = E * xP + e0;

@@ -16,6 +16,7 @@ struct MinimaxBound {
   double upper = 0;          ///< the best positions found have max |x_i - t_i| = upper
   Eigen::MatrixX3d x;        ///< #C by 3: those positions (an exact equilibrium of the set)
   std::vector<int> support;  ///< Infeasible: candidates (not in the set) of a certificate, sorted
+  int worst = -1;            ///< vertex of the largest deviation at the least-squares positions (the first iterate)
   int iterations = 0;
 };
 
