@@ -59,6 +59,9 @@ void add_design_options(CLI::App* sub, DesignArgs& a) {
   sub->add_flag("--no-match-seams", a.no_match_seams,
                 "Keep each pattern as flattened: skip matching the two cloths' lengths along every seam");
   sub->add_flag("--no-finalize", a.no_finalize, "Skip the finalization (shrinking delta)");
+  sub->add_flag("--no-anchor-descent", a.no_anchor_descent,
+                "Keep the anchors at their least-squares positions: no descent that leaves anchors out where the "
+                "others, moved within delta, still hold the membrane (tried on the final layout)");
   sub->add_option("--threads", p.threads, "Threads (0 = all cores)")->capture_default_str();
   sub->add_option("--working-mesh", a.working, "Remesh the input: auto, force or skip")
       ->check(CLI::IsMember({"auto", "force", "skip"}))
@@ -99,6 +102,7 @@ DesignParams design_params(const DesignArgs& a) {
   params.simplify = !a.no_simplify;
   params.match_seams = !a.no_match_seams;
   params.finalize = !a.no_finalize;
+  params.anchor_descent = !a.no_anchor_descent;
   if (a.working == "auto")
     params.working.mode = WorkingMeshMode::automatic;
   else if (a.working == "force")

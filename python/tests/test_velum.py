@@ -119,12 +119,12 @@ def test_design_without_patterns_or_simulation_is_the_command_lines(dome, tmp_pa
 
 
 def test_a_failed_check_is_retried_as_the_command_line_does(tmp_path):
-    # canopy's first design moves out of delta when its cut patterns are tensioned: designed again tighter.
-    out = tmp_path / "canopy.velum"
-    subprocess.run([CLI, "design", "--example", "canopy", "--quiet", "-o", str(out)], check=True)
+    # hypar's first design moves out of delta when its cut patterns are tensioned: designed again tighter.
+    out = tmp_path / "hypar.velum"
+    subprocess.run([CLI, "design", "--example", "hypar", "--quiet", "-o", str(out)], check=True)
     cli = json.loads((out / "design.json").read_text())
-    canopy = velum.example("canopy")
-    d = velum.design(canopy.V, canopy.F, source="example:canopy")
+    hypar = velum.example("hypar")
+    d = velum.design(hypar.V, hypar.F, source="example:hypar")
     assert d.valid and d.to_json()["retries"]["count"] == cli["retries"]["count"] >= 1
     assert d.to_json()["params"]["design_delta_max"] < d.to_json()["params"]["delta_max"] == 0.02
     assert without_timings(d.to_json()) == without_timings(cli)

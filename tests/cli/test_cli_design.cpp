@@ -306,7 +306,7 @@ class DesignExample : public ::testing::TestWithParam<std::string> {};
 TEST_P(DesignExample, ValidAndWithinDelta) {
   const std::string name = GetParam();
   check_design("--example " + name, make_example(name), "example_" + name);
-  if (name == "canopy" || name == "hypar") {  // valid only when designed again tighter
+  if (name == "hypar") {  // valid only when designed again tighter
     EXPECT_TRUE(read_json(scratch() / ("example_" + name + ".velum") / "design.json").contains("retries")) << name;
   }
 }
@@ -381,7 +381,8 @@ TEST(Design, XochimilcoValleysBecomeCabledSeams) {
 
 // The refinement stages do something: on the dome (no symmetry) the
 // simplification removes a path the refinement inserted, and the
-// finalization lowers delta below delta_max; without them neither happens.
+// finalization lowers delta below delta_max; without them neither happens
+// (nor the anchor descent's step).
 TEST(Design, SimplificationRemovesAPathAndFinalizationLowersDelta) {
   auto run = [](const std::string& name, const std::string& extra) {
     const fs::path dir = scratch() / name;
@@ -398,7 +399,17 @@ TEST(Design, SimplificationRemovesAPathAndFinalizationLowersDelta) {
   int removed = 0;
   for (const auto& h : with.at("history")) removed += h.at("stage") == "simplify" && h.at("accepted").get<bool>();
   EXPECT_EQ(removed, s.at("paths_inserted").get<int>() - s.at("paths_final").get<int>());
-  const nlohmann::json without = run("stages_off", "--no-simplify --no-finalize");
+  // The anchor descent is tried once on the final layout, and not with --no-anchor-descent.
+  auto steps = [](const nlohmann::json& j) {
+    int n = 0;
+    for (const auto& h : j.at("history")) n += h.at("stage") == "anchors";
+    return n;
+  };
+  EXPECT_EQ(steps(with), 1);
+  EXPECT_TRUE(with.at("params").at("anchor_descent").get<bool>());
+  const nlohmann::json without = run("stages_off", "--no-simplify --no-finalize --no-anchor-descent");
+  EXPECT_EQ(steps(without), 0);
+  EXPECT_FALSE(without.at("params").at("anchor_descent").get<bool>());
   EXPECT_EQ(without.at("summary").at("paths_final").get<int>(), without.at("summary").at("paths_inserted").get<int>());
   EXPECT_DOUBLE_EQ(without.at("summary").at("delta_pct").get<double>(), 100.0 * without.at("params").at("delta_max").get<double>());
 }
@@ -825,7 +836,8 @@ TEST(Design, EditsPinAndRemoveAnchorsAndReplayFromTheFolder) {
     }
     return false;
   };
-  const std::string common = "design --example sail4 --no-patterns --no-simulate --quiet --force -o ";
+  // (Least-squares anchors: the descent would leave the mid-edge ones out.)
+  const std::string common = "design --example sail4 --no-anchor-descent --no-patterns --no-simulate --quiet --force -o ";
   const fs::path plain = scratch() / "edits_plain", edited = scratch() / "edits_edited", again = scratch() / "edits_again";
   ASSERT_EQ(run_velum(common + velum_test::shell_quote(plain.string()), scratch()).code, 0);
   // The sail's mid-edge anchor near (-0.24, -3.44) and its images; the centre is not an anchor.

@@ -52,9 +52,10 @@ TEST(Masts, ChosenMastsAreAnchorsOfTheirOwnKind) {
   // Two patches split at x = 0: the candidates on the rim and that seam, none near the peaks.
   const Layout layout = layout_from_rule(m, t, [](const Vec3& c) { return c.x() < 0 ? 0 : 1; });
   MembraneOptions o;
-  // This coarse two-patch layout holds the peaks within 6% with masts and
-  // 9.8% without: delta 8% tells the two apart.
-  o.delta_max = 0.08;
+  // This coarse two-patch layout holds the peaks within 3% with masts and
+  // only from about 7% without (the anchors moved within delta; at least
+  // squares 9.8%): delta 5% tells the two apart.
+  o.delta_max = 0.05;
   o.model.edges = EdgeModel::Cable;
   o.model.cable_tension = 0.5 * bbox_diagonal(m.V);
   const MembraneResult without = MembraneSolver(m, t, layout, o).solve(o);

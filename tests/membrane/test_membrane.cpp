@@ -417,6 +417,52 @@ TEST(SolveMembrane, FastIsCloseToExact) {
   EXPECT_EQ(proven, 10);
 }
 
+// The fast solver's descent (MembraneOptions::descent_iterations) leaves an
+// anchor out when minimax positions of the others still hold delta: never
+// more anchors than without it, every result an exact equilibrium within
+// delta, and fewer anchors in all.
+TEST(SolveMembrane, DescentLetsAnchorsMoveAndNeedsFewer) {
+  int with = 0, without = 0, rescued = 0, runs = 0, fewer = 0;
+  for (const char* name : {"hypar", "sail4", "dome", "wave", "canopy", "vault", "cone"}) {
+    const TriMesh m = make_example(name, 12);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    for (const auto& mo : both_models(m)) {
+      const MembraneSolver solver(m, t, L, {.model = mo});
+      for (const double delta : {0.015, 0.03}) {
+        SCOPED_TRACE(std::string(name) + " " + model_name(mo) + " delta " + std::to_string(delta));
+        MembraneOptions o{.delta_max = delta, .model = mo};
+        const MembraneResult on = solver.solve(o);
+        o.descent_iterations = 0;
+        const MembraneResult off = solver.solve(o);
+        if (off.feasible) {
+          EXPECT_TRUE(on.feasible);
+        }
+        if (!on.feasible) continue;
+        EXPECT_LE(max_dev(m, on.positions), delta);
+        EXPECT_LT(on.residual, 1e-8);
+        if (!off.feasible) {
+          ++rescued;
+          continue;
+        }
+        ++runs;
+        EXPECT_LE(on.num_anchors(), off.num_anchors());
+        with += on.num_anchors();
+        without += off.num_anchors();
+        fewer += on.num_anchors() < off.num_anchors();
+      }
+    }
+  }
+  std::printf("descent: %d anchors over %d runs, %d without it (fewer in %d); %d runs feasible only with it\n", with,
+              runs, without, fewer, rescued);
+  // At the time of writing: 615 against 643, fewer in 12 of 24 (the dome
+  // with edge cables 29 -> 23, the cone 24 -> 19); none on the hypar, sail4
+  // and wave, whose least-squares sets are already minimal here.
+  EXPECT_GE(runs, 20);
+  EXPECT_GE(fewer, 8);
+  EXPECT_LT(with, 0.97 * without);
+}
+
 // The exact solver proves its count: the lower bound equals it. The fast
 // solver's bound (bound_checks) is a valid bound: at most the proven optimum.
 TEST(SolveMembrane, LowerBoundsAreProvenAndBelowEveryFeasibleCount) {

@@ -40,3 +40,30 @@ TEST(Design, EveryVertexStaysWithinTheBoundWarmOrCold) {
     }
   }
 }
+
+// The anchor descent on the final layout (DesignParams::anchor_descent):
+// kept only when every patch stays solved with fewer anchors, so a design
+// never has more anchors with it, and stays within the bound. On the wave
+// (37 anchors without it at the time of writing) it leaves out a third.
+TEST(Design, AnchorDescentNeverAddsAnchorsAndKeepsTheBound) {
+  const TriMesh input = make_example("wave", 0);
+  DesignParams p;
+  p.threads = 1;
+  const DesignResult with = design(input, p);
+  p.anchor_descent = false;
+  const DesignResult without = design(input, p);
+  ASSERT_TRUE(with.valid) << with.reason;
+  ASSERT_TRUE(without.valid) << without.reason;
+  EXPECT_LE(with.summary.anchors, without.summary.anchors);
+  EXPECT_LT(with.summary.anchors, 0.9 * without.summary.anchors);
+  EXPECT_LE(max_vertex_deviation(with), 0.97 * with.summary.delta_pct / 100.0 * (1 + 1e-9));
+  EXPECT_LE(with.summary.max_distortion_pct, 100.0 * p.max_max_stretch * (1 + 1e-9));
+  EXPECT_LT(with.summary.equilibrium_residual, 1e-8);
+  // The history says so: one "anchors" step, accepted.
+  int steps = 0, accepted = 0;
+  for (const DesignStep& s : with.history)
+    if (s.stage == "anchors") ++steps, accepted += s.accepted;
+  EXPECT_EQ(steps, 1);
+  EXPECT_EQ(accepted, 1);
+  for (const DesignStep& s : without.history) EXPECT_NE(s.stage, "anchors");
+}

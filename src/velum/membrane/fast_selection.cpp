@@ -1,15 +1,17 @@
 // The fast anchor search on the reduced problem (reduced_problem.cpp).
 //
-// Feasibility of a subset is judged on these least-squares positions (when
-// they violate delta somewhere, other positions of the same anchors might
-// not: the fast path is conservative; the LPs of exact_selection.cpp let the
-// anchors move).
+// Feasibility of a subset is judged on these least-squares positions, or
+// on positions repaired from them, up to the descent (below), which lets
+// the anchors move as far as eq. 5 allows.
 //
 // Search: seed one anchor per component without ground; greedy add at the
 // worst vertex (the worst non-anchor one when the worst is an anchor) until
 // feasible; prune in reverse order of addition; swap
 // rounds (move an anchor next to the worst vertex of its removal when that
-// keeps feasibility and lowers E), each followed by a prune. Trial subsets are
+// keeps feasibility and lowers E), each followed by a prune; then the
+// descent, where the anchors may move: each anchor left out when minimax
+// positions of the others (minimax_bound.hpp) still hold delta, those
+// positions becoming the result's. Trial subsets are
 // first checked on a watch set (candidates + vertices that have been violated
 // before): a violation there is a violation, and only watch-feasible trials
 // pay for the full #N by #C product.
@@ -23,6 +25,7 @@
 #include <vector>
 
 #include "velum/core/timing.hpp"
+#include "velum/membrane/minimax_bound.hpp"
 
 namespace velum::detail {
 
@@ -79,6 +82,14 @@ public:
     Eval ev = full(sel);
     if (ev.feasible()) return ev;
     return repair(sel, std::move(ev));
+  }
+
+  /// Full evaluation of given positions (e.g. minimax_bound's).
+  Eval at(Eigen::MatrixX3d xC) {
+    Eval ev;
+    ev.delta = delta_;
+    ev.xC = std::move(xC);
+    return finish_full(std::move(ev));
   }
 
   double delta() const { return delta_; }
@@ -154,6 +165,21 @@ private:
   // watch set; a full check closes each outer round.
   Eval repair(const std::vector<char>& sel, Eval ls) {
     if (opt_.repair_iterations <= 0 || ls.max_dev > repair_limit() || !ls.full) return ls;
+    return reweighted(sel, std::move(ls), opt_.repair_iterations);
+  }
+
+public:
+  /// The positions of the set closest to the targets (least squares) that
+  /// meet delta, as far as the repair's reweighting finds them in
+  /// `iterations` steps per round, whatever the least squares' deviation.
+  Eval closest_within(const std::vector<char>& sel, int iterations) {
+    Eval ls = full(sel);
+    if (ls.feasible() || iterations <= 0) return ls;
+    return reweighted(sel, std::move(ls), iterations);
+  }
+
+private:
+  Eval reweighted(const std::vector<char>& sel, Eval ls, int iterations) {
     const double target = 0.97 * delta_;
     std::vector<int> wv;           // weighted vertex ids
     std::vector<double> weight;    // their w_i = 1 + mu_i
@@ -176,7 +202,7 @@ private:
     const SubsetSystem sys = subset_system(rp_, sel);  // the same anchors throughout
     for (int outer = 0; outer < 3; ++outer) {
       Eval ev;
-      for (int it = 0; it < opt_.repair_iterations; ++it) {
+      for (int it = 0; it < iterations; ++it) {
         if (out_of_budget()) return ls;
         EnergyWeights ew;
         for (size_t k = 0; k < wv.size(); ++k) {
@@ -246,18 +272,20 @@ public:
     seed_components();
     add_given_anchors();
     // When even every candidate as an anchor cannot hold the membrane within
-    // delta, the greedy would end there after adding them one at a time (a
-    // full evaluation each): say so at once, with that best case's deviations.
+    // delta (at least squares, repaired, nor at minimax positions), the
+    // greedy would end there after adding them one at a time (a full
+    // evaluation each): say so at once, with that best case's deviations.
     if (std::find(sel_.begin(), sel_.end(), 0) != sel_.end()) {
       const std::vector<char> every(nc_, 1);
       const Search::Eval all = search_.full_repaired(every);
-      if (!all.feasible()) return finish(every, all);
+      if (!all.feasible() && !start_from_every(all)) return finish(every, all);
     }
-    cur_ = search_.full_repaired(sel_);
+    if (!cur_.full) cur_ = search_.full_repaired(sel_);
     grow();
     if (cur_.feasible()) {
       prune();
       swap_rounds();
+      descend();
       buy_anchors();
     }
     return finish(sel_, cur_);  // cur_ matches sel_
@@ -462,6 +490,90 @@ private:
     }
   }
 
+  // Minimax test of a set: do some positions of its anchors hold every
+  // vertex within delta (minimax_bound)? Keeps them in minimax_x_, and
+  // Lawson's weights in weights_ for the next test. False when the
+  // descent's work budget ends first.
+  bool holds(const std::vector<char>& sel) {
+    if (descent_work_ >= opt_.descent_work) return false;
+    ++search_.stats.evaluations;
+    const MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
+                                          opt_.descent_work - descent_work_);
+    descent_work_ += mb.work;
+    if (mb.verdict != MinimaxBound::Verdict::Feasible) return false;
+    minimax_x_ = mb.x;
+    weights_ = mb.weights;
+    return true;
+  }
+
+  // Lawson's start for the first minimax test from evaluation ev: every
+  // candidate, and the other vertices within a third of delta of the worst
+  // (minimax_bound brings in those that come beyond delta).
+  void start_weights(const Search::Eval& ev) {
+    weights_ = Eigen::VectorXd::Zero(rp_.num_c() + rp_.num_n());
+    weights_.head(rp_.num_c()).setOnes();
+    for (int i = 0; i < rp_.num_n(); ++i)
+      if (ev.dev[rp_.rest[i]] > ev.max_dev - search_.delta() / 3) weights_[rp_.num_c() + i] = 1;
+  }
+
+  // Every candidate an anchor fails at least squares (evaluation all): when
+  // it is within three times delta, minimax positions may hold, and the search
+  // goes on from there (every candidate selected). False when they do not.
+  bool start_from_every(const Search::Eval& all) {
+    if (opt_.descent_iterations <= 0 || !all.full || all.max_dev > 3 * search_.delta()) return false;
+    const std::vector<char> every(nc_, 1);
+    start_weights(all);
+    if (!holds(every)) return false;
+    for (int c = 0; c < nc_; ++c)
+      if (!sel_[c]) add(c);
+    cur_ = search_.at(minimax_x_);
+    at_minimax_ = true;
+    return true;
+  }
+
+  // Descent: each anchor orbit, the one of least reaction (S x_C + g, the
+  // force it takes) first, left out when other positions of the remaining
+  // anchors still hold every vertex within delta (eq. 5 lets anchors move;
+  // prune's least squares cannot see those), the minimax positions becoming
+  // the membrane's.
+  void descend() {
+    if (opt_.descent_iterations <= 0) return;
+    if (!cur_.full) cur_ = search_.full(sel_);
+    if (weights_.size() == 0) start_weights(cur_);
+    std::vector<char> tried(nc_, 0);
+    Eigen::VectorXd reaction = (rp_.S * cur_.xC + rp_.g).rowwise().norm();
+    while (!search_.out_of_budget() && descent_work_ < opt_.descent_work) {
+      int next = -1;
+      double least = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < nc_; ++c) {
+        // Rounded so that ties (symmetric meshes) break by index, not by round-off.
+        const double key = std::round(reaction[c] * 1e10);
+        if (sel_[c] && !tried[c] && key < least) {
+          least = key;
+          next = c;
+        }
+      }
+      if (next < 0) break;
+      for (const int o : rp_.orbit_of(next)) tried[o] = 1;
+      if (!removable(next)) continue;
+      set_orbit(next, 0);
+      const bool ok = holds(sel_);
+      set_orbit(next, 1);
+      if (!ok) continue;
+      remove(next);
+      cur_ = search_.at(minimax_x_);
+      reaction = (rp_.S * cur_.xC + rp_.g).rowwise().norm();
+      ++search_.stats.iterations;
+      at_minimax_ = true;
+    }
+    // Minimax positions spread the deviation: many vertices end near delta.
+    // The positions closest to the targets within delta leave only those
+    // that must be there (and more room to the developability loop).
+    if (!at_minimax_) return;
+    Search::Eval closest = search_.closest_within(sel_, 3 * opt_.repair_iterations);
+    if (closest.feasible()) cur_ = std::move(closest);
+  }
+
   // The paper's objective E_approx + w_anchor |A| (eq. 3): add an anchor
   // (orbit) near the worst vertex while one lowers the squared deviation
   // sum by more than w_anchor per anchor it adds. With the default
@@ -515,6 +627,10 @@ private:
   std::vector<char> required_;    ///< per candidate: may not be removed
   std::vector<int> cand_index_;   ///< per vertex: its candidate index, or -1
   Search::Eval cur_;              ///< the evaluation of sel_
+  Eigen::MatrixX3d minimax_x_;    ///< positions of the last set holds() accepted
+  Eigen::VectorXd weights_;       ///< and Lawson's weights there (the next test's start)
+  double descent_work_ = 0;       ///< multiply-adds of holds() so far
+  bool at_minimax_ = false;       ///< cur_ holds minimax positions
 };
 
 }  // namespace

@@ -107,6 +107,12 @@ struct MembraneOptions {
   /// (reweighted least squares, repair_iterations per round; 0 = off).
   double repair_ratio = 1.5;
   int repair_iterations = 10;
+  /// Descent after the pruning: each anchor left out when minimax positions
+  /// of the others (minimax_bound, up to descent_iterations Lawson steps)
+  /// still hold delta_max; 0 = off. It ends when its multiply-adds pass
+  /// descent_work (a deterministic cap, about a second on one core).
+  int descent_iterations = 100;
+  double descent_work = 2e10;
 
   // --- both solvers
   /// Wall-clock limit of the selection in seconds (<= 0: none). Hitting it is

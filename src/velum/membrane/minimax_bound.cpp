@@ -65,7 +65,8 @@ struct Certificate {
 
 }  // namespace
 
-MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius, int max_iterations) {
+MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius, int max_iterations,
+                           const Eigen::VectorXd& start_weights, double max_work) {
   const int nc = rp.num_c(), nn = rp.num_n();
   // The set's equilibria x_C = E x_P + e0.
   const SubsetEquilibria eq = subset_equilibria(rp, sel, "minimax_bound");
@@ -74,31 +75,53 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
   const Eigen::MatrixXd& E = eq.E;
   const Eigen::MatrixX3d& e0 = eq.e0;
   const Eigen::LLT<Eigen::MatrixXd>& suu = eq.suu;
-  // Deviations d = M x_P + m0 of the candidates (rows 0..nc) and the others.
-  Eigen::MatrixXd M(nc + nn, np);
-  Eigen::MatrixX3d m0(nc + nn, 3);
+  // The rows in play: every candidate, and the other vertices of positive
+  // start weight (all of them without a warm start). Deviations
+  // d = M x_P + m0 of the candidates (rows 0..nc), then of those vertices.
+  const bool warm = start_weights.size() == nc + nn;
+  std::vector<int> on_n;  // N indices of the rows after the candidates'
+  for (int i = 0; i < nn; ++i)
+    if (!warm || start_weights[nc + i] > 0) on_n.push_back(i);
+  Eigen::MatrixXd M(nc + static_cast<int>(on_n.size()), np);
+  Eigen::MatrixX3d m0(M.rows(), 3);
   M.topRows(nc) = E;
   m0.topRows(nc) = e0 - rp.TC;
-  if (nn > 0) {
-    M.bottomRows(nn) = rp.B * E;
-    m0.bottomRows(nn) = rp.B * e0 + rp.X0 - rp.TN;
-  }
+  auto fill_rows = [&](int from) {
+    if (from == 0 && static_cast<int>(on_n.size()) == nn) {
+      M.bottomRows(nn) = rp.B * E;
+      m0.bottomRows(nn) = rp.B * e0 + rp.X0 - rp.TN;
+      return;
+    }
+    const std::vector<int> ids(on_n.begin() + from, on_n.end());
+    const Eigen::MatrixXd Bn = rp.B(ids, Eigen::all);
+    M.bottomRows(ids.size()) = Bn * E;
+    m0.bottomRows(ids.size()) = Bn * e0 + rp.X0(ids, Eigen::all) - rp.TN(ids, Eigen::all);
+  };
+  if (!on_n.empty()) fill_rows(0);
 
   MinimaxBound out;
+  out.work = static_cast<double>(on_n.size()) * nc * np;
   out.upper = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd w = Eigen::VectorXd::Ones(nc + nn);
+  Eigen::VectorXd w = Eigen::VectorXd::Ones(M.rows());
+  if (warm) {
+    w.head(nc) = start_weights.head(nc);
+    for (size_t k = 0; k < on_n.size(); ++k) w[nc + k] = start_weights[nc + on_n[k]];
+    w = w.cwiseMax(1e-12);
+  }
   Eigen::MatrixX3d xP = Eigen::MatrixX3d::Zero(np, 3);
-  for (int it = 0; it < max_iterations; ++it) {
+  for (int it = 0; it < max_iterations && out.work <= max_work; ++it) {
     out.iterations = it + 1;
+    const int nr = static_cast<int>(M.rows());
     if (np > 0) {
-      // The normal equations over the vertices of weight > 1e-9 and the
+      // The normal equations over the rows of weight > 1e-9 and the
       // anchors (Lawson's weights fall fast away from the worst vertices;
       // the rest changes the solution by less than that, and neither the
       // witness nor the certificate depends on the solve being exact; the
       // anchors' own rows keep the system definite).
       std::vector<int> rows;
-      for (int i = 0; i < nc + nn; ++i)
+      for (int i = 0; i < nr; ++i)
         if (w[i] > 1e-9 || (i < nc && sel[i])) rows.push_back(i);
+      out.work += static_cast<double>(rows.size()) * np * np + 3.0 * nr * np;
       const Eigen::VectorXd sw = w(rows).cwiseSqrt();
       const Eigen::MatrixXd SM = sw.asDiagonal() * M(rows, Eigen::all);
       Eigen::MatrixXd A = Eigen::MatrixXd::Zero(np, np);
@@ -110,23 +133,58 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     const Eigen::MatrixX3d D = M * xP + m0;
     const Eigen::VectorXd dev = D.rowwise().norm();
     Eigen::Index top_row = 0;
-    const double upper = dev.maxCoeff(&top_row);
-    if (it == 0) out.worst = top_row < nc ? rp.cand[top_row] : rp.rest[top_row - nc];
+    double upper = dev.maxCoeff(&top_row);
+    if (it == 0) out.worst = top_row < nc ? rp.cand[top_row] : rp.rest[on_n[top_row - nc]];
+    if (upper <= radius && static_cast<int>(on_n.size()) < nn) {
+      // Within radius on the rows in play: the other vertices too? Those
+      // beyond it join (up to 64, the worst first) at the largest weight.
+      const Eigen::MatrixX3d x = E * xP + e0;
+      const Eigen::VectorXd all = all_deviations(rp, x);
+      out.work += 3.0 * nn * nc;
+      std::vector<char> in(nn, 0);
+      for (const int i : on_n) in[i] = 1;
+      std::vector<std::pair<double, int>> over;
+      for (int i = 0; i < nn; ++i)
+        if (!in[i] && all[rp.rest[i]] > radius) over.emplace_back(-all[rp.rest[i]], i);
+      if (!over.empty()) {
+        std::sort(over.begin(), over.end());
+        over.resize(std::min<size_t>(over.size(), 64));
+        const int from = static_cast<int>(on_n.size());
+        for (const auto& [d, i] : over) on_n.push_back(i);
+        M.conservativeResize(nc + on_n.size(), Eigen::NoChange);
+        m0.conservativeResize(M.rows(), Eigen::NoChange);
+        fill_rows(from);
+        out.work += static_cast<double>(over.size()) * nc * np;
+        const double top = w.maxCoeff();
+        w.conservativeResize(M.rows());
+        w.tail(over.size()).setConstant(top);
+        continue;
+      }
+    }
     if (upper < out.upper) {
       out.upper = upper;
       out.x = E * xP + e0;
     }
     if (out.upper <= radius) {
       out.verdict = MinimaxBound::Verdict::Feasible;
+      out.weights = Eigen::VectorXd::Zero(nc + nn);
+      out.weights.head(nc) = w.head(nc);
+      for (size_t k = 0; k < on_n.size(); ++k) out.weights[nc + on_n[k]] = w[nc + k];
       return out;
     }
-    // The certificate of this iterate's loads u_i = w_i d_i.
+    // The certificate of this iterate's loads u_i = w_i d_i (zero on the
+    // vertices not in play).
     const Eigen::MatrixX3d u = w.asDiagonal() * D;
     Certificate cert{rp, U, Eigen::MatrixX3d::Zero(nu, 3), Eigen::MatrixX3d::Zero(nc, 3)};
-    if (nn > 0) {
+    if (static_cast<int>(on_n.size()) == nn && nn > 0) {
       cert.BtuN = rp.B.transpose() * u.bottomRows(nn);
       cert.n_part = (u.bottomRows(nn).array() * (rp.X0 - rp.TN).array()).sum();
       cert.n_norms = u.bottomRows(nn).rowwise().norm().sum();
+    } else if (!on_n.empty()) {
+      const Eigen::MatrixX3d uN = u.bottomRows(on_n.size());
+      cert.BtuN = rp.B(on_n, Eigen::all).transpose() * uN;
+      cert.n_part = (uN.array() * (rp.X0(on_n, Eigen::all) - rp.TN(on_n, Eigen::all)).array()).sum();
+      cert.n_norms = uN.rowwise().norm().sum();
     }
     if (nu > 0) {
       const Eigen::MatrixX3d h = u.topRows(nc) + cert.BtuN;
@@ -164,6 +222,10 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     const double top = w.maxCoeff();
     if (!(top > 0)) break;
     w = (w / top).cwiseMax(1e-12);
+    // A warm start's rows of tiny weight come back where they violate.
+    if (warm)
+      for (int i = 0; i < nr; ++i)
+        if (dev[i] > radius) w[i] = std::max(w[i], 1e-3);
   }
   return out;
 }

@@ -4,6 +4,7 @@
 // (minimax_bound.cpp has the argument). The exact search's fast test of a
 // set, ahead of its LPs (exact_selection.cpp).
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 #include "velum/membrane/reduced_problem.hpp"
@@ -18,6 +19,8 @@ struct MinimaxBound {
   std::vector<int> support;  ///< Infeasible: candidates (not in the set) of a certificate, sorted
   int worst = -1;            ///< vertex of the largest deviation at the least-squares positions (the first iterate)
   int iterations = 0;
+  Eigen::VectorXd weights;   ///< Lawson's weights at the end (C rows, then N rows): a warm start for a similar set
+  double work = 0;           ///< multiply-adds spent (the deviations' matrix and the normal equations)
 };
 
 /// Is there an equilibrium of anchor set sel (per candidate, nonzero =
@@ -25,8 +28,12 @@ struct MinimaxBound {
 /// target? Feasible: x is one; Infeasible: every set whose anchors miss
 /// `support` fails too (the certificate's bound is above radius); Unknown:
 /// neither within max_iterations. Throws SolverError when the set leaves a
-/// component without anchor.
+/// component without anchor. start_weights (C rows, then N rows; empty:
+/// all 1, so that the first iterate is the least squares) warm-start
+/// Lawson's iteration, e.g. from the weights of a set with one anchor more.
+/// The iteration also stops (Unknown) once `work` passes max_work.
 MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
-                           int max_iterations = 300);
+                           int max_iterations = 300, const Eigen::VectorXd& start_weights = {},
+                           double max_work = std::numeric_limits<double>::infinity());
 
 }  // namespace velum::detail

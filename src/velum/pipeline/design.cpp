@@ -105,6 +105,9 @@ struct Context {
     if (progress) progress(stage, fraction, message);
   }
   bool out_of_time() const { return seconds_since(start) > params.time_limit_s; }
+  // The anchor solver's descent in evaluate_layout: only for the last
+  // step's evaluation (thin_anchors).
+  bool descent = false;
 };
 
 // Membrane (anchors for delta) + developability + per-patch verdict of the
@@ -136,6 +139,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   }
   MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
+  if (!ctx.descent) mo.descent_iterations = 0;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
   const MembraneSolver& solver = solver_in ? *solver_in : *own;
@@ -440,6 +444,28 @@ void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& bes
     }
 }
 
+// The final layout's anchors again, with the descent (DesignParams::
+// anchor_descent): kept when every patch stays solved with fewer anchors.
+void thin_anchors(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best) {
+  if (!ctx.params.anchor_descent || !best || !best->all_solved || ctx.out_of_time()) return;
+  // The developability loop starts from the new membrane itself: the last
+  // loop's relaxation, added to a membrane that now reaches delta in many
+  // places, would start it beyond.
+  const Eigen::MatrixX3d relaxation = std::move(ctx.warm_relaxation);
+  ctx.warm_relaxation.resize(0, 3);
+  ctx.descent = true;
+  Evaluation ev = evaluate_layout(ctx, ps, nullptr, best->delta);
+  ctx.descent = false;
+  const bool ok = ev.all_solved && ev.membrane.num_anchors() < best->membrane.num_anchors();
+  log_step(ctx, "anchors", ps, &ev, ok);
+  if (!ok) {
+    ctx.warm_relaxation = relaxation;
+    return;
+  }
+  ctx.remember(ev);
+  best = std::move(ev);
+}
+
 // The prepared surface's facts in the result: boundary loops, working mesh,
 // symmetry, supports (input units).
 void describe_surface(const PreparedSurface& prep, const Context& ctx, DesignResult& result) {
@@ -538,6 +564,7 @@ SearchOutcome field_search(Context& ctx, const PreparedSurface& prep, DesignResu
   result.timings.simplify = seconds_since(t);
   t = Clock::now();
   if (out.solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, out.best);
+  if (out.solved) thin_anchors(ctx, ps, out.best);
   result.timings.finalize = seconds_since(t);
   out.vertices = ps.vertices();
   out.layout = ps.layout();
@@ -632,6 +659,7 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   // At the delta before, the finalization has been done; at delta_max, again.
   const auto t3 = Clock::now();
   if (!as_before && ctx.params.finalize && ctx.params.finalize_steps > 0) finalize_delta(ctx, *ps, out.best);
+  thin_anchors(ctx, *ps, out.best);
   result.timings.finalize = seconds_since(t3);
   out.vertices = ps->vertices();
   out.layout = ps->layout();

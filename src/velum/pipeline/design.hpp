@@ -112,6 +112,13 @@ struct DesignParams {
   bool finalize = true;
   /// Bisection steps of the finalization.
   int finalize_steps = 4;
+  /// The fast anchor solver's descent (MembraneOptions::descent_iterations):
+  /// anchors left out where the others, moved off their least-squares
+  /// positions, still hold delta. The design tries it once on its final
+  /// layout and keeps it when every patch stays solved (on every layout, the
+  /// membrane pushed to delta everywhere left the developability loop too
+  /// little room: more patches); the membrane stage uses it on its layout.
+  bool anchor_descent = true;
   /// Matched seams: the two cloths of every seam get equal flat lengths,
   /// edge by edge (match_seams), after the developability loop.
   bool match_seams = true;
@@ -177,7 +184,7 @@ struct Evaluation {
 
 /// A line of the refinement history, for the report.
 struct DesignStep {
-  std::string stage;      ///< "topology", "refine", "simplify", "finalize"
+  std::string stage;      ///< "topology", "refine", "simplify", "finalize", "anchors"
   int paths = 0, patches = 0, solved = 0, anchors = 0;
   double delta = 0;       ///< fraction
   bool accepted = false;

@@ -549,6 +549,7 @@ MembraneOptions membrane_options(const DesignParams& p, double delta, const Boun
   // Determinism: the selection stops by its evaluation cap; the clock is a
   // last resort far beyond what the cap takes.
   o.time_limit_s = std::max(30.0, p.time_limit_s);
+  if (!p.anchor_descent) o.descent_iterations = 0;
   return o;
 }
 

@@ -115,6 +115,7 @@ json params_json(const DesignParams& p) {
       {"simplify", p.simplify},
       {"finalize", p.finalize},
       {"finalize_steps", p.finalize_steps},
+      {"anchor_descent", p.anchor_descent},
       {"threads", p.threads},
       {"symmetry", symmetry_mode_name(p.symmetry.mode)},
       {"pinned_anchors", points_json(p.pinned_anchors)},
