@@ -5,7 +5,8 @@
 //   BM_EdgeModels free edges vs edge cables (T/p = 0.2 and 5 bbox diagonals):
 //                 anchor counts at delta 2% on a hypar (boundary candidates
 //                 only, the probe), a dome, a wave and real meshes
-// Target: BM_Fast <= 100 ms at 10k vertices.
+// Target: BM_Fast <= 100 ms at 10k vertices (without the descent, as the
+// design evaluates each layout).
 #include <benchmark/benchmark.h>
 
 #include "../tests/membrane/layout_helpers.hpp"
@@ -45,11 +46,15 @@ void BM_Setup(benchmark::State& state) {
   state.counters["F"] = c.mesh.num_faces();
 }
 
+// range(2): the descent at minimax positions (MembraneOptions::
+// descent_iterations; off in the design's per-layout evaluations, on in its
+// last step and in `velum membrane`).
 void BM_Fast(benchmark::State& state) {
   const Case c = make_case("canopy", static_cast<int>(state.range(0)));
   const MembraneSolver solver(c.mesh, c.topo, c.layout);
   MembraneOptions o;
   o.delta_max = static_cast<double>(state.range(1)) / 1000.0;
+  if (state.range(2) == 0) o.descent_iterations = 0;
   MembraneResult r;
   for (auto _ : state) r = solver.solve(o);
   state.counters["V"] = c.mesh.num_vertices();
@@ -71,6 +76,7 @@ void BM_Variants(benchmark::State& state) {
   o.greedy = state.range(0) == 0 ? GreedyRule::BestNearby : GreedyRule::Nearest;
   o.swap_rounds = static_cast<int>(state.range(1));
   o.repair_iterations = static_cast<int>(state.range(2));
+  o.descent_iterations = 0;  // the search variants as measured before the descent
   MembraneResult r;
   for (auto _ : state) r = solver.solve(o);
   state.counters["anchors"] = r.num_anchors();
@@ -176,10 +182,13 @@ void BM_EdgeModels(benchmark::State& state) {
 BENCHMARK(BM_EdgeModels)->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Setup)->Arg(kSizes[0])->Arg(kSizes[1])->Arg(kSizes[2])->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Fast)
-    ->Args({kSizes[0], 20})
-    ->Args({kSizes[1], 20})
-    ->Args({kSizes[2], 20})
-    ->Args({kSizes[2], 40})
+    ->Args({kSizes[0], 20, 0})
+    ->Args({kSizes[1], 20, 0})
+    ->Args({kSizes[2], 20, 0})
+    ->Args({kSizes[0], 20, 1})
+    ->Args({kSizes[1], 20, 1})
+    ->Args({kSizes[2], 20, 1})
+    ->Args({kSizes[2], 40, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK(BM_Variants)

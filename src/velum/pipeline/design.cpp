@@ -444,8 +444,17 @@ void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& bes
     }
 }
 
+// Creased edges of an evaluation's patches (the smoothness rule's count).
+int creased_edges(const Evaluation& ev) {
+  int n = 0;
+  for (const auto& v : ev.patches) n += v.smoothness.creased;
+  return n;
+}
+
 // The final layout's anchors again, with the descent (DesignParams::
-// anchor_descent): kept when every patch stays solved with fewer anchors.
+// anchor_descent): kept when every patch stays solved with fewer anchors
+// and no more creased edges (fewer anchors let the developability loop
+// ripple a narrow patch while each patch still passes the rule).
 void thin_anchors(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best) {
   if (!ctx.params.anchor_descent || !best || !best->all_solved || ctx.out_of_time()) return;
   // The developability loop starts from the new membrane itself: the last
@@ -456,7 +465,8 @@ void thin_anchors(Context& ctx, PathSystem& ps, std::optional<Evaluation>& best)
   ctx.descent = true;
   Evaluation ev = evaluate_layout(ctx, ps, nullptr, best->delta);
   ctx.descent = false;
-  const bool ok = ev.all_solved && ev.membrane.num_anchors() < best->membrane.num_anchors();
+  const bool ok = ev.all_solved && ev.membrane.num_anchors() < best->membrane.num_anchors() &&
+                  creased_edges(ev) <= creased_edges(*best);
   log_step(ctx, "anchors", ps, &ev, ok);
   if (!ok) {
     ctx.warm_relaxation = relaxation;
