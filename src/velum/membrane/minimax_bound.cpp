@@ -10,7 +10,10 @@
 //
 // From above: Lawson's algorithm for the Chebyshev (minimax) problem, a
 // least squares reweighted by w_i <- w_i |d_i|. Each iterate is an exact
-// equilibrium; the first within radius is a witness.
+// equilibrium; the first within radius is a witness. The fast path's
+// descent (fast_selection.cpp) starts each test from the weights of the last
+// set that held, on the rows that mattered there: a vertex out of play joins
+// when the rows in play come within radius and it does not.
 //
 // From below, the certificate (weak duality, checked here in plain
 // arithmetic, not taken from a solver): for multipliers mu (one 3-vector
@@ -133,7 +136,7 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     const Eigen::MatrixX3d D = M * xP + m0;
     const Eigen::VectorXd dev = D.rowwise().norm();
     Eigen::Index top_row = 0;
-    double upper = dev.maxCoeff(&top_row);
+    const double upper = dev.maxCoeff(&top_row);
     if (it == 0) out.worst = top_row < nc ? rp.cand[top_row] : rp.rest[on_n[top_row - nc]];
     if (upper <= radius && static_cast<int>(on_n.size()) < nn) {
       // Within radius on the rows in play: the other vertices too? Those

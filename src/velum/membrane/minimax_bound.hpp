@@ -17,9 +17,9 @@ struct MinimaxBound {
   double upper = 0;          ///< the best positions found have max |x_i - t_i| = upper
   Eigen::MatrixX3d x;        ///< #C by 3: those positions (an exact equilibrium of the set)
   std::vector<int> support;  ///< Infeasible: candidates (not in the set) of a certificate, sorted
-  int worst = -1;            ///< vertex of the largest deviation at the least-squares positions (the first iterate)
+  int worst = -1;            ///< vertex of the largest deviation at the first iterate (the least squares without start_weights)
   int iterations = 0;
-  Eigen::VectorXd weights;   ///< Lawson's weights at the end (C rows, then N rows): a warm start for a similar set
+  Eigen::VectorXd weights;   ///< Feasible: Lawson's weights there (C rows, then N rows, 0 off play): a warm start for a similar set
   double work = 0;           ///< multiply-adds spent (the deviations' matrix and the normal equations)
 };
 
@@ -30,8 +30,11 @@ struct MinimaxBound {
 /// neither within max_iterations. Throws SolverError when the set leaves a
 /// component without anchor. start_weights (C rows, then N rows; empty:
 /// all 1, so that the first iterate is the least squares) warm-start
-/// Lawson's iteration, e.g. from the weights of a set with one anchor more.
-/// The iteration also stops (Unknown) once `work` passes max_work.
+/// Lawson's iteration, e.g. from the weights of a set with one anchor more;
+/// there, the N rows of weight 0 stay out of the iteration (and of the
+/// certificate, whose loads are then 0 on them) until the rows in play are
+/// within radius, when those of the others beyond it join. The iteration
+/// also stops (Unknown) once `work` passes max_work.
 MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
                            int max_iterations = 300, const Eigen::VectorXd& start_weights = {},
                            double max_work = std::numeric_limits<double>::infinity());
