@@ -24,8 +24,8 @@ struct DesignArgs {
   std::string creases = "25";
   FabricationArgs fab;
   bool no_patterns = false;
-  bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false, no_anchor_descent = false,
-       no_match_seams = false;
+  bool json = false, force = false, quiet = false, exact = false, no_simplify = false, no_finalize = false,
+       no_anchor_descent = false, no_match_seams = false;
   bool ropes = false;        // --ropes: poles, ropes and ground anchors (support stage)
   SupportOptions supports;
   SimulationArgs sim;

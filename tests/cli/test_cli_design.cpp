@@ -837,7 +837,8 @@ TEST(Design, EditsPinAndRemoveAnchorsAndReplayFromTheFolder) {
     return false;
   };
   // (Least-squares anchors: the descent would leave the mid-edge ones out.)
-  const std::string common = "design --example sail4 --no-anchor-descent --no-patterns --no-simulate --quiet --force -o ";
+  const std::string common =
+      "design --example sail4 --no-anchor-descent --no-patterns --no-simulate --quiet --force -o ";
   const fs::path plain = scratch() / "edits_plain", edited = scratch() / "edits_edited", again = scratch() / "edits_again";
   ASSERT_EQ(run_velum(common + velum_test::shell_quote(plain.string()), scratch()).code, 0);
   // The sail's mid-edge anchor near (-0.24, -3.44) and its images; the centre is not an anchor.

@@ -351,30 +351,41 @@ TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
   EXPECT_GE(infeasible, 8);
 }
 
-TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
-  int feasible = 0, total = 0;
+namespace {
+
+// The examples at resolution 12 in quadrant patches, with each edge model:
+// f(name, mesh, model, solver).
+template <class F>
+void for_each_quadrant_solver(F&& f) {
   for (const char* name : {"hypar", "sail4", "dome", "wave", "canopy", "vault", "cone"}) {
     const TriMesh m = make_example(name, 12);
     const Topology t = build_topology(m);
     const Layout L = quadrant_layout(m, t);
-    for (const auto& mo : both_models(m)) {
-      const MembraneSolver solver(m, t, L, {.model = mo});
-      for (double delta : {0.01, 0.02, 0.04}) {
-        const MembraneResult r = solver.solve({.delta_max = delta, .model = mo});
-        ++total;
-        ASSERT_EQ(r.positions.rows(), m.num_vertices());
-        EXPECT_LT(r.residual, 1e-9) << name << " " << model_name(mo);
-        EXPECT_EQ(r.patch_max_deviation.size(), 4u);
-        EXPECT_NEAR(*std::max_element(r.patch_max_deviation.begin(), r.patch_max_deviation.end()), r.max_deviation,
-                    1e-15);
-        EXPECT_EQ(r.feasible, max_dev(m, r.positions) <= delta) << name << " " << delta << " " << model_name(mo);
-        if (!r.feasible) continue;
-        ++feasible;
-        EXPECT_LE(max_dev(m, r.positions), delta) << name << " " << delta << " " << model_name(mo);
-        EXPECT_LT(r.num_anchors(), r.num_candidates) << name << " " << delta << " " << model_name(mo);
-      }
-    }
+    for (const auto& mo : both_models(m)) f(name, m, mo, MembraneSolver(m, t, L, {.model = mo}));
   }
+}
+
+}  // namespace
+
+TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
+  int feasible = 0, total = 0;
+  for_each_quadrant_solver(
+      [&](const char* name, const TriMesh& m, const MembraneModelOptions& mo, const MembraneSolver& solver) {
+        for (double delta : {0.01, 0.02, 0.04}) {
+          const MembraneResult r = solver.solve({.delta_max = delta, .model = mo});
+          ++total;
+          ASSERT_EQ(r.positions.rows(), m.num_vertices());
+          EXPECT_LT(r.residual, 1e-9) << name << " " << model_name(mo);
+          EXPECT_EQ(r.patch_max_deviation.size(), 4u);
+          EXPECT_NEAR(*std::max_element(r.patch_max_deviation.begin(), r.patch_max_deviation.end()), r.max_deviation,
+                      1e-15);
+          EXPECT_EQ(r.feasible, max_dev(m, r.positions) <= delta) << name << " " << delta << " " << model_name(mo);
+          if (!r.feasible) continue;
+          ++feasible;
+          EXPECT_LE(max_dev(m, r.positions), delta) << name << " " << delta << " " << model_name(mo);
+          EXPECT_LT(r.num_anchors(), r.num_candidates) << name << " " << delta << " " << model_name(mo);
+        }
+      });
   EXPECT_GE(feasible, total / 2);
 }
 
@@ -405,11 +416,12 @@ TEST(SolveMembrane, FastIsCloseToExact) {
       EXPECT_LT(exact.residual, 1e-8) << in.name << " " << model_name(mo);
       EXPECT_LE(fast.num_anchors(), 1.25 * exact.num_anchors() + 1) << in.name << " " << model_name(mo);
       EXPECT_LT(fast.num_anchors(), fast.num_candidates) << in.name << " " << model_name(mo);
-      std::printf("%-7s %-5s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d >= %2d (%.3fs, %d masters, "
-                  "%d cuts, max dev %.5f)\n",
-                  in.name, model_name(mo), m.num_vertices(), fast.num_candidates, fast.num_anchors(), fast.stats.time_s,
-                  fast.stats.evaluations, exact.num_anchors(), exact.stats.lower_bound, exact.stats.time_s,
-                  exact.stats.iterations, exact.stats.bound_cuts, exact.max_deviation);
+      std::printf(
+          "%-7s %-5s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d >= %2d (%.3fs, %d masters, "
+          "%d cuts, max dev %.5f)\n",
+          in.name, model_name(mo), m.num_vertices(), fast.num_candidates, fast.num_anchors(), fast.stats.time_s,
+          fast.stats.evaluations, exact.num_anchors(), exact.stats.lower_bound, exact.stats.time_s,
+          exact.stats.iterations, exact.stats.bound_cuts, exact.max_deviation);
     }
   }
   // Every proof is checked by its own dual bound. With the minimax
@@ -423,36 +435,31 @@ TEST(SolveMembrane, FastIsCloseToExact) {
 // delta, and fewer anchors in all.
 TEST(SolveMembrane, DescentLetsAnchorsMoveAndNeedsFewer) {
   int with = 0, without = 0, rescued = 0, runs = 0, fewer = 0;
-  for (const char* name : {"hypar", "sail4", "dome", "wave", "canopy", "vault", "cone"}) {
-    const TriMesh m = make_example(name, 12);
-    const Topology t = build_topology(m);
-    const Layout L = quadrant_layout(m, t);
-    for (const auto& mo : both_models(m)) {
-      const MembraneSolver solver(m, t, L, {.model = mo});
-      for (const double delta : {0.015, 0.03}) {
-        SCOPED_TRACE(std::string(name) + " " + model_name(mo) + " delta " + std::to_string(delta));
-        MembraneOptions o{.delta_max = delta, .model = mo};
-        const MembraneResult on = solver.solve(o);
-        o.descent_iterations = 0;
-        const MembraneResult off = solver.solve(o);
-        if (off.feasible) {
-          EXPECT_TRUE(on.feasible);
+  for_each_quadrant_solver(
+      [&](const char* name, const TriMesh& m, const MembraneModelOptions& mo, const MembraneSolver& solver) {
+        for (const double delta : {0.015, 0.03}) {
+          SCOPED_TRACE(std::string(name) + " " + model_name(mo) + " delta " + std::to_string(delta));
+          MembraneOptions o{.delta_max = delta, .model = mo};
+          const MembraneResult on = solver.solve(o);
+          o.descent_iterations = 0;
+          const MembraneResult off = solver.solve(o);
+          if (off.feasible) {
+            EXPECT_TRUE(on.feasible);
+          }
+          if (!on.feasible) continue;
+          EXPECT_LE(max_dev(m, on.positions), delta);
+          EXPECT_LT(on.residual, 1e-8);
+          if (!off.feasible) {
+            ++rescued;
+            continue;
+          }
+          ++runs;
+          EXPECT_LE(on.num_anchors(), off.num_anchors());
+          with += on.num_anchors();
+          without += off.num_anchors();
+          fewer += on.num_anchors() < off.num_anchors();
         }
-        if (!on.feasible) continue;
-        EXPECT_LE(max_dev(m, on.positions), delta);
-        EXPECT_LT(on.residual, 1e-8);
-        if (!off.feasible) {
-          ++rescued;
-          continue;
-        }
-        ++runs;
-        EXPECT_LE(on.num_anchors(), off.num_anchors());
-        with += on.num_anchors();
-        without += off.num_anchors();
-        fewer += on.num_anchors() < off.num_anchors();
-      }
-    }
-  }
+      });
   std::printf("descent: %d anchors over %d runs, %d without it (fewer in %d); %d runs feasible only with it\n", with,
               runs, without, fewer, rescued);
   // At the time of writing: 615 against 643, fewer in 12 of 24 (the dome

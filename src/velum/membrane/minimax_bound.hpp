@@ -17,10 +17,10 @@ struct MinimaxBound {
   double upper = 0;          ///< the best positions found have max |x_i - t_i| = upper
   Eigen::MatrixX3d x;        ///< #C by 3: those positions (an exact equilibrium of the set)
   std::vector<int> support;  ///< Infeasible: candidates (not in the set) of a certificate, sorted
-  int worst = -1;            ///< vertex of the largest deviation at the first iterate (the least squares without start_weights)
+  int worst = -1;            ///< vertex of the largest deviation at the first iterate
   int iterations = 0;
-  Eigen::VectorXd weights;   ///< Feasible: Lawson's weights there (C rows, then N rows, 0 off play): a warm start for a similar set
-  double work = 0;           ///< multiply-adds spent (the deviations' matrix and the normal equations)
+  Eigen::VectorXd weights;   ///< Feasible: Lawson's weights (C rows, then N rows; 0 off play)
+  double work = 0;           ///< multiply-adds spent (the deviations' matrix, the normal equations)
 };
 
 /// Is there an equilibrium of anchor set sel (per candidate, nonzero =

@@ -184,7 +184,7 @@ struct Evaluation {
 
 /// A line of the refinement history, for the report.
 struct DesignStep {
-  std::string stage;      ///< "topology", "refine", "simplify", "finalize", "anchors"
+  std::string stage;      ///< "topology", "refine", "simplify", "finalize" or "anchors"
   int paths = 0, patches = 0, solved = 0, anchors = 0;
   double delta = 0;       ///< fraction
   bool accepted = false;
