@@ -10,8 +10,10 @@
 // rounds (move an anchor next to the worst vertex of its removal when that
 // keeps feasibility and lowers E), each followed by a prune; then the
 // descent, where the anchors may move: each anchor left out when minimax
-// positions of the others (minimax_bound.hpp) still hold delta, those
-// positions becoming the result's. Trial subsets are
+// positions of the others (minimax_bound.hpp) still hold delta, and two
+// neighbouring anchors merged into one candidate between them when that
+// holds; the anchors then at the positions closest to their targets within
+// delta. Trial subsets are
 // first checked on a watch set (candidates + vertices that have been violated
 // before): a violation there is a violation, and only watch-feasible trials
 // pay for the full #N by #C product.
@@ -286,6 +288,8 @@ public:
       prune();
       swap_rounds();
       descend();
+      merge_pairs();
+      settle();
       buy_anchors();
     }
     return finish(sel_, cur_);  // cur_ matches sel_
@@ -566,9 +570,62 @@ private:
       ++search_.stats.iterations;
       at_minimax_ = true;
     }
-    // Minimax positions spread the deviation: many vertices end near delta.
-    // The positions closest to the targets within delta leave only those
-    // that must be there (and more room to the developability loop).
+  }
+
+  // Merges: each anchor orbit a and the nearest other anchor orbit b of its
+  // component replaced by the free candidate nearest their midpoint, when
+  // that lowers the count and minimax positions still hold delta (the
+  // descent only removes: on the wave 18 -> 16, station 16 -> 14).
+  void merge_pairs() {
+    if (opt_.descent_iterations <= 0) return;
+    std::vector<char> tried(nc_, 0);
+    for (;;) {
+      if (search_.out_of_budget() || descent_work_ >= opt_.descent_work) break;
+      int a = -1;
+      for (int c = 0; c < nc_ && a < 0; ++c)
+        if (sel_[c] && !tried[c] && !required_[c]) a = c;
+      if (a < 0) break;
+      for (const int o : rp_.orbit_of(a)) tried[o] = 1;
+      // b: the nearest other anchor of a's component; m: the free candidate nearest their midpoint.
+      int b = -1;
+      double best = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < nc_; ++c) {
+        if (!sel_[c] || required_[c] || rp_.component[rp_.cand[c]] != rp_.component[rp_.cand[a]]) continue;
+        bool same = false;
+        for (const int o : rp_.orbit_of(a)) same = same || o == c;
+        const double d = std::round((rp_.TC.row(c) - rp_.TC.row(a)).squaredNorm() * 1e10);
+        if (!same && d < best) best = d, b = c;
+      }
+      if (b < 0) continue;
+      const Eigen::RowVector3d mid = 0.5 * (rp_.TC.row(a) + rp_.TC.row(b));
+      int m = -1;
+      best = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < nc_; ++c) {
+        if (sel_[c] || rp_.component[rp_.cand[c]] != rp_.component[rp_.cand[a]]) continue;
+        const double d = std::round((rp_.TC.row(c) - mid).squaredNorm() * 1e10);
+        if (d < best) best = d, m = c;
+      }
+      if (m < 0) continue;
+      std::vector<char> trial = sel_;
+      for (const int o : rp_.orbit_of(a)) trial[o] = 0;
+      for (const int o : rp_.orbit_of(b)) trial[o] = 0;
+      for (const int o : rp_.orbit_of(m)) trial[o] = 1;
+      if (std::count(trial.begin(), trial.end(), 1) >= std::count(sel_.begin(), sel_.end(), 1)) continue;
+      if (!holds(trial)) continue;
+      remove(a);
+      remove(b);
+      add(m);
+      for (const int o : rp_.orbit_of(m)) tried[o] = 1;
+      cur_ = search_.at(minimax_x_);
+      ++search_.stats.iterations;
+      at_minimax_ = true;
+    }
+  }
+
+  // Minimax positions spread the deviation: many vertices end near delta.
+  // The positions closest to the targets within delta leave only those that
+  // must be there (and more room to the developability loop).
+  void settle() {
     if (!at_minimax_) return;
     Search::Eval closest = search_.closest_within(sel_, 3 * opt_.repair_iterations);
     if (closest.feasible()) cur_ = std::move(closest);

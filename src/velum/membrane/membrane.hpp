@@ -109,13 +109,14 @@ struct MembraneOptions {
   int repair_iterations = 10;
   /// Descent after the pruning: each anchor left out when minimax positions
   /// of the others (minimax_bound, up to descent_iterations Lawson steps)
-  /// still hold delta_max, the anchors then at the positions closest to
+  /// still hold delta_max, and two neighbouring anchors merged into one
+  /// between them when that holds; the anchors then at the positions closest to
   /// their targets within delta_max (off least squares, as eq. 5 allows);
   /// and when every candidate fails at least squares, by less than 3 x
   /// delta_max, the search starts from every candidate at minimax positions.
   /// 0 = off (the greedy's least-squares answer). It ends when its
-  /// multiply-adds pass descent_work (a deterministic cap, 1-2 s on one
-  /// core).
+  /// multiply-adds pass descent_work (a deterministic cap: seconds at most
+  /// on one core).
   int descent_iterations = 100;
   double descent_work = 2e10;
 
