@@ -118,7 +118,7 @@ struct MembraneOptions {
   /// multiply-adds pass descent_work (a deterministic cap: seconds at most
   /// on one core).
   int descent_iterations = 100;
-  double descent_work = 2e10;
+  double descent_work = 1e10;
 
   // --- both solvers
   /// Wall-clock limit of the selection in seconds (<= 0: none). Hitting it is
