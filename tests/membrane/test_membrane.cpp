@@ -462,8 +462,7 @@ TEST(SolveMembrane, DescentLetsAnchorsMoveAndNeedsFewer) {
       });
   std::printf("descent: %d anchors over %d runs, %d without it (fewer in %d); %d runs feasible only with it\n", with,
               runs, without, fewer, rescued);
-  // At the time of writing: 607 against 643, fewer in 15 of 24 (the dome
-  // with edge cables 29 -> 23, the cone 24 -> 19).
+  // At the time of writing: 607 against 643, fewer in 15 of 24.
   EXPECT_GE(runs, 20);
   EXPECT_GE(fewer, 8);
   EXPECT_LT(with, 0.97 * without);

@@ -538,8 +538,8 @@ private:
   // Descent: each anchor orbit, the one of least reaction (S x_C + g, the
   // force it takes) first, left out when other positions of the remaining
   // anchors still hold every vertex within delta (eq. 5 lets anchors move;
-  // prune's least squares cannot see those), the minimax positions becoming
-  // the membrane's.
+  // prune's least squares cannot see those); settle() then moves the anchors
+  // to the positions closest to their targets.
   void descend() {
     if (opt_.descent_iterations <= 0) return;
     if (!cur_.full) cur_ = search_.full(sel_);
