@@ -330,11 +330,15 @@ private:
   }
   // Up to k unselected candidates nearest (in the target) to vertex w, same component.
   std::vector<int> nearest(int w, int k, int exclude) const {
+    return nearest_to(rp_.T.row(w), rp_.component[w], k, exclude);
+  }
+  // Up to k unselected candidates of component comp nearest to point p.
+  std::vector<int> nearest_to(const Eigen::RowVector3d& p, int comp, int k, int exclude) const {
     std::vector<std::pair<double, int>> d;
     for (int c = 0; c < nc_; ++c)
-      if (!sel_[c] && c != exclude && rp_.component[rp_.cand[c]] == rp_.component[w])
+      if (!sel_[c] && c != exclude && rp_.component[rp_.cand[c]] == comp)
         // Rounded so that ties (symmetric meshes) break by index, not by round-off.
-        d.emplace_back(std::round((rp_.TC.row(c) - rp_.T.row(w)).squaredNorm() * 1e10), c);
+        d.emplace_back(std::round((rp_.TC.row(c) - p).squaredNorm() * 1e10), c);
     const size_t keep = std::min<size_t>(d.size(), std::max(1, k));
     std::partial_sort(d.begin(), d.begin() + keep, d.end());
     std::vector<int> out;
@@ -587,25 +591,20 @@ private:
       if (a < 0) break;
       for (const int o : rp_.orbit_of(a)) tried[o] = 1;
       // b: the nearest other anchor of a's component; m: the free candidate nearest their midpoint.
+      const int comp = rp_.component[rp_.cand[a]];
+      const std::vector<int>& orbit = rp_.orbit_of(a);
       int b = -1;
       double best = std::numeric_limits<double>::infinity();
       for (int c = 0; c < nc_; ++c) {
-        if (!sel_[c] || required_[c] || rp_.component[rp_.cand[c]] != rp_.component[rp_.cand[a]]) continue;
-        bool same = false;
-        for (const int o : rp_.orbit_of(a)) same = same || o == c;
+        if (!sel_[c] || required_[c] || rp_.component[rp_.cand[c]] != comp) continue;
+        if (std::find(orbit.begin(), orbit.end(), c) != orbit.end()) continue;
         const double d = std::round((rp_.TC.row(c) - rp_.TC.row(a)).squaredNorm() * 1e10);
-        if (!same && d < best) best = d, b = c;
+        if (d < best) best = d, b = c;
       }
       if (b < 0) continue;
-      const Eigen::RowVector3d mid = 0.5 * (rp_.TC.row(a) + rp_.TC.row(b));
-      int m = -1;
-      best = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < nc_; ++c) {
-        if (sel_[c] || rp_.component[rp_.cand[c]] != rp_.component[rp_.cand[a]]) continue;
-        const double d = std::round((rp_.TC.row(c) - mid).squaredNorm() * 1e10);
-        if (d < best) best = d, m = c;
-      }
-      if (m < 0) continue;
+      const std::vector<int> mid = nearest_to(0.5 * (rp_.TC.row(a) + rp_.TC.row(b)), comp, 1, -1);
+      if (mid.empty()) continue;
+      const int m = mid.front();
       std::vector<char> trial = sel_;
       for (const int o : rp_.orbit_of(a)) trial[o] = 0;
       for (const int o : rp_.orbit_of(b)) trial[o] = 0;
