@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <vector>
 
 #include "velum/core/timing.hpp"
@@ -508,7 +509,10 @@ private:
     const MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
                                           opt_.descent_work - descent_work_);
     descent_work_ += mb.work;
-    if (mb.verdict != MinimaxBound::Verdict::Feasible) return false;
+    if (mb.verdict != MinimaxBound::Verdict::Feasible) {
+      failed_ = mb;
+      return false;
+    }
     minimax_x_ = mb.x;
     weights_ = mb.weights;
     return true;
@@ -576,10 +580,12 @@ private:
     }
   }
 
-  // Merges: each anchor orbit a and the nearest other anchor orbit b of its
-  // component replaced by the free candidate nearest their midpoint, when
-  // that lowers the count and minimax positions still hold delta (the
-  // descent only removes: on the wave 18 -> 16, station 16 -> 14).
+  // Merges: each anchor orbit a and one of the two nearest other anchor
+  // orbits b of its component replaced by one of the three free candidates
+  // nearest their midpoint, m, when that lowers the count and minimax
+  // positions still hold delta -- or do with one more, smaller orbit
+  // (mend). The descent only removes; the merges moved wave 18 -> 16,
+  // station 16 -> 13, hypar (cable edges, 1%) 12 -> 10.
   void merge_pairs() {
     if (opt_.descent_iterations <= 0) return;
     std::vector<char> tried(nc_, 0);
@@ -590,35 +596,98 @@ private:
         if (sel_[c] && !tried[c] && !required_[c]) a = c;
       if (a < 0) break;
       for (const int o : rp_.orbit_of(a)) tried[o] = 1;
-      // b: the nearest other anchor of a's component; m: the free candidate nearest their midpoint.
       const int comp = rp_.component[rp_.cand[a]];
-      const std::vector<int>& orbit = rp_.orbit_of(a);
-      int b = -1;
-      double best = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < nc_; ++c) {
-        if (!sel_[c] || required_[c] || rp_.component[rp_.cand[c]] != comp) continue;
-        if (std::find(orbit.begin(), orbit.end(), c) != orbit.end()) continue;
-        const double d = std::round((rp_.TC.row(c) - rp_.TC.row(a)).squaredNorm() * 1e10);
-        if (d < best) best = d, b = c;
+      bool merged = false;
+      for (const int b : nearest_anchors(a, comp, 2)) {
+        const Eigen::RowVector3d mid = 0.5 * (rp_.TC.row(a) + rp_.TC.row(b));
+        for (const int m : nearest_to(mid, comp, 3, -1))
+          if ((merged = merge(a, b, m, comp, tried))) break;
+        if (merged) break;
       }
-      if (b < 0) continue;
-      const std::vector<int> mid = nearest_to(0.5 * (rp_.TC.row(a) + rp_.TC.row(b)), comp, 1, -1);
-      if (mid.empty()) continue;
-      const int m = mid.front();
-      std::vector<char> trial = sel_;
-      for (const int o : rp_.orbit_of(a)) trial[o] = 0;
-      for (const int o : rp_.orbit_of(b)) trial[o] = 0;
-      for (const int o : rp_.orbit_of(m)) trial[o] = 1;
-      if (std::count(trial.begin(), trial.end(), 1) >= std::count(sel_.begin(), sel_.end(), 1)) continue;
-      if (!holds(trial)) continue;
-      remove(a);
-      remove(b);
-      add(m);
-      for (const int o : rp_.orbit_of(m)) tried[o] = 1;
-      cur_ = search_.at(minimax_x_);
-      ++search_.stats.iterations;
-      at_minimax_ = true;
     }
+  }
+
+  // Orbits a and b replaced by m (and perhaps one more, see mend()) when
+  // that lowers the count and holds; marks the new anchors tried.
+  bool merge(int a, int b, int m, int comp, std::vector<char>& tried) {
+    std::vector<char> trial = sel_;
+    for (const int o : rp_.orbit_of(a)) trial[o] = 0;
+    for (const int o : rp_.orbit_of(b)) trial[o] = 0;
+    for (const int o : rp_.orbit_of(m)) trial[o] = 1;
+    const long before = std::count(sel_.begin(), sel_.end(), 1);
+    if (std::count(trial.begin(), trial.end(), 1) >= before) return false;
+    int extra = -1;
+    if (!holds(trial) && (extra = mend(trial, before, comp)) < 0) return false;
+    remove(a);
+    remove(b);
+    for (const int c : {m, extra}) {
+      if (c < 0) continue;
+      add(c);
+      for (const int o : rp_.orbit_of(c)) tried[o] = 1;
+    }
+    cur_ = search_.at(minimax_x_);
+    ++search_.stats.iterations;
+    at_minimax_ = true;
+    return true;
+  }
+
+  // Up to k anchors of component comp nearest to anchor a (removable ones,
+  // one per orbit, not a's).
+  std::vector<int> nearest_anchors(int a, int comp, int k) const {
+    std::vector<std::pair<double, int>> d;
+    for (int c = 0; c < nc_; ++c)
+      if (sel_[c] && !required_[c] && rp_.component[rp_.cand[c]] == comp)
+        // Rounded so that ties (symmetric meshes) break by index, not by round-off.
+        d.emplace_back(std::round((rp_.TC.row(c) - rp_.TC.row(a)).squaredNorm() * 1e10), c);
+    std::sort(d.begin(), d.end());
+    std::vector<char> seen(nc_, 0);
+    for (const int o : rp_.orbit_of(a)) seen[o] = 1;
+    std::vector<int> out;
+    for (const auto& [dist, c] : d) {
+      if (static_cast<int>(out.size()) >= k) break;
+      if (seen[c]) continue;
+      for (const int o : rp_.orbit_of(c)) seen[o] = 1;
+      out.push_back(c);
+    }
+    return out;
+  }
+
+  // A merge that failed (trial, the last holds()): one more orbit that
+  // still leaves fewer than `before` anchors. Tried, up to 6, the smallest
+  // orbits first: the certificate's support when it proved the trial
+  // infeasible (the largest loads first), then the candidates nearest the
+  // vertex farthest out at the best positions found. Returns the one with
+  // which the trial holds (trial keeps it), else -1. (hypar, cable edges,
+  // 1%: two orbits of 4 on the edges become one near their midpoints and 2
+  // on the seam, 12 -> 10, the optimum.)
+  int mend(std::vector<char>& trial, long before, int comp) {
+    if (failed_.x.rows() == 0) return -1;
+    const long count = std::count(trial.begin(), trial.end(), 1);
+    Eigen::Index far = 0;
+    all_deviations(rp_, failed_.x).maxCoeff(&far);
+    std::vector<std::tuple<int, double, int>> options;  // (anchors it adds, rank, candidate)
+    std::vector<char> offered(nc_, 0);
+    auto offer = [&](int c, double rank) {
+      if (trial[c] || offered[c] || rp_.component[rp_.cand[c]] != comp) return;
+      offered[c] = 1;
+      int added = 0;
+      for (const int o : rp_.orbit_of(c)) added += !trial[o];
+      if (count + added < before) options.emplace_back(added, rank, c);
+    };
+    const std::vector<double>& load = failed_.support_load;
+    const double top = load.empty() ? 1 : *std::max_element(load.begin(), load.end());
+    // Ranks rounded so that ties (symmetric meshes) break by index, not by round-off.
+    for (size_t k = 0; k < failed_.support.size(); ++k) offer(failed_.support[k], -std::round(load[k] / top * 1e6));
+    for (const int c : nearest(static_cast<int>(far), 3 * opt_.greedy_trials, -1))
+      offer(c, 1e6 + std::round((rp_.TC.row(c) - rp_.T.row(far)).norm() * 1e6));
+    std::sort(options.begin(), options.end());
+    for (size_t k = 0; k < options.size() && k < 6; ++k) {
+      const int c = std::get<2>(options[k]);
+      for (const int o : rp_.orbit_of(c)) trial[o] = 1;
+      if (holds(trial)) return c;
+      for (const int o : rp_.orbit_of(c)) trial[o] = 0;
+    }
+    return -1;
   }
 
   // Minimax positions spread the deviation: many vertices end near delta.
@@ -685,6 +754,7 @@ private:
   Search::Eval cur_;              ///< the evaluation of sel_
   Eigen::MatrixX3d minimax_x_;    ///< positions of the last set holds() accepted
   Eigen::VectorXd weights_;       ///< and Lawson's weights there (the next test's start)
+  MinimaxBound failed_;           ///< the last test holds() did not accept
   double descent_work_ = 0;       ///< multiply-adds of holds() so far
   bool at_minimax_ = false;       ///< cur_ holds minimax positions
 };

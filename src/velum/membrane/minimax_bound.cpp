@@ -215,7 +215,10 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
       for (int q = 0; q < lo; ++q) dropped[order[q]] = 1;
       out.verdict = MinimaxBound::Verdict::Infeasible;
       for (int j = 0; j < nu; ++j)
-        if (!dropped[j] && cert.mu.row(j).squaredNorm() > 0) out.support.push_back(U[j]);
+        if (!dropped[j] && cert.mu.row(j).squaredNorm() > 0) {
+          out.support.push_back(U[j]);
+          out.support_load.push_back(key[j]);
+        }
       return out;
     }
     // Lawson's step.

@@ -17,6 +17,7 @@ struct MinimaxBound {
   double upper = 0;          ///< the best positions found have max |x_i - t_i| = upper
   Eigen::MatrixX3d x;        ///< #C by 3: those positions (an exact equilibrium of the set)
   std::vector<int> support;  ///< Infeasible: candidates (not in the set) of a certificate, sorted
+  std::vector<double> support_load;  ///< and their multipliers' effect S_cc |mu_c| (the largest matter most)
   int worst = -1;            ///< vertex of the largest deviation at the first iterate
   int iterations = 0;
   Eigen::VectorXd weights;   ///< Feasible: Lawson's weights (C rows, then N rows; 0 off play)
