@@ -505,11 +505,19 @@ private:
   // descent's work budget ends first.
   bool holds(const std::vector<char>& sel) {
     if (descent_work_ >= opt_.descent_work) return false;
+    // A set with no anchor in the support of an earlier certificate fails
+    // too (and mend() may take that test's support and positions).
+    for (const MinimaxBound& cut : cuts_)
+      if (std::none_of(cut.support.begin(), cut.support.end(), [&](int c) { return sel[c] != 0; })) {
+        failed_ = cut;
+        return false;
+      }
     ++search_.stats.evaluations;
     const MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
                                           opt_.descent_work - descent_work_);
     descent_work_ += mb.work;
     if (mb.verdict != MinimaxBound::Verdict::Feasible) {
+      if (mb.verdict == MinimaxBound::Verdict::Infeasible) cuts_.push_back(mb);
       failed_ = mb;
       return false;
     }
@@ -754,6 +762,7 @@ private:
   Search::Eval cur_;              ///< the evaluation of sel_
   Eigen::MatrixX3d minimax_x_;    ///< positions of the last set holds() accepted
   Eigen::VectorXd weights_;       ///< and Lawson's weights there (the next test's start)
+  std::vector<MinimaxBound> cuts_;  ///< the tests holds() proved infeasible
   MinimaxBound failed_;           ///< the last test holds() did not accept
   double descent_work_ = 0;       ///< multiply-adds of holds() so far
   bool at_minimax_ = false;       ///< cur_ holds minimax positions
