@@ -221,6 +221,15 @@ const Instance kSmallCable[] = {
     {"hypar", 6, 0.2, 0.03}, {"sail4", 6, 0.2, 0.03}, {"wave", 8, 0.2, 0.04},
     {"vault", 6, 0.2, 0.03}, {"hypar", 10, 0.25, 0.05},
 };
+// Larger instances (about 55-70 candidates) that the exact search proves in
+// well under a second; the fast answer is within 10% of the optimum there
+// (issue #19's target).
+const Instance kMedium[] = {
+    {"hypar", 12, 0.05, 0.01}, {"canopy", 12, 0.05, 0.02}, {"wave", 12, 0.05, 0.02}};
+const Instance kMediumCable[] = {
+    {"hypar", 12, 0.05, 0.01}, {"sail4", 12, 0.05, 0.03}, {"canopy", 12, 0.05, 0.02},
+    {"hypar", 12, 0.05, 0.02}, {"wave", 12, 0.05, 0.02}};
+const std::span<const Instance> kProven[] = {kSmall, kSmallCable, kMedium, kMediumCable};
 
 }  // namespace
 
@@ -391,13 +400,12 @@ TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
 
 TEST(SolveMembrane, FastIsCloseToExact) {
   int proven = 0;
-  for (int model = 0; model < 2; ++model) {
-    const std::span<const Instance> instances = model == 0 ? std::span<const Instance>(kSmall) : kSmallCable;
-    for (const Instance& in : instances) {
+  for (int set = 0; set < 4; ++set) {
+    for (const Instance& in : kProven[set]) {
       const TriMesh m = make_example(in.name, in.resolution);
       const Topology t = build_topology(m);
       const Layout L = quadrant_layout(m, t);
-      const MembraneModelOptions mo = both_models(m)[model];
+      const MembraneModelOptions mo = both_models(m)[set % 2];
       MembraneOptions o;
       o.delta_max = in.delta;
       o.anchor_spacing = in.spacing;
@@ -414,7 +422,7 @@ TEST(SolveMembrane, FastIsCloseToExact) {
       EXPECT_LE(max_dev(m, fast.positions), in.delta) << in.name << " " << model_name(mo);
       EXPECT_LE(max_dev(m, exact.positions), in.delta) << in.name << " " << model_name(mo);
       EXPECT_LT(exact.residual, 1e-8) << in.name << " " << model_name(mo);
-      EXPECT_LE(fast.num_anchors(), 1.25 * exact.num_anchors() + 1) << in.name << " " << model_name(mo);
+      EXPECT_LE(fast.num_anchors(), 1.1 * exact.num_anchors()) << in.name << " " << model_name(mo);
       EXPECT_LT(fast.num_anchors(), fast.num_candidates) << in.name << " " << model_name(mo);
       std::printf(
           "%-7s %-5s V=%3d C=%3d  fast %2d anchors (%.3fs, %d evals)  exact %2d >= %2d (%.3fs, %d masters, "
@@ -425,8 +433,8 @@ TEST(SolveMembrane, FastIsCloseToExact) {
     }
   }
   // Every proof is checked by its own dual bound. With the minimax
-  // certificates each of the 10 is proven in under 1 s (2 cores, Release).
-  EXPECT_EQ(proven, 10);
+  // certificates each of the 18 is proven in under 2 s (2 cores, Release).
+  EXPECT_EQ(proven, 18);
 }
 
 // The fast solver's descent (MembraneOptions::descent_iterations) leaves an
@@ -462,7 +470,7 @@ TEST(SolveMembrane, DescentLetsAnchorsMoveAndNeedsFewer) {
       });
   std::printf("descent: %d anchors over %d runs, %d without it (fewer in %d); %d runs feasible only with it\n", with,
               runs, without, fewer, rescued);
-  // At the time of writing: 607 against 643, fewer in 15 of 24.
+  // At the time of writing: 592 against 643, fewer in 17 of 24.
   EXPECT_GE(runs, 20);
   EXPECT_GE(fewer, 8);
   EXPECT_LT(with, 0.97 * without);
