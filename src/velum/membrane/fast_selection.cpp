@@ -12,8 +12,10 @@
 // descent, where the anchors may move: each anchor left out when minimax
 // positions of the others (minimax_bound.hpp) still hold delta, and two
 // neighbouring anchors merged into one candidate between them when that
-// holds; the anchors then at the positions closest to their targets within
-// delta. Trial subsets are
+// holds, or holds with one smaller orbit more (mend); a set without an
+// anchor in an earlier certificate's support fails untested; the anchors
+// then at the positions closest to their targets within delta. Trial
+// subsets are
 // first checked on a watch set (candidates + vertices that have been violated
 // before): a violation there is a violation, and only watch-feasible trials
 // pay for the full #N by #C product.
