@@ -99,8 +99,10 @@ struct DesignParams {
   /// > 0: the baseline of the paper's Figure 9 instead of the field-guided
   /// layout: this many geodesic Voronoi patches, evaluated once (no refinement).
   int voronoi_regions = 0;
-  /// Caps of the refinement.
-  int max_paths = 40;
+  /// Caps of the refinement. (No valid design of bench/table1.sh inserts
+  /// more than 29 paths; negshell_anet_quad is valid from 41, 58 patches
+  /// after the simplification.)
+  int max_paths = 60;
   double time_limit_s = 120.0;
   /// Each developability loop starts from the relaxed membrane of the last
   /// accepted evaluation (moved by the change of the membrane) instead of
