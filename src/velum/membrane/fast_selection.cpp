@@ -685,9 +685,10 @@ private:
       if (count + added < before) options.emplace_back(added, rank, c);
     };
     const std::vector<double>& load = failed_.support_load;
-    const double top = load.empty() ? 1 : *std::max_element(load.begin(), load.end());
+    const double top = load.empty() ? 0 : *std::max_element(load.begin(), load.end());
     // Ranks rounded so that ties (symmetric meshes) break by index, not by round-off.
-    for (size_t k = 0; k < failed_.support.size(); ++k) offer(failed_.support[k], -std::round(load[k] / top * 1e6));
+    for (size_t k = 0; k < failed_.support.size(); ++k)
+      offer(failed_.support[k], top > 0 ? -std::round(load[k] / top * 1e6) : 0.0);
     for (const int c : nearest(static_cast<int>(far), 3 * opt_.greedy_trials, -1))
       offer(c, 1e6 + std::round((rp_.TC.row(c) - rp_.T.row(far)).norm() * 1e6));
     std::sort(options.begin(), options.end());
