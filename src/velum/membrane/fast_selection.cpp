@@ -337,17 +337,31 @@ private:
   }
   // Up to k unselected candidates of component comp nearest to point p.
   std::vector<int> nearest_to(const Eigen::RowVector3d& p, int comp, int k, int exclude) const {
+    return nearest_where(p, comp, k, false, [&](int c) { return !sel_[c] && c != exclude; });
+  }
+  // Up to k candidates c of component comp with keep(c), nearest to point p
+  // first (one per orbit when one_per_orbit).
+  template <class Keep>
+  std::vector<int> nearest_where(const Eigen::RowVector3d& p, int comp, int k, bool one_per_orbit, Keep keep) const {
     std::vector<std::pair<double, int>> d;
     for (int c = 0; c < nc_; ++c)
-      if (!sel_[c] && c != exclude && rp_.component[rp_.cand[c]] == comp)
+      if (rp_.component[rp_.cand[c]] == comp && keep(c))
         // Rounded so that ties (symmetric meshes) break by index, not by round-off.
         d.emplace_back(std::round((rp_.TC.row(c) - p).squaredNorm() * 1e10), c);
-    const size_t keep = std::min<size_t>(d.size(), std::max(1, k));
-    std::partial_sort(d.begin(), d.begin() + keep, d.end());
+    std::sort(d.begin(), d.end());
+    std::vector<char> seen(one_per_orbit ? nc_ : 0, 0);
     std::vector<int> out;
-    for (size_t i = 0; i < keep; ++i) out.push_back(d[i].second);
+    for (const auto& [dist, c] : d) {
+      if (static_cast<int>(out.size()) >= std::max(1, k)) break;
+      if (one_per_orbit) {
+        if (seen[c]) continue;
+        for (const int o : rp_.orbit_of(c)) seen[o] = 1;
+      }
+      out.push_back(c);
+    }
     return out;
   }
+
 
   // Seeds: a component without ground would collapse to a point (the
   // centroid of its targets); its worst vertex is the farthest from the
@@ -504,14 +518,15 @@ private:
   // Minimax test of a set: do some positions of its anchors hold every
   // vertex within delta (minimax_bound)? Keeps them in minimax_x_, and
   // Lawson's weights in weights_ for the next test. False when the
-  // descent's work budget ends first.
-  bool holds(const std::vector<char>& sel) {
+  // descent's work budget ends first. A set that fails leaves the test in
+  // *why (when given; untouched when the budget ended).
+  bool holds(const std::vector<char>& sel, MinimaxBound* why = nullptr) {
     if (descent_work_ >= opt_.descent_work) return false;
     // A set with no anchor in the support of an earlier certificate fails
-    // too (and mend() may take that test's support and positions).
+    // too (*why: that test).
     for (const MinimaxBound& cut : cuts_)
       if (std::none_of(cut.support.begin(), cut.support.end(), [&](int c) { return sel[c] != 0; })) {
-        failed_ = cut;
+        if (why) *why = cut;
         return false;
       }
     ++search_.stats.evaluations;
@@ -520,7 +535,7 @@ private:
     descent_work_ += mb.work;
     if (mb.verdict != MinimaxBound::Verdict::Feasible) {
       if (mb.verdict == MinimaxBound::Verdict::Infeasible) cuts_.push_back(mb);
-      failed_ = mb;
+      if (why) *why = mb;
       return false;
     }
     minimax_x_ = mb.x;
@@ -627,7 +642,8 @@ private:
     const long before = std::count(sel_.begin(), sel_.end(), 1);
     if (std::count(trial.begin(), trial.end(), 1) >= before) return false;
     int extra = -1;
-    if (!holds(trial) && (extra = mend(trial, before, comp)) < 0) return false;
+    MinimaxBound why;
+    if (!holds(trial, &why) && (extra = mend(trial, why, before, comp)) < 0) return false;
     remove(a);
     remove(b);
     for (const int c : {m, extra}) {
@@ -644,25 +660,13 @@ private:
   // Up to k anchors of component comp nearest to anchor a (removable ones,
   // one per orbit, not a's).
   std::vector<int> nearest_anchors(int a, int comp, int k) const {
-    std::vector<std::pair<double, int>> d;
-    for (int c = 0; c < nc_; ++c)
-      if (sel_[c] && !required_[c] && rp_.component[rp_.cand[c]] == comp)
-        // Rounded so that ties (symmetric meshes) break by index, not by round-off.
-        d.emplace_back(std::round((rp_.TC.row(c) - rp_.TC.row(a)).squaredNorm() * 1e10), c);
-    std::sort(d.begin(), d.end());
-    std::vector<char> seen(nc_, 0);
-    for (const int o : rp_.orbit_of(a)) seen[o] = 1;
-    std::vector<int> out;
-    for (const auto& [dist, c] : d) {
-      if (static_cast<int>(out.size()) >= k) break;
-      if (seen[c]) continue;
-      for (const int o : rp_.orbit_of(c)) seen[o] = 1;
-      out.push_back(c);
-    }
-    return out;
+    const std::vector<int>& own = rp_.orbit_of(a);
+    return nearest_where(rp_.TC.row(a), comp, k, true, [&](int c) {
+      return sel_[c] && !required_[c] && std::find(own.begin(), own.end(), c) == own.end();
+    });
   }
 
-  // A merge that failed (trial, the last holds()): one more orbit that
+  // A merge that failed (trial; why: its test): one more orbit that
   // still leaves fewer than `before` anchors. Tried, up to 6, the smallest
   // orbits first: the certificate's support when it proved the trial
   // infeasible (the largest loads first), then the candidates nearest the
@@ -670,11 +674,11 @@ private:
   // which the trial holds (trial keeps it), else -1. (hypar, cable edges,
   // 1%: two orbits of 4 on the edges become one near their midpoints and 2
   // on the seam, 12 -> 10, the optimum.)
-  int mend(std::vector<char>& trial, long before, int comp) {
-    if (failed_.x.rows() == 0) return -1;
+  int mend(std::vector<char>& trial, const MinimaxBound& why, long before, int comp) {
+    if (why.x.rows() == 0) return -1;
     const long count = std::count(trial.begin(), trial.end(), 1);
     Eigen::Index far = 0;
-    all_deviations(rp_, failed_.x).maxCoeff(&far);
+    all_deviations(rp_, why.x).maxCoeff(&far);
     std::vector<std::tuple<int, double, int>> options;  // (anchors it adds, rank, candidate)
     std::vector<char> offered(nc_, 0);
     auto offer = [&](int c, double rank) {
@@ -684,11 +688,11 @@ private:
       for (const int o : rp_.orbit_of(c)) added += !trial[o];
       if (count + added < before) options.emplace_back(added, rank, c);
     };
-    const std::vector<double>& load = failed_.support_load;
+    const std::vector<double>& load = why.support_load;
     const double top = load.empty() ? 0 : *std::max_element(load.begin(), load.end());
     // Ranks rounded so that ties (symmetric meshes) break by index, not by round-off.
-    for (size_t k = 0; k < failed_.support.size(); ++k)
-      offer(failed_.support[k], top > 0 ? -std::round(load[k] / top * 1e6) : 0.0);
+    for (size_t k = 0; k < why.support.size(); ++k)
+      offer(why.support[k], top > 0 ? -std::round(load[k] / top * 1e6) : 0.0);
     for (const int c : nearest(static_cast<int>(far), 3 * opt_.greedy_trials, -1))
       offer(c, 1e6 + std::round((rp_.TC.row(c) - rp_.T.row(far)).norm() * 1e6));
     std::sort(options.begin(), options.end());
@@ -766,7 +770,6 @@ private:
   Eigen::MatrixX3d minimax_x_;    ///< positions of the last set holds() accepted
   Eigen::VectorXd weights_;       ///< and Lawson's weights there (the next test's start)
   std::vector<MinimaxBound> cuts_;  ///< the tests holds() proved infeasible
-  MinimaxBound failed_;           ///< the last test holds() did not accept
   double descent_work_ = 0;       ///< multiply-adds of holds() so far
   bool at_minimax_ = false;       ///< cur_ holds minimax positions
 };
