@@ -625,7 +625,8 @@ private:
       bool merged = false;
       for (const int b : nearest_anchors(a, comp, 2)) {
         const Eigen::RowVector3d mid = 0.5 * (rp_.TC.row(a) + rp_.TC.row(b));
-        for (const int m : nearest_to(mid, comp, 3, -1))
+        // (one per orbit: two images of one candidate give the same set)
+        for (const int m : nearest_where(mid, comp, 3, true, [&](int c) { return !sel_[c]; }))
           if ((merged = merge(a, b, m, comp, tried))) break;
         if (merged) break;
       }
@@ -683,7 +684,7 @@ private:
     std::vector<char> offered(nc_, 0);
     auto offer = [&](int c, double rank) {
       if (trial[c] || offered[c] || rp_.component[rp_.cand[c]] != comp) return;
-      offered[c] = 1;
+      for (const int o : rp_.orbit_of(c)) offered[o] = 1;  // its images give the same set
       int added = 0;
       for (const int o : rp_.orbit_of(c)) added += !trial[o];
       if (count + added < before) options.emplace_back(added, rank, c);
