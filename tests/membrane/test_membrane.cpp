@@ -441,6 +441,39 @@ TEST(SolveMembrane, FastIsCloseToExact) {
   EXPECT_EQ(proven, 17);
 }
 
+// Respacing the anchors along the boundary (fast_selection.cpp, respace):
+// on these instances the fast answer had one anchor more than the proven
+// optimum before (wave 23 / 22, canopy 14 / 13 and 11 / 10), with a run of
+// anchors along an edge that fewer, evenly spaced, hold; now it is the
+// optimum.
+TEST(SolveMembrane, RespacingAlongTheEdgesReachesTheOptimum) {
+  struct Case {
+    const char* name;
+    bool cable;
+    double delta;
+  };
+  for (const Case& c : {Case{"wave", false, 0.03}, Case{"canopy", true, 0.02}, Case{"canopy", true, 0.03}}) {
+    SCOPED_TRACE(std::string(c.name) + (c.cable ? " cable " : " free ") + std::to_string(c.delta));
+    const TriMesh m = make_example(c.name, 12);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    MembraneOptions o;
+    o.delta_max = c.delta;
+    o.anchor_spacing = 0.05;
+    o.model = both_models(m)[c.cable ? 1 : 0];
+    o.time_limit_s = 60;  // the proofs take under 0.3 s (release), a few s under the sanitizers
+    const MembraneSolver solver(m, t, L, o);
+    const MembraneResult fast = solver.solve(o);
+    o.solver = AnchorSolver::Exact;
+    const MembraneResult exact = solver.solve(o);
+    ASSERT_TRUE(fast.feasible);
+    ASSERT_TRUE(exact.stats.proven_optimal);
+    EXPECT_LE(max_dev(m, fast.positions), c.delta);
+    EXPECT_LT(fast.residual, 1e-8);
+    EXPECT_EQ(fast.num_anchors(), exact.num_anchors());
+  }
+}
+
 // The fast solver's descent (MembraneOptions::descent_iterations) leaves an
 // anchor out when minimax positions of the others still hold delta: never
 // more anchors than without it, every result an exact equilibrium within
@@ -474,7 +507,7 @@ TEST(SolveMembrane, DescentLetsAnchorsMoveAndNeedsFewer) {
       });
   std::printf("descent: %d anchors over %d runs, %d without it (fewer in %d); %d runs feasible only with it\n", with,
               runs, without, fewer, rescued);
-  // At the time of writing: 592 against 643, fewer in 17 of 24.
+  // At the time of writing: 580 against 643, fewer in 19 of 24.
   EXPECT_GE(runs, 20);
   EXPECT_GE(fewer, 8);
   EXPECT_LT(with, 0.97 * without);

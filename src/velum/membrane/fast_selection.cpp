@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <tuple>
 #include <vector>
 
@@ -292,6 +293,7 @@ public:
       swap_rounds();
       descend();
       merge_pairs();
+      respace();
       settle();
       buy_anchors();
     }
@@ -652,6 +654,94 @@ private:
       add(c);
       for (const int o : rp_.orbit_of(c)) tried[o] = 1;
     }
+    cur_ = search_.at(minimax_x_);
+    ++search_.stats.iterations;
+    at_minimax_ = true;
+    return true;
+  }
+
+  // Respacing along the boundary loops: a run of j consecutive anchors of a
+  // loop (j = 2 .. kMaxRun, removable candidates) replaced by j - 1
+  // candidates of the loop at even arc-length steps between the anchors
+  // before and after the run, when that lowers the count and minimax
+  // positions hold. A merge joins two anchors and leaves their neighbours
+  // where they are; a free edge's sag wants them evenly spaced (sail4, free
+  // edges, 3%: 8 anchors between the corners of each edge where 7 evenly
+  // spaced hold).
+  void respace() {
+    if (opt_.descent_iterations <= 0) return;
+    constexpr int kMaxRun = 10;
+    std::vector<char> pinned(rp_.nv, 0);  // ground: held wherever the run goes
+    for (const int v : rp_.ground) pinned[v] = 1;
+    std::set<std::vector<char>> tested;
+    for (const std::vector<int>& loop : rp_.boundary_loops) {
+      const int n = static_cast<int>(loop.size());
+      if (n < 3) continue;
+      std::vector<double> arc(n + 1, 0.0);  // arc length from loop[0]
+      for (int i = 0; i < n; ++i) arc[i + 1] = arc[i] + (rp_.T.row(loop[(i + 1) % n]) - rp_.T.row(loop[i])).norm();
+      const double length = arc[n];
+      auto forward = [&](int from, int to) {  // arc length from loop[from] on to loop[to]
+        const double d = arc[to] - arc[from];
+        return d > 0 ? d : d + length;
+      };
+      for (bool changed = true; changed;) {
+        changed = false;
+        std::vector<int> pins;  // loop positions of the anchors, in order
+        for (int i = 0; i < n; ++i) {
+          const int c = cand_index_[loop[i]];
+          if (pinned[loop[i]] || (c >= 0 && sel_[c])) pins.push_back(i);
+        }
+        const int k = static_cast<int>(pins.size());
+        for (int j = 2; j <= std::min(kMaxRun, k - 1) && !changed; ++j)
+          for (int s = 0; s < k && !changed; ++s) {
+            if (search_.out_of_budget() || descent_work_ >= opt_.descent_work) return;
+            changed = respace_run(loop, pins, s, j, forward, tested);
+          }
+      }
+    }
+  }
+
+  // The run pins[s + 1 .. s + j] (cyclic) of respace(): its anchors replaced
+  // by j - 1 loop candidates at even steps from loop[pins[s]] to
+  // loop[pins[s + j + 1]], each the free one nearest in arc length; true
+  // when that lowers the count and holds (applied). tested: the trial
+  // sets seen (a run and its mirror images give one set).
+  template <class Forward>
+  bool respace_run(const std::vector<int>& loop, const std::vector<int>& pins, int s, int j, Forward forward,
+                   std::set<std::vector<char>>& tested) {
+    const int k = static_cast<int>(pins.size()), n = static_cast<int>(loop.size());
+    const int p = pins[s], q = pins[(s + j + 1) % k];
+    std::vector<char> trial = sel_;
+    std::vector<int> run;
+    for (int t = 1; t <= j; ++t) {
+      const int c = cand_index_[loop[pins[(s + t) % k]]];
+      if (c < 0 || required_[c]) return false;
+      run.push_back(c);
+      for (const int o : rp_.orbit_of(c)) trial[o] = 0;
+    }
+    const double span = forward(p, q);  // p == q (the run is every other anchor): the whole loop
+    std::vector<int> added;
+    for (int t = 1; t < j; ++t) {
+      const double want = span * t / j;
+      int best = -1;
+      double gap = std::numeric_limits<double>::infinity();
+      for (int i = (p + 1) % n; i != q; i = (i + 1) % n) {
+        const int c = cand_index_[loop[i]];
+        if (c < 0 || trial[c]) continue;
+        const double d = std::abs(forward(p, i) - want);
+        if (d < gap - 1e-12) {
+          gap = d;
+          best = c;
+        }
+      }
+      if (best < 0) return false;
+      added.push_back(best);
+      for (const int o : rp_.orbit_of(best)) trial[o] = 1;
+    }
+    if (std::count(trial.begin(), trial.end(), 1) >= std::count(sel_.begin(), sel_.end(), 1)) return false;
+    if (!tested.insert(trial).second || !holds(trial)) return false;
+    for (const int c : run) remove(c);
+    for (const int c : added) add(c);
     cur_ = search_.at(minimax_x_);
     ++search_.stats.iterations;
     at_minimax_ = true;

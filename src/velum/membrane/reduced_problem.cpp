@@ -87,6 +87,7 @@ void set_targets(ReducedProblem& rp, const TriMesh& target, const Topology& topo
   rp.origin = nv > 0 ? Eigen::RowVector3d(target.V.colwise().minCoeff()) : Eigen::RowVector3d::Zero();
   rp.T = (target.V.rowwise() - rp.origin) / rp.diag;
   rp.F = target.F;
+  rp.boundary_loops = topo.boundary_loops;
   rp.face_patch = layout.face_patch;
   rp.num_patches = layout.num_patches();
   for (int f = 0; f < layout.face_patch.size(); ++f) rp.num_patches = std::max(rp.num_patches, layout.face_patch[f] + 1);

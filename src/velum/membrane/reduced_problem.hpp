@@ -17,6 +17,7 @@ struct ReducedProblem {
   Eigen::MatrixX3d T;              ///< #V by 3 targets, normalized (x - origin) / diag
   Eigen::MatrixX3d V_mesh;         ///< #V by 3 targets in mesh units
   Eigen::MatrixX3i F;
+  std::vector<std::vector<int>> boundary_loops;  ///< ordered boundary loops (vertex ids)
   Eigen::VectorXi face_patch;      ///< #F
   int num_patches = 0;
   MembraneModel model;
