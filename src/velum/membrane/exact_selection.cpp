@@ -12,7 +12,9 @@
 // (S x_C + g)_c = 0 at every candidate c not in A (paper eq. 1; the anchors'
 // positions are free, eq. 5) and |x_i - t_i| <= r at every vertex?
 //   1. The minimax bracket (minimax_bound.cpp): the fast path's least-
-//      squares positions of A, then Lawson's reweighted least squares, for a
+//      squares positions of A, then Lawson's reweighted least squares on
+//      the rows in play (every candidate and the vertices near the worst
+//      least-squares deviation; the others join when they come beyond r), for a
 //      witness (within r at every vertex: feasible, no LP needed), and from
 //      each of its iterates a dual certificate whose bound is computed in
 //      plain arithmetic, so that a proof does not rest on a solver; the
@@ -202,7 +204,15 @@ public:
     if (std::find(sel.begin(), sel.end(), 1) != sel.end() || !rp_.ground.empty()) {
       std::optional<MinimaxBound> mb;
       try {
-        mb = minimax_bound(rp_, sel, r_);
+        // Lawson's rows in play from the least squares (lawson_start): far
+        // fewer than every vertex, so that a set with many anchors is
+        // decided in a fraction of the time (vault, cable edges, 5%: proven
+        // in 8.7 s instead of 38 s). A cut being shrunk (!decide) gets
+        // fewer iterations: a member
+        // left undecided stays in the cut, and the time goes to more cuts
+        // (tent, free edges, 5%: bound 17 -> 19 in 60 s).
+        const Eigen::VectorXd start = lawson_start(rp_, all_deviations(rp_, solve_subset(rp_, sel)), r_);
+        mb = minimax_bound(rp_, sel, r_, decide ? 300 : 100, start);
       } catch (const SolverError&) {
         // a component without anchor: no witness, no certificate
       }

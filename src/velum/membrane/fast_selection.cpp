@@ -12,7 +12,8 @@
 // descent, where the anchors may move: each anchor left out when minimax
 // positions of the others (minimax_bound.hpp) still hold delta, and two
 // neighbouring anchors merged into one candidate between them when that
-// holds, or holds with one smaller orbit more (mend); a set without an
+// holds, or holds with one smaller orbit more (mend), and runs of anchors
+// along a boundary loop respaced evenly with one fewer; a set without an
 // anchor in an earlier certificate's support fails untested; the anchors
 // then at the positions closest to their targets within delta. Trial
 // subsets are
@@ -545,15 +546,8 @@ private:
     return true;
   }
 
-  // Lawson's start for the first minimax test from evaluation ev: every
-  // candidate, and the other vertices within a third of delta of the worst
-  // (minimax_bound brings in those that come beyond delta).
-  void start_weights(const Search::Eval& ev) {
-    weights_ = Eigen::VectorXd::Zero(rp_.num_c() + rp_.num_n());
-    weights_.head(rp_.num_c()).setOnes();
-    for (int i = 0; i < rp_.num_n(); ++i)
-      if (ev.dev[rp_.rest[i]] > ev.max_dev - search_.delta() / 3) weights_[rp_.num_c() + i] = 1;
-  }
+  // Lawson's start for the first minimax test from evaluation ev.
+  void start_weights(const Search::Eval& ev) { weights_ = lawson_start(rp_, ev.dev, search_.delta()); }
 
   // Every candidate an anchor fails at least squares (evaluation all): when
   // it is within three times delta, minimax positions may hold, and the search

@@ -236,4 +236,14 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
   return out;
 }
 
+Eigen::VectorXd lawson_start(const ReducedProblem& rp, const Eigen::VectorXd& dev, double radius) {
+  const int nc = rp.num_c(), nn = rp.num_n();
+  const double top = dev.size() > 0 ? dev.maxCoeff() : 0.0;
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(nc + nn);
+  w.head(nc).setOnes();
+  for (int i = 0; i < nn; ++i)
+    if (dev[rp.rest[i]] > top - radius / 3) w[nc + i] = 1;
+  return w;
+}
+
 }  // namespace velum::detail

@@ -40,4 +40,10 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
                            int max_iterations = 300, const Eigen::VectorXd& start_weights = {},
                            double max_work = std::numeric_limits<double>::infinity());
 
+/// Lawson's start for minimax_bound (start_weights) from the deviations dev
+/// (#V) of the set's least squares: 1 on every candidate and on the other
+/// vertices within radius / 3 of the worst, 0 on the rest (those that come
+/// beyond radius join later).
+Eigen::VectorXd lawson_start(const ReducedProblem& rp, const Eigen::VectorXd& dev, double radius);
+
 }  // namespace velum::detail
