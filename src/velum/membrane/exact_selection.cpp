@@ -208,9 +208,9 @@ public:
         // fewer than every vertex, so that a set with many anchors is
         // decided in a fraction of the time (vault, cable edges, 5%: proven
         // in 8.7 s instead of 38 s). A cut being shrunk (!decide) gets
-        // fewer iterations: a member
-        // left undecided stays in the cut, and the time goes to more cuts
-        // (tent, free edges, 5%: bound 17 -> 19 in 60 s).
+        // fewer iterations: a member left undecided stays in the cut, and
+        // the time goes to more cuts (tent, free edges, 5%: bound 17 -> 19
+        // in 60 s).
         const Eigen::VectorXd start = lawson_start(rp_, all_deviations(rp_, solve_subset(rp_, sel)), r_);
         mb = minimax_bound(rp_, sel, r_, decide ? 300 : 100, start);
       } catch (const SolverError&) {
