@@ -410,6 +410,9 @@ TEST(Design, SimplificationRemovesAPathAndFinalizationLowersDelta) {
   const nlohmann::json without = run("stages_off", "--no-simplify --no-finalize --no-anchor-descent");
   EXPECT_EQ(steps(without), 0);
   EXPECT_FALSE(without.at("params").at("anchor_descent").get<bool>());
+  // No bound without --bound-checks: no gap either (0 would read as optimal).
+  EXPECT_EQ(without.at("summary").at("anchor_lower_bound").get<int>(), 0);
+  EXPECT_TRUE(without.at("summary").at("anchor_gap").is_null());
   EXPECT_EQ(without.at("summary").at("paths_final").get<int>(), without.at("summary").at("paths_inserted").get<int>());
   EXPECT_DOUBLE_EQ(without.at("summary").at("delta_pct").get<double>(), 100.0 * without.at("params").at("delta_max").get<double>());
 }
@@ -427,6 +430,7 @@ TEST(Design, DeterministicApartFromTimings) {
     EXPECT_GE(bound, 1);
     EXPECT_LE(bound, anchors);
     EXPECT_EQ(j["summary"]["anchors_proven_optimal"].get<bool>(), bound == anchors);
+    EXPECT_NEAR(j["summary"]["anchor_gap"].get<double>(), double(anchors - bound) / anchors, 1e-12);
     j.erase("timings_s");
     j["summary"].erase("time_s");
     return j.dump();

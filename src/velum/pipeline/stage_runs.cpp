@@ -170,8 +170,8 @@ nlohmann::json membrane_stage_json(const StageRun& run, const DesignParams& para
   if (m.stats.lower_bound > 0 || m.stats.proven_infeasible)
     j.update({{"lower_bound", m.stats.lower_bound},
               {"gap", m.feasible && m.num_anchors() > 0
-                          ? double(m.num_anchors() - m.stats.lower_bound) / m.num_anchors()
-                          : 0.0},
+                          ? nlohmann::json(double(m.num_anchors() - m.stats.lower_bound) / m.num_anchors())
+                          : nlohmann::json(nullptr)},  // no count to compare with
               {"proven_optimal", m.stats.proven_optimal},
               {"proven_infeasible", m.stats.proven_infeasible},
               {"bound_cuts", m.stats.bound_cuts},

@@ -207,9 +207,10 @@ json summary_json(const DesignSummary& s) {
       {"symmetry_planes", s.symmetry_planes},
       {"distinct_patterns", s.distinct_patterns},
       {"anchor_lower_bound", s.anchor_lower_bound},
+      // null without a bound (--bound-checks 0): a gap of 0 would read as proven
       {"anchor_gap", s.anchor_lower_bound > 0 && s.anchors > 0
-                         ? double(s.anchors - s.anchor_lower_bound) / s.anchors
-                         : 0.0},
+                         ? json(double(s.anchors - s.anchor_lower_bound) / s.anchors)
+                         : json(nullptr)},
       {"anchors_proven_optimal", s.anchors_proven_optimal},
       {"time_s", s.time_s},
   };
