@@ -575,8 +575,11 @@ struct MasterSolution {
 };
 
 /// min sum_o weight(o) b_o subject to the cuts, solutions below cutoff only.
+/// at_least: a known lower bound on that minimum (the last master's: cuts
+/// are only added), given to CBC as the row sum_o weight(o) b_o >= at_least
+/// so that a solution there ends the search at once.
 MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<int>>& cuts, double cutoff,
-                            double seconds) {
+                            double seconds, double at_least) {
   const int n = orbits.size();
   CoinPackedMatrix A(false, 0, 0);
   A.setDimensions(0, n);
@@ -590,6 +593,13 @@ MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<
     obj[o] = orbits.weight(o);
     if (orbits.required[o]) collb[o] = 1;
   }
+  if (at_least > 0) {
+    std::vector<int> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    A.appendRow(n, all.data(), obj.data());
+    rowlb.push_back(at_least);
+    rowub.push_back(COIN_DBL_MAX);
+  }
   OsiClpSolverInterface si;
   si.messageHandler()->setLogLevel(0);
   si.loadProblem(A, collb.data(), colub.data(), obj.data(), rowlb.data(), rowub.data());
@@ -600,6 +610,10 @@ MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<
   model.setUseElapsedTime(true);
   model.setMaximumSeconds(std::max(0.01, seconds));
   model.setCutoff(cutoff);
+  // No strong branching: on these small covers (dome, free edges, 5%: 35
+  // orbits, 400 cuts) it took a third of the master's time.
+  model.setNumberStrong(0);
+  model.setNumberBeforeTrust(0);
   model.branchAndBound();
   MasterSolution out;
   out.bound = model.getBestPossibleObjValue();
@@ -833,7 +847,7 @@ struct BendersSearch {
       // Cutoff half an anchor above the incumbent: CBC may lower a cutoff by
       // up to 1 on an integral objective, so this keeps every set of best - 1;
       // a returned set of the incumbent's size means nothing smaller exists.
-      MasterSolution ms = solve_master(orbits, cuts, best + 0.5, left);
+      MasterSolution ms = solve_master(orbits, cuts, best + 0.5, left, out.lower_bound);
       if (ms.status == MasterSolution::Status::Optimal && ms.value > best - 0.5)
         ms.status = MasterSolution::Status::NoneBelowCutoff;
       ++out.master_solves;
