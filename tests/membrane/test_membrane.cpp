@@ -224,12 +224,18 @@ const Instance kSmallCable[] = {
 // Larger instances (about 55-70 candidates) that the exact search proves in
 // about a second or less; the fast answer is within 10% of the optimum there
 // (issue #19's target).
-const Instance kMedium[] = {
-    {"hypar", 12, 0.05, 0.01}, {"canopy", 12, 0.05, 0.02}, {"wave", 12, 0.05, 0.02}};
+// The last of each list: the exact search finds one anchor fewer than the
+// fast answer (canopy 23 / 24, wave 12 / 13) and proves it (since the
+// master's swaps and the rows in play: under 2 s in release).
+const Instance kMedium[] = {{"hypar", 12, 0.05, 0.01},
+                            {"canopy", 12, 0.05, 0.02},
+                            {"wave", 12, 0.05, 0.02},
+                            {"canopy", 12, 0.05, 0.03}};
 const Instance kMediumCable[] = {{"hypar", 12, 0.05, 0.01},
                                   {"sail4", 12, 0.05, 0.03},
                                   {"canopy", 12, 0.05, 0.02},
-                                  {"hypar", 12, 0.05, 0.02}};
+                                  {"hypar", 12, 0.05, 0.02},
+                                  {"wave", 12, 0.05, 0.03}};
 const std::span<const Instance> kProven[] = {kSmall, kSmallCable, kMedium, kMediumCable};
 
 }  // namespace
@@ -412,8 +418,9 @@ TEST(SolveMembrane, FastIsCloseToExact) {
       o.anchor_spacing = in.spacing;
       o.model = mo;
       // Far above the release times (under 2 s): the sanitizer build is
-      // 5-20x slower and must prove them too.
-      o.time_limit_s = 60;
+      // 5-20x slower (wave, cable edges, 3%: 21 s) and must prove them too,
+      // also beside other tests.
+      o.time_limit_s = 120;
       const MembraneSolver solver(m, t, L, o);
       const MembraneResult fast = solver.solve(o);
       o.solver = AnchorSolver::Exact;
@@ -436,9 +443,8 @@ TEST(SolveMembrane, FastIsCloseToExact) {
     }
   }
   // Every proof is checked by its own dual bound. With the minimax
-  // certificates each of the 17 is proven in under 1.5 s (2 cores, Release;
-  // under ASan+UBSan in under 7 s).
-  EXPECT_EQ(proven, 17);
+  // certificates each of the 19 is proven in under 2 s (2 cores, Release).
+  EXPECT_EQ(proven, 19);
 }
 
 // Respacing the anchors along the boundary (fast_selection.cpp, respace):
