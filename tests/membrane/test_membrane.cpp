@@ -405,26 +405,43 @@ TEST(SolveMembrane, FeasibleResultsMeetDeltaMax) {
   EXPECT_GE(feasible, total / 2);
 }
 
+namespace {
+
+// The fast and the exact answer of an instance (quadrant layout; edge
+// cables when cable).
+struct FastAndExact {
+  TriMesh mesh;
+  MembraneModelOptions model;
+  MembraneResult fast, exact;
+};
+FastAndExact solve_fast_and_exact(const Instance& in, bool cable) {
+  FastAndExact r;
+  r.mesh = make_example(in.name, in.resolution);
+  const Topology t = build_topology(r.mesh);
+  const Layout L = quadrant_layout(r.mesh, t);
+  r.model = both_models(r.mesh)[cable ? 1 : 0];
+  MembraneOptions o;
+  o.delta_max = in.delta;
+  o.anchor_spacing = in.spacing;
+  o.model = r.model;
+  // Far above the release times (under 2 s): the sanitizer build is 5-20x
+  // slower (wave, cable edges, 3%: 21 s) and must prove them too, also
+  // beside other tests.
+  o.time_limit_s = 120;
+  const MembraneSolver solver(r.mesh, t, L, o);
+  r.fast = solver.solve(o);
+  o.solver = AnchorSolver::Exact;
+  r.exact = solver.solve(o);
+  return r;
+}
+
+}  // namespace
+
 TEST(SolveMembrane, FastIsCloseToExact) {
   int proven = 0;
   for (int set = 0; set < 4; ++set) {
     for (const Instance& in : kProven[set]) {
-      const TriMesh m = make_example(in.name, in.resolution);
-      const Topology t = build_topology(m);
-      const Layout L = quadrant_layout(m, t);
-      const MembraneModelOptions mo = both_models(m)[set % 2];
-      MembraneOptions o;
-      o.delta_max = in.delta;
-      o.anchor_spacing = in.spacing;
-      o.model = mo;
-      // Far above the release times (under 2 s): the sanitizer build is
-      // 5-20x slower (wave, cable edges, 3%: 21 s) and must prove them too,
-      // also beside other tests.
-      o.time_limit_s = 120;
-      const MembraneSolver solver(m, t, L, o);
-      const MembraneResult fast = solver.solve(o);
-      o.solver = AnchorSolver::Exact;
-      const MembraneResult exact = solver.solve(o);
+      const auto [m, mo, fast, exact] = solve_fast_and_exact(in, set % 2 == 1);
       ASSERT_TRUE(fast.feasible) << in.name << " " << model_name(mo);
       ASSERT_TRUE(exact.feasible) << in.name << " " << model_name(mo);
       proven += exact.stats.proven_optimal;
@@ -454,27 +471,16 @@ TEST(SolveMembrane, FastIsCloseToExact) {
 // optimum.
 TEST(SolveMembrane, RespacingAlongTheEdgesReachesTheOptimum) {
   struct Case {
-    const char* name;
+    Instance in;
     bool cable;
-    double delta;
   };
-  for (const Case& c : {Case{"wave", false, 0.03}, Case{"canopy", true, 0.02}, Case{"canopy", true, 0.03}}) {
-    SCOPED_TRACE(std::string(c.name) + (c.cable ? " cable " : " free ") + std::to_string(c.delta));
-    const TriMesh m = make_example(c.name, 12);
-    const Topology t = build_topology(m);
-    const Layout L = quadrant_layout(m, t);
-    MembraneOptions o;
-    o.delta_max = c.delta;
-    o.anchor_spacing = 0.05;
-    o.model = both_models(m)[c.cable ? 1 : 0];
-    o.time_limit_s = 60;  // the proofs take under 0.3 s (release), a few s under the sanitizers
-    const MembraneSolver solver(m, t, L, o);
-    const MembraneResult fast = solver.solve(o);
-    o.solver = AnchorSolver::Exact;
-    const MembraneResult exact = solver.solve(o);
+  for (const Case& c : {Case{{"wave", 12, 0.05, 0.03}, false}, Case{{"canopy", 12, 0.05, 0.02}, true},
+                        Case{{"canopy", 12, 0.05, 0.03}, true}}) {
+    SCOPED_TRACE(std::string(c.in.name) + (c.cable ? " cable " : " free ") + std::to_string(c.in.delta));
+    const auto [m, mo, fast, exact] = solve_fast_and_exact(c.in, c.cable);
     ASSERT_TRUE(fast.feasible);
     ASSERT_TRUE(exact.stats.proven_optimal);
-    EXPECT_LE(max_dev(m, fast.positions), c.delta);
+    EXPECT_LE(max_dev(m, fast.positions), c.in.delta);
     EXPECT_LT(fast.residual, 1e-8);
     EXPECT_EQ(fast.num_anchors(), exact.num_anchors());
   }

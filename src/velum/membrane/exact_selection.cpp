@@ -145,7 +145,7 @@ public:
     Verdict verdict = Verdict::Unknown;
     Eigen::MatrixX3d x;        ///< #C by 3 candidate positions (Feasible)
     std::vector<int> support;  ///< candidates of the certificate (Infeasible), sorted
-    int worst = -1;            ///< vertex of the largest least-squares deviation (Infeasible)
+    int worst = -1;            ///< vertex of the largest deviation at Lawson's first iterate (Infeasible)
   };
 
   AnchorLP(const ReducedProblem& rp, double radius) : rp_(rp), r_(radius) {
@@ -552,6 +552,13 @@ struct Orbits {
   }
   int size() const { return static_cast<int>(members.size()); }
   int weight(int o) const { return static_cast<int>(members[o].size()); }
+  /// Anchors of a set of orbits (the required ones included).
+  int weight(const std::vector<char>& chosen) const {
+    int w = 0;
+    for (int o = 0; o < size(); ++o)
+      if (chosen[o] || required[o]) w += weight(o);
+    return w;
+  }
   /// The orbits that touch a set of candidates, sorted.
   std::vector<int> touching(const std::vector<int>& cands) const {
     std::vector<int> out;
@@ -837,13 +844,6 @@ struct BendersSearch {
     }
   }
 
-  int weight_of(const std::vector<char>& chosen) const {
-    int w = 0;
-    for (int o = 0; o < orbits.size(); ++o)
-      if (chosen[o] || orbits.required[o]) w += orbits.weight(o);
-    return w;
-  }
-
   // A master's solution without CBC: the last one with orbits swapped, one
   // at a time, for one of a cut it misses (none it covers missed after
   // it), until it covers every cut within weight bound, a proven lower
@@ -855,7 +855,7 @@ struct BendersSearch {
     chosen = from;
     auto in = [&](int o) { return chosen[o] || orbits.required[o]; };
     auto covered = [&](const std::vector<int>& cut) { return std::any_of(cut.begin(), cut.end(), in); };
-    int w = weight_of(chosen);
+    int w = orbits.weight(chosen);
     for (int swap = 0; swap <= kMaxSwaps; ++swap) {
       const auto missed = std::find_if_not(cuts.begin(), cuts.end(), covered);
       if (missed == cuts.end()) return w <= bound;
@@ -903,7 +903,7 @@ struct BendersSearch {
       MasterSolution ms;
       if (!last && swap_cover(previous, out.lower_bound, ms.chosen)) {
         ms.status = MasterSolution::Status::Optimal;
-        ms.value = weight_of(ms.chosen);
+        ms.value = orbits.weight(ms.chosen);
       } else {
         ms = solve_master(orbits, cuts, best + 0.5, left, out.lower_bound);
       }

@@ -302,8 +302,10 @@ public:
   }
 
 private:
-  void set_orbit(int c, char value) {
-    for (const int o : rp_.orbit_of(c)) sel_[o] = value;
+  void set_orbit(int c, char value) { set_orbit(sel_, c, value); }
+  // c and its mirror images set to value in a per-candidate flag vector.
+  void set_orbit(std::vector<char>& flags, int c, char value) const {
+    for (const int o : rp_.orbit_of(c)) flags[o] = value;
   }
   void add(int c) {
     for (const int o : rp_.orbit_of(c)) {
@@ -358,13 +360,12 @@ private:
       if (static_cast<int>(out.size()) >= std::max(1, k)) break;
       if (one_per_orbit) {
         if (seen[c]) continue;
-        for (const int o : rp_.orbit_of(c)) seen[o] = 1;
+        set_orbit(seen, c, 1);
       }
       out.push_back(c);
     }
     return out;
   }
-
 
   // Seeds: a component without ground would collapse to a point (the
   // centroid of its targets); its worst vertex is the farthest from the
@@ -401,7 +402,7 @@ private:
   void add_given_anchors() {
     for (const int v : opt_.required_anchors)
       if (v >= 0 && v < rp_.nv && cand_index_[v] >= 0) {
-        for (const int o : rp_.orbit_of(cand_index_[v])) required_[o] = 1;
+        set_orbit(required_, cand_index_[v], 1);
         if (!sel_[cand_index_[v]]) add(cand_index_[v]);
       }
     for (const int v : opt_.initial_anchors)
@@ -546,6 +547,14 @@ private:
     return true;
   }
 
+  // A move of the descent taken (sel_ changed): the positions of its last
+  // holds() test are the current ones.
+  void take_minimax() {
+    cur_ = search_.at(minimax_x_);
+    ++search_.stats.iterations;
+    at_minimax_ = true;
+  }
+
   // Lawson's start for the first minimax test from evaluation ev.
   void start_weights(const Search::Eval& ev) { weights_ = lawson_start(rp_, ev.dev, search_.delta()); }
 
@@ -587,17 +596,15 @@ private:
         }
       }
       if (next < 0) break;
-      for (const int o : rp_.orbit_of(next)) tried[o] = 1;
+      set_orbit(tried, next, 1);
       if (!removable(next)) continue;
       set_orbit(next, 0);
       const bool ok = holds(sel_);
       set_orbit(next, 1);
       if (!ok) continue;
       remove(next);
-      cur_ = search_.at(minimax_x_);
+      take_minimax();
       reaction = (rp_.S * cur_.xC + rp_.g).rowwise().norm();
-      ++search_.stats.iterations;
-      at_minimax_ = true;
     }
   }
 
@@ -616,7 +623,7 @@ private:
       for (int c = 0; c < nc_ && a < 0; ++c)
         if (sel_[c] && !tried[c] && !required_[c]) a = c;
       if (a < 0) break;
-      for (const int o : rp_.orbit_of(a)) tried[o] = 1;
+      set_orbit(tried, a, 1);
       const int comp = rp_.component[rp_.cand[a]];
       bool merged = false;
       for (const int b : nearest_anchors(a, comp, 2)) {
@@ -633,9 +640,9 @@ private:
   // that lowers the count and holds; marks the new anchors tried.
   bool merge(int a, int b, int m, int comp, std::vector<char>& tried) {
     std::vector<char> trial = sel_;
-    for (const int o : rp_.orbit_of(a)) trial[o] = 0;
-    for (const int o : rp_.orbit_of(b)) trial[o] = 0;
-    for (const int o : rp_.orbit_of(m)) trial[o] = 1;
+    set_orbit(trial, a, 0);
+    set_orbit(trial, b, 0);
+    set_orbit(trial, m, 1);
     const long before = std::count(sel_.begin(), sel_.end(), 1);
     if (std::count(trial.begin(), trial.end(), 1) >= before) return false;
     int extra = -1;
@@ -646,11 +653,9 @@ private:
     for (const int c : {m, extra}) {
       if (c < 0) continue;
       add(c);
-      for (const int o : rp_.orbit_of(c)) tried[o] = 1;
+      set_orbit(tried, c, 1);
     }
-    cur_ = search_.at(minimax_x_);
-    ++search_.stats.iterations;
-    at_minimax_ = true;
+    take_minimax();
     return true;
   }
 
@@ -711,7 +716,7 @@ private:
       const int c = cand_index_[loop[pins[(s + t) % k]]];
       if (c < 0 || required_[c]) return false;
       run.push_back(c);
-      for (const int o : rp_.orbit_of(c)) trial[o] = 0;
+      set_orbit(trial, c, 0);
     }
     const double span = forward(p, q);  // p == q (the run is every other anchor): the whole loop
     std::vector<int> added;
@@ -730,15 +735,13 @@ private:
       }
       if (best < 0) return false;
       added.push_back(best);
-      for (const int o : rp_.orbit_of(best)) trial[o] = 1;
+      set_orbit(trial, best, 1);
     }
     if (std::count(trial.begin(), trial.end(), 1) >= std::count(sel_.begin(), sel_.end(), 1)) return false;
     if (!tested.insert(trial).second || !holds(trial)) return false;
     for (const int c : run) remove(c);
     for (const int c : added) add(c);
-    cur_ = search_.at(minimax_x_);
-    ++search_.stats.iterations;
-    at_minimax_ = true;
+    take_minimax();
     return true;
   }
 
@@ -768,7 +771,7 @@ private:
     std::vector<char> offered(nc_, 0);
     auto offer = [&](int c, double rank) {
       if (trial[c] || offered[c] || rp_.component[rp_.cand[c]] != comp) return;
-      for (const int o : rp_.orbit_of(c)) offered[o] = 1;  // its images give the same set
+      set_orbit(offered, c, 1);  // its images give the same set
       int added = 0;
       for (const int o : rp_.orbit_of(c)) added += !trial[o];
       if (count + added < before) options.emplace_back(added, rank, c);
@@ -783,9 +786,9 @@ private:
     std::sort(options.begin(), options.end());
     for (size_t k = 0; k < options.size() && k < 6; ++k) {
       const int c = std::get<2>(options[k]);
-      for (const int o : rp_.orbit_of(c)) trial[o] = 1;
+      set_orbit(trial, c, 1);
       if (holds(trial)) return c;
-      for (const int o : rp_.orbit_of(c)) trial[o] = 0;
+      set_orbit(trial, c, 0);
     }
     return -1;
   }
