@@ -27,6 +27,10 @@ void add_design_options(CLI::App* sub, DesignArgs& a) {
                   "design.json summary.anchor_lower_bound)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--membrane-share", p.membrane_share,
+                  "Share of delta the anchored membrane may use; the rest is the developability loop's room")
+      ->check(CLI::Range(0.05, 1.0))
+      ->capture_default_str();
   sub->add_option("--anchor-spacing", p.anchor_spacing, "Spacing of anchor candidates along patch sides (fraction)")
       ->capture_default_str();
   add_ground_option(sub, a.ground);

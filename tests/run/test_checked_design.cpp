@@ -11,6 +11,7 @@
 #include "velum/core/errors.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/pipeline/pattern_pieces.hpp"
+#include "velum/report/html.hpp"
 #include "velum/run/checked_design.hpp"
 #include "run/sail.hpp"
 
@@ -108,6 +109,53 @@ TEST(CheckedDesign, WithoutPatternsAndSimulationOnlyTheDesignIsWritten) {
   const auto names = files_in(tmp.path);
   EXPECT_FALSE(names.count("patterns.svg") || names.count("simulation.json") || names.count("preview-simulation.png"));
   EXPECT_TRUE(names.count("design.json") && names.count("report.html") && names.count("preview-patterns.png"));
+}
+
+TEST(CheckedDesign, PatchesLeftBeyondTheStretchLimitAreDesignedAgainWithSofterBending) {
+  // two_peak with at most 3 paths: its 4 patches stay smooth and within delta
+  // but beyond the stretch limits at the default bending length.
+  const TriMesh m = make_example("two_peak");
+  CheckedDesignOptions o;
+  o.input.path = "example:two_peak";
+  o.version = "test";
+  o.params.max_paths = 3;
+  o.patterns = false;
+  o.simulate = false;
+  const DesignResult first = design(m, o.params);
+  ASSERT_FALSE(first.valid);
+  const UnsolvedCounts& u = first.summary.unsolved;
+  int unsolved = 0;
+  for (const PatchVerdict& v : first.patch_verdicts) unsolved += !v.solved;
+  EXPECT_EQ(u.total(), unsolved);
+  EXPECT_GT(u.stretch, 0);
+  EXPECT_EQ(u.beyond_delta + u.not_disks + u.not_bijective, 0);
+
+  std::vector<std::string> notes;
+  const CheckedDesign d = design_and_check(m, o, {}, [&](bool, const std::string& line) { notes.push_back(line); });
+  ASSERT_TRUE(d.result.valid) << d.result.reason;
+  EXPECT_EQ(d.attempts, 2);
+  EXPECT_EQ(d.result.summary.unsolved.total(), 0);
+  ASSERT_FALSE(notes.empty());
+  EXPECT_NE(notes.front().find("bending length 0.05% (was 0.1%)"), std::string::npos) << notes.front();
+  // design.json says what was asked and what designed it, and why.
+  EXPECT_DOUBLE_EQ(d.doc["params"]["bending_length"].get<double>(), o.params.bending_length);
+  EXPECT_DOUBLE_EQ(d.doc["params"]["design_bending_length"].get<double>(), 0.5 * o.params.bending_length);
+  EXPECT_EQ(d.doc["softer_bending"]["first_reason"].get<std::string>(), first.reason);
+  EXPECT_EQ(d.doc["summary"]["unsolved"]["stretch"].get<int>(), 0);
+  // ... and so does the report.
+  const std::string page = report_html(d.result, d.doc, {});
+  EXPECT_NE(page.find("<p id=\"velum-softer-bending\">Designed with bending length 0.05% of the diagonal (asked 0.1%)"),
+            std::string::npos);
+  // The softer design keeps every rule: patterns within the stretch limits,
+  // the membrane within delta (two-sided), no creased edge beyond the allowance.
+  ASSERT_EQ(d.result.patterns.size(), static_cast<size_t>(d.result.summary.patches));
+  for (const PatchMap& pm : d.result.patterns) {
+    EXPECT_TRUE(pm.bijective);
+    EXPECT_LE(pm.avg_d, 100 * o.params.max_avg_stretch);
+    EXPECT_LE(pm.max_d, 100 * o.params.max_max_stretch);
+    EXPECT_TRUE(pm.smoothness.smooth);
+  }
+  EXPECT_LE(d.result.summary.max_error_pct, 100 * o.params.delta_max);
 }
 
 TEST(CheckedDesign, BadOptionsAreRefusedBeforeTheWork) {

@@ -212,24 +212,29 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
 }
 
 // Why the unsolved patches of a developed evaluation fail, for the progress line.
-std::string unsolved_reasons(const Evaluation& ev) {
-  int topology = 0, flips = 0, error = 0, stretch = 0, creased = 0;
+UnsolvedCounts unsolved_counts(const Evaluation& ev) {
+  UnsolvedCounts c;
   for (const auto& v : ev.patches) {
     if (v.solved) continue;
-    if (!v.topology_ok) ++topology;
-    else if (!ev.developed) ++error;  // the membrane alone is beyond delta there: never flattened
-    else if (!v.bijective) ++flips;
-    else if (v.max_error > vertex_share * ev.delta) ++error;
-    else if (!v.smoothness.smooth) ++creased;
-    else ++stretch;
+    if (!v.topology_ok) ++c.not_disks;
+    else if (!ev.developed) ++c.beyond_delta;  // the membrane alone is beyond delta there: never flattened
+    else if (!v.bijective) ++c.not_bijective;
+    else if (v.max_error > vertex_share * ev.delta) ++c.beyond_delta;
+    else if (!v.smoothness.smooth) ++c.creased;
+    else ++c.stretch;
   }
-  if (topology + flips + error + stretch + creased == 0) return "";
+  return c;
+}
+
+std::string unsolved_reasons(const Evaluation& ev) {
+  const UnsolvedCounts c = unsolved_counts(ev);
+  if (c.total() == 0) return "";
   std::string s = "; unsolved:";
-  if (error) s += " " + std::to_string(error) + " beyond delta";
-  if (stretch) s += " " + std::to_string(stretch) + " stretch";
-  if (creased) s += " " + std::to_string(creased) + " creased";
-  if (flips) s += " " + std::to_string(flips) + " not bijective";
-  if (topology) s += " " + std::to_string(topology) + " not disks";
+  if (c.beyond_delta) s += " " + std::to_string(c.beyond_delta) + " beyond delta";
+  if (c.stretch) s += " " + std::to_string(c.stretch) + " stretch";
+  if (c.creased) s += " " + std::to_string(c.creased) + " creased";
+  if (c.not_bijective) s += " " + std::to_string(c.not_bijective) + " not bijective";
+  if (c.not_disks) s += " " + std::to_string(c.not_disks) + " not disks";
   return s;
 }
 
@@ -816,6 +821,7 @@ void summarize(const Context& ctx, const TriMesh& input, const SearchOutcome& fo
   result.ground_z = params.ground == GroundMode::Height ? params.ground_height : input.V.col(2).minCoeff();
   result.summary.seam_length = result.layout.seam_length / result.bbox_diagonal;
   result.summary.paths_final = static_cast<int>(result.paths.size());
+  result.summary.unsolved = found.best ? unsolved_counts(*found.best) : UnsolvedCounts{};
   result.valid = found.solved && result.summary.all_patches_valid &&
                  result.summary.max_error_pct <= 100.0 * params.delta_max * (1 + 1e-9);
   if (!result.valid) {

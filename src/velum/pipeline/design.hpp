@@ -199,6 +199,16 @@ struct DesignTimings {
 };
 
 /// The Table-1 row and friends; errors and distortions in percent.
+/// The unsolved patches of a layout by the first rule each breaks, checked
+/// in this order: not a disk; beyond delta when the membrane alone is (never
+/// developed); not bijective; beyond delta after the developability loop;
+/// creased; beyond the stretch limits (and nothing else).
+struct UnsolvedCounts {
+  int not_disks = 0, beyond_delta = 0, not_bijective = 0, creased = 0, stretch = 0;
+  int total() const { return not_disks + beyond_delta + not_bijective + creased + stretch; }
+  bool operator==(const UnsolvedCounts&) const = default;
+};
+
 struct DesignSummary {
   int patches = 0;
   int anchors = 0;         ///< point anchors: ground and selected (not the vertices of rigid edges)
@@ -221,6 +231,8 @@ struct DesignSummary {
   double crease_allowance_deg = 0;                     ///< extra bend over the reference above which an edge is creased
   double max_displacement_pct = 0;                     ///< developability step
   int paths_inserted = 0, paths_final = 0;
+  /// The final layout's unsolved patches (all zero for a valid design).
+  UnsolvedCounts unsolved;
   int candidate_seeds = 0;  ///< seeds of the candidate paths used (params.num_seeds, doubled when they ran out)
   double working_mesh_distance_pct = 0;                ///< working mesh vs input (Hausdorff)
   double cable_tension = 0;                            ///< used (EdgeModel::Cable), force units; 0 for Free

@@ -305,8 +305,20 @@ std::string report_html(const DesignResult& r, const json& doc, const std::vecto
     << "&deg;; " << s.smoothness.creased << " of " << s.smoothness.edges << " interior edges creased (bend over the reference by more than max("
     << format_double("%.0f", s.crease_allowance_deg) << "&deg;, " << format_double("%g", SmoothnessOptions{}.crease_ratio)
     << " &times; the reference)). The bend of an edge is the angle between its faces' normals; the "
-       "reference is the target's or, where larger, the equilibrium membrane's.</p>\n"
-    << "</section>\n";
+       "reference is the target's or, where larger, the equilibrium membrane's.</p>\n";
+  const json params = doc.value("params", json::object());
+  if (doc.contains("softer_bending") && params.contains("design_bending_length"))
+    o << "<p id=\"velum-softer-bending\">Designed with bending length "
+      << format_double("%g", 100 * params["design_bending_length"].get<double>()) << "% of the diagonal (asked "
+      << format_double("%g", 100 * params["bending_length"].get<double>())
+      << "%): the first design failed, " << escape_html(doc["softer_bending"].value("first_reason", "")) << ".</p>\n";
+  if (doc.contains("retries") && params.contains("design_delta_max"))
+    o << "<p id=\"velum-retries\">Designed again with delta "
+      << format_double("%g", 100 * params["design_delta_max"].get<double>()) << "% and mean stretch "
+      << format_double("%g", 100 * params.value("design_max_avg_stretch", 0.0))
+      << "%: the first design failed its simulation, " << escape_html(doc["retries"].value("first_reason", ""))
+      << ".</p>\n";
+  o << "</section>\n";
   if (doc.contains("simulation")) {
     const json t = doc.value("timings_s", json::object());
     o << simulation_section(doc["simulation"], t.contains("simulation") && t["simulation"].is_number()

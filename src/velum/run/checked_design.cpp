@@ -112,7 +112,22 @@ Attempt attempt(const TriMesh& input, const CheckedDesignOptions& o, const Desig
     doc["params"]["max_avg_stretch"] = o.params.max_avg_stretch;
     doc["params"]["design_max_avg_stretch"] = params.max_avg_stretch;
   }
+  if (params.bending_length != o.params.bending_length) {
+    doc["params"]["bending_length"] = o.params.bending_length;
+    doc["params"]["design_bending_length"] = params.bending_length;
+  }
   return at;
+}
+
+// A design that failed only because some patches stayed beyond the stretch
+// limits (bijective, within delta; some also creased), in the time it had:
+// the bending that keeps the membrane smooth held them stiffer than their
+// curvature allows. Half the bending length may solve them.
+bool softer_bending_may_help(const Attempt& at, const DesignParams& params) {
+  const DesignResult& r = at.out.result;
+  const UnsolvedCounts& u = r.summary.unsolved;
+  return !r.valid && !at.simulation_failed && params.bending_length > 0 && u.stretch > 0 && u.beyond_delta == 0 &&
+         u.not_disks == 0 && u.not_bijective == 0 && r.summary.time_s < params.time_limit_s;
 }
 
 // Poles, ropes and ground anchors for the anchors of d, balancing the forces
@@ -151,6 +166,22 @@ CheckedDesign design_and_check(const TriMesh& input, const CheckedDesignOptions&
   }
   int attempts = 1;
   Attempt at = attempt(input, o, o.params, progress, log, o.layout_design.get());
+  if (!o.layout_design && softer_bending_may_help(at, o.params)) {
+    DesignParams softer = o.params;
+    softer.bending_length *= 0.5;
+    log_line(log, false,
+             std::to_string(at.out.result.summary.unsolved.stretch) +
+                 " patches stayed beyond the stretch limits; designing again with bending length " +
+                 format_double("%g", 100 * softer.bending_length) + "% (was " +
+                 format_double("%g", 100 * o.params.bending_length) + "%)");
+    Attempt next = attempt(input, o, softer, progress, log);
+    ++attempts;
+    if (next.valid() || next.simulation_failed) {
+      next.out.doc["softer_bending"] = {{"first_reason", at.reason()},
+                                        {"bending_length", softer.bending_length}};
+      at = std::move(next);
+    }
+  }
   if (at.simulation_failed && !at.out.result.symmetry.planes.empty()) {
     // The symmetric anchors did not hold the simulated cloth within delta:
     // an asymmetric design is better than none.
