@@ -379,6 +379,23 @@ TEST(Design, XochimilcoValleysBecomeCabledSeams) {
   EXPECT_EQ(read_json(none / "design.json").at("summary").at("seam_cables").get<int>(), 0);
 }
 
+// Aquadom (Vouga's double-loop dome, 7742 faces, two holes, slivers): at the
+// default bending length the developability loop leaves 8 patches beyond the
+// stretch limit (smooth, within delta) at the path cap; designed again with
+// half of it, the design is valid through the simulation (bench/table1.sh:
+// 186 patches, 91 anchors, about 140 s for both designs).
+TEST(Design, AquadomIsValidWithSofterBending) {
+  const std::string file = std::string(VELUM_DATA_DIR) + "/aquadom.ply";
+  const Surface s = load_surface(file);
+  check_design(velum_test::shell_quote(file), s.mesh, "aquadom");
+  const nlohmann::json j = read_json(scratch() / "aquadom.velum" / "design.json");
+  ASSERT_TRUE(j.contains("softer_bending"));
+  EXPECT_NE(j["softer_bending"]["first_reason"].get<std::string>().find("stretch"), std::string::npos);
+  EXPECT_DOUBLE_EQ(j["params"]["design_bending_length"].get<double>(), 0.5 * j["params"]["bending_length"].get<double>());
+  for (const auto& [cause, count] : j["summary"]["unsolved"].items()) EXPECT_EQ(count.get<int>(), 0) << cause;
+  EXPECT_EQ(j["timings_s"]["attempts"].get<int>(), 2);
+}
+
 // The refinement stages do something: on the dome (no symmetry) the
 // simplification removes a path the refinement inserted, and the
 // finalization lowers delta below delta_max; without them neither happens

@@ -123,6 +123,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   const DesignParams& p = ctx.params;
   Evaluation ev;
   ev.delta = delta;
+  ev.target = target.V;
   ev.topology_valid = layout.valid;
   ev.patches.resize(layout.num_patches());
   for (int i = 0; i < layout.num_patches(); ++i) {
@@ -517,6 +518,18 @@ struct SearchOutcome {
   bool solved = false;
 };
 
+// The final layout of ps, on the target positions its best evaluation was
+// designed against: a path taken out and put back (a removal the
+// simplification rejected) is smoothed again, and may move the vertices
+// (aquadom: by 1.4% of the diagonal) while the seams stay the same.
+void take_layout(const PathSystem& ps, SearchOutcome& out) {
+  const bool evaluated = out.best && out.best->target.rows() == ps.vertices().rows();
+  out.vertices = evaluated ? out.best->target : ps.vertices();
+  out.layout = ps.layout();
+  out.paths = ps.paths();
+  out.features = ps.num_features();
+}
+
 // Baseline of the paper's Figure 9: a geodesic Voronoi partition with the
 // same membrane derivation, no refinement.
 SearchOutcome voronoi_search(Context& ctx, DesignResult& result) {
@@ -581,10 +594,7 @@ SearchOutcome field_search(Context& ctx, const PreparedSurface& prep, DesignResu
   if (out.solved && params.finalize && params.finalize_steps > 0) finalize_delta(ctx, ps, out.best);
   if (out.solved) thin_anchors(ctx, ps, out.best);
   result.timings.finalize = seconds_since(t);
-  out.vertices = ps.vertices();
-  out.layout = ps.layout();
-  out.paths = ps.paths();
-  out.features = ps.num_features();
+  take_layout(ps, out);
   return out;
 }
 
@@ -676,10 +686,7 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
   if (!as_before && ctx.params.finalize && ctx.params.finalize_steps > 0) finalize_delta(ctx, *ps, out.best);
   thin_anchors(ctx, *ps, out.best);
   result.timings.finalize = seconds_since(t3);
-  out.vertices = ps->vertices();
-  out.layout = ps->layout();
-  out.paths = ps->paths();
-  out.features = nf;
+  take_layout(*ps, out);
   result.summary.candidate_seeds = previous.summary.candidate_seeds;
   std::string how;
   if (nf > nf_before) how += ", cut by the added seams";

@@ -179,6 +179,10 @@ struct Evaluation {
   bool all_solved = false;
   bool developed = false; ///< the developability loop ran (not when the membrane alone already fails)
   double delta = 0;       ///< the delta_max it was evaluated with (fraction)
+  /// The target positions it was evaluated against (#V by 3, normalized): the
+  /// working mesh with the vertices the paths moved (PathSystem::vertices()
+  /// at the time; a path taken out and put back may smooth them otherwise).
+  Eigen::MatrixX3d target;
   double time_s = 0;
   double membrane_time_s = 0;  ///< of time_s: the anchor problem
   int num_unsolved() const;
