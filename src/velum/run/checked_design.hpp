@@ -64,7 +64,7 @@ struct CheckedDesign {
   nlohmann::json edits;              ///< CheckedDesignOptions::edits (edits.json)
   /// The design whose layout was kept (CheckedDesignOptions::layout_params), else null.
   std::shared_ptr<const DesignResult> layout_design;
-  int attempts = 0;                  ///< designs computed (symmetry dropped, tighter retries)
+  int attempts = 0;                  ///< designs computed (softer bending, symmetry dropped, tighter retries)
 };
 
 /// For the user, as the work goes: notes (a wider sheet, the retries) and
@@ -73,8 +73,10 @@ using LogFn = std::function<void(bool warning, const std::string& line)>;
 
 /// Designs `input` (the cleaned input surface) and checks the design: its cut
 /// patterns, compensated for the material, are simulated welded, pinned and
-/// tensioned, and must stay within the requested delta. When that fails a
-/// symmetric design is tried without symmetry, and a design whose simulated
+/// tensioned, and must stay within the requested delta. A design that fails
+/// only on patches beyond the stretch limits is designed once more with half
+/// the bending length (kept when valid, or valid until its simulation). When
+/// the simulation fails a symmetric design is tried without symmetry, and a design whose simulated
 /// shape moved out of delta is designed again with delta tightened by the
 /// overshoot and less mean stretch (twice at most); the first valid design is
 /// kept, else the first design. progress is called as by design(); its throw
