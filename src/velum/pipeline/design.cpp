@@ -212,7 +212,7 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
                          develop_if_infeasible);
 }
 
-// Why the unsolved patches of a developed evaluation fail, for the progress line.
+// Why the unsolved patches of an evaluation fail (DesignSummary::unsolved).
 UnsolvedCounts unsolved_counts(const Evaluation& ev) {
   UnsolvedCounts c;
   for (const auto& v : ev.patches) {
@@ -227,6 +227,7 @@ UnsolvedCounts unsolved_counts(const Evaluation& ev) {
   return c;
 }
 
+// The same, for the progress line and the reason of an invalid design.
 std::string unsolved_reasons(const Evaluation& ev) {
   const UnsolvedCounts c = unsolved_counts(ev);
   if (c.total() == 0) return "";

@@ -202,7 +202,6 @@ struct DesignTimings {
   double seam_match = 0;  ///< match_seams (part of measure)
 };
 
-/// The Table-1 row and friends; errors and distortions in percent.
 /// The unsolved patches of a layout by the first rule each breaks, checked
 /// in this order: not a disk; beyond delta when the membrane alone is (never
 /// developed); not bijective; beyond delta after the developability loop;
@@ -213,6 +212,7 @@ struct UnsolvedCounts {
   bool operator==(const UnsolvedCounts&) const = default;
 };
 
+/// The Table-1 row and friends; errors and distortions in percent.
 struct DesignSummary {
   int patches = 0;
   int anchors = 0;         ///< point anchors: ground and selected (not the vertices of rigid edges)
