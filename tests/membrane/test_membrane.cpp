@@ -312,7 +312,9 @@ TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
 // equilibrium within the radius; a proof's bound holds for every
 // equilibrium of every set that leaves its support unanchored: the least
 // squares and the best minimax positions of random such supersets never go
-// below it.
+// below it. Both starts: every vertex in play, and the searches' start on
+// the rows near the worst least-squares deviation (lawson_start), where
+// the certificate is built on the rows of B of the vertices in play.
 TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
   int feasible = 0, infeasible = 0, supersets = 0;
   unsigned seed = 7;
@@ -325,46 +327,52 @@ TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
     for (const int every : {3, 7}) {
       std::vector<char> sel(nc, 0);
       for (int c = 0; c < nc; c += every) sel[c] = 1;
-      const double ls = detail::all_deviations(rp, detail::solve_subset(rp, sel)).maxCoeff();
-      for (const double f : {0.5, 0.9, 0.97}) {
-        SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every) + " radius " +
-                     std::to_string(f) + " of the least squares");
-        const double radius = f * ls;
-        const detail::MinimaxBound b = detail::minimax_bound(rp, sel, radius);
-        EXPECT_LE(b.lower, b.upper * (1 + 1e-9));
-        EXPECT_LE(b.upper, ls * (1 + 1e-9)) << "Lawson starts from the least squares";
-        if (b.verdict == detail::MinimaxBound::Verdict::Feasible) {
-          ++feasible;
-          EXPECT_LE(detail::all_deviations(rp, b.x).maxCoeff(), radius);
-          std::vector<int> U;
-          for (int c = 0; c < nc; ++c)
-            if (!sel[c]) U.push_back(c);
-          EXPECT_LT((rp.S(U, Eigen::all) * b.x + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
+      const Eigen::VectorXd ls_dev = detail::all_deviations(rp, detail::solve_subset(rp, sel));
+      const double ls = ls_dev.maxCoeff();
+      for (const double f : {0.5, 0.9, 0.97})
+        for (const bool warm : {false, true}) {
+          SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every) + " radius " +
+                       std::to_string(f) + " of the least squares" + (warm ? ", rows in play" : ""));
+          const double radius = f * ls;
+          const detail::MinimaxBound b =
+              warm ? detail::minimax_bound(rp, sel, radius, 300, detail::lawson_start(rp, ls_dev, radius))
+                   : detail::minimax_bound(rp, sel, radius);
+          EXPECT_LE(b.lower, b.upper * (1 + 1e-9));
+          if (!warm) {
+            EXPECT_LE(b.upper, ls * (1 + 1e-9)) << "Lawson starts from the least squares";
+          }
+          if (b.verdict == detail::MinimaxBound::Verdict::Feasible) {
+            ++feasible;
+            EXPECT_LE(detail::all_deviations(rp, b.x).maxCoeff(), radius);
+            std::vector<int> U;
+            for (int c = 0; c < nc; ++c)
+              if (!sel[c]) U.push_back(c);
+            EXPECT_LT((rp.S(U, Eigen::all) * b.x + rp.g(U, Eigen::all)).cwiseAbs().maxCoeff(), 1e-9);
+          }
+          if (b.verdict != detail::MinimaxBound::Verdict::Infeasible) continue;
+          ++infeasible;
+          EXPECT_GT(b.lower, radius);
+          ASSERT_FALSE(b.support.empty());
+          for (const int c : b.support) EXPECT_FALSE(sel[c]) << "the support is of membrane candidates";
+          EXPECT_LT(b.support.size(), static_cast<size_t>(nc)) << "a cut smaller than the whole set";
+          for (int trial = 0; trial < 4; ++trial) {
+            std::vector<char> more(nc, 1);  // trial 0: every candidate but the support
+            for (int c = 0; c < nc; ++c)
+              if (trial > 0 && !sel[c]) more[c] = coin();
+            for (const int c : b.support) more[c] = 0;
+            const double ls_more = detail::all_deviations(rp, detail::solve_subset(rp, more)).maxCoeff();
+            EXPECT_GE(ls_more, b.lower * (1 - 1e-9));
+            const detail::MinimaxBound m2 = detail::minimax_bound(rp, more, b.lower * (1 - 1e-6));
+            EXPECT_NE(m2.verdict, detail::MinimaxBound::Verdict::Feasible);
+            EXPECT_GE(m2.upper, b.lower * (1 - 1e-9));
+            ++supersets;
+          }
         }
-        if (b.verdict != detail::MinimaxBound::Verdict::Infeasible) continue;
-        ++infeasible;
-        EXPECT_GT(b.lower, radius);
-        ASSERT_FALSE(b.support.empty());
-        for (const int c : b.support) EXPECT_FALSE(sel[c]) << "the support is of membrane candidates";
-        EXPECT_LT(b.support.size(), static_cast<size_t>(nc)) << "a cut smaller than the whole set";
-        for (int trial = 0; trial < 4; ++trial) {
-          std::vector<char> more(nc, 1);  // trial 0: every candidate but the support
-          for (int c = 0; c < nc; ++c)
-            if (trial > 0 && !sel[c]) more[c] = coin();
-          for (const int c : b.support) more[c] = 0;
-          const double ls_more = detail::all_deviations(rp, detail::solve_subset(rp, more)).maxCoeff();
-          EXPECT_GE(ls_more, b.lower * (1 - 1e-9));
-          const detail::MinimaxBound m2 = detail::minimax_bound(rp, more, b.lower * (1 - 1e-6));
-          EXPECT_NE(m2.verdict, detail::MinimaxBound::Verdict::Feasible);
-          EXPECT_GE(m2.upper, b.lower * (1 - 1e-9));
-          ++supersets;
-        }
-      }
     }
   });
   std::printf("minimax_bound: %d feasible, %d infeasible (%d supersets checked)\n", feasible, infeasible, supersets);
-  EXPECT_GE(feasible, 3);
-  EXPECT_GE(infeasible, 8);
+  EXPECT_GE(feasible, 6);
+  EXPECT_GE(infeasible, 16);
 }
 
 namespace {

@@ -134,7 +134,27 @@ private:
       in_watch_[viol[k].second] = 1;
       watch_.push_back(viol[k].second);
     }
+    copy_watched_rows();
     return ev;
+  }
+
+  // The rows of B of the watch set, kept contiguous (capacity doubling):
+  // B(watch_, all) * xC copied B's rows for every product, and on large
+  // instances (barrel vault, 1469 candidates) that copy and its page faults
+  // took most of the search's time. The same product, the same figures.
+  void copy_watched_rows() {
+    const int n = static_cast<int>(watch_.size());
+    if (n > watch_b_.rows()) {
+      Eigen::MatrixXd grown(std::min(rp_.num_n(), std::max(2 * n, 64)), rp_.num_c());
+      grown.topRows(watched_rows_) = watch_b_.topRows(watched_rows_);
+      watch_b_ = std::move(grown);
+    }
+    for (; watched_rows_ < n; ++watched_rows_) watch_b_.row(watched_rows_) = rp_.B.row(watch_[watched_rows_]);
+  }
+
+  /// Positions of the watched membrane vertices (in watch_ order) at candidate positions xC.
+  Eigen::MatrixX3d watched_positions(const Eigen::MatrixX3d& xC) const {
+    return watch_b_.topRows(watched_rows_) * xC + rp_.X0(watch_, Eigen::all);
   }
 
   /// Smallest vertex id whose deviation is within round-off of the max.
@@ -150,7 +170,7 @@ private:
     std::vector<std::pair<int, double>> dv;  // (vertex, deviation)
     for (int c = 0; c < rp_.num_c(); ++c) dv.emplace_back(rp_.cand[c], (ev.xC.row(c) - rp_.TC.row(c)).norm());
     if (!watch_.empty()) {
-      const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+      const Eigen::MatrixX3d XW = watched_positions(ev.xC);
       for (size_t k = 0; k < watch_.size(); ++k) dv.emplace_back(rp_.rest[watch_[k]], (XW.row(k) - rp_.TN.row(watch_[k])).norm());
     }
     for (const auto& [v, d] : dv) ev.max_dev = std::max(ev.max_dev, d);
@@ -231,7 +251,7 @@ private:
         // Bump the violated watched vertices and candidates.
         for (int c = 0; c < rp_.num_c(); ++c) bump(rp_.cand[c], (ev.xC.row(c) - rp_.TC.row(c)).norm());
         if (!watch_.empty()) {
-          const Eigen::MatrixX3d XW = rp_.B(watch_, Eigen::all) * ev.xC + rp_.X0(watch_, Eigen::all);
+          const Eigen::MatrixX3d XW = watched_positions(ev.xC);
           for (size_t k = 0; k < watch_.size(); ++k) bump(rp_.rest[watch_[k]], (XW.row(k) - rp_.TN.row(watch_[k])).norm());
         }
       }
@@ -253,6 +273,8 @@ private:
   double delta_ = 0;
   std::vector<char> in_watch_;
   std::vector<int> watch_;
+  Eigen::MatrixXd watch_b_;  ///< rows of B of watch_ (the first watched_rows_ rows)
+  int watched_rows_ = 0;
   Eigen::VectorXd dev_;  ///< deviations of the last full evaluation
 };
 

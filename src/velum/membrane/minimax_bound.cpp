@@ -42,28 +42,62 @@ namespace velum::detail {
 namespace {
 
 /// The certificate of loads u (C rows, then N rows) on the membrane
-/// candidates U: its bound with the multipliers of `dropped` (per index into
-/// U) set to zero.
-struct Certificate {
-  const ReducedProblem& rp;
-  const std::vector<int>& U;
-  Eigen::MatrixX3d mu;    ///< #U by 3
+/// candidates U, its multipliers in the order they may be dropped (least
+/// effect first): its bound with the first k of them set to zero. The
+/// columns of S in that order are copied once, and u_C is carried from one
+/// k to the next, so that a bisection over k costs about one product with
+/// them in all (column by column for each k, the bisection took a sixth of
+/// the fast search on station's 668 candidates).
+class Certificate {
+public:
   Eigen::MatrixX3d BtuN;  ///< #C by 3: B^T u_N
   double n_part = 0;      ///< u_N . (X0 - T_N)
   double n_norms = 0;     ///< sum over N of |u_i|
 
-  double bound(const std::vector<char>& dropped) const {
-    Eigen::MatrixX3d uC = -BtuN;
-    double s = n_part;
-    for (int j = 0; j < static_cast<int>(U.size()); ++j) {
-      if (dropped[j]) continue;
-      uC.noalias() += rp.S.col(U[j]) * mu.row(j);
-      s -= mu.row(j).dot(rp.g.row(U[j]));
+  /// The multipliers mu (one row each) of the candidates cands, in the
+  /// order they may be dropped; then fresh_bound before bound.
+  void set(const ReducedProblem& rp, const std::vector<int>& cands, Eigen::MatrixX3d mu) {
+    SU_ = rp.S(Eigen::all, cands);
+    mu_ = std::move(mu);
+    g_ = rp.g(cands, Eigen::all);
+  }
+  const Eigen::MatrixX3d& mu() const { return mu_; }
+
+  /// The bound with the first k multipliers dropped, from the last k's.
+  double bound(const Eigen::MatrixX3d& TC, int k) {
+    if (k > k_) {
+      uC_.noalias() -= SU_.middleCols(k_, k - k_) * mu_.middleRows(k_, k - k_);
+      s_ += (mu_.middleRows(k_, k - k_).array() * g_.middleRows(k_, k - k_).array()).sum();
+    } else if (k < k_) {
+      uC_.noalias() += SU_.middleCols(k, k_ - k) * mu_.middleRows(k, k_ - k);
+      s_ -= (mu_.middleRows(k, k_ - k).array() * g_.middleRows(k, k_ - k).array()).sum();
     }
-    s -= (uC.array() * rp.TC.array()).sum();
-    const double norms = uC.rowwise().norm().sum() + n_norms;
+    k_ = k;
+    return value(TC);
+  }
+
+  /// The same bound computed afresh (no round-off carried from other k).
+  double fresh_bound(const Eigen::MatrixX3d& TC, int k) {
+    const Eigen::Index kept = mu_.rows() - k;
+    uC_ = -BtuN;
+    uC_.noalias() += SU_.rightCols(kept) * mu_.bottomRows(kept);
+    s_ = n_part - (mu_.bottomRows(kept).array() * g_.bottomRows(kept).array()).sum();
+    k_ = k;
+    return value(TC);
+  }
+
+private:
+  double value(const Eigen::MatrixX3d& TC) const {
+    const double s = s_ - (uC_.array() * TC.array()).sum();
+    const double norms = uC_.rowwise().norm().sum() + n_norms;
     return norms > 0 ? std::abs(s) / norms : 0.0;
   }
+
+  Eigen::MatrixXd SU_;  ///< #C by #U: the columns of S of the multipliers
+  Eigen::MatrixX3d mu_, g_;
+  Eigen::MatrixX3d uC_;  ///< u_C with the first k_ multipliers dropped
+  double s_ = 0;         ///< the constant's part of mu and u_N, likewise
+  int k_ = 0;
 };
 
 }  // namespace
@@ -89,16 +123,23 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
   Eigen::MatrixX3d m0(M.rows(), 3);
   M.topRows(nc) = E;
   m0.topRows(nc) = e0 - rp.TC;
+  // The rows of B of the vertices in play, in on_n's order (B itself while
+  // that is every membrane vertex in order): kept for the certificates'
+  // B^T u_N, which copied them from B at every iteration.
+  Eigen::MatrixXd BN;
+  bool natural = false;  // on_n is 0, 1, ..., nn - 1
   auto fill_rows = [&](int from) {
     if (from == 0 && static_cast<int>(on_n.size()) == nn) {
+      natural = true;
       M.bottomRows(nn) = rp.B * E;
       m0.bottomRows(nn) = rp.B * e0 + rp.X0 - rp.TN;
       return;
     }
     const std::vector<int> ids(on_n.begin() + from, on_n.end());
-    const Eigen::MatrixXd Bn = rp.B(ids, Eigen::all);
-    M.bottomRows(ids.size()) = Bn * E;
-    m0.bottomRows(ids.size()) = Bn * e0 + rp.X0(ids, Eigen::all) - rp.TN(ids, Eigen::all);
+    BN.conservativeResize(static_cast<Eigen::Index>(on_n.size()), nc);
+    BN.bottomRows(ids.size()) = rp.B(ids, Eigen::all);
+    M.bottomRows(ids.size()) = BN.bottomRows(ids.size()) * E;
+    m0.bottomRows(ids.size()) = BN.bottomRows(ids.size()) * e0 + rp.X0(ids, Eigen::all) - rp.TN(ids, Eigen::all);
   };
   if (!on_n.empty()) fill_rows(0);
 
@@ -178,47 +219,54 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     // The certificate of this iterate's loads u_i = w_i d_i (zero on the
     // vertices not in play).
     const Eigen::MatrixX3d u = w.asDiagonal() * D;
-    Certificate cert{rp, U, Eigen::MatrixX3d::Zero(nu, 3), Eigen::MatrixX3d::Zero(nc, 3)};
-    if (static_cast<int>(on_n.size()) == nn && nn > 0) {
+    Certificate cert;
+    cert.BtuN = Eigen::MatrixX3d::Zero(nc, 3);
+    if (natural) {
       cert.BtuN = rp.B.transpose() * u.bottomRows(nn);
       cert.n_part = (u.bottomRows(nn).array() * (rp.X0 - rp.TN).array()).sum();
       cert.n_norms = u.bottomRows(nn).rowwise().norm().sum();
     } else if (!on_n.empty()) {
       const Eigen::MatrixX3d uN = u.bottomRows(on_n.size());
-      cert.BtuN = rp.B(on_n, Eigen::all).transpose() * uN;
+      cert.BtuN = BN.transpose() * uN;
       cert.n_part = (uN.array() * (rp.X0(on_n, Eigen::all) - rp.TN(on_n, Eigen::all)).array()).sum();
       cert.n_norms = uN.rowwise().norm().sum();
     }
+    // The multipliers, least effect (S_cc |mu_c|) first.
+    std::vector<int> order(nu);
+    std::vector<double> key(nu);
     if (nu > 0) {
       const Eigen::MatrixX3d h = u.topRows(nc) + cert.BtuN;
-      cert.mu = suu.solve(Eigen::MatrixXd(h(U, Eigen::all)));
+      const Eigen::MatrixX3d mu = suu.solve(Eigen::MatrixXd(h(U, Eigen::all)));
+      for (int j = 0; j < nu; ++j) key[j] = rp.S(U[j], U[j]) * mu.row(j).norm();
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+      std::vector<int> u_order(nu);
+      for (int q = 0; q < nu; ++q) u_order[q] = U[order[q]];
+      cert.set(rp, u_order, mu(order, Eigen::all));
+    } else {
+      cert.set(rp, {}, Eigen::MatrixX3d(0, 3));
     }
-    std::vector<char> dropped(nu, 0);
-    const double lower = cert.bound(dropped);
+    const double lower = cert.fresh_bound(rp.TC, 0);
     out.lower = std::max(out.lower, lower);
     if (lower > radius) {
-      // Drop the multipliers of least effect (S_cc |mu_c|) while the bound
-      // stays above radius: the most that can go, by bisection.
-      std::vector<int> order(nu);
-      std::iota(order.begin(), order.end(), 0);
-      std::vector<double> key(nu);
-      for (int j = 0; j < nu; ++j) key[j] = rp.S(U[j], U[j]) * cert.mu.row(j).norm();
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+      // Drop the multipliers of least effect while the bound stays above
+      // radius: the most that can go, by bisection.
       int lo = 0, hi = nu;  // dropping lo keeps the proof; hi: not known
       while (hi - lo > 1) {
         const int mid = (lo + hi) / 2;
-        std::fill(dropped.begin(), dropped.end(), 0);
-        for (int q = 0; q < mid; ++q) dropped[order[q]] = 1;
-        (cert.bound(dropped) > radius ? lo : hi) = mid;
+        (cert.bound(rp.TC, mid) > radius ? lo : hi) = mid;
       }
-      std::fill(dropped.begin(), dropped.end(), 0);
-      for (int q = 0; q < lo; ++q) dropped[order[q]] = 1;
+      // The proof is the bound computed afresh (the bisection carried u_C).
+      if (lo > 0 && !(cert.fresh_bound(rp.TC, lo) > radius)) lo = 0;
       out.verdict = MinimaxBound::Verdict::Infeasible;
-      for (int j = 0; j < nu; ++j)
-        if (!dropped[j] && cert.mu.row(j).squaredNorm() > 0) {
-          out.support.push_back(U[j]);
-          out.support_load.push_back(key[j]);
-        }
+      std::vector<std::pair<int, double>> kept;  // (candidate, load), in U's order
+      for (int q = lo; q < nu; ++q)
+        if (cert.mu().row(q).squaredNorm() > 0) kept.emplace_back(U[order[q]], key[order[q]]);
+      std::sort(kept.begin(), kept.end());
+      for (const auto& [c, load] : kept) {
+        out.support.push_back(c);
+        out.support_load.push_back(load);
+      }
       return out;
     }
     // Lawson's step.
