@@ -129,7 +129,7 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
   Eigen::MatrixXd BN;
   bool natural = false;  // on_n is 0, 1, ..., nn - 1
   auto fill_rows = [&](int from) {
-    if (from == 0 && static_cast<int>(on_n.size()) == nn) {
+    if (from == 0 && static_cast<int>(on_n.size()) == nn && std::is_sorted(on_n.begin(), on_n.end())) {
       natural = true;
       M.bottomRows(nn) = rp.B * E;
       m0.bottomRows(nn) = rp.B * e0 + rp.X0 - rp.TN;
