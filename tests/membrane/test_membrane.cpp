@@ -13,6 +13,8 @@
 #include "velum/core/topology.hpp"
 #include "velum/examples/shapes.hpp"
 #include "velum/membrane/anchor_candidates.hpp"
+#include "velum/membrane/exact_selection.hpp"
+#include "velum/membrane/fast_selection.hpp"
 #include "velum/membrane/membrane.hpp"
 #include "velum/membrane/minimax_bound.hpp"
 #include "velum/membrane/reduced_problem.hpp"
@@ -470,6 +472,47 @@ TEST(SolveMembrane, FastIsCloseToExact) {
   // Every proof is checked by its own dual bound. With the minimax
   // certificates each of the 19 is proven in under 2 s (2 cores, Release).
   EXPECT_EQ(proven, 19);
+}
+
+// The exact search's primal step (exact_selection.cpp, primal_from): at
+// each new bound, the fast search started from the master's solution. On
+// the instances where the optimum is one anchor below the fast answer, the
+// search proves it, every set it returns holds delta, and the primal step
+// finds three of those optima before a master proposes them (the search
+// needs 4, 2 and 9 masters there instead of 5, 3 and 13).
+TEST(SolveMembrane, ExactSearchStartsTheFastSearchFromTheMaster) {
+  const std::pair<Instance, bool> below[] = {{{"wave", 8, 0.1, 0.03}, false},
+                                             {{"vault", 6, 0.1, 0.03}, false},
+                                             {{"canopy", 12, 0.05, 0.03}, false},
+                                             {{"wave", 12, 0.05, 0.03}, true}};
+  int primal = 0;
+  for (const auto& [in, cable] : below) {
+    SCOPED_TRACE(std::string(in.name) + (cable ? " cable" : " free"));
+    const TriMesh m = make_example(in.name, in.resolution);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    MembraneOptions o;
+    o.delta_max = in.delta;
+    o.anchor_spacing = in.spacing;
+    o.model = both_models(m)[cable ? 1 : 0];
+    detail::ReducedProblem rp;
+    detail::build_reduced(rp, m, t, L, anchor_candidates(m, t, L, o), o);
+    const MembraneResult fast = detail::select_fast(rp, o);
+    ASSERT_TRUE(fast.feasible);
+    const std::vector<char> incumbent = detail::selection_of(rp, fast);
+    const int fast_count = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
+    const detail::AnchorBound b = detail::bound_anchors(rp, o, incumbent, {.seconds = 120});
+    ASSERT_FALSE(b.selection.empty());
+    const int count = static_cast<int>(std::count(b.selection.begin(), b.selection.end(), 1));
+    EXPECT_EQ(count, fast_count - 1);
+    EXPECT_EQ(b.lower_bound, count) << "proven";
+    EXPECT_FALSE(b.hit_limit);
+    EXPECT_LE(detail::all_deviations(rp, b.positions).maxCoeff(), in.delta);
+    primal += b.primal_sets;
+    std::printf("%-6s %-5s fast %d, exact %d >= %d (%d masters, %d by the primal step)\n", in.name,
+                cable ? "cable" : "free", fast_count, count, b.lower_bound, b.master_solves, b.primal_sets);
+  }
+  EXPECT_GE(primal, 3);  // wave, vault and canopy, free edges
 }
 
 // Respacing the anchors along the boundary (fast_selection.cpp, respace):

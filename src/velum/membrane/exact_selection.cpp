@@ -68,7 +68,11 @@
 // disjoint cuts. Before the loop, a descent from the incumbent (the fast
 // solver's answer): each of its anchors (orbits) left out in turn; a set
 // that still holds (its anchors moved off their least-squares positions)
-// is the new incumbent, one that fails seeds a cut.
+// is the new incumbent, one that fails seeds a cut. At each new bound the
+// fast search is also started from the master's (infeasible) solution,
+// which meets every cut so far; a smaller set it finds that passes the
+// test here is the new incumbent (wave, cable edges, 2%: 17 -> 16 anchors
+// within 60 s; tent, free edges, 5%: 29 -> 28).
 //
 // Tolerances: r = delta (1 - 1e-5) for the rows and columns, an LP optimum
 // above 1e-6 r max_c S_cc counts as positive. A proof therefore holds for
@@ -655,7 +659,8 @@ struct BendersSearch {
         nc(rp.num_c()),
         orbits(rp, opt.required_anchors),
         lp(rp, opt.delta_max * (1 - 1e-5)),
-        incumbent(incumbent) {
+        incumbent(incumbent),
+        fast_options(opt) {
     if (limits.seconds > 0)
       lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
     if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
@@ -932,7 +937,33 @@ struct BendersSearch {
         found(ms.chosen, x);
         break;
       }
+      // A primal try at each new bound (a few per search; each costs a fast search).
+      if (value > primal_value) {
+        primal_value = value;
+        if (primal_from(ms.chosen) && best <= out.lower_bound) break;
+      }
     }
+  }
+
+  // The fast search warm-started from a master's solution (infeasible, but
+  // it meets every cut so far): a smaller feasible set than the incumbent
+  // becomes the incumbent. True when it does.
+  bool primal_from(const std::vector<char>& chosen) {
+    MembraneOptions o = fast_options;
+    if (limits.seconds > 0) o.time_limit_s = std::max(0.01, limits.seconds - seconds_since(t0));
+    o.initial_anchors.clear();
+    for (int orb = 0; orb < orbits.size(); ++orb)
+      if (chosen[orb])
+        for (const int c : orbits.members[orb]) o.initial_anchors.push_back(rp.cand[c]);
+    const MembraneResult r = select_fast(rp, o);
+    if (!r.feasible) return false;
+    const std::vector<char> chosen_fast = orbit_choice(selection_of(rp, r));
+    // Tested as every set here (its radius, its positions); a failure is a cut.
+    Eigen::MatrixX3d x;
+    if (orbits.weight(chosen_fast) >= best || !test(chosen_fast, &x, true)) return false;
+    found(chosen_fast, x);
+    ++out.primal_sets;
+    return true;
   }
 
   const ReducedProblem& rp;
@@ -948,6 +979,8 @@ struct BendersSearch {
   int proven_bound = 0;  // the bound when the first unproven cut came (all cuts before it proven)
   AnchorBound out;
   std::vector<char> previous;  // the last master's solution (per orbit)
+  MembraneOptions fast_options;
+  int primal_value = -1;
 };
 
 }  // namespace

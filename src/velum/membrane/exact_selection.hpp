@@ -26,6 +26,7 @@ struct AnchorBound {
   std::vector<char> selection;   ///< a feasible set with lower_bound anchors when the search found one
   Eigen::MatrixX3d positions;    ///< its candidate positions, in exact equilibrium
   int cuts = 0, master_solves = 0, checks = 0;  ///< checks: feasibility tests of anchor sets
+  int primal_sets = 0;                          ///< incumbents found by the fast search from a master's solution
   double time_s = 0;
 };
 
