@@ -43,7 +43,7 @@ namespace {
 class Search {
 public:
   Search(const ReducedProblem& rp, const MembraneOptions& opt)
-      : rp_(rp), opt_(opt), t0_(Clock::now()), in_watch_(rp.num_n(), 0) {
+      : rp_(rp), opt_(opt), t0_(Clock::now()), in_watch_(rp.num_n(), 0), watch_b_(0, rp.num_c()) {
     // A hair below delta so that the deviations recomputed from the returned
     // positions (in mesh units) stay within delta_max.
     delta_ = opt.delta_max * (1 - 1e-9);
