@@ -799,8 +799,9 @@ std::map<int, std::vector<std::vector<double>>> mark_gaps(const fs::path& svg_fi
 // between every pair of consecutive matching marks. Measured on what the
 // workshop cuts from: patterns.svg (true scale, mm, after compensation), the
 // sewing line of each part and its notches grouped by seam in mark order.
-// The wave's cloths differ by 1.7% as flattened; without the matching the
-// same measurement sees it.
+// Without the matching the same measurement sees the cloths differ: 0.16%
+// at worst on the wave's design since its anchors changed (22 instead of
+// 24), 200 times the matched worst; above 0.5% before.
 TEST(Design, SeamsAreOneLengthBetweenEveryPairOfMarksOnTheExportedSvg) {
   auto worst_pct = [](const std::string& name, const std::string& extra, int* pairs) {
     const fs::path dir = scratch() / name;
@@ -834,7 +835,7 @@ TEST(Design, SeamsAreOneLengthBetweenEveryPairOfMarksOnTheExportedSvg) {
   int matched = 0, unmatched = 0;
   worst_pct("wave_marks.velum", "", &matched);
   EXPECT_GT(matched, 60);
-  EXPECT_GT(worst_pct("wave_marks_unmatched.velum", " --no-match-seams", &unmatched), 0.5);
+  EXPECT_GT(worst_pct("wave_marks_unmatched.velum", " --no-match-seams", &unmatched), 0.05);
   EXPECT_EQ(unmatched, matched);
 }
 

@@ -478,13 +478,15 @@ TEST(SolveMembrane, FastIsCloseToExact) {
 // each new bound, the fast search started from the master's solution. On
 // the instances where the optimum is one anchor below the fast answer, the
 // search proves it, every set it returns holds delta, and the primal step
-// finds three of those optima before a master proposes them (the search
-// needs 4, 2 and 9 masters there instead of 5, 3 and 13).
+// finds the optimum before a master proposes it on at least three (on all
+// four in Release, with 2, 9, 6 and 53 masters). (Two earlier instances,
+// wave at 8 with free edges and at 12 with cables, left this list when the
+// fast search's triples reached their optima.)
 TEST(SolveMembrane, ExactSearchStartsTheFastSearchFromTheMaster) {
-  const std::pair<Instance, bool> below[] = {{{"wave", 8, 0.1, 0.03}, false},
-                                             {{"vault", 6, 0.1, 0.03}, false},
+  const std::pair<Instance, bool> below[] = {{{"vault", 6, 0.1, 0.03}, false},
                                              {{"canopy", 12, 0.05, 0.03}, false},
-                                             {{"wave", 12, 0.05, 0.03}, true}};
+                                             {{"wave", 12, 0.1, 0.03}, true},
+                                             {{"canopy", 10, 0.1, 0.05}, false}};
   int primal = 0;
   for (const auto& [in, cable] : below) {
     SCOPED_TRACE(std::string(in.name) + (cable ? " cable" : " free"));
@@ -512,7 +514,7 @@ TEST(SolveMembrane, ExactSearchStartsTheFastSearchFromTheMaster) {
     std::printf("%-6s %-5s fast %d, exact %d >= %d (%d masters, %d by the primal step)\n", in.name,
                 cable ? "cable" : "free", fast_count, count, b.lower_bound, b.master_solves, b.primal_sets);
   }
-  EXPECT_GE(primal, 3);  // wave, vault and canopy, free edges
+  EXPECT_GE(primal, 3);
 }
 
 // Respacing the anchors along the boundary (fast_selection.cpp, respace):
@@ -532,6 +534,23 @@ TEST(SolveMembrane, RespacingAlongTheEdgesReachesTheOptimum) {
     ASSERT_TRUE(fast.feasible);
     ASSERT_TRUE(exact.stats.proven_optimal);
     EXPECT_LE(max_dev(m, fast.positions), c.in.delta);
+    EXPECT_LT(fast.residual, 1e-8);
+    EXPECT_EQ(fast.num_anchors(), exact.num_anchors());
+  }
+}
+
+// Three anchors replaced by two (fast_selection.cpp, merge_triples): on
+// these instances the fast answer had one anchor more than the proven
+// optimum before (wave with free edges 25 / 24, with cables 13 / 12); now
+// it is the optimum.
+TEST(SolveMembrane, MergingTriplesReachesTheOptimum) {
+  for (const auto& [in, cable] : {std::pair<Instance, bool>{{"wave", 8, 0.1, 0.03}, false},
+                                  std::pair<Instance, bool>{{"wave", 12, 0.05, 0.03}, true}}) {
+    SCOPED_TRACE(std::string(in.name) + (cable ? " cable" : " free"));
+    const auto [m, mo, fast, exact] = solve_fast_and_exact(in, cable);
+    ASSERT_TRUE(fast.feasible);
+    ASSERT_TRUE(exact.stats.proven_optimal);
+    EXPECT_LE(max_dev(m, fast.positions), in.delta);
     EXPECT_LT(fast.residual, 1e-8);
     EXPECT_EQ(fast.num_anchors(), exact.num_anchors());
   }

@@ -660,7 +660,7 @@ struct BendersSearch {
         orbits(rp, opt.required_anchors),
         lp(rp, opt.delta_max * (1 - 1e-5)),
         incumbent(incumbent),
-        fast_options(opt) {
+        opt(opt) {
     if (limits.seconds > 0)
       lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
     if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
@@ -949,12 +949,12 @@ struct BendersSearch {
   // it meets every cut so far): a smaller feasible set than the incumbent
   // becomes the incumbent. True when it does.
   bool primal_from(const std::vector<char>& chosen) {
-    MembraneOptions o = fast_options;
+    MembraneOptions o = opt;
     if (limits.seconds > 0) o.time_limit_s = std::max(0.01, limits.seconds - seconds_since(t0));
     o.initial_anchors.clear();
-    for (int orb = 0; orb < orbits.size(); ++orb)
-      if (chosen[orb])
-        for (const int c : orbits.members[orb]) o.initial_anchors.push_back(rp.cand[c]);
+    const std::vector<char> sel = orbits.selection(chosen, nc);
+    for (int c = 0; c < nc; ++c)
+      if (sel[c]) o.initial_anchors.push_back(rp.cand[c]);
     const MembraneResult r = select_fast(rp, o);
     if (!r.feasible) return false;
     const std::vector<char> chosen_fast = orbit_choice(selection_of(rp, r));
@@ -979,7 +979,7 @@ struct BendersSearch {
   int proven_bound = 0;  // the bound when the first unproven cut came (all cuts before it proven)
   AnchorBound out;
   std::vector<char> previous;  // the last master's solution (per orbit)
-  MembraneOptions fast_options;
+  const MembraneOptions& opt;  // the fast search's, for the primal step (outlives the search)
   int primal_value = -1;
 };
 

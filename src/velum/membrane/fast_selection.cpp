@@ -12,18 +12,20 @@
 // descent, where the anchors may move: each anchor left out when minimax
 // positions of the others (minimax_bound.hpp) still hold delta, and two
 // neighbouring anchors merged into one candidate between them when that
-// holds, or holds with one smaller orbit more (mend), and runs of anchors
-// along a boundary loop respaced evenly with one fewer; a set without an
-// anchor in an earlier certificate's support fails untested; the anchors
-// then at the positions closest to their targets within delta. Trial
-// subsets are
-// first checked on a watch set (candidates + vertices that have been violated
-// before): a violation there is a violation, and only watch-feasible trials
-// pay for the full #N by #C product.
+// holds, or holds with one smaller orbit more (mend), three neighbouring
+// anchors replaced by two (after a mend or a few single moves when needed),
+// and runs of anchors along a boundary loop respaced evenly with one fewer;
+// a set without an anchor in an earlier certificate's support fails
+// untested; the anchors then at the positions closest to their targets
+// within delta. Trial subsets are first checked on a watch set (candidates
+// + vertices that have been violated before): a violation there is a
+// violation, and only watch-feasible trials pay for the full #N by #C
+// product.
 #include "velum/membrane/fast_selection.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -293,7 +295,8 @@ public:
         sel_(nc_, 0),
         comp_count_(*std::max_element(rp.component.begin(), rp.component.end()) + 1, 0),
         required_(nc_, 0),
-        cand_index_(rp.nv, -1) {
+        cand_index_(rp.nv, -1),
+        work_cap_(opt.descent_work) {
     for (int c = 0; c < nc_; ++c) cand_index_[rp.cand[c]] = c;
   }
 
@@ -316,6 +319,7 @@ public:
       swap_rounds();
       descend();
       merge_pairs();
+      merge_triples();
       respace();
       settle();
       buy_anchors();
@@ -547,7 +551,7 @@ private:
   // descent's work budget ends first. A set that fails leaves the test in
   // *why (when given; untouched when the budget ended).
   bool holds(const std::vector<char>& sel, MinimaxBound* why = nullptr) {
-    if (descent_work_ >= opt_.descent_work) return false;
+    if (out_of_work()) return false;
     // A set with no anchor in the support of an earlier certificate fails
     // too (*why: that test).
     for (const MinimaxBound& cut : cuts_)
@@ -557,7 +561,7 @@ private:
       }
     ++search_.stats.evaluations;
     const MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
-                                          opt_.descent_work - descent_work_);
+                                          work_cap_ - descent_work_);
     descent_work_ += mb.work;
     if (mb.verdict != MinimaxBound::Verdict::Feasible) {
       if (mb.verdict == MinimaxBound::Verdict::Infeasible) cuts_.push_back(mb);
@@ -568,6 +572,8 @@ private:
     weights_ = mb.weights;
     return true;
   }
+
+  bool out_of_work() const { return descent_work_ >= work_cap_; }
 
   // A move of the descent taken (sel_ changed): the positions of its last
   // holds() test are the current ones.
@@ -606,7 +612,7 @@ private:
     if (weights_.size() == 0) start_weights(cur_);
     std::vector<char> tried(nc_, 0);
     Eigen::VectorXd reaction = (rp_.S * cur_.xC + rp_.g).rowwise().norm();
-    while (!search_.out_of_budget() && descent_work_ < opt_.descent_work) {
+    while (!search_.out_of_budget() && !out_of_work()) {
       int next = -1;
       double least = std::numeric_limits<double>::infinity();
       for (int c = 0; c < nc_; ++c) {
@@ -640,7 +646,7 @@ private:
     if (opt_.descent_iterations <= 0) return;
     std::vector<char> tried(nc_, 0);
     for (;;) {
-      if (search_.out_of_budget() || descent_work_ >= opt_.descent_work) break;
+      if (search_.out_of_budget() || out_of_work()) break;
       int a = -1;
       for (int c = 0; c < nc_ && a < 0; ++c)
         if (sel_[c] && !tried[c] && !required_[c]) a = c;
@@ -656,6 +662,118 @@ private:
         if (merged) break;
       }
     }
+  }
+
+  // Triples: three neighbouring anchor orbits (a and two of its three
+  // nearest) replaced by two, each a third of the way from an end to the
+  // middle one, when that lowers the count and holds -- after mend(), or
+  // after moves of single orbits (move_until_holds). A merge joins two
+  // anchors where a row of three wants two further apart: wave (cable
+  // edges, 2%) 17 -> 16, tent (free edges, 5%) 29 -> 28.
+  void merge_triples() {
+    if (opt_.descent_iterations <= 0) return;
+    // Most triples fail, a move's probes cost a minimax test each: at most
+    // half of the descent's work (the rest stays for the respacing).
+    work_cap_ = std::min(opt_.descent_work, descent_work_ + 0.5 * opt_.descent_work);
+    std::set<std::vector<char>> tested;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int a = 0; a < nc_ && !changed; ++a) {
+        if (!sel_[a] || required_[a] || rp_.orbit_of(a).front() != a) continue;
+        if (search_.out_of_budget() || out_of_work()) break;  // (changed is false: the rounds end)
+        const int comp = rp_.component[rp_.cand[a]];
+        const std::vector<int> near = nearest_anchors(a, comp, 3);
+        for (size_t i = 0; i < near.size() && !changed; ++i)
+          for (size_t j = i + 1; j < near.size() && !changed; ++j)
+            changed = merge_triple({a, near[i], near[j]}, comp, tested);
+      }
+    }
+    work_cap_ = opt_.descent_work;
+  }
+
+  // The triple t of merge_triples(); true when applied. tested: the trial
+  // sets seen.
+  bool merge_triple(const std::array<int, 3>& t, int comp, std::set<std::vector<char>>& tested) {
+    // The middle one: the least sum of distances to the other two.
+    auto dist = [&](int x, int y) { return (rp_.TC.row(x) - rp_.TC.row(y)).norm(); };
+    int mid = 0;
+    double least = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      const double d = dist(t[k], t[(k + 1) % 3]) + dist(t[k], t[(k + 2) % 3]);
+      if (d < least - 1e-12) {
+        least = d;
+        mid = k;
+      }
+    }
+    const Eigen::RowVector3d m = rp_.TC.row(t[mid]);
+    const long before = std::count(sel_.begin(), sel_.end(), 1);
+    std::vector<char> trial = sel_;
+    for (const int x : t) set_orbit(trial, x, 0);
+    for (const int end : {t[(mid + 1) % 3], t[(mid + 2) % 3]}) {
+      const Eigen::RowVector3d p = (2 * rp_.TC.row(end) + m) / 3;
+      const std::vector<int> q = nearest_where(p, comp, 1, true, [&](int c) { return !trial[c]; });
+      if (q.empty()) return false;
+      set_orbit(trial, q.front(), 1);
+    }
+    if (std::count(trial.begin(), trial.end(), 1) >= before || !tested.insert(trial).second) return false;
+    MinimaxBound why;
+    if (!holds(trial, &why) && mend(trial, why, before, comp) < 0 && !move_until_holds(trial, comp, before))
+      return false;
+    take(trial);
+    return true;
+  }
+
+  // Moves of single orbits of a failing trial (fewer than `before`
+  // anchors) to one of the 4 free candidates nearest to them, the first that
+  // lowers the best worst deviation found (minimax_bound's upper), at most
+  // 4 moves; true when trial then holds (trial is the set that holds).
+  bool move_until_holds(std::vector<char>& trial, int comp, long before) {
+    constexpr int kMoves = 4, kNear = 4;
+    MinimaxBound cur = probe(trial);
+    for (int move = 0; move < kMoves && cur.verdict != MinimaxBound::Verdict::Feasible; ++move) {
+      bool improved = false;
+      for (int o = 0; o < nc_ && !improved; ++o) {
+        if (!trial[o] || required_[o] || rp_.orbit_of(o).front() != o || rp_.component[rp_.cand[o]] != comp) continue;
+        for (const int q : nearest_where(rp_.TC.row(o), comp, kNear, true, [&](int c) { return !trial[c]; })) {
+          if (search_.out_of_budget() || out_of_work()) return false;
+          std::vector<char> next = trial;
+          set_orbit(next, o, 0);
+          set_orbit(next, q, 1);
+          if (std::count(next.begin(), next.end(), 1) >= before) continue;
+          MinimaxBound mb = probe(next);
+          if (mb.verdict == MinimaxBound::Verdict::Feasible || mb.upper < cur.upper * (1 - 1e-6)) {
+            trial = std::move(next);
+            cur = std::move(mb);
+            improved = true;
+            break;
+          }
+        }
+      }
+      if (!improved) return false;
+    }
+    if (cur.verdict != MinimaxBound::Verdict::Feasible) return false;
+    minimax_x_ = cur.x;
+    weights_ = cur.weights;
+    return true;
+  }
+
+  // The minimax test of holds() without its cuts: a failing set's upper
+  // ranks the moves. Keeps nothing.
+  MinimaxBound probe(const std::vector<char>& sel) {
+    ++search_.stats.evaluations;
+    MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
+                                    work_cap_ - descent_work_);
+    descent_work_ += mb.work;
+    return mb;
+  }
+
+  // sel_ becomes trial, which holds at minimax_x_.
+  void take(const std::vector<char>& trial) {
+    for (int c = 0; c < nc_; ++c)
+      if (!trial[c] && sel_[c]) remove(c);
+    for (int c = 0; c < nc_; ++c)
+      if (trial[c] && !sel_[c]) add(c);
+    take_minimax();
   }
 
   // Orbits a and b replaced by m (and perhaps one more, see mend()) when
@@ -715,7 +833,7 @@ private:
         const int k = static_cast<int>(pins.size());
         for (int j = 2; j <= std::min(kMaxRun, k - 1) && !changed; ++j)
           for (int s = 0; s < k && !changed; ++s) {
-            if (search_.out_of_budget() || descent_work_ >= opt_.descent_work) return;
+            if (search_.out_of_budget() || out_of_work()) return;
             changed = respace_run(loop, pins, s, j, forward, tested);
           }
       }
@@ -881,6 +999,7 @@ private:
   Eigen::VectorXd weights_;       ///< and Lawson's weights there (the next test's start)
   std::vector<MinimaxBound> cuts_;  ///< the tests holds() proved infeasible
   double descent_work_ = 0;       ///< multiply-adds of holds() so far
+  double work_cap_ = 0;           ///< where the descent's moves stop (opt_.descent_work, less in merge_triples)
   bool at_minimax_ = false;       ///< cur_ holds minimax positions
 };
 

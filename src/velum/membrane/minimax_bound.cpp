@@ -56,15 +56,18 @@ public:
 
   /// The multipliers mu (one row each) of the candidates cands, in the
   /// order they may be dropped; then fresh_bound before bound.
-  void set(const ReducedProblem& rp, const std::vector<int>& cands, Eigen::MatrixX3d mu) {
-    SU_ = rp.S(Eigen::all, cands);
+  void set(const ReducedProblem& rp, std::vector<int> cands, Eigen::MatrixX3d mu) {
+    rp_ = &rp;
+    cands_ = std::move(cands);
     mu_ = std::move(mu);
-    g_ = rp.g(cands, Eigen::all);
+    g_ = rp.g(cands_, Eigen::all);
+    copied_ = false;
   }
   const Eigen::MatrixX3d& mu() const { return mu_; }
 
   /// The bound with the first k multipliers dropped, from the last k's.
   double bound(const Eigen::MatrixX3d& TC, int k) {
+    copy_columns();
     if (k > k_) {
       uC_.noalias() -= SU_.middleCols(k_, k - k_) * mu_.middleRows(k_, k - k_);
       s_ += (mu_.middleRows(k_, k - k_).array() * g_.middleRows(k_, k - k_).array()).sum();
@@ -80,20 +83,37 @@ public:
   double fresh_bound(const Eigen::MatrixX3d& TC, int k) {
     const Eigen::Index kept = mu_.rows() - k;
     uC_ = -BtuN;
-    uC_.noalias() += SU_.rightCols(kept) * mu_.bottomRows(kept);
+    if (k == 0) {
+      // S times the multipliers in place: the columns are copied only when
+      // the bisection runs (most iterates prove nothing).
+      Eigen::MatrixX3d padded = Eigen::MatrixX3d::Zero(rp_->num_c(), 3);
+      padded(cands_, Eigen::all) = mu_;
+      uC_.noalias() += rp_->S * padded;
+    } else {
+      copy_columns();
+      uC_.noalias() += SU_.rightCols(kept) * mu_.bottomRows(kept);
+    }
     s_ = n_part - (mu_.bottomRows(kept).array() * g_.bottomRows(kept).array()).sum();
     k_ = k;
     return value(TC);
   }
 
 private:
+  void copy_columns() {
+    if (copied_) return;
+    SU_ = rp_->S(Eigen::all, cands_);
+    copied_ = true;
+  }
   double value(const Eigen::MatrixX3d& TC) const {
     const double s = s_ - (uC_.array() * TC.array()).sum();
     const double norms = uC_.rowwise().norm().sum() + n_norms;
     return norms > 0 ? std::abs(s) / norms : 0.0;
   }
 
-  Eigen::MatrixXd SU_;  ///< #C by #U: the columns of S of the multipliers
+  const ReducedProblem* rp_ = nullptr;
+  std::vector<int> cands_;  ///< the multipliers' candidates, in drop order
+  Eigen::MatrixXd SU_;      ///< #C by #U: their columns of S (copied for the bisection)
+  bool copied_ = false;
   Eigen::MatrixX3d mu_, g_;
   Eigen::MatrixX3d uC_;  ///< u_C with the first k_ multipliers dropped
   double s_ = 0;         ///< the constant's part of mu and u_N, likewise
@@ -242,7 +262,7 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
       std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
       std::vector<int> u_order(nu);
       for (int q = 0; q < nu; ++q) u_order[q] = U[order[q]];
-      cert.set(rp, u_order, mu(order, Eigen::all));
+      cert.set(rp, std::move(u_order), mu(order, Eigen::all));
     } else {
       cert.set(rp, {}, Eigen::MatrixX3d(0, 3));
     }
