@@ -109,8 +109,10 @@ struct MembraneOptions {
   int repair_iterations = 10;
   /// Descent after the pruning: each anchor left out when minimax positions
   /// of the others (minimax_bound, up to descent_iterations Lawson steps)
-  /// still hold delta_max, and two neighbouring anchors merged into one
-  /// between them when that holds; the anchors then at the positions closest to
+  /// still hold delta_max, two neighbouring anchors merged into one between
+  /// them, three replaced by two (with up to half of descent_work) and runs
+  /// along a boundary loop respaced with one fewer, when that holds; the
+  /// anchors then at the positions closest to
   /// their targets within delta_max (off least squares, as eq. 5 allows);
   /// and when every candidate fails at least squares, by less than 3 x
   /// delta_max, the search starts from every candidate at minimax positions.
