@@ -559,10 +559,7 @@ private:
         if (why) *why = cut;
         return false;
       }
-    ++search_.stats.evaluations;
-    const MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
-                                          work_cap_ - descent_work_);
-    descent_work_ += mb.work;
+    const MinimaxBound mb = probe(sel);
     if (mb.verdict != MinimaxBound::Verdict::Feasible) {
       if (mb.verdict == MinimaxBound::Verdict::Infeasible) cuts_.push_back(mb);
       if (why) *why = mb;
@@ -757,8 +754,8 @@ private:
     return true;
   }
 
-  // The minimax test of holds() without its cuts: a failing set's upper
-  // ranks the moves. Keeps nothing.
+  // The minimax test of holds() without its cuts (a failing set's upper
+  // ranks the moves of move_until_holds); keeps nothing.
   MinimaxBound probe(const std::vector<char>& sel) {
     ++search_.stats.evaluations;
     MinimaxBound mb = minimax_bound(rp_, sel, search_.delta() * (1 - 1e-5), opt_.descent_iterations, weights_,
@@ -788,14 +785,9 @@ private:
     int extra = -1;
     MinimaxBound why;
     if (!holds(trial, &why) && (extra = mend(trial, why, before, comp)) < 0) return false;
-    remove(a);
-    remove(b);
-    for (const int c : {m, extra}) {
-      if (c < 0) continue;
-      add(c);
-      set_orbit(tried, c, 1);
-    }
-    take_minimax();
+    take(trial);
+    for (const int c : {m, extra})
+      if (c >= 0) set_orbit(tried, c, 1);
     return true;
   }
 
@@ -851,15 +843,12 @@ private:
     const int k = static_cast<int>(pins.size()), n = static_cast<int>(loop.size());
     const int p = pins[s], q = pins[(s + j + 1) % k];
     std::vector<char> trial = sel_;
-    std::vector<int> run;
     for (int t = 1; t <= j; ++t) {
       const int c = cand_index_[loop[pins[(s + t) % k]]];
       if (c < 0 || required_[c]) return false;
-      run.push_back(c);
       set_orbit(trial, c, 0);
     }
     const double span = forward(p, q);  // p == q (the run is every other anchor): the whole loop
-    std::vector<int> added;
     for (int t = 1; t < j; ++t) {
       const double want = span * t / j;
       int best = -1;
@@ -874,14 +863,11 @@ private:
         }
       }
       if (best < 0) return false;
-      added.push_back(best);
       set_orbit(trial, best, 1);
     }
     if (std::count(trial.begin(), trial.end(), 1) >= std::count(sel_.begin(), sel_.end(), 1)) return false;
     if (!tested.insert(trial).second || !holds(trial)) return false;
-    for (const int c : run) remove(c);
-    for (const int c : added) add(c);
-    take_minimax();
+    take(trial);
     return true;
   }
 
