@@ -377,6 +377,30 @@ TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
   EXPECT_GE(infeasible, 16);
 }
 
+// A warm start with no vertex in play and every candidate an anchor: the
+// normal equations are the anchors' own rows alone (their diagonal, no rank
+// update; Eigen's product crashed without rows, as on tent with free
+// edges). The vertices beyond the radius then join, and a witness still
+// holds every vertex.
+TEST(MinimaxBound, AnchorsAloneInPlayStillDecide) {
+  int decided = 0;
+  for_each_small_reduced([&](const char* name, const MembraneModelOptions& model, const detail::ReducedProblem& rp) {
+    SCOPED_TRACE(std::string(name) + " " + model_name(model));
+    const int nc = rp.num_c(), nn = rp.num_n();
+    const std::vector<char> every(nc, 1);
+    const detail::MinimaxBound cold = detail::minimax_bound(rp, every, 0.0);
+    Eigen::VectorXd start = Eigen::VectorXd::Zero(nc + nn);
+    start.head(nc).setOnes();
+    const double radius = 1.5 * cold.upper;
+    const detail::MinimaxBound b = detail::minimax_bound(rp, every, radius, 300, start);
+    EXPECT_LE(b.lower, b.upper * (1 + 1e-9));
+    ASSERT_EQ(b.verdict, detail::MinimaxBound::Verdict::Feasible) << "radius 1.5 times the cold start's best";
+    EXPECT_LE(detail::all_deviations(rp, b.x).maxCoeff(), radius);
+    ++decided;
+  });
+  EXPECT_GE(decided, 6);
+}
+
 namespace {
 
 // The examples at resolution 12 in quadrant patches, with each edge model:

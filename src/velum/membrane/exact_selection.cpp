@@ -216,10 +216,14 @@ public:
         // decided in a fraction of the time (vault, cable edges, 5%: proven
         // in 8.7 s instead of 38 s). A cut being shrunk (!decide) gets
         // fewer iterations: a member left undecided stays in the cut, and
-        // the time goes to more cuts (tent, free edges, 5%: bound 17 -> 19
-        // in 60 s).
+        // the time goes to more cuts. At 100 iterations, the sets left
+        // undecided took half of the search's time on wave (cable edges,
+        // 2%); at 40, vault (cable edges, 5%) is proven in 7.5 s instead
+        // of 12.1 s, and tent (free edges, 5%) gets 27 anchors and bound 19
+        // in 60 s instead of 28 and 18 (25, 30 and 60 measured too: none
+        // better on the whole).
         const Eigen::VectorXd start = lawson_start(rp_, all_deviations(rp_, solve_subset(rp_, sel)), r_);
-        mb = minimax_bound(rp_, sel, r_, decide ? 300 : 100, start);
+        mb = minimax_bound(rp_, sel, r_, decide ? 300 : kShrinkIterations, start);
       } catch (const SolverError&) {
         // a component without anchor: no witness, no certificate
       }
@@ -282,6 +286,7 @@ public:
   int checks = 0;  ///< sets tested
 
 private:
+  static constexpr int kShrinkIterations = 40;  ///< Lawson's iterations for a cut's member (see check)
   static constexpr int kMaxRounds = 30;
   static constexpr int kPlaneRounds = 30;
   /// Circumradius over inradius of the polytope of the 13 directions.

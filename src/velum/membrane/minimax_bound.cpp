@@ -55,7 +55,8 @@ public:
   double n_norms = 0;     ///< sum over N of |u_i|
 
   /// The multipliers mu (one row each) of the candidates cands, in the
-  /// order they may be dropped; then fresh_bound before bound.
+  /// order they may be dropped when bound() is to drop them; then
+  /// fresh_bound before bound.
   void set(const ReducedProblem& rp, std::vector<int> cands, Eigen::MatrixX3d mu) {
     rp_ = &rp;
     cands_ = std::move(cands);
@@ -181,18 +182,26 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
       // anchors (Lawson's weights fall fast away from the worst vertices;
       // the rest changes the solution by less than that, and neither the
       // witness nor the certificate depends on the solve being exact; the
-      // anchors' own rows keep the system definite).
+      // anchors' own rows keep the system definite). An anchor's row of M
+      // is a row of the identity: its weight goes on the diagonal, and only
+      // the other rows make up the rank update (the work is counted as
+      // with the anchors' rows in it, so that the fast search's work caps
+      // -- and its answers -- stay what they were).
       std::vector<int> rows;
       for (int i = 0; i < nr; ++i)
-        if (w[i] > 1e-9 || (i < nc && sel[i])) rows.push_back(i);
-      out.work += static_cast<double>(rows.size()) * np * np + 3.0 * nr * np;
+        if (w[i] > 1e-9 && !(i < nc && sel[i])) rows.push_back(i);
+      out.work += static_cast<double>(rows.size() + np) * np * np + 3.0 * nr * np;
       const Eigen::VectorXd sw = w(rows).cwiseSqrt();
       const Eigen::MatrixXd SM = sw.asDiagonal() * M(rows, Eigen::all);
       Eigen::MatrixXd A = Eigen::MatrixXd::Zero(np, np);
-      A.selfadjointView<Eigen::Lower>().rankUpdate(SM.transpose());
+      // (without rows, Eigen's blocking divides by zero: SIGFPE on tent)
+      if (!rows.empty()) A.selfadjointView<Eigen::Lower>().rankUpdate(SM.transpose());
+      const Eigen::VectorXd wP = w(eq.P);
+      A.diagonal() += wP;
       const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> a(A);
       if (a.info() != Eigen::Success) break;
-      xP = a.solve(-(SM.transpose() * (sw.asDiagonal() * m0(rows, Eigen::all))));
+      xP = a.solve(
+          -(SM.transpose() * (sw.asDiagonal() * m0(rows, Eigen::all)) + wP.asDiagonal() * m0(eq.P, Eigen::all)));
     }
     const Eigen::MatrixX3d D = M * xP + m0;
     const Eigen::VectorXd dev = D.rowwise().norm();
@@ -251,24 +260,27 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
       cert.n_part = (uN.array() * (rp.X0(on_n, Eigen::all) - rp.TN(on_n, Eigen::all)).array()).sum();
       cert.n_norms = uN.rowwise().norm().sum();
     }
-    // The multipliers, least effect (S_cc |mu_c|) first.
-    std::vector<int> order(nu);
-    std::vector<double> key(nu);
+    // The multipliers mu = S_UU^-1 (u_C + B^T u_N)_U.
+    Eigen::MatrixX3d mu(nu, 3);
     if (nu > 0) {
       const Eigen::MatrixX3d h = u.topRows(nc) + cert.BtuN;
-      const Eigen::MatrixX3d mu = suu.solve(Eigen::MatrixXd(h(U, Eigen::all)));
+      mu = suu.solve(Eigen::MatrixXd(h(U, Eigen::all)));
+    }
+    cert.set(rp, U, mu);
+    const double lower = cert.fresh_bound(rp.TC, 0);
+    out.lower = std::max(out.lower, lower);
+    if (lower > radius) {
+      // The multipliers in the order they may be dropped, least effect
+      // (S_cc |mu_c|) first (sorted only here: most iterates prove nothing).
+      std::vector<int> order(nu);
+      std::vector<double> key(nu);
       for (int j = 0; j < nu; ++j) key[j] = rp.S(U[j], U[j]) * mu.row(j).norm();
       std::iota(order.begin(), order.end(), 0);
       std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
       std::vector<int> u_order(nu);
       for (int q = 0; q < nu; ++q) u_order[q] = U[order[q]];
       cert.set(rp, std::move(u_order), mu(order, Eigen::all));
-    } else {
-      cert.set(rp, {}, Eigen::MatrixX3d(0, 3));
-    }
-    const double lower = cert.fresh_bound(rp.TC, 0);
-    out.lower = std::max(out.lower, lower);
-    if (lower > radius) {
+      cert.fresh_bound(rp.TC, 0);
       // Drop the multipliers of least effect while the bound stays above
       // radius: the most that can go, by bisection.
       int lo = 0, hi = nu;  // dropping lo keeps the proof; hi: not known

@@ -21,7 +21,7 @@ struct MinimaxBound {
   int worst = -1;            ///< vertex of the largest deviation at the first iterate
   int iterations = 0;
   Eigen::VectorXd weights;   ///< Feasible: Lawson's weights (C rows, then N rows; 0 off play)
-  double work = 0;           ///< multiply-adds spent (the deviations' matrix, the normal equations)
+  double work = 0;  ///< multiply-adds of the deviations' matrix and the normal equations (see minimax_bound.cpp)
 };
 
 /// Is there an equilibrium of anchor set sel (per candidate, nonzero =
