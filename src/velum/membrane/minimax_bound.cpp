@@ -280,7 +280,7 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
       std::vector<int> u_order(nu);
       for (int q = 0; q < nu; ++q) u_order[q] = U[order[q]];
       cert.set(rp, std::move(u_order), mu(order, Eigen::all));
-      cert.fresh_bound(rp.TC, 0);
+      cert.fresh_bound(rp.TC, 0);  // (the u_C that the bisection carries; the proof at 0 is `lower`)
       // Drop the multipliers of least effect while the bound stays above
       // radius: the most that can go, by bisection.
       int lo = 0, hi = nu;  // dropping lo keeps the proof; hi: not known
