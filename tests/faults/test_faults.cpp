@@ -206,6 +206,31 @@ TEST(Faults, SecondSignalExitsAtOnceAndCleansUp) {
   EXPECT_TRUE(leftovers(d, "out").empty()) << listing(d).size();
 }
 
+TEST(Faults, SigintStopsTheExactAnchorSearchAtItsNextReport) {
+  // The exact search runs up to a minute without a stage boundary; its
+  // progress reports (every 2 s) are where a first Ctrl-C stops it. Before
+  // them, the command finished its minute and only then said "interrupted".
+  const fs::path d = fresh("exact");
+  auto child = velum_test::spawn({"membrane", "--example", "wave", "--edges", "cable", "--delta", "0.02", "--paths",
+                                  "4", "--exact", "-o", (d / "out").string()},
+                                 d, "membrane");
+  ASSERT_GT(child.pid, 0);
+  const bool searching =
+      velum_test::wait_for([&] { return slurp(child.err).find("exact anchor search") != std::string::npos; }, 60);
+  ASSERT_TRUE(searching) << slurp(child.err);
+  ASSERT_TRUE(child.running()) << "the search ended before the signal";
+  const auto t0 = std::chrono::steady_clock::now();
+  ::kill(child.pid, SIGINT);
+  const int code = child.wait();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string err = slurp(child.err);
+  EXPECT_EQ(code, 130) << err;
+  EXPECT_NE(err.find("velum membrane: interrupted (SIGINT); no output written"), std::string::npos) << err;
+  EXPECT_LT(seconds, 20.0) << "the signal waited for the end of the search (its limit is 60 s)";
+  EXPECT_FALSE(fs::exists(d / "out"));
+  EXPECT_TRUE(leftovers(d, "out").empty());
+}
+
 TEST(Faults, InterruptedForceKeepsTheOldFolder) {
   const fs::path d = fresh("force");
   fs::create_directories(d / "out" / "sub");

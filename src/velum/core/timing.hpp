@@ -9,4 +9,20 @@ using Clock = std::chrono::steady_clock;
 /// Seconds elapsed since t0 on the steady clock.
 inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// A throttle for progress reports from a tight loop: due() is true once
+/// per `seconds` of wall clock (the first time after `seconds`).
+class Every {
+public:
+  explicit Every(double seconds) : seconds_(seconds) {}
+  bool due() {
+    if (seconds_since(last_) < seconds_) return false;
+    last_ = Clock::now();
+    return true;
+  }
+
+private:
+  double seconds_;
+  Clock::time_point last_ = Clock::now();
+};
+
 }  // namespace velum

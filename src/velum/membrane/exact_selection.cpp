@@ -687,6 +687,13 @@ struct BendersSearch {
   static constexpr int kMoreCuts = 20;
 
   bool out_of_budget() const {
+    if (opt.progress && report.due()) {  // (it may throw: the command line's Ctrl-C)
+      const int ground = rp.num_point_ground();
+      const std::string best_text = best <= nc ? std::to_string(ground + best) + " anchors" : "no set yet";
+      opt.progress("membrane", limits.seconds > 0 ? seconds_since(t0) / limits.seconds : -1,
+                   "exact anchor search: " + best_text + ", bound " + std::to_string(ground + out.lower_bound) + ", " +
+                       std::to_string(cuts.size()) + " cuts");
+    }
     return (limits.seconds > 0 && seconds_since(t0) > limits.seconds) ||
            (limits.checks > 0 && lp.checks >= limits.checks);
   }
@@ -986,6 +993,7 @@ struct BendersSearch {
   std::vector<char> previous;  // the last master's solution (per orbit)
   const MembraneOptions& opt;  // the fast search's, for the primal step (outlives the search)
   int primal_value = -1;
+  mutable Every report{2.0};  // opt.progress every 2 s (out_of_budget)
 };
 
 }  // namespace

@@ -126,6 +126,12 @@ struct MembraneOptions {
   /// Wall-clock limit of the selection in seconds (<= 0: none). Hitting it is
   /// reported in the statistics; results then depend on timing.
   double time_limit_s = 60.0;
+  /// Called about every 2 s of the selection with stage "membrane", the
+  /// fraction of time_limit_s spent (-1 without a limit) and where the
+  /// search stands; it may throw to stop the selection (the command line's
+  /// Ctrl-C does: the exact search used to run its full minute after one).
+  /// Empty: none.
+  ProgressFn progress = {};
 
   /// Fast solver: feasibility LPs the lower-bound search may spend after the
   /// greedy (0 = no bound; deterministic). Each costs about one greedy

@@ -120,6 +120,7 @@ StageRun run_membrane_stage(const TriMesh& input, DesignParams params, int paths
   mo.model.seam_cables = bc.seam_cables;
   mo.bound_checks = params.bound_checks;
   if (params.anchor_solver == AnchorSolver::Exact) mo.time_limit_s = 60;  // as --exact's help says
+  mo.progress = progress;                                                 // where the search stands; Ctrl-C stops it
   // As in `velum design`, mo.required_anchors (ear tips, seam cable ends) are always anchors.
   run.membrane = layout_membrane_solver(run.target, run.prep.topo, run.ps->layout(), mo).solve(mo);
   run.model = mo.model;
