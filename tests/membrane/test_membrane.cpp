@@ -401,6 +401,57 @@ TEST(MinimaxBound, AnchorsAloneInPlayStillDecide) {
   EXPECT_GE(decided, 6);
 }
 
+// proof_only (a cut's member in the exact search): the same iterates as a
+// full test until it gives up, so every verdict it reaches is the full
+// test's (the same proof); it gives up on sets whose certificate's bound
+// rises too slowly to pass the radius within the iterations, well before
+// them.
+TEST(MinimaxBound, ProofOnlyGivesUpEarlyAndDecidesAsTheFullTest) {
+  int decided = 0, gave_up_early = 0, lost = 0, cases = 0;
+  for_each_small_reduced([&](const char* name, const MembraneModelOptions& model, const detail::ReducedProblem& rp) {
+    const int nc = rp.num_c();
+    for (const int every : {3, 7}) {
+      std::vector<char> sel(nc, 0);
+      for (int c = 0; c < nc; c += every) sel[c] = 1;
+      const Eigen::VectorXd ls_dev = detail::all_deviations(rp, detail::solve_subset(rp, sel));
+      // Radii by bisection towards the minimax value (the full test's
+      // verdict moves them): the last ones come slowly to a verdict or to
+      // none.
+      double lo = 0, hi = ls_dev.maxCoeff();
+      for (int step = 0; step < 10; ++step) {
+        const double radius = 0.5 * (lo + hi);
+        SCOPED_TRACE(std::string(name) + " " + model_name(model) + " every " + std::to_string(every) + " step " +
+                     std::to_string(step));
+        const Eigen::VectorXd start = detail::lawson_start(rp, ls_dev, radius);
+        const detail::MinimaxBound full = detail::minimax_bound(rp, sel, radius, 100, start);
+        const detail::MinimaxBound quick =
+            detail::minimax_bound(rp, sel, radius, 100, start, std::numeric_limits<double>::infinity(), true);
+        ++cases;
+        if (full.verdict == detail::MinimaxBound::Verdict::Infeasible) lo = radius;
+        if (full.verdict == detail::MinimaxBound::Verdict::Feasible) hi = radius;
+        EXPECT_LE(quick.iterations, full.iterations);
+        if (quick.verdict != detail::MinimaxBound::Verdict::Unknown) {
+          ++decided;
+          EXPECT_EQ(quick.verdict, full.verdict);
+          EXPECT_EQ(quick.iterations, full.iterations);
+          EXPECT_EQ(quick.support, full.support);
+          EXPECT_EQ(quick.lower, full.lower);
+        } else {
+          EXPECT_LE(quick.lower, radius);
+          EXPECT_LE(quick.lower, full.lower) << "the same iterates, fewer of them";
+          if (2 * quick.iterations <= full.iterations) ++gave_up_early;
+          if (full.verdict != detail::MinimaxBound::Verdict::Unknown) ++lost;
+        }
+      }
+    }
+  });
+  std::printf(
+      "proof_only: %d of %d decided as the full test, %d given up in half its iterations or less, %d verdicts lost\n",
+      decided, cases, gave_up_early, lost);
+  EXPECT_GE(decided, cases / 4);
+  EXPECT_GE(gave_up_early, 10);
+}
+
 namespace {
 
 // The examples at resolution 12 in quadrant patches, with each edge model:

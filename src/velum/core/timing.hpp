@@ -20,6 +20,16 @@ public:
     return true;
   }
 
+  /// When due: progress(stage, the share of limit_s elapsed since t0 (-1
+  /// without a limit), message()). The message is built only then; progress
+  /// may be empty (no report) and may throw (the command line's Ctrl-C).
+  template <class Progress, class Message>
+  void report(const Progress& progress, const char* stage, Clock::time_point t0, double limit_s,
+              const Message& message) {
+    if (!progress || !due()) return;
+    progress(stage, limit_s > 0 ? seconds_since(t0) / limit_s : -1, message());
+  }
+
 private:
   double seconds_;
   Clock::time_point last_ = Clock::now();

@@ -214,16 +214,17 @@ public:
         // Lawson's rows in play from the least squares (lawson_start): far
         // fewer than every vertex, so that a set with many anchors is
         // decided in a fraction of the time (vault, cable edges, 5%: proven
-        // in 8.7 s instead of 38 s). A cut being shrunk (!decide) gets
-        // fewer iterations: a member left undecided stays in the cut, and
-        // the time goes to more cuts. At 100 iterations, the sets left
-        // undecided took half of the search's time on wave (cable edges,
-        // 2%); at 40, vault (cable edges, 5%) is proven in 7.5 s instead
-        // of 12.1 s, and tent (free edges, 5%) gets 27 anchors and bound 19
-        // in 60 s instead of 28 and 18 (25, 30 and 60 measured too: none
-        // better on the whole).
+        // in 8.7 s instead of 38 s). A cut being shrunk (!decide) wants a
+        // proof only: its test gives up once the certificate's bound rises
+        // too slowly to prove within kShrinkIterations (proof_only), and a
+        // member left undecided stays in the cut. At a fixed 100
+        // iterations, the sets left undecided took half of the search's
+        // time on wave (cable edges, 2%); a fixed 40 gave vault and tent
+        // their time back but not wave's proof, which this rule gives (in
+        // 33 s).
         const Eigen::VectorXd start = lawson_start(rp_, all_deviations(rp_, solve_subset(rp_, sel)), r_);
-        mb = minimax_bound(rp_, sel, r_, decide ? 300 : kShrinkIterations, start);
+        mb = minimax_bound(rp_, sel, r_, decide ? 300 : kShrinkIterations, start,
+                           std::numeric_limits<double>::infinity(), /*proof_only=*/!decide);
       } catch (const SolverError&) {
         // a component without anchor: no witness, no certificate
       }
@@ -286,7 +287,7 @@ public:
   int checks = 0;  ///< sets tested
 
 private:
-  static constexpr int kShrinkIterations = 40;  ///< Lawson's iterations for a cut's member (see check)
+  static constexpr int kShrinkIterations = 100;  ///< Lawson's iterations at most for a cut's member (see check)
   static constexpr int kMaxRounds = 30;
   static constexpr int kPlaneRounds = 30;
   /// Circumradius over inradius of the polytope of the 13 directions.
@@ -687,13 +688,12 @@ struct BendersSearch {
   static constexpr int kMoreCuts = 20;
 
   bool out_of_budget() const {
-    if (opt.progress && report.due()) {  // (it may throw: the command line's Ctrl-C)
+    progress_every.report(opt.progress, "membrane", t0, limits.seconds, [&] {
       const int ground = rp.num_point_ground();
       const std::string best_text = best <= nc ? std::to_string(ground + best) + " anchors" : "no set yet";
-      opt.progress("membrane", limits.seconds > 0 ? seconds_since(t0) / limits.seconds : -1,
-                   "exact anchor search: " + best_text + ", bound " + std::to_string(ground + out.lower_bound) + ", " +
-                       std::to_string(cuts.size()) + " cuts");
-    }
+      return "exact anchor search: " + best_text + ", bound " + std::to_string(ground + out.lower_bound) + ", " +
+             std::to_string(cuts.size()) + " cuts";
+    });
     return (limits.seconds > 0 && seconds_since(t0) > limits.seconds) ||
            (limits.checks > 0 && lp.checks >= limits.checks);
   }
@@ -993,7 +993,7 @@ struct BendersSearch {
   std::vector<char> previous;  // the last master's solution (per orbit)
   const MembraneOptions& opt;  // the fast search's, for the primal step (outlives the search)
   int primal_value = -1;
-  mutable Every report{2.0};  // opt.progress every 2 s (out_of_budget)
+  mutable Every progress_every{2.0};  // opt.progress every 2 s (out_of_budget)
 };
 
 }  // namespace

@@ -63,11 +63,8 @@ public:
   };
 
   bool out_of_budget() {
-    if (opt_.progress && report_.due()) {  // (it may throw: the command line's Ctrl-C)
-      const double t = seconds_since(t0_);
-      opt_.progress("membrane", opt_.time_limit_s > 0 ? t / opt_.time_limit_s : -1,
-                    "fast anchor search: " + std::to_string(stats.evaluations) + " sets tested");
-    }
+    progress_every_.report(opt_.progress, "membrane", t0_, opt_.time_limit_s,
+                           [&] { return "fast anchor search: " + std::to_string(stats.evaluations) + " sets tested"; });
     if (stats.evaluations >= opt_.max_evaluations ||
         (opt_.time_limit_s > 0 && seconds_since(t0_) > opt_.time_limit_s)) {
       stats.hit_limit = true;
@@ -277,7 +274,7 @@ private:
   const ReducedProblem& rp_;
   const MembraneOptions& opt_;
   Clock::time_point t0_;
-  Every report_{2.0};  ///< opt_.progress every 2 s
+  Every progress_every_{2.0};  ///< opt_.progress every 2 s
   double delta_ = 0;
   std::vector<char> in_watch_;
   std::vector<int> watch_;

@@ -41,6 +41,13 @@ namespace velum::detail {
 
 namespace {
 
+// proof_only: the pace of the certificate's bound is taken over the last
+// kStallWindow iterates, from kStallStart + kStallWindow iterates on. 5 and
+// 3 measured best with the exact search's cap of 100 iterations (a window
+// of 3 proved wave, cable edges, 2%, in 44 s instead of 33; one of 8 in 45 s,
+// and dome, cable edges, 2%, took 46 s instead of 32).
+constexpr int kStallWindow = 5, kStallStart = 3;
+
 /// The certificate of loads u (C rows, then N rows) on the membrane
 /// candidates U, its multipliers in the order they may be dropped (least
 /// effect first): its bound with the first k of them set to zero. The
@@ -124,7 +131,7 @@ private:
 }  // namespace
 
 MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius, int max_iterations,
-                           const Eigen::VectorXd& start_weights, double max_work) {
+                           const Eigen::VectorXd& start_weights, double max_work, bool proof_only) {
   const int nc = rp.num_c(), nn = rp.num_n();
   // The set's equilibria x_C = E x_P + e0.
   const SubsetEquilibria eq = subset_equilibria(rp, sel, "minimax_bound");
@@ -174,6 +181,7 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     w = w.cwiseMax(1e-12);
   }
   Eigen::MatrixX3d xP = Eigen::MatrixX3d::Zero(np, 3);
+  std::vector<double> lowers;  // out.lower after each iterate (proof_only)
   for (int it = 0; it < max_iterations && out.work <= max_work; ++it) {
     out.iterations = it + 1;
     const int nr = static_cast<int>(M.rows());
@@ -300,6 +308,20 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
         out.support_load.push_back(load);
       }
       return out;
+    }
+    if (proof_only) {
+      // Give up once the bound, rising at its pace over the last
+      // kStallWindow iterates, would still be below radius at the last
+      // iteration (the bound's rise slows down as Lawson's iteration
+      // converges, so the pace tends to promise more than is left). On wave (cable edges, 2%), the sets
+      // that ran to a fixed cap undecided took half of the exact search's
+      // time; with this rule and a cap of 100, it proves wave in 33 s.
+      lowers.push_back(out.lower);
+      const int k = static_cast<int>(lowers.size()) - 1;
+      if (k >= kStallWindow + kStallStart) {
+        const double pace = (out.lower - lowers[k - kStallWindow]) / kStallWindow;
+        if (out.lower + pace * (max_iterations - it - 1) < radius) return out;
+      }
     }
     // Lawson's step.
     // (w <- w |d|^2 or ^3 converged faster at first but then oscillated:

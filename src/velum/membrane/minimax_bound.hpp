@@ -35,10 +35,14 @@ struct MinimaxBound {
 /// there, the N rows of weight 0 stay out of the iteration (and of the
 /// certificate, whose loads are then 0 on them) until the rows in play are
 /// within radius, when those of the others beyond it join. The iteration
-/// also stops (Unknown) once `work` passes max_work.
+/// also stops (Unknown) once `work` passes max_work. proof_only: only a
+/// proof of infeasibility is wanted, so the iteration also gives up
+/// (Unknown) once the certificate's bound, rising at its recent pace, would
+/// stay below radius at max_iterations (Feasible is still returned when
+/// found on the way).
 MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
                            int max_iterations = 300, const Eigen::VectorXd& start_weights = {},
-                           double max_work = std::numeric_limits<double>::infinity());
+                           double max_work = std::numeric_limits<double>::infinity(), bool prove_only = false);
 
 /// Lawson's start for minimax_bound (start_weights) from the deviations dev
 /// (#V) of the set's least squares: 1 on every candidate and on the other

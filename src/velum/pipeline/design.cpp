@@ -140,6 +140,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   }
   MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
+  mo.progress = ctx.progress;  // a long search reports (and stops at a Ctrl-C)
   if (!ctx.descent) mo.descent_iterations = 0;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
@@ -702,6 +703,7 @@ void bound_anchor_count(const Context& ctx, const SearchOutcome& found, DesignRe
   if (params.bound_checks <= 0 || !found.best || !found.best->membrane_feasible || !found.layout.valid) return;
   MembraneOptions mo = membrane_options(params, found.best->delta, ctx.bc, ctx.symmetry);
   mo.bound_checks = params.bound_checks;
+  mo.progress = ctx.progress;
   const MembraneSolver solver = ctx.solver(TriMesh{found.vertices, ctx.work.F}, found.layout, mo);
   const MembraneStats st = solver.bound(found.best->membrane, mo);
   result.summary.anchor_lower_bound = st.lower_bound;
