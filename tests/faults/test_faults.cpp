@@ -206,17 +206,21 @@ TEST(Faults, SecondSignalExitsAtOnceAndCleansUp) {
   EXPECT_TRUE(leftovers(d, "out").empty()) << listing(d).size();
 }
 
-TEST(Faults, SigintStopsTheExactAnchorSearchAtItsNextReport) {
-  // The exact search runs up to a minute without a stage boundary; its
-  // progress reports (every 2 s) are where a first Ctrl-C stops it. Before
-  // them, the command finished its minute and only then said "interrupted".
-  const fs::path d = fresh("exact");
-  auto child = velum_test::spawn({"membrane", "--example", "wave", "--edges", "cable", "--delta", "0.02", "--paths",
-                                  "4", "--exact", "-o", (d / "out").string()},
-                                 d, "membrane");
+namespace {
+
+// Starts `velum <args> -o d/out`, sends SIGINT once its stderr shows the
+// exact anchor search's progress, and checks that it stops within
+// max_seconds (the search's time limit is 60 s or more), exit code 130,
+// nothing written.
+void interrupt_exact_search(const std::string& tag, std::vector<std::string> args, double max_seconds) {
+  const fs::path d = fresh(tag);
+  const std::string command = args.front();
+  args.push_back("-o");
+  args.push_back((d / "out").string());
+  auto child = velum_test::spawn(args, d, command);
   ASSERT_GT(child.pid, 0);
   const bool searching =
-      velum_test::wait_for([&] { return slurp(child.err).find("exact anchor search") != std::string::npos; }, 60);
+      velum_test::wait_for([&] { return slurp(child.err).find("exact anchor search") != std::string::npos; }, 90);
   ASSERT_TRUE(searching) << slurp(child.err);
   ASSERT_TRUE(child.running()) << "the search ended before the signal";
   const auto t0 = std::chrono::steady_clock::now();
@@ -225,10 +229,30 @@ TEST(Faults, SigintStopsTheExactAnchorSearchAtItsNextReport) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string err = slurp(child.err);
   EXPECT_EQ(code, 130) << err;
-  EXPECT_NE(err.find("velum membrane: interrupted (SIGINT); no output written"), std::string::npos) << err;
-  EXPECT_LT(seconds, 20.0) << "the signal waited for the end of the search (its limit is 60 s)";
+  EXPECT_NE(err.find("velum " + command + ": interrupted (SIGINT); no output written"), std::string::npos) << err;
+  EXPECT_LT(seconds, max_seconds) << "the signal waited (the search's limit is 60 s)";
   EXPECT_FALSE(fs::exists(d / "out"));
   EXPECT_TRUE(leftovers(d, "out").empty());
+}
+
+}  // namespace
+
+TEST(Faults, SigintStopsTheExactAnchorSearchAtItsNextReport) {
+  // The exact search runs up to a minute without a stage boundary; its
+  // progress reports (every 2 s) are where a first Ctrl-C stops it. Before
+  // them, the command finished its minute and only then said "interrupted".
+  interrupt_exact_search(
+      "exact", {"membrane", "--example", "wave", "--edges", "cable", "--delta", "0.02", "--paths", "4", "--exact"}, 20);
+}
+
+TEST(Faults, SigintStopsADesignsExactAnchorSearchDuringAnLP) {
+  // velum design passes its progress on to the anchor searches. Its first
+  // layout (one patch, ~300 candidates) gives the exact search dense LPs of
+  // 10-20 s. Clp's own SIGINT handler, installed during each LP, used to
+  // take the signal (the design ran on and wrote its folder); and without
+  // reports from inside the LP (its event handler) the signal would wait
+  // for the LP's end. A report is due every 2 s.
+  interrupt_exact_search("design-exact", {"design", "--example", "wave", "--exact"}, 10);
 }
 
 TEST(Faults, InterruptedForceKeepsTheOldFolder) {

@@ -265,6 +265,17 @@ void for_each_small_reduced(F&& f) {
   }
 }
 
+// f(every, sel, dev) for the anchor sets of every 3rd and every 7th
+// candidate of rp, with the deviations (#V) of their least squares.
+template <class F>
+void for_each_spaced_set(const detail::ReducedProblem& rp, F&& f) {
+  for (const int every : {3, 7}) {
+    std::vector<char> sel(rp.num_c(), 0);
+    for (int c = 0; c < rp.num_c(); c += every) sel[c] = 1;
+    f(every, sel, detail::all_deviations(rp, detail::solve_subset(rp, sel)));
+  }
+}
+
 }  // namespace
 
 TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
@@ -326,10 +337,7 @@ TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
   };
   for_each_small_reduced([&](const char* name, const MembraneModelOptions& model, const detail::ReducedProblem& rp) {
     const int nc = rp.num_c();
-    for (const int every : {3, 7}) {
-      std::vector<char> sel(nc, 0);
-      for (int c = 0; c < nc; c += every) sel[c] = 1;
-      const Eigen::VectorXd ls_dev = detail::all_deviations(rp, detail::solve_subset(rp, sel));
+    for_each_spaced_set(rp, [&](int every, const std::vector<char>& sel, const Eigen::VectorXd& ls_dev) {
       const double ls = ls_dev.maxCoeff();
       for (const double f : {0.5, 0.9, 0.97})
         for (const bool warm : {false, true}) {
@@ -370,7 +378,7 @@ TEST(MinimaxBound, WitnessesHoldAndEveryCutIsValid) {
             ++supersets;
           }
         }
-    }
+    });
   });
   std::printf("minimax_bound: %d feasible, %d infeasible (%d supersets checked)\n", feasible, infeasible, supersets);
   EXPECT_GE(feasible, 6);
@@ -409,11 +417,7 @@ TEST(MinimaxBound, AnchorsAloneInPlayStillDecide) {
 TEST(MinimaxBound, ProofOnlyGivesUpEarlyAndDecidesAsTheFullTest) {
   int decided = 0, gave_up_early = 0, lost = 0, cases = 0;
   for_each_small_reduced([&](const char* name, const MembraneModelOptions& model, const detail::ReducedProblem& rp) {
-    const int nc = rp.num_c();
-    for (const int every : {3, 7}) {
-      std::vector<char> sel(nc, 0);
-      for (int c = 0; c < nc; c += every) sel[c] = 1;
-      const Eigen::VectorXd ls_dev = detail::all_deviations(rp, detail::solve_subset(rp, sel));
+    for_each_spaced_set(rp, [&](int every, const std::vector<char>& sel, const Eigen::VectorXd& ls_dev) {
       // Radii by bisection towards the minimax value (the full test's
       // verdict moves them): the last ones come slowly to a verdict or to
       // none.
@@ -443,7 +447,7 @@ TEST(MinimaxBound, ProofOnlyGivesUpEarlyAndDecidesAsTheFullTest) {
           if (full.verdict != detail::MinimaxBound::Verdict::Unknown) ++lost;
         }
       }
-    }
+    });
   });
   std::printf(
       "proof_only: %d of %d decided as the full test, %d given up in half its iterations or less, %d verdicts lost\n",

@@ -81,12 +81,16 @@
 // warm dual re-solves were slower on these dense, degenerate LPs, and the
 // kept LP re-solved, or scaled, gave wrong optima (solve_polytope).
 #include <CbcModel.hpp>
+#include <ClpEventHandler.hpp>
+#include <ClpSolve.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <CoinPackedVector.hpp>
 #include <OsiClpSolverInterface.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <optional>
@@ -140,6 +144,40 @@ double safe_dual_bound(const OsiClpSolverInterface& lp, int slack_rows, std::vec
   }
   return bound;
 }
+
+/// Clp's initialSolve installs a SIGINT handler of its own while it runs
+/// (and stops the LP there): the command line's handler then never saw a
+/// Ctrl-C that came during an LP (velum design --exact ran on to its end).
+void keep_our_signal_handlers(OsiClpSolverInterface& lp) {
+  ClpSolve options;                // (OsiClp's default)
+  options.setSpecialOption(2, 1);  // "interrupt handling - 0 yes, 1 no"
+  lp.setSolveOptions(options);
+}
+
+/// Calls poll at the end of every simplex iteration. When poll throws (the
+/// command line's Ctrl-C, through the search's progress report), Clp stops
+/// and the exception waits in *error for the solve's caller. Clp clones its
+/// handler (also into a presolved model): the clones share poll and error.
+class PollDuringSolve : public ClpEventHandler {
+public:
+  PollDuringSolve(const std::function<void()>* poll, std::exception_ptr* error) : poll_(poll), error_(error) {}
+  ClpEventHandler* clone() const override { return new PollDuringSolve(*this); }
+  int event(Event e) override {
+    if (*error_) return 0;  // stop (status 5)
+    if (e != endOfIteration) return ClpEventHandler::event(e);
+    try {
+      (*poll_)();
+    } catch (...) {
+      *error_ = std::current_exception();
+      return 0;
+    }
+    return -1;  // go on
+  }
+
+private:
+  const std::function<void()>* poll_;
+  std::exception_ptr* error_;
+};
 
 /// Feasibility of anchor sets with free anchor positions (see the top).
 class AnchorLP {
@@ -283,6 +321,10 @@ public:
 
   /// No LP is started after this time, and none runs past it (Unknown).
   void set_deadline(Clock::time_point t) { deadline_ = t; }
+  /// Called during each LP solve (it may throw, which ends the solve and
+  /// leaves check by that exception): a long solve still lets the search
+  /// report its progress and stop at a Ctrl-C.
+  void set_poll(std::function<void()> poll) { poll_ = std::move(poll); }
 
   int checks = 0;  ///< sets tested
 
@@ -479,7 +521,14 @@ private:
                        lp_.getRowLower(), lp_.getRowUpper());
     fresh_.getModelPtr()->scaling(0);
     fresh_.getModelPtr()->setMaximumSeconds(seconds);
+    keep_our_signal_handlers(fresh_);
+    std::exception_ptr error;
+    if (poll_) {
+      const PollDuringSolve handler(&poll_, &error);
+      fresh_.getModelPtr()->passInEventHandler(&handler);  // (a clone)
+    }
     fresh_.initialSolve();
+    if (error) std::rethrow_exception(error);
   }
 
   Eigen::MatrixX3d lp_point() const {
@@ -518,6 +567,7 @@ private:
   OsiClpSolverInterface lp_;     ///< the LP, its rows added lazily (never solved itself)
   OsiClpSolverInterface fresh_;  ///< the last solve: a fresh copy of lp_
   Clock::time_point deadline_ = Clock::time_point::max();
+  std::function<void()> poll_;
 };
 
 /// Candidate positions with the anchors' positions taken from x and the
@@ -624,6 +674,7 @@ MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<
   si.messageHandler()->setLogLevel(0);
   si.loadProblem(A, collb.data(), colub.data(), obj.data(), rowlb.data(), rowub.data());
   for (int o = 0; o < n; ++o) si.setInteger(o);
+  keep_our_signal_handlers(si);  // (CbcModel solves clones of si)
   CbcModel model(si);
   model.setLogLevel(0);
   model.messageHandler()->setLogLevel(0);
@@ -669,8 +720,14 @@ struct BendersSearch {
         opt(opt) {
     if (limits.seconds > 0)
       lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
+    // A dense LP on a few hundred candidates takes seconds to tens of
+    // seconds (velum design --exact on wave: 17 s between two reports).
+    lp.set_poll([this] { report_progress(); });  // (so BendersSearch is not copied)
     if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
   }
+
+  BendersSearch(const BendersSearch&) = delete;
+  BendersSearch& operator=(const BendersSearch&) = delete;
 
   AnchorBound run() {
     seed_cuts();
@@ -687,13 +744,18 @@ struct BendersSearch {
   /// Cuts taken from one failing set (each with the cuts before it anchored).
   static constexpr int kMoreCuts = 20;
 
-  bool out_of_budget() const {
+  /// opt.progress every 2 s (it may throw: the command line's Ctrl-C).
+  void report_progress() const {
     progress_every.report(opt.progress, "membrane", t0, limits.seconds, [&] {
       const int ground = rp.num_point_ground();
       const std::string best_text = best <= nc ? std::to_string(ground + best) + " anchors" : "no set yet";
       return "exact anchor search: " + best_text + ", bound " + std::to_string(ground + out.lower_bound) + ", " +
              std::to_string(cuts.size()) + " cuts";
     });
+  }
+
+  bool out_of_budget() const {
+    report_progress();
     return (limits.seconds > 0 && seconds_since(t0) > limits.seconds) ||
            (limits.checks > 0 && lp.checks >= limits.checks);
   }
@@ -993,7 +1055,7 @@ struct BendersSearch {
   std::vector<char> previous;  // the last master's solution (per orbit)
   const MembraneOptions& opt;  // the fast search's, for the primal step (outlives the search)
   int primal_value = -1;
-  mutable Every progress_every{2.0};  // opt.progress every 2 s (out_of_budget)
+  mutable Every progress_every{2.0};  // (report_progress)
 };
 
 }  // namespace
