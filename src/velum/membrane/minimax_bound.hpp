@@ -42,7 +42,7 @@ struct MinimaxBound {
 /// found on the way).
 MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& sel, double radius,
                            int max_iterations = 300, const Eigen::VectorXd& start_weights = {},
-                           double max_work = std::numeric_limits<double>::infinity(), bool prove_only = false);
+                           double max_work = std::numeric_limits<double>::infinity(), bool proof_only = false);
 
 /// Lawson's start for minimax_bound (start_weights) from the deviations dev
 /// (#V) of the set's least squares: 1 on every candidate and on the other
