@@ -255,11 +255,8 @@ public:
         // in 8.7 s instead of 38 s). A cut being shrunk (!decide) wants a
         // proof only: its test gives up once the certificate's bound rises
         // too slowly to prove within kShrinkIterations (proof_only), and a
-        // member left undecided stays in the cut. At a fixed 100
-        // iterations, the sets left undecided took half of the search's
-        // time on wave (cable edges, 2%); a fixed 40 gave vault and tent
-        // their time back but not wave's proof, which this rule gives (in
-        // 33 s).
+        // member left undecided stays in the cut (minimax_bound.cpp has
+        // the measurements behind the rule).
         const Eigen::VectorXd start = lawson_start(rp_, all_deviations(rp_, solve_subset(rp_, sel)), r_);
         mb = minimax_bound(rp_, sel, r_, decide ? 300 : kShrinkIterations, start,
                            std::numeric_limits<double>::infinity(), /*proof_only=*/!decide);
@@ -722,10 +719,11 @@ struct BendersSearch {
       lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
     // A dense LP on a few hundred candidates takes seconds to tens of
     // seconds (velum design --exact on wave: 17 s between two reports).
-    lp.set_poll([this] { report_progress(); });  // (so BendersSearch is not copied)
+    lp.set_poll([this] { report_progress(); });
     if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
   }
 
+  // Not copied: the LP's poll holds this search's address.
   BendersSearch(const BendersSearch&) = delete;
   BendersSearch& operator=(const BendersSearch&) = delete;
 

@@ -315,8 +315,9 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
       // iteration (the bound's rise slows down as Lawson's iteration
       // converges, so the pace tends to promise more than is left). On
       // wave (cable edges, 2%), the sets that ran to a fixed cap undecided
-      // took half of the exact search's time; with this rule and a cap of
-      // 100, the search proves wave's optimum in 33 s.
+      // took half of the exact search's time (a fixed 40 gave vault and
+      // tent their time back, but not wave's proof); with this rule and a
+      // cap of 100, the search proves wave's optimum in 33 s.
       lowers.push_back(out.lower);
       const int k = static_cast<int>(lowers.size()) - 1;
       if (k >= kStallWindow + kStallStart) {
