@@ -81,15 +81,12 @@
 // warm dual re-solves were slower on these dense, degenerate LPs, and the
 // kept LP re-solved, or scaled, gave wrong optima (solve_polytope).
 #include <CbcModel.hpp>
-#include <ClpEventHandler.hpp>
-#include <ClpSolve.hpp>
 #include <CoinPackedMatrix.hpp>
 #include <CoinPackedVector.hpp>
 #include <OsiClpSolverInterface.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -103,6 +100,7 @@
 #include "velum/membrane/exact_selection.hpp"
 #include "velum/membrane/fast_selection.hpp"
 #include "velum/membrane/minimax_bound.hpp"
+#include "velum/membrane/solver_polls.hpp"
 
 namespace velum::detail {
 
@@ -144,40 +142,6 @@ double safe_dual_bound(const OsiClpSolverInterface& lp, int slack_rows, std::vec
   }
   return bound;
 }
-
-/// Clp's initialSolve installs a SIGINT handler of its own while it runs
-/// (and stops the LP there): the command line's handler then never saw a
-/// Ctrl-C that came during an LP (velum design --exact ran on to its end).
-void keep_our_signal_handlers(OsiClpSolverInterface& lp) {
-  ClpSolve options;                // (OsiClp's default)
-  options.setSpecialOption(2, 1);  // "interrupt handling - 0 yes, 1 no"
-  lp.setSolveOptions(options);
-}
-
-/// Calls poll at the end of every simplex iteration. When poll throws (the
-/// command line's Ctrl-C, through the search's progress report), Clp stops
-/// and the exception waits in *error for the solve's caller. Clp clones its
-/// handler (also into a presolved model): the clones share poll and error.
-class PollDuringSolve : public ClpEventHandler {
-public:
-  PollDuringSolve(const std::function<void()>* poll, std::exception_ptr* error) : poll_(poll), error_(error) {}
-  ClpEventHandler* clone() const override { return new PollDuringSolve(*this); }
-  int event(Event e) override {
-    if (*error_) return 0;  // stop (status 5)
-    if (e != endOfIteration) return ClpEventHandler::event(e);
-    try {
-      (*poll_)();
-    } catch (...) {
-      *error_ = std::current_exception();
-      return 0;
-    }
-    return -1;  // go on
-  }
-
-private:
-  const std::function<void()>* poll_;
-  std::exception_ptr* error_;
-};
 
 /// Feasibility of anchor sets with free anchor positions (see the top).
 class AnchorLP {
@@ -519,13 +483,7 @@ private:
     fresh_.getModelPtr()->scaling(0);
     fresh_.getModelPtr()->setMaximumSeconds(seconds);
     keep_our_signal_handlers(fresh_);
-    std::exception_ptr error;
-    if (poll_) {
-      const PollDuringSolve handler(&poll_, &error);
-      fresh_.getModelPtr()->passInEventHandler(&handler);  // (a clone)
-    }
-    fresh_.initialSolve();
-    if (error) std::rethrow_exception(error);
+    initial_solve_polled(fresh_, poll_ ? &poll_ : nullptr);
   }
 
   Eigen::MatrixX3d lp_point() const {
@@ -644,9 +602,10 @@ struct MasterSolution {
 /// min sum_o weight(o) b_o subject to the cuts, solutions below cutoff only.
 /// at_least: a known lower bound on that minimum (the last master's: cuts
 /// are only added), given to CBC as the row sum_o weight(o) b_o >= at_least
-/// so that a solution there ends the search at once.
+/// so that a solution there ends the search at once. poll (when set) is
+/// called at every node of the branch and bound, as the LPs' poll.
 MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<int>>& cuts, double cutoff,
-                            double seconds, double at_least) {
+                            double seconds, double at_least, const std::function<void()>* poll) {
   const int n = orbits.size();
   CoinPackedMatrix A(false, 0, 0);
   A.setDimensions(0, n);
@@ -682,7 +641,7 @@ MasterSolution solve_master(const Orbits& orbits, const std::vector<std::vector<
   // orbits, 400 cuts) it took a third of the master's time.
   model.setNumberStrong(0);
   model.setNumberBeforeTrust(0);
-  model.branchAndBound();
+  branch_and_bound_polled(model, poll);
   MasterSolution out;
   out.bound = model.getBestPossibleObjValue();
   const double* sol = model.bestSolution();
@@ -719,7 +678,7 @@ struct BendersSearch {
       lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
     // A dense LP on a few hundred candidates takes seconds to tens of
     // seconds (velum design --exact on wave: 17 s between two reports).
-    lp.set_poll([this] { report_progress(); });
+    lp.set_poll(poll);
     if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
   }
 
@@ -982,7 +941,9 @@ struct BendersSearch {
         ms.status = MasterSolution::Status::Optimal;
         ms.value = orbits.weight(ms.chosen);
       } else {
-        ms = solve_master(orbits, cuts, best + 0.5, left, out.lower_bound);
+        // (A master that raises the bound can take seconds: tent, free
+        // edges, 5%: 15 s from 18 to 19; its nodes poll.)
+        ms = solve_master(orbits, cuts, best + 0.5, left, out.lower_bound, opt.progress ? &poll : nullptr);
       }
       previous = ms.chosen;
       if (ms.status == MasterSolution::Status::Optimal && ms.value > best - 0.5)
@@ -1054,6 +1015,8 @@ struct BendersSearch {
   const MembraneOptions& opt;  // the fast search's, for the primal step (outlives the search)
   int primal_value = -1;
   mutable Every progress_every{2.0};  // (report_progress)
+  // The progress report during a long LP or master (it may throw there too).
+  const std::function<void()> poll = [this] { report_progress(); };
 };
 
 }  // namespace
