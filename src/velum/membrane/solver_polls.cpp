@@ -13,7 +13,18 @@ namespace {
 
 // Both solvers clone their handler (Clp also into a presolved model): the
 // clones share poll and error. A throw waits in *error for the solve's
-// caller, and the solver is told to stop.
+// caller, and the solver is told to stop. False: stop (now or before).
+bool polled(const std::function<void()>* poll, std::exception_ptr* error) {
+  if (*error) return false;
+  try {
+    (*poll)();
+  } catch (...) {
+    *error = std::current_exception();
+    return false;
+  }
+  return true;
+}
+
 class PollDuringSolve : public ClpEventHandler {
 public:
   PollDuringSolve(const std::function<void()>* poll, std::exception_ptr* error) : poll_(poll), error_(error) {}
@@ -21,13 +32,7 @@ public:
   int event(Event e) override {
     if (*error_) return 0;  // stop (status 5)
     if (e != endOfIteration) return ClpEventHandler::event(e);
-    try {
-      (*poll_)();
-    } catch (...) {
-      *error_ = std::current_exception();
-      return 0;
-    }
-    return -1;  // go on
+    return polled(poll_, error_) ? -1 : 0;  // go on, or stop
   }
 
 private:
@@ -42,13 +47,7 @@ public:
   CbcAction event(CbcEvent e) override {
     if (*error_) return stop;
     if (e != node) return noAction;
-    try {
-      (*poll_)();
-    } catch (...) {
-      *error_ = std::current_exception();
-      return stop;
-    }
-    return noAction;
+    return polled(poll_, error_) ? noAction : stop;
   }
 
 private:
