@@ -285,7 +285,7 @@ public:
   /// Called during each LP solve (it may throw, which ends the solve and
   /// leaves check by that exception): a long solve still lets the search
   /// report its progress and stop at a Ctrl-C.
-  void set_poll(std::function<void()> poll) { poll_ = std::move(poll); }
+  void set_poll(const std::function<void()>* poll) { poll_ = poll; }
 
   int checks = 0;  ///< sets tested
 
@@ -483,7 +483,7 @@ private:
     fresh_.getModelPtr()->scaling(0);
     fresh_.getModelPtr()->setMaximumSeconds(seconds);
     keep_our_signal_handlers(fresh_);
-    initial_solve_polled(fresh_, poll_ ? &poll_ : nullptr);
+    initial_solve_polled(fresh_, poll_);
   }
 
   Eigen::MatrixX3d lp_point() const {
@@ -522,7 +522,7 @@ private:
   OsiClpSolverInterface lp_;     ///< the LP, its rows added lazily (never solved itself)
   OsiClpSolverInterface fresh_;  ///< the last solve: a fresh copy of lp_
   Clock::time_point deadline_ = Clock::time_point::max();
-  std::function<void()> poll_;
+  const std::function<void()>* poll_ = nullptr;  ///< (set_poll; null: none)
 };
 
 /// Candidate positions with the anchors' positions taken from x and the
@@ -678,7 +678,7 @@ struct BendersSearch {
       lp.set_deadline(t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(limits.seconds)));
     // A dense LP on a few hundred candidates takes seconds to tens of
     // seconds (velum design --exact on wave: 17 s between two reports).
-    lp.set_poll(poll);
+    lp.set_poll(poll());
     if (!incumbent.empty()) best = static_cast<int>(std::count(incumbent.begin(), incumbent.end(), 1));
   }
 
@@ -943,7 +943,7 @@ struct BendersSearch {
       } else {
         // (A master that raises the bound can take seconds: tent, free
         // edges, 5%: 15 s from 18 to 19; its nodes poll.)
-        ms = solve_master(orbits, cuts, best + 0.5, left, out.lower_bound, opt.progress ? &poll : nullptr);
+        ms = solve_master(orbits, cuts, best + 0.5, left, out.lower_bound, poll());
       }
       previous = ms.chosen;
       if (ms.status == MasterSolution::Status::Optimal && ms.value > best - 0.5)
@@ -1015,8 +1015,10 @@ struct BendersSearch {
   const MembraneOptions& opt;  // the fast search's, for the primal step (outlives the search)
   int primal_value = -1;
   mutable Every progress_every{2.0};  // (report_progress)
-  // The progress report during a long LP or master (it may throw there too).
-  const std::function<void()> poll = [this] { report_progress(); };
+  // The progress report during a long LP or master (it may throw there
+  // too); none without a progress callback.
+  const std::function<void()> report = [this] { report_progress(); };
+  const std::function<void()>* poll() const { return opt.progress ? &report : nullptr; }
 };
 
 }  // namespace
