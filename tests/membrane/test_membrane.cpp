@@ -321,6 +321,59 @@ TEST(ReducedProblem, TheDualAndThePrimalSubsetSolvesAgreeAndAreOptimal) {
   EXPECT_EQ(checked, 24);
 }
 
+// A smaller subset's problem solved on a larger one's system, the dropped
+// anchors' equations as constraints (subset_constraints, the fast search's
+// repair during the pruning), has the same minimum as on its own system,
+// weighted or not, and the dropped candidates are in equilibrium there.
+TEST(ReducedProblem, ASmallerSubsetOnALargerOnesSystemHasTheSameMinimum) {
+  int checked = 0, with_ground = 0;
+  for (const char* name : {"hypar", "dome", "wave"}) {
+    const TriMesh m = make_example(name, 10);
+    const Topology t = build_topology(m);
+    const Layout L = quadrant_layout(m, t);
+    for (const auto& model : both_models(m))
+      for (const GroundMode ground : {GroundMode::None, GroundMode::Auto}) {
+        const MembraneOptions mo{.ground = ground, .model = model};
+        detail::ReducedProblem rp;
+        detail::build_reduced(rp, m, t, L, anchor_candidates(m, t, L, mo), mo);
+        const int nc = rp.num_c();
+        for (const int every : {3, 7}) {
+          SCOPED_TRACE(std::string(name) + " " + model_name(model) + (rp.ground.empty() ? "" : " ground") + " every " +
+                       std::to_string(every));
+          std::vector<char> sel(nc, 0), larger(nc, 0);
+          std::vector<int> dropped;
+          for (int c = 0; c < nc; ++c) {
+            sel[c] = c % every == 0;
+            larger[c] = sel[c] || c % every == 1;
+            if (larger[c] && !sel[c]) dropped.push_back(c);
+          }
+          const detail::SubsetSystem big = detail::subset_system(rp, larger);
+          const detail::SubsetConstraints cons = detail::subset_constraints(rp, big, dropped);
+          // With ground anchors the equations have a constant part (g, e0).
+          if (!rp.ground.empty()) {
+            EXPECT_GT(cons.d.cwiseAbs().maxCoeff(), 1e-9);
+            ++with_ground;
+          }
+          const detail::SubsetSystem own = detail::subset_system(rp, sel);
+          const detail::EnergyWeights w{
+              .cand = {0, nc / 2}, .cand_m = {3.0, 0.5}, .rest = {0, rp.num_n() / 3}, .rest_m = {2.0, 7.0}};
+          for (const auto& weights : {detail::EnergyWeights{}, w}) {
+            const Eigen::MatrixX3d on_big = detail::solve_weighted(rp, big, weights, &cons);
+            const Eigen::MatrixX3d on_own = detail::solve_weighted(rp, own, weights);
+            EXPECT_LT((on_big - on_own).cwiseAbs().maxCoeff(), 1e-9);
+            const Eigen::MatrixX3d eq = rp.S(dropped, Eigen::all) * on_big + rp.g(dropped, Eigen::all);
+            EXPECT_LT(eq.cwiseAbs().maxCoeff(), 1e-9) << "the dropped candidates are in equilibrium";
+            EXPECT_GT((detail::solve_weighted(rp, big, weights) - on_own).cwiseAbs().maxCoeff(), 1e-6)
+                << "the larger subset alone has another minimum";
+          }
+          ++checked;
+        }
+      }
+  }
+  EXPECT_EQ(checked, 24);
+  EXPECT_GE(with_ground, 6);
+}
+
 // The exact search's fast test (minimax_bound.cpp): a witness is an exact
 // equilibrium within the radius; a proof's bound holds for every
 // equilibrium of every set that leaves its support unanchored: the least

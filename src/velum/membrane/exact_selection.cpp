@@ -344,7 +344,7 @@ private:
   /// Deviations d_v = x_v - t_v of every vertex at the candidate positions x (ground: 0).
   Eigen::MatrixX3d deviations(const Eigen::MatrixX3d& x) const {
     Eigen::MatrixX3d D = Eigen::MatrixX3d::Zero(rp_.nv, 3);
-    if (rp_.num_n() > 0) D(rp_.rest, Eigen::all) = rp_.B * x + rp_.X0 - rp_.TN;
+    if (rp_.num_n() > 0) D(rp_.rest, Eigen::all) = membrane_positions(rp_, x) - rp_.TN;
     D(rp_.cand, Eigen::all) = x - rp_.TC;
     return D;
   }

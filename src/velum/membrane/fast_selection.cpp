@@ -158,7 +158,7 @@ private:
 
   /// Positions of the watched membrane vertices (in watch_ order) at candidate positions xC.
   Eigen::MatrixX3d watched_positions(const Eigen::MatrixX3d& xC) const {
-    return watch_b_.topRows(watched_rows_) * xC + rp_.X0(watch_, Eigen::all);
+    return times_columns(watch_b_.topRows(watched_rows_), xC) + rp_.X0(watch_, Eigen::all);
   }
 
   /// Smallest vertex id whose deviation is within round-off of the max.
@@ -230,7 +230,8 @@ private:
     std::vector<int> n_index(rp_.nv, -1), c_index(rp_.nv, -1);
     for (int i = 0; i < rp_.num_n(); ++i) n_index[rp_.rest[i]] = i;
     for (int c = 0; c < rp_.num_c(); ++c) c_index[rp_.cand[c]] = c;
-    const SubsetSystem sys = subset_system(rp_, sel);  // the same anchors throughout
+    SubsetConstraints smaller;
+    const SubsetSystem& sys = system_of(sel, smaller);  // the same anchors throughout
     for (int outer = 0; outer < 3; ++outer) {
       Eval ev;
       for (int it = 0; it < iterations; ++it) {
@@ -249,7 +250,7 @@ private:
         ++stats.evaluations;
         ev = Eval{};
         ev.delta = delta_;
-        ev.xC = solve_weighted(rp_, sys, ew);
+        ev.xC = solve_weighted(rp_, sys, ew, &smaller);
         ev = finish_watched(std::move(ev));
         if (ev.max_dev <= delta_) break;
         // Bump the violated watched vertices and candidates.
@@ -271,9 +272,37 @@ private:
     return ls;
   }
 
+  // The primal system of sel for the repair: the last one built, when sel
+  // has the same anchors but at most kMostDropped fewer (the pruning's
+  // trials, one anchor less than the set before, which the last repair
+  // built), with the equations of the dropped ones as constraints; else a
+  // new one. A new one cost a factorization of S_UU and the products with Q
+  // at every repair (aquadom, 549 candidates, 90 anchors: 4.6 ms a repair,
+  // 24 s of a design's 79 s of anchor search).
+  const SubsetSystem& system_of(const std::vector<char>& sel, SubsetConstraints& smaller) {
+    smaller = {};
+    std::vector<int> dropped;
+    bool within = static_cast<int>(system_sel_.size()) == rp_.num_c();
+    for (int c = 0; c < rp_.num_c() && within; ++c) {
+      if (sel[c] && !system_sel_[c]) within = false;
+      if (!sel[c] && system_sel_[c]) dropped.push_back(c);
+    }
+    if (within && static_cast<int>(dropped.size()) <= kMostDropped) {
+      if (!dropped.empty()) smaller = subset_constraints(rp_, system_, dropped);
+      return system_;
+    }
+    system_ = subset_system(rp_, sel);
+    system_sel_ = sel;
+    return system_;
+  }
+
+  static constexpr int kMostDropped = 32;  ///< constraints at most on a system (system_of)
+
   const ReducedProblem& rp_;
   const MembraneOptions& opt_;
   Clock::time_point t0_;
+  SubsetSystem system_;           ///< the last primal system built (system_of)
+  std::vector<char> system_sel_;  ///< its selection
   Every progress_every_{2.0};  ///< opt_.progress every 2 s
   double delta_ = 0;
   std::vector<char> in_watch_;

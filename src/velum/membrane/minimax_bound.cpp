@@ -160,7 +160,7 @@ MinimaxBound minimax_bound(const ReducedProblem& rp, const std::vector<char>& se
     if (from == 0 && static_cast<int>(on_n.size()) == nn && std::is_sorted(on_n.begin(), on_n.end())) {
       natural = true;
       M.bottomRows(nn) = rp.B * E;
-      m0.bottomRows(nn) = rp.B * e0 + rp.X0 - rp.TN;
+      m0.bottomRows(nn) = membrane_positions(rp, e0) - rp.TN;
       return;
     }
     const std::vector<int> ids(on_n.begin() + from, on_n.end());

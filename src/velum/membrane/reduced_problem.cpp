@@ -316,7 +316,17 @@ SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& se
   return sys;
 }
 
-Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sys, const EnergyWeights& w) {
+SubsetConstraints subset_constraints(const ReducedProblem& rp, const SubsetSystem& sys,
+                                     const std::vector<int>& dropped) {
+  SubsetConstraints out;
+  const Eigen::MatrixXd Sr = rp.S(dropped, Eigen::all);  // |dropped| by #C
+  out.Ct = Sr * sys.E;
+  out.d = -(Sr * sys.e0 + rp.g(dropped, Eigen::all));
+  return out;
+}
+
+Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sys, const EnergyWeights& w,
+                                const SubsetConstraints* smaller) {
   if (sys.E.cols() == 0) return sys.e0;
   Eigen::MatrixXd A = sys.A;
   Eigen::MatrixX3d b = sys.b;
@@ -337,13 +347,34 @@ Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sy
   }
   const Eigen::LLT<Eigen::MatrixXd> a(A);
   if (a.info() != Eigen::Success) throw SolverError("solve_weighted: the anchor system is not positive definite");
-  return sys.E * a.solve(Eigen::MatrixXd(b)) + sys.e0;
+  Eigen::MatrixXd x = a.solve(Eigen::MatrixXd(b));
+  if (smaller && smaller->Ct.rows() > 0) {
+    // min 1/2 x^T A x - b^T x subject to Ct x = d: A x = b - Ct^T l with
+    // (Ct A^-1 Ct^T) l = Ct A^-1 b - d.
+    const Eigen::MatrixXd Z = a.solve(Eigen::MatrixXd(smaller->Ct.transpose()));
+    const Eigen::LLT<Eigen::MatrixXd> m(smaller->Ct * Z);
+    if (m.info() != Eigen::Success)
+      throw SolverError(
+          "solve_weighted: the membrane candidates' equations are dependent (a component without anchor?)");
+    x -= Z * m.solve(Eigen::MatrixXd(smaller->Ct * x - smaller->d));
+  }
+  return sys.E * x + sys.e0;
+}
+
+Eigen::MatrixX3d times_columns(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::MatrixX3d& x) {
+  Eigen::MatrixX3d out(M.rows(), 3);
+  for (int k = 0; k < 3; ++k) out.col(k).noalias() = M * x.col(k);
+  return out;
+}
+
+Eigen::MatrixX3d membrane_positions(const ReducedProblem& rp, const Eigen::MatrixX3d& xC) {
+  return times_columns(rp.B, xC) + rp.X0;
 }
 
 Eigen::VectorXd all_deviations(const ReducedProblem& rp, const Eigen::MatrixX3d& xC) {
   Eigen::VectorXd dev = Eigen::VectorXd::Zero(rp.nv);
   if (rp.num_n() > 0) {
-    const Eigen::MatrixX3d XN = rp.B * xC + rp.X0;
+    const Eigen::MatrixX3d XN = membrane_positions(rp, xC);
     for (int i = 0; i < rp.num_n(); ++i) dev[rp.rest[i]] = (XN.row(i) - rp.TN.row(i)).norm();
   }
   for (int c = 0; c < rp.num_c(); ++c) dev[rp.cand[c]] = (xC.row(c) - rp.TC.row(c)).norm();
@@ -354,7 +385,7 @@ MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& se
                            const MembraneOptions& options) {
   MembraneResult res;
   Eigen::MatrixX3d X = rp.T;  // ground stays at target
-  if (rp.num_n() > 0) X(rp.rest, Eigen::all) = rp.B * xC + rp.X0;
+  if (rp.num_n() > 0) X(rp.rest, Eigen::all) = membrane_positions(rp, xC);
   if (rp.num_c() > 0) X(rp.cand, Eigen::all) = xC;
   res.positions = (X * rp.diag).rowwise() + rp.origin;
   for (int v : rp.ground) res.positions.row(v) = rp.V_mesh.row(v);  // exactly, not through the scaling

@@ -92,6 +92,18 @@ struct SubsetSystem {
   Eigen::MatrixX3d b;   ///< |P| by 3: E^T (q - Q e0)
 };
 SubsetSystem subset_system(const ReducedProblem& rp, const std::vector<char>& sel);
+/// A smaller subset's problem on a larger one's system: the candidates
+/// `dropped` (anchors of sys's subset that the smaller one leaves out) are
+/// membrane vertices again, their equations (S x_C + g)_r = 0 the
+/// constraints Ct x_P = d on sys's free positions x_P (one row each). The
+/// same minimum as subset_system of the smaller subset, without its
+/// factorization of S_UU and its products with Q.
+struct SubsetConstraints {
+  Eigen::MatrixXd Ct;  ///< |dropped| by |P|
+  Eigen::MatrixX3d d;  ///< |dropped| by 3
+};
+SubsetConstraints subset_constraints(const ReducedProblem& rp, const SubsetSystem& sys,
+                                     const std::vector<int>& dropped);
 
 /// Extra weights m >= 0 on the squared deviations of some vertices: the
 /// energy sum (1 + m_i) |x_i - t_i|^2 (candidates by index into C, the other
@@ -103,8 +115,16 @@ struct EnergyWeights {
   std::vector<double> rest_m;
 };
 /// Least-squares candidate positions of the subset under the weighted energy
-/// (rank-k updates of A and b: no factorization of the membrane block).
-Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sys, const EnergyWeights& w);
+/// (rank-k updates of A and b: no factorization of the membrane block), with
+/// the constraints of a smaller subset when given (subset_constraints).
+Eigen::MatrixX3d solve_weighted(const ReducedProblem& rp, const SubsetSystem& sys, const EnergyWeights& w,
+                                const SubsetConstraints* smaller = nullptr);
+/// M x for a 3-column x, as three matrix-vector products: Eigen's matrix
+/// product packs all of M (a copy) at every call, which for the #N by #C B
+/// and a thin x cost more than the product itself.
+Eigen::MatrixX3d times_columns(const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::MatrixX3d& x);
+/// Membrane vertices' positions (#N by 3) at candidate positions xC: B xC + X0.
+Eigen::MatrixX3d membrane_positions(const ReducedProblem& rp, const Eigen::MatrixX3d& xC);
 /// Positions and statistics of a final selection. xC: #C by 3.
 MembraneResult make_result(const ReducedProblem& rp, const std::vector<char>& sel, const Eigen::MatrixX3d& xC,
                            const MembraneOptions& options);
