@@ -2,9 +2,14 @@
 // against flat rest triangles + linear thin-shell bending + tether.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <tuple>
+#include <utility>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
@@ -58,6 +63,36 @@ TEST(Shell, GradientProjection) {
   // A gradient within the rest shape in every direction is left alone.
   const Mat32 slack = R * 0.8;
   EXPECT_LT((project_gradient(slack, MembraneLaw::TensionOnly) - slack).norm(), 1e-12);
+}
+
+// The closed form against the singular value decomposition, G = U S V^T,
+// P = U t(S) V^T, on random gradients: stretched, compressed, mixed, nearly
+// isotropic (s0 ~ s1) and nearly collapsed (s0 << s1).
+TEST(Shell, GradientProjectionMatchesTheSvd) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), scale(0.3, 1.7);
+  int cases = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const Eigen::Matrix3d Q = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    const double a = 0.7 * u(rng);
+    const Eigen::Matrix2d V = (Eigen::Matrix2d() << std::cos(a), -std::sin(a), std::sin(a), std::cos(a)).finished();
+    double s1 = scale(rng), s0 = scale(rng);
+    if (k % 4 == 1) s0 = s1 * (1 + 1e-9 * u(rng));    // nearly isotropic
+    if (k % 4 == 2) s0 = s1 * 1e-6 * (1.5 + u(rng));  // nearly a segment
+    if (k % 4 == 3) std::tie(s0, s1) = std::pair{1 - 1e-7 * std::abs(u(rng)), 1 + 1e-7 * std::abs(u(rng))};
+    const Mat32 U = Q.leftCols<2>();
+    const Mat32 G = U * Eigen::Vector2d(s1, s0).asDiagonal() * V.transpose();
+    for (const MembraneLaw law : {MembraneLaw::Isometric, MembraneLaw::TensionOnly}) {
+      const Eigen::JacobiSVD<Mat32> svd(G, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      Eigen::Vector2d t = svd.singularValues();
+      t = law == MembraneLaw::TensionOnly ? Eigen::Vector2d(t.cwiseMin(1.0)) : Eigen::Vector2d::Ones();
+      const Mat32 expected = svd.matrixU() * t.asDiagonal() * svd.matrixV().transpose();
+      ASSERT_LT((project_gradient(G, law) - expected).norm(), 1e-8)
+          << "case " << k << ", singular values " << s1 << " " << s0;
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 8000);
 }
 
 // Patch test: rest shapes equal to the 3D triangles, boundary pinned: the

@@ -24,9 +24,10 @@ void check_faces(const Eigen::MatrixX3i& F, int nv, const char* who) {
                             " vertices");
 }
 
-}  // namespace
-
-Mat32 project_gradient(const Mat32& G, MembraneLaw law) {
+// project_gradient through the eigenvectors of G^T G, for a gradient near
+// a segment (its smaller singular value below 1e-9 of the larger), where
+// the closed form of project_gradient divides by it.
+Mat32 project_gradient_eigen(const Mat32& G, MembraneLaw law) {
   // Polar decomposition through the 2x2 Gram matrix: G = U S V^T with
   // S^2, V the eigen-decomposition of G^T G and U = G V S^-1, so that
   // U diag(s) V^T = G V diag(s / sigma) V^T.
@@ -52,6 +53,40 @@ Mat32 project_gradient(const Mat32& G, MembraneLaw law) {
     u0 = (a - a.dot(u1) * u1).normalized();
   }
   return target(s1) * u1 * Vm.col(1).transpose() + target(s0) * u0 * Vm.col(0).transpose();
+}
+
+}  // namespace
+
+Mat32 project_gradient(const Mat32& G, MembraneLaw law) {
+  // P = U diag(t(s)) V^T = G V diag(t(s) / s) V^T = G f(C), C = G^T G =
+  // V diag(s^2) V^T, f(l) = t(sqrt l) / sqrt l. On the two eigenvalues of the
+  // 2x2 C, f(C) = f0 I + beta (C - l0 I) with beta the slope between
+  // (l0, f0) and (l1, f1): no eigenvectors, no trigonometry (the
+  // eigen-solver took 12% of a design's time).
+  const double p = G.col(0).squaredNorm(), q = G.col(1).squaredNorm(), r = G.col(0).dot(G.col(1));
+  const double l1 = 0.5 * (p + q) + std::hypot(0.5 * (p - q), r);
+  const double s1 = std::sqrt(l1);
+  if (!(s1 > 1e-12)) return G;  // a collapsed triangle: no direction to restore
+  // det C = |g0 x g1|^2, without the cancellation of p q - r^2.
+  const double l0 = Eigen::Vector3d(G.col(0)).cross(Eigen::Vector3d(G.col(1))).squaredNorm() / l1;
+  const double s0 = std::sqrt(l0);
+  if (!(s0 > 1e-9 * s1)) return project_gradient_eigen(G, law);
+  const bool tension_only = law == MembraneLaw::TensionOnly;
+  if (tension_only && s1 <= 1) return G;  // slack in every direction
+  double f0, beta;
+  if (!tension_only || s0 >= 1) {
+    // f = 1 / sqrt(l) at both: the slope in closed form, without a difference.
+    f0 = 1 / s0;
+    beta = -1 / (s0 * s1 * (s0 + s1));
+  } else {
+    f0 = 1;  // the compressed direction keeps its length
+    beta = (1 / s1 - 1) / (l1 - l0);
+  }
+  Eigen::Matrix2d M;
+  M << p - l0, r, r, q - l0;
+  M *= beta;
+  M.diagonal().array() += f0;
+  return G * M;
 }
 
 Eigen::SparseMatrix<double> cotan_laplacian(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F,
