@@ -72,7 +72,7 @@ double arap_local(const std::vector<ArapTriangle>& T, const Eigen::MatrixX3i& F,
     for (int k = 0; k < 3; ++k) J += U.row(F(f, k)).transpose() * T[f].g[k].transpose();
     // argmax_R tr(R^T J) over rotations: the angle of (J00 + J11, J10 - J01),
     // its cosine and sine without atan2, cos and sin.
-    const double a = J(0, 0) + J(1, 1), b = J(1, 0) - J(0, 1), h = std::hypot(a, b);
+    const double a = J(0, 0) + J(1, 1), b = J(1, 0) - J(0, 1), h = std::sqrt(a * a + b * b);
     const double c = h > 0 ? a / h : 1.0, s = h > 0 ? b / h : 0.0;
     R[f] << c, -s, s, c;
     E += T[f].area * (J - R[f]).squaredNorm();

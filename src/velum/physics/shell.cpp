@@ -64,7 +64,8 @@ Mat32 project_gradient(const Mat32& G, MembraneLaw law) {
   // (l0, f0) and (l1, f1): no eigenvectors, no trigonometry (the
   // eigen-solver took 12% of a design's time).
   const double p = G.col(0).squaredNorm(), q = G.col(1).squaredNorm(), r = G.col(0).dot(G.col(1));
-  const double l1 = 0.5 * (p + q) + std::hypot(0.5 * (p - q), r);
+  const double half_gap = 0.5 * (p - q);  // no std::hypot: slow, and these are near 1
+  const double l1 = 0.5 * (p + q) + std::sqrt(half_gap * half_gap + r * r);
   const double s1 = std::sqrt(l1);
   if (!(s1 > 1e-12)) return G;  // a collapsed triangle: no direction to restore
   // det C = |g0 x g1|^2, without the cancellation of p q - r^2.
