@@ -192,8 +192,9 @@ private:
   // multiplicatively, w_i <- w_i (d_i / (0.97 delta))^2, on the vertices
   // still violated (a Lawson-type update), the weighted normal equations
   // being rank-k updates of the subset's (SubsetSystem: the membrane block is
-  // factored once per repair). Iterations look at the candidates and the
-  // watch set; a full check closes each outer round.
+  // factored once per repair, or not at all when the last repair's system
+  // holds sel's anchors: system_of). Iterations look at the candidates and
+  // the watch set; a full check closes each outer round.
   Eval repair(const std::vector<char>& sel, Eval ls) {
     if (opt_.repair_iterations <= 0 || ls.max_dev > repair_limit() || !ls.full) return ls;
     return reweighted(sel, std::move(ls), opt_.repair_iterations);
@@ -272,13 +273,13 @@ private:
     return ls;
   }
 
-  // The primal system of sel for the repair: the last one built, when sel
-  // has the same anchors but at most kMostDropped fewer (the pruning's
-  // trials, one anchor less than the set before, which the last repair
-  // built), with the equations of the dropped ones as constraints; else a
-  // new one. A new one cost a factorization of S_UU and the products with Q
-  // at every repair (aquadom, 549 candidates, 90 anchors: 4.6 ms a repair,
-  // 24 s of a design's 79 s of anchor search).
+  // The primal system of sel for the repair: the last one built when sel's
+  // anchors are all among its set's and at most kMostDropped fewer, the
+  // equations of the dropped ones as constraints (the pruning: after a
+  // removal that held, each trial drops one anchor more of that set); else
+  // a new one. A new one at every repair cost a factorization of S_UU and
+  // the products with Q (aquadom, 549 candidates, 90 anchors: 4.6 ms a
+  // repair, 24 s of a design's 79 s of anchor search).
   const SubsetSystem& system_of(const std::vector<char>& sel, SubsetConstraints& smaller) {
     smaller = {};
     std::vector<int> dropped;

@@ -27,7 +27,9 @@
 //   (E^T Q E) x_P = E^T (q - Q e0).
 // This primal form (subset_system) is a dense Cholesky of S_UU (|U| <= #C)
 // and of E^T Q E (|P|); the fast search's repair solves it again and again
-// under other energy weights (solve_weighted). The deviations then need
+// under other energy weights (solve_weighted), also for subsets of P: the
+// equations of the candidates P leaves out are then constraints on x_P
+// (subset_constraints), and S_UU is not factored again. The deviations then need
 // x_N = B x_C + X0. delta_max enters only in the feasibility test, so
 // re-solving with another delta reuses everything.
 //
