@@ -83,7 +83,8 @@ TEST(Shell, GradientProjectionMatchesTheSvd) {
     const Mat32 U = Q.leftCols<2>();
     const Mat32 G = U * Eigen::Vector2d(s1, s0).asDiagonal() * V.transpose();
     for (const MembraneLaw law : {MembraneLaw::Isometric, MembraneLaw::TensionOnly}) {
-      const Eigen::JacobiSVD<Mat32> svd(G, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      // (dynamic size: Eigen's thin U and V need a dynamic column count)
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(G), Eigen::ComputeThinU | Eigen::ComputeThinV);
       Eigen::Vector2d t = svd.singularValues();
       t = law == MembraneLaw::TensionOnly ? Eigen::Vector2d(t.cwiseMin(1.0)) : Eigen::Vector2d::Ones();
       const Mat32 expected = svd.matrixU() * t.asDiagonal() * svd.matrixV().transpose();
