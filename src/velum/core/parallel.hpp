@@ -28,6 +28,10 @@ void in_arena(int threads, const F& f) {
 
 }  // namespace detail
 
+/// The threads a loop given `threads` may use: threads, or for 0 the
+/// current arena's.
+inline int thread_count(int threads) { return threads > 0 ? threads : tbb::this_task_arena::max_concurrency(); }
+
 /// Runs body(begin, end) over [0, n) in contiguous blocks, one per thread:
 /// up to `threads` of them (0 = the current arena's threads), each with at
 /// least min_per_thread indices (fewer indices run on the calling thread
@@ -35,7 +39,7 @@ void in_arena(int threads, const F& f) {
 template <class Body>
 void parallel_for_blocks(int n, int threads, const Body& body, int min_per_thread = 1) {
   if (n <= 0) return;
-  int t = threads > 0 ? threads : tbb::this_task_arena::max_concurrency();
+  int t = thread_count(threads);
   t = std::clamp(t, 1, std::max(1, n / std::max(1, min_per_thread)));
   if (t == 1) {
     body(0, n);

@@ -197,6 +197,7 @@ private:
     shell_.F = membrane_.F;
     shell_.fixed = fixed_vertices;
     so_.max_iterations = opt_.shell_iterations;
+    so_.threads = opt_.threads;
     so_.bending_weight = std::pow(opt_.bending_length * res_.diagonal, 2);
     patch_scale_ = Eigen::VectorXd::Ones(np_);
     if (so_.bending_weight > 0) {

@@ -90,8 +90,8 @@ struct DevelopOptions {
   Eigen::MatrixX3d smoothness_target;
   /// The rule; the fixed vertices (anchors) are added to its exempt vertices.
   SmoothnessOptions smoothness;
-  /// Threads for the per-patch flattening; 0 = all hardware threads. The
-  /// result does not depend on it.
+  /// Threads for the per-patch flattening and the shell's per-face steps;
+  /// 0 = all hardware threads. The result does not depend on it.
   int threads = 0;
 };
 

@@ -275,7 +275,8 @@ Eigen::VectorXd newton_direction(const Eigen::SparseMatrix<double>& H, const Spd
 
 class Problem {
 public:
-  Problem(const FabricModel& m, const Eigen::MatrixX3d& X0) : m_(m), nv_(static_cast<int>(X0.rows())) {
+  Problem(const FabricModel& m, const Eigen::MatrixX3d& X0, int threads)
+      : m_(m), nv_(static_cast<int>(X0.rows())), threads_(threads) {
     mats_.assign(1, Material{m.stiffness, m.poisson});
     if (m.stiffness_weft > 0 && m.shear_stiffness > 0) {  // orthotropic: C per face, along its warp
       mats_.assign(m.F.rows(), Material{m.stiffness, m.poisson, false});
@@ -460,13 +461,13 @@ private:
   }
 
   void evaluate(const Eigen::MatrixX3d& X, bool hess) {
-    parallel_for(static_cast<int>(m_.F.rows()), 0, [&](int f) {
-      evals_[f] = eval_face(ops_[f], gradient_of(ops_[f], X, m_.F, f), material(f), hess);
-    });
+    parallel_for(static_cast<int>(m_.F.rows()), threads_,
+                 [&](int f) { evals_[f] = eval_face(ops_[f], gradient_of(ops_[f], X, m_.F, f), material(f), hess); });
   }
 
   const FabricModel& m_;
   int nv_ = 0, nfree_ = 0;
+  int threads_ = 0;
   const Material& material(int f) const { return mats_.size() == 1 ? mats_[0] : mats_[f]; }
 
   std::vector<Material> mats_;  // one (isotropic) or one per face (orthotropic)
@@ -543,7 +544,7 @@ FabricResult solve_fabric(const FabricModel& m, const Eigen::MatrixX3d& X0, cons
   check_model(m, X0);
   const auto t0 = Clock::now();
   const auto elapsed = [&] { return seconds_since(t0); };
-  Problem prob(m, X0);
+  Problem prob(m, X0, o.threads);
   const int nv = static_cast<int>(X0.rows());
   FabricResult r;
   r.X = X0;

@@ -90,6 +90,9 @@ struct FabricOptions {
   double tolerance = 1e-4;
   double time_limit_s = 60.0;
   SolverBackend backend = SolverBackend::Cholmod;
+  /// Threads of the per-face evaluations; 0 = the current arena's. The
+  /// result does not depend on it.
+  int threads = 0;
 };
 
 /// The state of a face in tension-field theory.

@@ -234,16 +234,17 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   A.setFromTriplets(trip.begin(), trip.end());
 
   const double diag = std::max(bbox_diagonal(X0), 1e-300);
-  std::vector<Mat32> P(nf);
+  std::vector<Eigen::Matrix3d> pull(nf);  // per face: its corners' share of the right-hand side
   std::vector<double> face_energy(nf, 0.0);
   // Projects every face and returns the energy at X (stretch + bending - loads).
   auto local_step = [&](const Eigen::MatrixX3d& X) {
-    parallel_for(nf, 0, [&](int f) {
+    parallel_for(nf, opt.threads, [&](int f) {
       if (ops[f].area <= 0) return;
       Mat32 G = Mat32::Zero();
       for (int k = 0; k < 3; ++k) G += X.row(m.F(f, k)).transpose() * ops[f].B.row(k);
-      P[f] = project_gradient(G, opt.law);
-      face_energy[f] = ops[f].area * (G - P[f]).squaredNorm();
+      const Mat32 P = project_gradient(G, opt.law);
+      face_energy[f] = ops[f].area * (G - P).squaredNorm();
+      pull[f] = ops[f].area * ops[f].B * P.transpose();  // rows: corners
     });
     double e = 0;
     for (int f = 0; f < nf; ++f) e += face_energy[f];
@@ -295,10 +296,9 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
       for (int i = 0; i < n; ++i) rhs.row(i) += eps * res.X.row(free_vertices[i]);  // the diagonal holds, not pulls
       for (int f = 0; f < nf; ++f) {
         if (ops[f].area <= 0) continue;
-        const Eigen::Matrix3d R = ops[f].area * ops[f].B * P[f].transpose();  // rows: corners
         for (int k = 0; k < 3; ++k) {
           const int i = slot[m.F(f, k)];
-          if (i >= 0) rhs.row(i) += R.row(k);
+          if (i >= 0) rhs.row(i) += pull[f].row(k);
         }
       }
       const Eigen::MatrixXd Y = solver.solve(rhs);

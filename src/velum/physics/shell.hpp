@@ -86,6 +86,9 @@ struct ShellOptions {
   /// local/global iteration, in [0, 1); 0 = off.
   double chebyshev_rho = 0.99;
   SolverBackend backend = SolverBackend::Cholmod;
+  /// Threads of the per-face steps; 0 = the current arena's. The result
+  /// does not depend on it.
+  int threads = 0;
 };
 
 struct ShellResult {

@@ -3,17 +3,20 @@
 #include "velum/pipeline/stages.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <optional>
 #include <set>
 #include <string>
 
 #include "velum/core/errors.hpp"
-#include "velum/core/timing.hpp"
 #include "velum/core/geometry.hpp"
+#include "velum/core/parallel.hpp"
+#include "velum/core/timing.hpp"
 #include "velum/core/topology.hpp"
 #include "velum/field/cross_field.hpp"
 #include "velum/mesh/distance.hpp"
@@ -117,8 +120,10 @@ struct Context {
 // vertices further, so a patch beyond the membrane's share of delta cannot
 // be solved): its patches beyond the bound are unsolved, the others count as
 // solved for the refinement mask, and ev.developed stays false.
+// progress: the anchor search's reports (null: the design's).
 Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layout& layout,
-                           const MembraneSolver* solver_in, double delta, bool develop_if_infeasible = false) {
+                           const MembraneSolver* solver_in, double delta, bool develop_if_infeasible = false,
+                           const ProgressFn* progress = nullptr) {
   const auto t0 = Clock::now();
   const DesignParams& p = ctx.params;
   Evaluation ev;
@@ -140,7 +145,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   }
   MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
-  mo.progress = ctx.progress;  // a long search reports (and stops at a Ctrl-C)
+  mo.progress = progress ? *progress : ctx.progress;  // a long search reports (and stops at a Ctrl-C)
   if (!ctx.descent) mo.descent_iterations = 0;
   std::optional<MembraneSolver> own;
   if (!solver_in) own.emplace(ctx.solver(target, layout, mo));
@@ -208,9 +213,35 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
 
 // The layout currently held by ps, against its (smoothed) target positions.
 Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const MembraneSolver* solver_in, double delta,
-                           bool develop_if_infeasible = false) {
-  return evaluate_layout(ctx, ps.smoothed_mesh(), ps.layout(), solver_in, delta,
-                         develop_if_infeasible);
+                           bool develop_if_infeasible = false, const ProgressFn* progress = nullptr) {
+  return evaluate_layout(ctx, ps.smoothed_mesh(), ps.layout(), solver_in, delta, develop_if_infeasible, progress);
+}
+
+// Two evaluations at once: first() on the calling thread, with the design's
+// progress reports (and its Ctrl-C), second(progress) on a second thread,
+// quiet. For a search whose rejected trials leave the design as it was:
+// second is the trial after first, on first's base, which the search
+// evaluates next when it rejects first. Returns when both have ended;
+// second's result (or its exception) is the future's, for the caller to take
+// only when it rejects first. When first throws, second stops at its next
+// report and first's exception reaches the caller.
+template <class First, class Second>
+std::pair<Evaluation, std::future<Evaluation>> evaluate_both(const First& first, const Second& second) {
+  struct Stopped {};
+  std::atomic<bool> stop = false;
+  const ProgressFn quiet = [&stop](std::string_view, double, std::string_view) {
+    if (stop) throw Stopped{};
+  };
+  std::future<Evaluation> later = std::async(std::launch::async, [&] { return second(&quiet); });
+  try {
+    Evaluation now = first();
+    later.wait();
+    return {std::move(now), std::move(later)};
+  } catch (...) {
+    stop = true;
+    later.wait();
+    throw;
+  }
 }
 
 // Why the unsolved patches of an evaluation fail (DesignSummary::unsolved).
@@ -404,24 +435,59 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
     std::vector<int> orbits;
     for (int i = ps.num_paths() - 1; i >= ps.num_features(); --i)
       if (std::find(orbits.begin(), orbits.end(), ps.path_orbit(i)) == orbits.end()) orbits.push_back(ps.path_orbit(i));
-    for (const int orbit : orbits) {
-      if (ctx.out_of_time()) break;
+    const auto remove = [](PathSystem& s, int orbit) {
       int i = 0;
-      while (ps.path_orbit(i) != orbit) ++i;
-      const std::vector<TracedPath> saved = ps.remove_orbit(i);
-      bool keep_removed = false;
-      if (ps.layout().valid) {
-        Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max);
-        keep_removed = ev.all_solved;
-        log_step(ctx, "simplify", ps, &ev, keep_removed);
-        if (keep_removed) {
-          ctx.remember(ev);
-          best = std::move(ev);
-        }
+      while (s.path_orbit(i) != orbit) ++i;
+      return s.remove_orbit(i);
+    };
+    // Logs a removal from s (saved: its paths); keeps it when every patch
+    // stays solved, else puts the paths back.
+    const auto conclude = [&](PathSystem& s, const std::vector<TracedPath>& saved, Evaluation* ev) {
+      const bool keep = ev && ev->all_solved;
+      log_step(ctx, "simplify", s, ev, keep);
+      if (keep) {
+        ctx.remember(*ev);
+        best = std::move(*ev);
       } else {
-        log_step(ctx, "simplify", ps, nullptr, false);
+        s.insert_orbit(saved);
       }
-      if (!keep_removed) ps.insert_orbit(saved);
+      return keep;
+    };
+    // A rejected removal leaves the design as it was, so with two cores the
+    // next removal is evaluated at the same time, on a copy of the layout
+    // as the rejection would leave it: the same trials, in the same order,
+    // and the same design as one at a time.
+    const bool two_at_once = thread_count(ctx.params.threads) >= 2;
+    for (size_t k = 0; k < orbits.size(); ++k) {
+      if (ctx.out_of_time()) break;
+      const std::vector<TracedPath> saved = remove(ps, orbits[k]);
+      if (!ps.layout().valid) {
+        conclude(ps, saved, nullptr);
+        continue;
+      }
+      std::optional<PathSystem> next;
+      std::vector<TracedPath> next_saved;
+      if (two_at_once && k + 1 < orbits.size()) {
+        next.emplace(ps);
+        next->insert_orbit(saved);
+        next_saved = remove(*next, orbits[k + 1]);
+        if (!next->layout().valid) next.reset();  // nothing to evaluate: its turn comes
+      }
+      if (!next) {
+        Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max);
+        conclude(ps, saved, &ev);
+        continue;
+      }
+      auto [ev, ev_next] =
+          evaluate_both([&] { return evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max); },
+                        [&](const ProgressFn* quiet) {
+                          return evaluate_layout(ctx, *next, nullptr, ctx.params.delta_max, false, quiet);
+                        });
+      if (conclude(ps, saved, &ev)) continue;  // the next removal is tried on the new layout
+      Evaluation e = ev_next.get();
+      conclude(*next, next_saved, &e);
+      ps = std::move(*next);
+      ++k;
     }
     if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
       best = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max, true);
@@ -437,18 +503,42 @@ void finalize_delta(Context& ctx, PathSystem& ps, std::optional<Evaluation>& bes
     // delta_max rarely holds at much less, and every step that holds costs
     // a developability loop.
     double lo = 0.5 * ctx.params.delta_max, hi = ctx.params.delta_max;
-    for (int step = 0; step < ctx.params.finalize_steps && !ctx.out_of_time(); ++step) {
-      const double mid = 0.5 * (lo + hi);
-      Evaluation ev = evaluate_layout(ctx, ps, &solver, mid);
+    const auto at = [&](double delta, const ProgressFn* progress = nullptr) {
+      return evaluate_layout(ctx, ps, &solver, delta, false, progress);
+    };
+    // Logs the step at delta; keeps it (hi = delta) when every patch stays
+    // solved, else lo = delta.
+    const auto conclude = [&](double delta, Evaluation& ev) {
       const bool ok = ev.all_solved;
       log_step(ctx, "finalize", ps, &ev, ok);
       if (ok) {
-        hi = mid;
+        hi = delta;
         ctx.remember(ev);
         best = std::move(ev);
       } else {
-        lo = mid;
+        lo = delta;
       }
+      return ok;
+    };
+    // A rejected step leaves the design as it was and moves the next one to
+    // (mid + hi) / 2: with two cores that one is evaluated meanwhile (the
+    // same steps and design as one at a time; most layouts refined for
+    // delta_max reject every smaller delta).
+    const bool two_at_once = thread_count(ctx.params.threads) >= 2;
+    for (int step = 0; step < ctx.params.finalize_steps && !ctx.out_of_time(); ++step) {
+      const double mid = 0.5 * (lo + hi);
+      if (!two_at_once || step + 1 == ctx.params.finalize_steps) {
+        Evaluation ev = at(mid);
+        conclude(mid, ev);
+        continue;
+      }
+      const double next = 0.5 * (mid + hi);
+      auto [ev, ev_next] =
+          evaluate_both([&] { return at(mid); }, [&](const ProgressFn* quiet) { return at(next, quiet); });
+      if (conclude(mid, ev)) continue;
+      Evaluation e = ev_next.get();
+      conclude(next, e);
+      ++step;
     }
 }
 

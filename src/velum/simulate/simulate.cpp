@@ -186,7 +186,9 @@ SimulationResult simulate(const SimulationInput& in, const SimulateOptions& o) {
   }
 
   SimulationResult r;
-  r.equilibrium = solve_fabric(model, Xd, o.solver);
+  FabricOptions fo = o.solver;
+  if (fo.threads == 0) fo.threads = o.threads;
+  r.equilibrium = solve_fabric(model, Xd, fo);
   const FabricResult& eq = r.equilibrium;
   r.converged = eq.converged;
   r.simulated = TriMesh{eq.X / s, D.F};

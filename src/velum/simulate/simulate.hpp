@@ -95,7 +95,7 @@ struct SimulateOptions {
   /// The design prestress (kN/m): the scale of "no tension" in the states.
   double prestress_reference = 1.0;
   FabricOptions solver;
-  int threads = 0;                  ///< distance queries
+  int threads = 0;  ///< distance queries and the solver (for its own 0)
 };
 
 struct SimulationResult {
