@@ -147,6 +147,35 @@ TEST(Shell, DevelopableCylinderReturnsToZeroStretch) {
   EXPECT_TRUE(measure_smoothness(r.X, m.V, m.F, t).surface.smooth);
 }
 
+// A kept factorization (the rounds of a developability loop): the second
+// call, with other rest shapes but the same pattern, reuses the ordering and
+// gives the same positions as a fresh factorization, bit for bit; a call
+// with other fixed vertices (another pattern) analyses again.
+TEST(Shell, KeptFactorizationGivesTheSameRelaxation) {
+  const int nx = 16, ny = 10;
+  const TriMesh m = half_cylinder(nx, ny);
+  ShellModel sm;
+  sm.F = m.F;
+  sm.rest = unrolled_rest(nx, ny);
+  sm.fixed = boundary_of(m);
+  sm.bending = bending_operator(m.V, m.F);
+  sm.bending_reference = m.V;
+  ShellOptions o;
+  o.bending_weight = std::pow(0.05, 2);
+  o.max_iterations = 50;
+  SpdSolver kept(o.backend);
+  for (const double scale : {1.02, 0.99, 1.01}) {
+    ShellModel s = sm;
+    s.rest *= scale;
+    if (scale == 1.01) s.fixed.resize(s.fixed.size() / 2);  // another pattern
+    const ShellResult fresh = solve_shell(s, m.V, o);
+    const ShellResult again = solve_shell(s, m.V, o, &kept);
+    ASSERT_EQ(fresh.iterations, again.iterations) << scale;
+    EXPECT_EQ((fresh.X - again.X).cwiseAbs().maxCoeff(), 0.0) << scale;
+    EXPECT_GT((fresh.X - m.V).cwiseAbs().maxCoeff(), 1e-4) << scale;  // it moved
+  }
+}
+
 // Rest triangles 2% too large in both directions, boundary pinned: the
 // isometric law pushes the surface out of its plane (it buckles to find the
 // room), the tension-only law leaves it flat and slack, and the bending term

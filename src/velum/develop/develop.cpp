@@ -257,7 +257,7 @@ private:
           membrane_.V + Eigen::MatrixX3d(smoother_.solve(area_.asDiagonal() * (X_ - membrane_.V)));
     ShellResult sr;
     try {
-      sr = solve_shell(shell_, X_, so_);
+      sr = solve_shell(shell_, X_, so_, &shell_factor_);
     } catch (const SolverError& e) {
       // A numerical failure of the relaxation ends the loop on the last good
       // state; the patches keep their verdicts, the reason is reported.
@@ -382,6 +382,7 @@ private:
   SmoothnessOptions smooth_opt_;
   ShellModel shell_;
   ShellOptions so_;
+  SpdSolver shell_factor_{so_.backend};  ///< the shell's factorization, one ordering for all rounds
   Eigen::SparseMatrix<double> lap_;  ///< cotan Laplacian of the membrane (with bending)
   Eigen::VectorXd area_;             ///< its vertex areas
   Eigen::VectorXd patch_scale_;      ///< per patch: bending scale

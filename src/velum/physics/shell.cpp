@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -145,7 +146,7 @@ Eigen::MatrixXd isometric_rest(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i
   return rest;
 }
 
-ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const ShellOptions& opt) {
+ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const ShellOptions& opt, SpdSolver* factor) {
   const int nv = static_cast<int>(X0.rows()), nf = static_cast<int>(m.F.rows());
   check_faces(m.F, nv, "solve_shell");
   if (m.rest.rows() != nf || m.rest.cols() != 6)
@@ -273,8 +274,12 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   };
 
   if (n > 0) {
-    SpdSolver solver(opt.backend);
-    solver.compute(A);
+    std::optional<SpdSolver> own;
+    SpdSolver& solver = factor ? *factor : own.emplace(opt.backend);
+    if (factor)
+      solver.refactor(A);
+    else
+      solver.compute(A);
     Eigen::MatrixX3d rhs(n, 3);
     // Chebyshev semi-iterative acceleration (Wang 2015): the new iterate is
     // pushed along (x_{k+1} - x_{k-1}) by omega; restarted (omega = 1)

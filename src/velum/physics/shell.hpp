@@ -103,8 +103,13 @@ struct ShellResult {
 
 /// Relaxes the shell from X0 (#V by 3): fixed vertices stay at X0. Throws
 /// InvalidInputError for inconsistent sizes or indices, SolverError when the
-/// system cannot be factored.
-ShellResult solve_shell(const ShellModel& model, const Eigen::MatrixX3d& X0, const ShellOptions& options = {});
+/// system cannot be factored. factor (of options.backend), when given, keeps
+/// the factorization between calls: a call whose system has the last one's
+/// sparsity pattern (the same faces, fixed vertices and bending; the rounds
+/// of one developability loop) reuses its fill-reducing ordering. The
+/// result is the same either way.
+ShellResult solve_shell(const ShellModel& model, const Eigen::MatrixX3d& X0, const ShellOptions& options = {},
+                        SpdSolver* factor = nullptr);
 
 /// The closest admissible 3x2 gradient to G under the law (see the header).
 Eigen::Matrix<double, 3, 2> project_gradient(const Eigen::Matrix<double, 3, 2>& G, MembraneLaw law);
