@@ -49,6 +49,18 @@ Eigen::MatrixXd unrolled_rest(int nx, int ny) {
   return isometric_rest(flat.V, flat.F);
 }
 
+// The half cylinder's shell: its unrolled rest, the boundary pinned, the
+// bending measured from the cylinder itself.
+ShellModel cylinder_shell(const TriMesh& m, int nx, int ny) {
+  ShellModel sm;
+  sm.F = m.F;
+  sm.rest = unrolled_rest(nx, ny);
+  sm.fixed = boundary_of(m);
+  sm.bending = bending_operator(m.V, m.F);
+  sm.bending_reference = m.V;
+  return sm;
+}
+
 TEST(Shell, GradientProjection) {
   // A rotated, stretched gradient goes back to the rotation; tension-only
   // keeps the compressed direction as it is and brings the stretched one to 1.
@@ -122,12 +134,7 @@ TEST(Shell, PatchTestRestShapeStaysPut) {
 TEST(Shell, DevelopableCylinderReturnsToZeroStretch) {
   const int nx = 16, ny = 10;
   const TriMesh m = half_cylinder(nx, ny);
-  ShellModel sm;
-  sm.F = m.F;
-  sm.rest = unrolled_rest(nx, ny);
-  sm.fixed = boundary_of(m);
-  sm.bending = bending_operator(m.V, m.F);
-  sm.bending_reference = m.V;
+  const ShellModel sm = cylinder_shell(m, nx, ny);
   Eigen::MatrixX3d X0 = m.V;
   for (int v = 0; v < m.num_vertices(); ++v) {
     // A radial bulge, zero on the boundary (a in [-pi, 0], y in [-1, 1]).
@@ -154,12 +161,7 @@ TEST(Shell, DevelopableCylinderReturnsToZeroStretch) {
 TEST(Shell, KeptFactorizationGivesTheSameRelaxation) {
   const int nx = 16, ny = 10;
   const TriMesh m = half_cylinder(nx, ny);
-  ShellModel sm;
-  sm.F = m.F;
-  sm.rest = unrolled_rest(nx, ny);
-  sm.fixed = boundary_of(m);
-  sm.bending = bending_operator(m.V, m.F);
-  sm.bending_reference = m.V;
+  const ShellModel sm = cylinder_shell(m, nx, ny);
   ShellOptions o;
   o.bending_weight = std::pow(0.05, 2);
   o.max_iterations = 50;
