@@ -276,10 +276,7 @@ ShellResult solve_shell(const ShellModel& m, const Eigen::MatrixX3d& X0, const S
   if (n > 0) {
     std::optional<SpdSolver> own;
     SpdSolver& solver = factor ? *factor : own.emplace(opt.backend);
-    if (factor)
-      solver.refactor(A);
-    else
-      solver.compute(A);
+    solver.refactor(A);  // a new solver analyses first
     Eigen::MatrixX3d rhs(n, 3);
     // Chebyshev semi-iterative acceleration (Wang 2015): the new iterate is
     // pushed along (x_{k+1} - x_{k-1}) by omega; restarted (omega = 1)

@@ -440,18 +440,16 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
       while (s.path_orbit(i) != orbit) ++i;
       return s.remove_orbit(i);
     };
-    // Logs a removal from s (saved: its paths); keeps it when every patch
-    // stays solved, else puts the paths back.
-    const auto conclude = [&](PathSystem& s, const std::vector<TracedPath>& saved, Evaluation* ev) {
-      const bool keep = ev && ev->all_solved;
-      log_step(ctx, "simplify", s, ev, keep);
-      if (keep) {
+    // Logs the removal that left ps as it is; true (and best) when every
+    // patch stays solved, else the caller puts the paths back.
+    const auto keep = [&](Evaluation* ev) {
+      const bool kept = ev && ev->all_solved;
+      log_step(ctx, "simplify", ps, ev, kept);
+      if (kept) {
         ctx.remember(*ev);
         best = std::move(*ev);
-      } else {
-        s.insert_orbit(saved);
       }
-      return keep;
+      return kept;
     };
     // A rejected removal leaves the design as it was, so with two cores the
     // next removal is evaluated at the same time, on a copy of the layout
@@ -462,7 +460,8 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
       if (ctx.out_of_time()) break;
       const std::vector<TracedPath> saved = remove(ps, orbits[k]);
       if (!ps.layout().valid) {
-        conclude(ps, saved, nullptr);
+        keep(nullptr);
+        ps.insert_orbit(saved);
         continue;
       }
       std::optional<PathSystem> next;
@@ -475,7 +474,7 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
       }
       if (!next) {
         Evaluation ev = evaluate_layout(ctx, ps, nullptr, ctx.params.delta_max);
-        conclude(ps, saved, &ev);
+        if (!keep(&ev)) ps.insert_orbit(saved);
         continue;
       }
       auto [ev, ev_next] =
@@ -483,10 +482,12 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
                         [&](const ProgressFn* quiet) {
                           return evaluate_layout(ctx, *next, nullptr, ctx.params.delta_max, false, quiet);
                         });
-      if (conclude(ps, saved, &ev)) continue;  // the next removal is tried on the new layout
-      Evaluation e = ev_next.get();
-      conclude(*next, next_saved, &e);
+      if (keep(&ev)) continue;  // the next removal is tried on the new layout
+      // Rejected: next is the layout with these paths put back and the next
+      // orbit removed, so it takes ps's place.
       ps = std::move(*next);
+      Evaluation e = ev_next.get();
+      if (!keep(&e)) ps.insert_orbit(next_saved);
       ++k;
     }
     if (!best || !best->all_solved || best->membrane.positions.rows() == 0)
