@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <system_error>
 
 #include "velum/core/errors.hpp"
 #include "velum/core/geometry.hpp"
@@ -224,7 +225,9 @@ Evaluation evaluate_layout(const Context& ctx, const PathSystem& ps, const Membr
 // evaluates next when it rejects first. Returns when both have ended;
 // second's result (or its exception) is the future's, for the caller to take
 // only when it rejects first. When first throws, second stops at its next
-// report and first's exception reaches the caller.
+// report and first's exception reaches the caller. When no thread can be
+// started, first runs alone and second when the caller takes its result
+// (one at a time, with the design's progress).
 template <class First, class Second>
 std::pair<Evaluation, std::future<Evaluation>> evaluate_both(const First& first, const Second& second) {
   struct Stopped {};
@@ -232,7 +235,13 @@ std::pair<Evaluation, std::future<Evaluation>> evaluate_both(const First& first,
   const ProgressFn quiet = [&stop](std::string_view, double, std::string_view) {
     if (stop) throw Stopped{};
   };
-  std::future<Evaluation> later = std::async(std::launch::async, [&] { return second(&quiet); });
+  std::future<Evaluation> later;
+  try {
+    later = std::async(std::launch::async, [&] { return second(&quiet); });
+  } catch (const std::system_error&) {
+    Evaluation now = first();
+    return {std::move(now), std::async(std::launch::deferred, [second] { return second(nullptr); })};
+  }
   try {
     Evaluation now = first();
     later.wait();
@@ -484,9 +493,10 @@ void simplify_layout(Context& ctx, PathSystem& ps, std::optional<Evaluation>& be
                         });
       if (keep(&ev)) continue;  // the next removal is tried on the new layout
       // Rejected: next is the layout with these paths put back and the next
-      // orbit removed, so it takes ps's place.
-      ps = std::move(*next);
+      // orbit removed, so it takes ps's place (once evaluated: a deferred
+      // evaluation reads it).
       Evaluation e = ev_next.get();
+      ps = std::move(*next);
       if (!keep(&e)) ps.insert_orbit(next_saved);
       ++k;
     }
