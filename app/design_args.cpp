@@ -58,7 +58,11 @@ void add_design_options(CLI::App* sub, DesignArgs& a) {
   sub->add_option("--voronoi", p.voronoi_regions,
                   "Baseline (paper Fig. 9): K geodesic Voronoi patches instead of the field-guided layout, no refinement")
       ->check(CLI::Range(1, 10000));
-  sub->add_option("--time-limit", p.time_limit_s, "Time limit of the refinement in seconds")->capture_default_str();
+  sub->add_option("--time-limit", p.time_limit_s,
+                  "Time limit of a design's layout search in seconds (refinement, simplification, finalization; "
+                  "checked between evaluations); a design made again without symmetry, with softer bending or a "
+                  "tighter delta has a limit of its own")
+      ->capture_default_str();
   sub->add_flag("--no-simplify", a.no_simplify, "Skip the simplification (path removal)");
   sub->add_flag("--no-match-seams", a.no_match_seams,
                 "Keep each pattern as flattened: skip matching the two cloths' lengths along every seam");

@@ -103,6 +103,12 @@ struct DesignParams {
   /// more than 29 paths; negshell_anet_quad is valid from 41, 58 patches
   /// after the simplification.)
   int max_paths = 60;
+  /// Seconds for one design's layout search (refinement, simplification,
+  /// finalization, the anchor descent), checked between evaluations: once
+  /// it is spent, a refinement with unsolved patches ends the design invalid
+  /// and the later stages keep what they have. design() runs a second design when
+  /// the symmetric one fails, and design_and_check() more (softer bending,
+  /// a tighter delta); each has this limit of its own.
   double time_limit_s = 120.0;
   /// Each developability loop starts from the relaxed membrane of the last
   /// accepted evaluation (moved by the change of the membrane) instead of
