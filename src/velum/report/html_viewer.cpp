@@ -16,7 +16,7 @@ section { background: var(--card); border: 1px solid var(--line); border-radius:
 section h2 { margin: 0 0 10px; font-size: 16px; }
 table { border-collapse: collapse; }
 th, td { padding: 3px 10px; border-bottom: 1px solid var(--line); text-align: right; white-space: nowrap; }
-th { background: #eef0f3; }
+th { background: #eef0f3; white-space: normal; vertical-align: bottom; }
 td.l, th.l { text-align: left; }
 .badge { display: inline-block; padding: 1px 8px; border-radius: 10px; font-size: 12px; font-weight: 600; }
 .ok { background: #d8f2dc; color: #17602a; }
