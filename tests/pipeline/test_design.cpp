@@ -78,38 +78,37 @@ TEST(Design, AnchorDescentNeverAddsAnchorsAndKeepsTheBound) {
 // took 90 s of the sanitizer build's time.)
 TEST(Design, TrialsTwoAtATimeGiveTheSameDesignAsOneAtATime) {
   int used[2] = {0, 0};  // simplify, finalize: a rejected trial with another after it
-  const char* name = "dome";
-  const TriMesh input = make_example(name, 0);
+  const TriMesh input = make_example("dome", 0);
   DesignParams p;
   p.threads = 1;
   const DesignResult one = design(input, p);
   p.threads = 2;
   const DesignResult two = design(input, p);
-  ASSERT_TRUE(one.valid) << name << ": " << one.reason;
-  ASSERT_TRUE(two.valid) << name << ": " << two.reason;
+  ASSERT_TRUE(one.valid) << one.reason;
+  ASSERT_TRUE(two.valid) << two.reason;
 
-  ASSERT_EQ(one.history.size(), two.history.size()) << name;
+  ASSERT_EQ(one.history.size(), two.history.size());
   for (size_t i = 0; i < one.history.size(); ++i) {
     const DesignStep &a = one.history[i], &b = two.history[i];
-    EXPECT_EQ(a.stage, b.stage) << name << " step " << i;
-    EXPECT_EQ(a.accepted, b.accepted) << name << " step " << i;
-    EXPECT_EQ(a.paths, b.paths) << name << " step " << i;
-    EXPECT_EQ(a.patches, b.patches) << name << " step " << i;
-    EXPECT_EQ(a.solved, b.solved) << name << " step " << i;
-    EXPECT_EQ(a.anchors, b.anchors) << name << " step " << i;
-    EXPECT_EQ(a.delta, b.delta) << name << " step " << i;
+    EXPECT_EQ(a.stage, b.stage) << "step " << i;
+    EXPECT_EQ(a.accepted, b.accepted) << "step " << i;
+    EXPECT_EQ(a.paths, b.paths) << "step " << i;
+    EXPECT_EQ(a.patches, b.patches) << "step " << i;
+    EXPECT_EQ(a.solved, b.solved) << "step " << i;
+    EXPECT_EQ(a.anchors, b.anchors) << "step " << i;
+    EXPECT_EQ(a.delta, b.delta) << "step " << i;
     if (i + 1 < one.history.size() && !a.accepted && one.history[i + 1].stage == a.stage) {
       used[0] += a.stage == "simplify";
       used[1] += a.stage == "finalize";
     }
   }
-  EXPECT_EQ(one.summary.patches, two.summary.patches) << name;
-  EXPECT_EQ(one.summary.anchors, two.summary.anchors) << name;
-  EXPECT_EQ(one.summary.delta_pct, two.summary.delta_pct) << name;
-  ASSERT_EQ(one.membrane.V.rows(), two.membrane.V.rows()) << name;
-  EXPECT_EQ((one.membrane.V - two.membrane.V).cwiseAbs().maxCoeff(), 0.0) << name;
-  ASSERT_EQ(one.anchors.size(), two.anchors.size()) << name;
-  for (size_t i = 0; i < one.anchors.size(); ++i) EXPECT_EQ(one.anchors[i].vertex, two.anchors[i].vertex) << name;
+  EXPECT_EQ(one.summary.patches, two.summary.patches);
+  EXPECT_EQ(one.summary.anchors, two.summary.anchors);
+  EXPECT_EQ(one.summary.delta_pct, two.summary.delta_pct);
+  ASSERT_EQ(one.membrane.V.rows(), two.membrane.V.rows());
+  EXPECT_EQ((one.membrane.V - two.membrane.V).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_EQ(one.anchors.size(), two.anchors.size());
+  for (size_t i = 0; i < one.anchors.size(); ++i) EXPECT_EQ(one.anchors[i].vertex, two.anchors[i].vertex);
   EXPECT_GT(used[0], 0);
   EXPECT_GT(used[1], 0);
 }
