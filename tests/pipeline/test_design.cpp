@@ -5,6 +5,7 @@
 
 #include "velum/core/geometry.hpp"
 #include "velum/examples/shapes.hpp"
+#include "velum/mesh/surface.hpp"
 #include "velum/pipeline/design.hpp"
 
 using namespace velum;
@@ -39,6 +40,26 @@ TEST(Design, EveryVertexStaysWithinTheBoundWarmOrCold) {
       EXPECT_LE(r.summary.max_distortion_pct, 100.0 * p.max_max_stretch * (1 + 1e-9)) << name << " " << warm;
     }
   }
+}
+
+// The promise is delta of the input, not of the working mesh. hypar_quad's
+// quads, split into triangles, make a working mesh 0.48% of the diagonal off
+// the input (its design took 0.97 of delta against its target, and its two-
+// sided error reached 1.57% at a final delta of 1.61%): the design spends
+// only delta less that distance against its target.
+TEST(Design, AWorkingMeshOffTheInputLeavesItsDistanceOutOfDelta) {
+  const TriMesh input = load_surface(std::string(VELUM_DATA_DIR) + "/hypar_quad.obj").mesh;
+  DesignParams p;
+  p.threads = 1;
+  const DesignResult r = design(input, p);
+  ASSERT_TRUE(r.valid) << r.reason;
+  const double offset = r.summary.working_mesh_distance_pct / 100.0, delta = r.summary.delta_pct / 100.0;
+  ASSERT_GT(offset, 0.2 * p.delta_max) << "the working mesh is on the input: nothing to check";
+  EXPECT_LE(max_vertex_deviation(r), 0.97 * (delta - offset) * (1 + 1e-9));
+  // Hence (a face of the membrane is within the vertex bound of the same
+  // face of its target, which is within offset of the input, give or take
+  // the paths' smoothing) the two-sided error stays below delta.
+  EXPECT_LE(r.summary.max_error_pct, 100.0 * delta * (1 + 1e-9));
 }
 
 // The anchor descent on the final layout (DesignParams::anchor_descent):

@@ -112,13 +112,16 @@ TEST(CheckedDesign, WithoutPatternsAndSimulationOnlyTheDesignIsWritten) {
 }
 
 TEST(CheckedDesign, PatchesLeftBeyondTheStretchLimitAreDesignedAgainWithSofterBending) {
-  // two_peak with at most 3 paths: its 4 patches stay smooth and within delta
-  // but beyond the stretch limits at the default bending length.
+  // two_peak with at most 6 paths at delta 2.5%: its patches stay smooth and
+  // within delta but beyond the stretch limits at the default bending length.
+  // (At most 3 paths at 2% did until the tether left the working mesh's
+  // distance to the input out of delta; then that design was valid.)
   const TriMesh m = make_example("two_peak");
   CheckedDesignOptions o;
   o.input.path = "example:two_peak";
   o.version = "test";
-  o.params.max_paths = 3;
+  o.params.max_paths = 6;
+  o.params.delta_max = 0.025;
   o.patterns = false;
   o.simulate = false;
   const DesignResult first = design(m, o.params);

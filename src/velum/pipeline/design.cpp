@@ -62,6 +62,14 @@ namespace {
 constexpr double vertex_share = 0.97;
 static_assert(tether_share < vertex_share);
 
+// The delta the anchored membrane is chosen for (membrane_options takes its
+// share of it): the working mesh's distance to the input comes out of the
+// developability loop's share of delta first, out of the membrane's only
+// where its share would reach beyond the loop's tether (the anchors are not
+// tethered: they stay where the membrane put them).
+double membrane_delta(const DesignParams& p, double delta, double budget) {
+  return std::min(delta, tether_share * budget / p.membrane_share);
+}
 
 // Everything the evaluations of one design share.
 struct Context {
@@ -72,6 +80,9 @@ struct Context {
   Topology topo;
   std::vector<DesignStep> history;
   BoundaryConditions bc = {};  // ground, cables, loop supports and masts of the working mesh
+  // The working mesh's two-sided distance to the input (normalized): the
+  // part of delta the design cannot use against its target (Evaluation::budget).
+  double offset = 0;
   // Warm start of the anchor selection: the anchors of the last evaluation
   // whose anchor problem was feasible (successive layouts share most of them).
   std::vector<int> warm_anchors = {};
@@ -129,6 +140,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   const DesignParams& p = ctx.params;
   Evaluation ev;
   ev.delta = delta;
+  ev.budget = std::max(0.0, delta - ctx.offset);
   ev.target = target.V;
   ev.topology_valid = layout.valid;
   ev.patches.resize(layout.num_patches());
@@ -144,7 +156,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  MembraneOptions mo = membrane_options(p, delta, ctx.bc, ctx.symmetry);
+  MembraneOptions mo = membrane_options(p, membrane_delta(p, delta, ev.budget), ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
   mo.progress = progress ? *progress : ctx.progress;  // a long search reports (and stops at a Ctrl-C)
   if (!ctx.descent) mo.descent_iterations = 0;
@@ -171,7 +183,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
   for (const auto& a : ev.membrane.anchors) fixed.push_back(a.vertex);
   const TriMesh membrane{ev.membrane.positions, target.F};
   // Tethered to the target: a patch fails on stretch, never on deviation.
-  DevelopOptions dop = develop_options(p, target, delta, ctx.symmetry);
+  DevelopOptions dop = develop_options(p, target, ev.budget, ctx.symmetry);
   if (ctx.warm_relaxation.rows() == membrane.num_vertices()) dop.initial_positions = membrane.V + ctx.warm_relaxation;
   dop.start_within_tether = ctx.warm_within_tether;
   ev.develop = develop(membrane, ctx.topo, layout.face_patch, fixed, dop);
@@ -186,7 +198,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
       e = std::max(e, dev[target.F(f, k)]);
     }
   // The vertex bound leaves a little room for the distance between vertices.
-  const double vertex_delta = vertex_share * delta;
+  const double vertex_delta = vertex_share * ev.budget;
   // develop() orders its maps by patch id; find each layout patch's map by id.
   std::vector<const PatchMap*> map_of(ev.patches.size(), nullptr);
   for (const PatchMap& m : ev.develop.patches)
@@ -261,7 +273,8 @@ UnsolvedCounts unsolved_counts(const Evaluation& ev) {
     if (!v.topology_ok) ++c.not_disks;
     else if (!ev.developed) ++c.beyond_delta;  // the membrane alone is beyond delta there: never flattened
     else if (!v.bijective) ++c.not_bijective;
-    else if (v.max_error > vertex_share * ev.delta) ++c.beyond_delta;
+    else if (v.max_error > vertex_share * ev.budget)
+      ++c.beyond_delta;
     else if (!v.smoothness.smooth) ++c.creased;
     else ++c.stretch;
   }
@@ -417,13 +430,22 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
   }
   if (!failure.empty() && best && best->topology_valid && !best->membrane_feasible) {
     // Say what the membrane alone reached, and what delta may work.
-    const double reach = best->membrane.max_deviation, share = ctx.params.membrane_share;
-    const double suggest = std::ceil(100.0 * 1.5 * reach / share) / 100.0;
-    failure += "; with these candidates the anchors hold the membrane within " + fixed_pct(reach) +
-               "% of the diagonal at best, beyond the " + fixed_pct(share * ctx.params.delta_max) +
-               "% it may use (delta x membrane share): the surface is far from a tensioned form there (sharp "
-               "valleys, domes); a larger delta, e.g. --delta " + fixed_pct(suggest / 100.0) +
-               ", may give a valid design";
+    if (best->budget <= 0) {
+      failure += "; the working mesh is " + fixed_pct(ctx.offset) + "% of the diagonal from the input, delta (" +
+                 fixed_pct(best->delta) + "%) or more: no membrane on it keeps within delta of the input (a larger " +
+                 "--delta, or another --working-mesh or --remesh)";
+    } else {
+      const double reach = best->membrane.max_deviation, share = ctx.params.membrane_share;
+      const double may = share * membrane_delta(ctx.params, best->delta, best->budget);
+      const double suggest = std::ceil(100.0 * std::max(1.5 * reach / share, 1.5 * reach + ctx.offset)) / 100.0;
+      const std::string rule = may < share * best->delta ? "(delta less the working mesh's " + fixed_pct(ctx.offset) +
+                                                               "% distance to the input)"
+                                                         : "(delta x membrane share)";
+      failure += "; with these candidates the anchors hold the membrane within " + fixed_pct(reach) +
+                 "% of the diagonal at best, beyond the " + fixed_pct(may) + "% it may use " + rule +
+                 ": the surface is far from a tensioned form there (sharp valleys, domes); a larger delta, e.g. " +
+                 "--delta " + fixed_pct(suggest / 100.0) + ", may give a valid design";
+    }
   }
   if (!failure.empty() && best) {
     // Give back the layout of the best evaluation (paths inserted after it,
@@ -802,7 +824,8 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
 void bound_anchor_count(const Context& ctx, const SearchOutcome& found, DesignResult& result) {
   const DesignParams& params = ctx.params;
   if (params.bound_checks <= 0 || !found.best || !found.best->membrane_feasible || !found.layout.valid) return;
-  MembraneOptions mo = membrane_options(params, found.best->delta, ctx.bc, ctx.symmetry);
+  MembraneOptions mo =
+      membrane_options(params, membrane_delta(params, found.best->delta, found.best->budget), ctx.bc, ctx.symmetry);
   mo.bound_checks = params.bound_checks;
   mo.progress = ctx.progress;
   const MembraneSolver solver = ctx.solver(TriMesh{found.vertices, ctx.work.F}, found.layout, mo);
@@ -964,6 +987,7 @@ DesignResult design_once(const TriMesh& input, const DesignParams& params, const
     result.surface = std::make_shared<const PreparedSurface>(prepare_surface(input, params, progress));
   const PreparedSurface& prep = *result.surface;
   ctx.work = prep.work;
+  ctx.offset = prep.working_distance;
   ctx.topo = prep.topo;
   ctx.bc = boundary_conditions(prep, params);
   ctx.symmetry = prep.symmetry;

@@ -185,6 +185,11 @@ struct Evaluation {
   bool all_solved = false;
   bool developed = false; ///< the developability loop ran (not when the membrane alone already fails)
   double delta = 0;       ///< the delta_max it was evaluated with (fraction)
+  /// Of delta, what the membrane and the developability loop may use against
+  /// the target (fraction): delta less the working mesh's two-sided distance
+  /// to the input, so that the design is within delta of the input, not only
+  /// of the working mesh.
+  double budget = 0;
   /// The target positions it was evaluated against (#V by 3, normalized): the
   /// working mesh with the vertices the paths moved (PathSystem::vertices()
   /// at the time; a path taken out and put back may smooth them otherwise).
