@@ -185,10 +185,11 @@ struct Evaluation {
   bool all_solved = false;
   bool developed = false; ///< the developability loop ran (not when the membrane alone already fails)
   double delta = 0;       ///< the delta_max it was evaluated with (fraction)
-  /// Of delta, what the membrane and the developability loop may use against
-  /// the target (fraction): delta less the working mesh's two-sided distance
-  /// to the input, so that the design is within delta of the input, not only
-  /// of the working mesh.
+  /// Of delta, what the developability loop's tether and the vertex check
+  /// allow against the target (fraction): delta less the working mesh's
+  /// two-sided distance to the input, so that the design is within delta of
+  /// the input, not only of the working mesh. The anchored membrane keeps its
+  /// share of delta while that stays within the tether.
   double budget = 0;
   /// The target positions it was evaluated against (#V by 3, normalized): the
   /// working mesh with the vertices the paths moved (PathSystem::vertices()
