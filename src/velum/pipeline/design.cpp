@@ -67,8 +67,8 @@ static_assert(tether_share < vertex_share);
 // developability loop's share of delta first, out of the membrane's only
 // where its share would reach beyond the loop's tether (the anchors are not
 // tethered: they stay where the membrane put them).
-double membrane_delta(const DesignParams& p, double delta, double budget) {
-  return std::min(delta, tether_share * budget / p.membrane_share);
+double membrane_delta(const DesignParams& p, const Evaluation& ev) {
+  return std::min(ev.delta, tether_share * ev.budget / p.membrane_share);
 }
 
 // Everything the evaluations of one design share.
@@ -156,7 +156,7 @@ Evaluation evaluate_layout(const Context& ctx, const TriMesh& target, const Layo
     ev.time_s = seconds_since(t0);
     return ev;
   }
-  MembraneOptions mo = membrane_options(p, membrane_delta(p, delta, ev.budget), ctx.bc, ctx.symmetry);
+  MembraneOptions mo = membrane_options(p, membrane_delta(p, ev), ctx.bc, ctx.symmetry);
   mo.initial_anchors = ctx.warm_anchors;
   mo.progress = progress ? *progress : ctx.progress;  // a long search reports (and stops at a Ctrl-C)
   if (!ctx.descent) mo.descent_iterations = 0;
@@ -432,19 +432,21 @@ RefineOutcome refine_layout(Context& ctx, PathSystem& ps) {
     // Say what the membrane alone reached, and what delta may work.
     if (best->budget <= 0) {
       failure += "; the working mesh is " + fixed_pct(ctx.offset) + "% of the diagonal from the input, delta (" +
-                 fixed_pct(best->delta) + "%) or more: no membrane on it keeps within delta of the input (a larger " +
-                 "--delta, or another --working-mesh or --remesh)";
+                 fixed_pct(best->delta) +
+                 "%) or more: no membrane on it keeps within delta of the input (a larger --delta, or another "
+                 "--working-mesh or --remesh)";
     } else {
       const double reach = best->membrane.max_deviation, share = ctx.params.membrane_share;
-      const double may = share * membrane_delta(ctx.params, best->delta, best->budget);
+      const double may = share * membrane_delta(ctx.params, *best);
       const double suggest = std::ceil(100.0 * std::max(1.5 * reach / share, 1.5 * reach + ctx.offset)) / 100.0;
       const std::string rule = may < share * best->delta ? "(delta less the working mesh's " + fixed_pct(ctx.offset) +
                                                                "% distance to the input)"
                                                          : "(delta x membrane share)";
       failure += "; with these candidates the anchors hold the membrane within " + fixed_pct(reach) +
                  "% of the diagonal at best, beyond the " + fixed_pct(may) + "% it may use " + rule +
-                 ": the surface is far from a tensioned form there (sharp valleys, domes); a larger delta, e.g. " +
-                 "--delta " + fixed_pct(suggest / 100.0) + ", may give a valid design";
+                 ": the surface is far from a tensioned form there (sharp valleys, domes); a larger delta, "
+                 "e.g. --delta " +
+                 fixed_pct(suggest / 100.0) + ", may give a valid design";
     }
   }
   if (!failure.empty() && best) {
@@ -824,8 +826,7 @@ std::optional<SearchOutcome> layout_search(Context& ctx, const PreparedSurface& 
 void bound_anchor_count(const Context& ctx, const SearchOutcome& found, DesignResult& result) {
   const DesignParams& params = ctx.params;
   if (params.bound_checks <= 0 || !found.best || !found.best->membrane_feasible || !found.layout.valid) return;
-  MembraneOptions mo =
-      membrane_options(params, membrane_delta(params, found.best->delta, found.best->budget), ctx.bc, ctx.symmetry);
+  MembraneOptions mo = membrane_options(params, membrane_delta(params, *found.best), ctx.bc, ctx.symmetry);
   mo.bound_checks = params.bound_checks;
   mo.progress = ctx.progress;
   const MembraneSolver solver = ctx.solver(TriMesh{found.vertices, ctx.work.F}, found.layout, mo);
